@@ -1,0 +1,314 @@
+//! Integration of ordinary differential equations: the problem traits, solver options and
+//! statistics, events, and the driver that every method shares.
+//!
+//! The layering follows diffsol: the *problem* ([`OdeSystem`]) is separate from the *method*
+//! (a [`Stepper`]: [`dop853::Dop853`] for non-stiff problems, [`rosenbrock::Rodas`] for stiff
+//! ones); every method takes one accepted step at a time and offers dense output on the last
+//! step; the *driver* ([`integrate`]) turns steps into output samples and locates events as
+//! roots of user functions on the dense output.
+//!
+//! Time runs forward only (`t_end > t0`).
+
+pub mod dop853;
+mod driver;
+pub mod rosenbrock;
+
+pub use driver::{integrate, integrate_observed, Observer, Sample};
+
+use std::fmt;
+
+/// A first-order system `y' = f(t, y)`.
+pub trait OdeSystem {
+    /// Number of states.
+    fn dim(&self) -> usize;
+
+    /// Right-hand side `dydt = f(t, y)`.
+    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]);
+
+    /// Jacobian `df/dy` at `(t, y)`, written row-major into `jac` (`dim * dim`), where `f`
+    /// is `f(t, y)` already evaluated. Returns the number of right-hand-side evaluations it
+    /// spent (counted into [`Stats::rhs_evals`]). Default: forward differences.
+    fn jacobian(&self, t: f64, y: &[f64], f: &[f64], jac: &mut [f64]) -> u64 {
+        forward_difference_jacobian(self, t, y, f, jac)
+    }
+
+    /// Partial derivative `df/dt` at `(t, y)` (needed by Rosenbrock methods on
+    /// non-autonomous problems). Returns the number of right-hand-side evaluations spent.
+    /// Default: forward difference in `t`.
+    fn time_derivative(&self, t: f64, y: &[f64], f: &[f64], dfdt: &mut [f64]) -> u64 {
+        let n = self.dim();
+        let h = f64::EPSILON.sqrt() * t.abs().max(1.0);
+        let mut f1 = vec![0.0; n];
+        self.rhs(t + h, y, &mut f1);
+        for i in 0..n {
+            dfdt[i] = (f1[i] - f[i]) / h;
+        }
+        1
+    }
+}
+
+/// Forward-difference Jacobian, row-major, `dim` right-hand-side evaluations.
+pub fn forward_difference_jacobian<S: OdeSystem + ?Sized>(
+    sys: &S,
+    t: f64,
+    y: &[f64],
+    f: &[f64],
+    jac: &mut [f64],
+) -> u64 {
+    let n = sys.dim();
+    let mut yp = y.to_vec();
+    let mut fp = vec![0.0; n];
+    for j in 0..n {
+        let h = f64::EPSILON.sqrt() * y[j].abs().max(1e-5);
+        yp[j] = y[j] + h;
+        let h = yp[j] - y[j];
+        sys.rhs(t, &yp, &mut fp);
+        for i in 0..n {
+            jac[i * n + j] = (fp[i] - f[i]) / h;
+        }
+        yp[j] = y[j];
+    }
+    n as u64
+}
+
+/// Tolerances and limits of an integration.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance, the same for every component.
+    pub atol: f64,
+    /// Initial step; `None` lets the method choose (Hairer's starting-step heuristic).
+    pub h0: Option<f64>,
+    /// Largest step; `f64::INFINITY` for no limit.
+    pub h_max: f64,
+    /// Largest number of steps (accepted plus rejected) before giving up.
+    pub max_steps: u64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            rtol: 1e-8,
+            atol: 1e-10,
+            h0: None,
+            h_max: f64::INFINITY,
+            max_steps: 50_000_000,
+        }
+    }
+}
+
+/// Work done by an integration, returned with every result.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Stats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps.
+    pub rejected: u64,
+    /// Right-hand-side evaluations, including those spent on difference Jacobians.
+    pub rhs_evals: u64,
+    /// Jacobian evaluations (stiff methods).
+    pub jac_evals: u64,
+    /// LU decompositions (stiff methods).
+    pub lu_decomps: u64,
+}
+
+impl std::ops::AddAssign for Stats {
+    fn add_assign(&mut self, o: Stats) {
+        self.steps += o.steps;
+        self.rejected += o.rejected;
+        self.rhs_evals += o.rhs_evals;
+        self.jac_evals += o.jac_evals;
+        self.lu_decomps += o.lu_decomps;
+    }
+}
+
+/// Why an integration failed, and where.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SolverError {
+    /// The step size fell below what floating point can resolve at `t`.
+    StepSizeUnderflow { t: f64, h: f64 },
+    /// The right-hand side or the solution became NaN or infinite at `t`.
+    NonFinite { t: f64 },
+    /// More than `max_steps` steps were taken; `t` is where the integration stopped.
+    MaxSteps { t: f64, max_steps: u64 },
+    /// The iteration matrix of an implicit method is singular at `t`.
+    SingularMatrix { t: f64 },
+    /// Bad arguments (tolerances, span, initial state, step limits).
+    InvalidInput(String),
+}
+
+impl fmt::Display for SolverError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SolverError::StepSizeUnderflow { t, h } => {
+                write!(f, "step size underflow at tau = {t:.9e} (h = {h:.3e})")
+            }
+            SolverError::NonFinite { t } => {
+                write!(
+                    f,
+                    "non-finite state or derivative (NaN or infinity) at tau = {t:.9e}"
+                )
+            }
+            SolverError::MaxSteps { t, max_steps } => {
+                write!(
+                    f,
+                    "step limit of {max_steps} steps reached at tau = {t:.9e}"
+                )
+            }
+            SolverError::SingularMatrix { t } => {
+                write!(f, "singular iteration matrix at tau = {t:.9e}")
+            }
+            SolverError::InvalidInput(s) => write!(f, "invalid solver input: {s}"),
+        }
+    }
+}
+
+impl std::error::Error for SolverError {}
+
+/// One integration method. The driver calls [`Stepper::init`] once, then [`Stepper::step`]
+/// repeatedly; after each step, [`Stepper::interpolate`] gives the solution anywhere in
+/// `[t_prev(), t()]`.
+pub trait Stepper {
+    /// Start at `(t0, y0)`, integrating towards `t_end`.
+    fn init<S: OdeSystem>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        y0: &[f64],
+        t_end: f64,
+        opts: &Options,
+    ) -> Result<(), SolverError>;
+
+    /// Take one accepted step that does not pass `t_stop` (rejected trials included).
+    fn step<S: OdeSystem>(&mut self, sys: &S, t_stop: f64) -> Result<(), SolverError>;
+
+    /// Start again at `(t, y)` as at a discontinuity: the step-size controller and any
+    /// stored derivative (FSAL) are reset; statistics are kept.
+    fn restart<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64]) -> Result<(), SolverError>;
+
+    /// Time at the end of the last accepted step.
+    fn t(&self) -> f64;
+    /// Time at the start of the last accepted step.
+    fn t_prev(&self) -> f64;
+    /// State at [`Stepper::t`].
+    fn y(&self) -> &[f64];
+    /// Dense output: the state at `t` in `[t_prev(), t()]`.
+    fn interpolate(&self, t: f64, out: &mut [f64]);
+    /// Work done so far.
+    fn stats(&self) -> Stats;
+}
+
+/// Direction in which an event function must cross zero to count.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Direction {
+    /// From negative to positive.
+    Rising,
+    /// From positive to negative.
+    Falling,
+    /// Either way.
+    Either,
+}
+
+/// What the driver does when an event is found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EventAction {
+    /// Record it and go on.
+    Continue,
+    /// Record it and go on, restarting the method there (the event marks a switching
+    /// surface where the right-hand side or its derivatives jump).
+    Restart,
+    /// Record it and stop the integration there.
+    Stop,
+}
+
+/// An event: a root of a scalar function `g(t, y)` crossed in a given direction.
+pub struct Event<'a> {
+    /// Name used in records (`"contact-onset"`, `"section"`, ...).
+    pub name: &'a str,
+    /// The scalar function whose zero is the event.
+    pub g: Box<dyn Fn(f64, &[f64]) -> f64 + 'a>,
+    /// Which crossings count.
+    pub direction: Direction,
+    /// What to do on a crossing.
+    pub action: EventAction,
+}
+
+impl<'a> Event<'a> {
+    /// An event that is recorded and the integration goes on.
+    pub fn new(name: &'a str, direction: Direction, g: impl Fn(f64, &[f64]) -> f64 + 'a) -> Self {
+        Event {
+            name,
+            g: Box::new(g),
+            direction,
+            action: EventAction::Continue,
+        }
+    }
+
+    /// The same event with another action.
+    pub fn with_action(mut self, action: EventAction) -> Self {
+        self.action = action;
+        self
+    }
+}
+
+/// A located event.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EventRecord {
+    /// Index of the event in the slice given to the driver.
+    pub index: usize,
+    /// Time of the root.
+    pub t: f64,
+    /// State at the root (from dense output).
+    pub y: Vec<f64>,
+}
+
+/// Where output samples are wanted.
+#[derive(Clone, Debug)]
+pub enum OutputTimes {
+    /// Only the final state.
+    None,
+    /// The end of every accepted step.
+    Steps,
+    /// These times (increasing, inside the span), by dense output.
+    Times(Vec<f64>),
+}
+
+/// How an integration ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Termination {
+    /// Reached `t_end`.
+    Completed,
+    /// Stopped by the event with this index.
+    Event(usize),
+}
+
+/// Result of [`integrate`].
+#[derive(Clone, Debug)]
+pub struct Solution {
+    /// Output times.
+    pub t: Vec<f64>,
+    /// States at the output times.
+    pub y: Vec<Vec<f64>>,
+    /// Events in the order found.
+    pub events: Vec<EventRecord>,
+    /// Time reached.
+    pub t_final: f64,
+    /// State reached.
+    pub y_final: Vec<f64>,
+    /// How it ended.
+    pub termination: Termination,
+    /// Work done.
+    pub stats: Stats,
+}
+
+/// The methods available, for callers that choose at run time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Explicit Runge-Kutta 8(5,3) of Dormand and Prince, dense output of order 7.
+    Dop853,
+    /// Linearly implicit (Rosenbrock) stiff method.
+    Rodas,
+}

@@ -1,0 +1,53 @@
+//! Rodas: linearly implicit Rosenbrock method for stiff problems.
+
+use super::{OdeSystem, Options, SolverError, Stats, Stepper};
+
+/// The Rodas stepper.
+#[derive(Clone, Debug, Default)]
+pub struct Rodas {
+    t: f64,
+    t_prev: f64,
+    y: Vec<f64>,
+    stats: Stats,
+}
+
+impl Rodas {
+    /// A new stepper.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+impl Stepper for Rodas {
+    fn init<S: OdeSystem>(
+        &mut self,
+        _sys: &S,
+        _t0: f64,
+        _y0: &[f64],
+        _t_end: f64,
+        _opts: &Options,
+    ) -> Result<(), SolverError> {
+        unimplemented!()
+    }
+    fn step<S: OdeSystem>(&mut self, _sys: &S, _t_stop: f64) -> Result<(), SolverError> {
+        unimplemented!()
+    }
+    fn restart<S: OdeSystem>(&mut self, _sys: &S, _t: f64, _y: &[f64]) -> Result<(), SolverError> {
+        unimplemented!()
+    }
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn t_prev(&self) -> f64 {
+        self.t_prev
+    }
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+    fn interpolate(&self, _t: f64, _out: &mut [f64]) {
+        unimplemented!()
+    }
+    fn stats(&self) -> Stats {
+        self.stats
+    }
+}
