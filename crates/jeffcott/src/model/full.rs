@@ -1,0 +1,162 @@
+//! The full 3-degree-of-freedom model with a compliant stator, in Cartesian coordinates
+//! (Eqs. 9-11 with the contact law of Eqs. 15-16), as MODEL.md fixes it.
+
+use super::ContactModel;
+use crate::params::{ParamError, Params};
+
+/// The full model. State `[x, y, theta, x', y', theta']`; `beta = Omega tau + theta`.
+///
+/// Eqs. (9)-(11), with the friction moment `-m_f mu F_n` (MODEL.md: the physical sign):
+///
+/// ```text
+/// x''  + 2 zeta_b x' + x  = m_b (theta'' sin beta + beta'^2 cos beta) + F_x
+/// y''  + 2 zeta_b y' + y  = m_b (-theta'' cos beta + beta'^2 sin beta) + F_y
+/// theta'' + 2 zeta_t theta' + r^2 theta = m_t (x'' sin beta - y'' cos beta) - m_f mu F_n
+/// ```
+///
+/// The three accelerations are coupled linearly; eliminating `x''` and `y''` from the third
+/// equation gives `theta'' (1 - m_b m_t) = C + m_t (A sin beta - B cos beta)`, where `A`,
+/// `B`, `C` are the right-hand sides without the acceleration terms.
+#[derive(Clone, Debug)]
+pub struct FullModel {
+    p: Params,
+}
+
+impl FullModel {
+    /// The model with validated parameters.
+    pub fn new(p: Params) -> Result<Self, ParamError> {
+        p.validate()?;
+        Ok(FullModel { p })
+    }
+
+    /// Eq. (15): `F_n = kappa (rho - 1)` in contact, 0 otherwise.
+    #[inline]
+    pub fn normal_force(&self, y: &[f64]) -> f64 {
+        let rho = y[0].hypot(y[1]);
+        if rho > 1.0 {
+            self.p.kappa * (rho - 1.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// Total energy of the undamped, undriven rotor without contact (`Omega = 0`):
+    /// `E = (x'^2 + y'^2)/2 + m_b beta' (-x' sin beta + y' cos beta)
+    ///      + m_b/(2 m_t) (beta'^2 + r^2 theta^2) + (x^2 + y^2)/2`,
+    /// the Lagrangian's energy in units of `(M + m) omega_b^2 delta^2`. Conserved when
+    /// `zeta_b = zeta_t = 0`, `Omega = 0` and `rho <= 1` throughout.
+    pub fn energy(&self, t: f64, y: &[f64]) -> f64 {
+        let p = &self.p;
+        let (x, yy, th, dx, dy, dth) = (y[0], y[1], y[2], y[3], y[4], y[5]);
+        let beta = p.omega * t + th;
+        let bd = p.omega + dth;
+        let (sb, cb) = beta.sin_cos();
+        0.5 * (dx * dx + dy * dy)
+            + p.m_b * bd * (-dx * sb + dy * cb)
+            + p.m_b / (2.0 * p.m_t) * (bd * bd + p.r * p.r * th * th)
+            + 0.5 * (x * x + yy * yy)
+    }
+}
+
+impl ContactModel for FullModel {
+    fn dim(&self) -> usize {
+        6
+    }
+
+    fn params(&self) -> &Params {
+        &self.p
+    }
+
+    fn state_names(&self) -> &'static [&'static str] {
+        &["x", "y", "theta", "dx", "dy", "dtheta"]
+    }
+
+    #[inline]
+    fn rhs_mu(&self, t: f64, y: &[f64], mu: f64, dy: &mut [f64]) -> f64 {
+        let p = &self.p;
+        let (x, yy, th, dx, dyy, dth) = (y[0], y[1], y[2], y[3], y[4], y[5]);
+        let beta = p.omega * t + th;
+        let (sb, cb) = beta.sin_cos();
+        let bd = p.omega + dth;
+        let rho = x.hypot(yy);
+        // Eqs. (15)-(16): normal force and friction force F_t = mu F_n opposing slip.
+        let (f_n, fx, fy) = if rho > 1.0 {
+            let f_n = p.kappa * (rho - 1.0);
+            let f_t = mu * f_n;
+            (f_n, (f_t * yy - f_n * x) / rho, (-f_t * x - f_n * yy) / rho)
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        let a = -2.0 * p.zeta_b * dx - x + p.m_b * bd * bd * cb + fx;
+        let b = -2.0 * p.zeta_b * dyy - yy + p.m_b * bd * bd * sb + fy;
+        let c = -2.0 * p.zeta_t * dth - p.r * p.r * th - p.m_f * mu * f_n;
+        let thdd = (c + p.m_t * (a * sb - b * cb)) / (1.0 - p.m_b * p.m_t);
+        dy[0] = dx;
+        dy[1] = dyy;
+        dy[2] = dth;
+        dy[3] = a + p.m_b * sb * thdd;
+        dy[4] = b - p.m_b * cb * thdd;
+        dy[5] = thdd;
+        f_n
+    }
+
+    /// Eq. (17): `v_rel = (Omega + theta') R/delta + (x y' - y x') / rho` (the second term
+    /// taken as 0 at `rho = 0`).
+    #[inline]
+    fn v_rel(&self, y: &[f64]) -> f64 {
+        let rho = y[0].hypot(y[1]);
+        let spin = (self.p.omega + y[5]) * self.p.r_over_delta;
+        if rho > 0.0 {
+            spin + (y[0] * y[4] - y[1] * y[3]) / rho
+        } else {
+            spin
+        }
+    }
+
+    fn grad_v_rel(&self, y: &[f64], g: &mut [f64]) {
+        let (x, yy, dx, dy) = (y[0], y[1], y[3], y[4]);
+        let rho = x.hypot(yy);
+        g.iter_mut().for_each(|v| *v = 0.0);
+        g[5] = self.p.r_over_delta;
+        if rho > 0.0 {
+            let l = x * dy - yy * dx;
+            let r3 = rho * rho * rho;
+            g[0] = dy / rho - l * x / r3;
+            g[1] = -dx / rho - l * yy / r3;
+            g[3] = -yy / rho;
+            g[4] = x / rho;
+        }
+    }
+
+    #[inline]
+    fn in_contact(&self, y: &[f64]) -> bool {
+        y[0].hypot(y[1]) > 1.0
+    }
+
+    fn rho(&self, y: &[f64]) -> f64 {
+        y[0].hypot(y[1])
+    }
+
+    fn gamma_dot(&self, y: &[f64]) -> f64 {
+        let r2 = y[0] * y[0] + y[1] * y[1];
+        if r2 > 0.0 {
+            (y[0] * y[4] - y[1] * y[3]) / r2
+        } else {
+            0.0
+        }
+    }
+
+    fn gamma(&self, y: &[f64]) -> f64 {
+        y[1].atan2(y[0])
+    }
+
+    /// The model is affine in `mu`: `df/dmu = f(mu + 1) - f(mu)` exactly.
+    fn dfdmu(&self, t: f64, y: &[f64], mu: f64, out: &mut [f64]) {
+        let mut f0 = [0.0; 6];
+        self.rhs_mu(t, y, mu, &mut f0);
+        self.rhs_mu(t, y, mu + 1.0, out);
+        for i in 0..6 {
+            out[i] -= f0[i];
+        }
+    }
+}

@@ -1,0 +1,90 @@
+//! The two contact models and what they expose to integrators and analyses.
+//!
+//! Both models take the friction coefficient `mu` as an *input* of their right-hand side
+//! ([`ContactModel::rhs_mu`]): the law that produces `mu` from the slip speed lives outside
+//! (regularised in [`Regularised`], set-valued in an event-driven stick-slip integration),
+//! so the equations of motion are written once.
+
+mod full;
+mod regularised;
+mod rigid;
+
+pub use full::FullModel;
+pub use regularised::Regularised;
+pub use rigid::RigidContactModel;
+
+use crate::params::Params;
+use serde::Serialize;
+
+/// Quantities an analysis wants along a trajectory.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Observables {
+    /// Radial displacement `rho` in units of the clearance (1 in the rigid model).
+    pub rho: f64,
+    /// Whirl speed `gamma'`.
+    pub gamma_dot: f64,
+    /// Non-dimensional slip speed at the contact point, Eq. (17).
+    pub v_rel: f64,
+    /// Normal contact force `F_n` (Eq. 15 in the full model, the constraint force of
+    /// Eq. 12 in the rigid model).
+    pub f_n: f64,
+    /// Friction coefficient in effect.
+    pub mu: f64,
+}
+
+/// A rotor-stator contact model: a first-order system whose right-hand side depends on the
+/// friction coefficient `mu` supplied by the caller.
+pub trait ContactModel: Sync {
+    /// Number of states.
+    fn dim(&self) -> usize;
+    /// The parameters.
+    fn params(&self) -> &Params;
+    /// Names of the states, in order (CSV column names).
+    fn state_names(&self) -> &'static [&'static str];
+    /// `dy = f(t, y; mu)`; returns the normal force `F_n` at that point.
+    fn rhs_mu(&self, t: f64, y: &[f64], mu: f64, dy: &mut [f64]) -> f64;
+    /// Eq. (17): non-dimensional slip speed of the rotor surface over the stator.
+    fn v_rel(&self, y: &[f64]) -> f64;
+    /// Gradient of [`ContactModel::v_rel`] with respect to the state.
+    fn grad_v_rel(&self, y: &[f64], grad: &mut [f64]);
+    /// Whether the rotor touches the stator at `y` (friction acts only then).
+    fn in_contact(&self, y: &[f64]) -> bool;
+    /// Radial displacement `rho` at `y`.
+    fn rho(&self, y: &[f64]) -> f64;
+    /// Whirl speed `gamma'` at `y`.
+    fn gamma_dot(&self, y: &[f64]) -> f64;
+    /// Polar angle `gamma` at `y` (wrapped for the full model, as integrated for the rigid).
+    fn gamma(&self, y: &[f64]) -> f64;
+
+    /// `d f / d mu` at `(t, y; mu)` by central differences (exact for models affine in mu).
+    fn dfdmu(&self, t: f64, y: &[f64], mu: f64, out: &mut [f64]) {
+        let n = self.dim();
+        let h = 1e-5 * mu.abs().max(1.0);
+        let mut fm = vec![0.0; n];
+        self.rhs_mu(t, y, mu + h, out);
+        self.rhs_mu(t, y, mu - h, &mut fm);
+        for i in 0..n {
+            out[i] = (out[i] - fm[i]) / (2.0 * h);
+        }
+    }
+
+    /// Observables at `(t, y)` with the friction coefficient of the parameters' law
+    /// (regularised, or the slip value for the exact sign).
+    fn observables(&self, t: f64, y: &[f64]) -> Observables {
+        let v_rel = self.v_rel(y);
+        let mu = if self.in_contact(y) {
+            self.params().mu_at(v_rel)
+        } else {
+            0.0
+        };
+        let mut dy = vec![0.0; self.dim()];
+        let f_n = self.rhs_mu(t, y, mu, &mut dy);
+        Observables {
+            rho: self.rho(y),
+            gamma_dot: self.gamma_dot(y),
+            v_rel,
+            f_n,
+            mu,
+        }
+    }
+}
