@@ -9,10 +9,14 @@
 //! rigid-contact reduced model, Eqs. 12-14 with `rho = 1`); [`ode`] integrates them with
 //! dense output and events; the analyses build on both.
 
+pub mod forward_whirl;
 pub mod friction;
 pub mod model;
+pub mod motion;
 pub mod ode;
 pub mod params;
+pub mod simulate;
+pub mod stability;
 
 pub use friction::{Friction, FrictionLaw, SignModel};
 pub use model::{ContactModel, FullModel, Observables, Regularised, RigidContactModel};

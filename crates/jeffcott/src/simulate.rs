@@ -1,0 +1,523 @@
+//! One simulation of either model: integration with contact, lift-off and stick events,
+//! a sampled trajectory, solver statistics, and the classified motion.
+
+use crate::model::{ContactModel, FullModel, Observables, Regularised, RigidContactModel};
+use crate::motion::{classify, Motion, MotionStats};
+use crate::ode::{
+    dop853::Dop853, integrate_observed, rosenbrock::Rodas, Direction, Event, EventAction, Method,
+    Options, OutputTimes, Sample, SolverError, Stats, Stepper, Termination,
+};
+use crate::params::{ParamError, Params};
+use crate::SignModel;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Which model to integrate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    /// The full 6-state model with a compliant stator.
+    Full,
+    /// The 4-state rigid-contact model.
+    Rigid,
+}
+
+impl ModelKind {
+    /// Number of states.
+    pub fn dim(&self) -> usize {
+        match self {
+            ModelKind::Full => 6,
+            ModelKind::Rigid => 4,
+        }
+    }
+}
+
+/// Which integrator to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MethodChoice {
+    /// Rodas when the regularised friction is stiff (`delta_f v_scale >= 1e3`, i.e. the
+    /// regularisation is narrower than 1e-3 in `v_rel`), DOP853 otherwise.
+    Auto,
+    /// DOP853.
+    Dop853,
+    /// Rodas.
+    Rodas,
+}
+
+impl MethodChoice {
+    /// The method this choice resolves to for the given parameters.
+    pub fn resolve(&self, p: &Params) -> Method {
+        match self {
+            MethodChoice::Dop853 => Method::Dop853,
+            MethodChoice::Rodas => Method::Rodas,
+            MethodChoice::Auto => match p.friction.sign {
+                SignModel::Regularised { delta_f } if delta_f * p.v_scale >= 1e3 => Method::Rodas,
+                _ => Method::Dop853,
+            },
+        }
+    }
+}
+
+/// What to simulate.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SimulationSpec {
+    /// The model.
+    pub model: ModelKind,
+    /// Its parameters.
+    pub params: Params,
+    /// Initial state (`[x, y, theta, x', y', theta']` or `[gamma, theta, gamma', theta']`).
+    pub state: Vec<f64>,
+    /// End time.
+    pub t_end: f64,
+    /// Time discarded before statistics and output.
+    pub transient: f64,
+    /// Output interval of the trajectory.
+    pub output_dt: f64,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Integrator.
+    pub method: MethodChoice,
+    /// `|v_rel|` below which contact counts as stick (non-dimensional).
+    pub stick_tol: f64,
+    /// Step limit.
+    pub max_steps: u64,
+}
+
+impl SimulationSpec {
+    /// Defaults around the given model, parameters and initial state: `t_end = 200`,
+    /// transient 100, output every 0.01, rtol 1e-8, atol 1e-10, automatic method,
+    /// stick tolerance 1e-4.
+    pub fn new(model: ModelKind, params: Params, state: Vec<f64>) -> Self {
+        SimulationSpec {
+            model,
+            params,
+            state,
+            t_end: 200.0,
+            transient: 100.0,
+            output_dt: 0.01,
+            rtol: 1e-8,
+            atol: 1e-10,
+            method: MethodChoice::Auto,
+            stick_tol: 1e-4,
+            max_steps: 50_000_000,
+        }
+    }
+}
+
+/// Why a simulation could not be done.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimError {
+    /// A model parameter is out of range.
+    Param(ParamError),
+    /// A simulation setting is out of range: its name and the valid range.
+    Setting {
+        /// The setting (`t_end`, `state`, ...).
+        name: &'static str,
+        /// What is wrong and what is valid.
+        message: String,
+    },
+    /// The integrator failed.
+    Solver(SolverError),
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimError::Param(e) => write!(f, "{e}"),
+            SimError::Setting { name, message } => write!(f, "invalid {name}: {message}"),
+            SimError::Solver(e) => write!(f, "integration failed: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+impl From<ParamError> for SimError {
+    fn from(e: ParamError) -> Self {
+        SimError::Param(e)
+    }
+}
+
+impl From<SolverError> for SimError {
+    fn from(e: SolverError) -> Self {
+        SimError::Solver(e)
+    }
+}
+
+/// A located event of a simulation.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NamedEvent {
+    /// `contact-onset`, `contact-loss`, `lift-off`, `stick-entry` or `stick-exit`.
+    pub name: &'static str,
+    /// Time.
+    pub t: f64,
+}
+
+/// The result of a simulation.
+#[derive(Clone, Debug, Serialize)]
+pub struct Simulation {
+    /// The method used.
+    pub method: Method,
+    /// Output times (after the transient).
+    pub t: Vec<f64>,
+    /// States at the output times.
+    pub states: Vec<Vec<f64>>,
+    /// Observables at the output times.
+    pub observables: Vec<Observables>,
+    /// Every located event, transient included.
+    pub events: Vec<NamedEvent>,
+    /// Solver work.
+    pub solver: Stats,
+    /// Statistics after the transient.
+    pub statistics: MotionStats,
+    /// The classified motion.
+    pub motion: Motion,
+    /// Time reached (less than `t_end` when the rigid model lifted off).
+    pub t_final: f64,
+}
+
+fn setting(name: &'static str, message: String) -> SimError {
+    SimError::Setting { name, message }
+}
+
+/// Check the settings of a simulation.
+pub fn validate(spec: &SimulationSpec) -> Result<(), SimError> {
+    spec.params.validate()?;
+    let n = spec.model.dim();
+    if spec.state.len() != n {
+        return Err(setting(
+            "state",
+            format!(
+                "the {} model needs {n} values, got {}",
+                model_name(spec.model),
+                spec.state.len()
+            ),
+        ));
+    }
+    if let Some(v) = spec.state.iter().find(|v| !v.is_finite()) {
+        return Err(setting("state", format!("values must be finite, got {v}")));
+    }
+    if !(spec.t_end.is_finite() && spec.t_end > 0.0) {
+        return Err(setting(
+            "t_end",
+            format!("must be finite and > 0, got {}", spec.t_end),
+        ));
+    }
+    if !(spec.transient.is_finite() && spec.transient >= 0.0 && spec.transient < spec.t_end) {
+        return Err(setting(
+            "transient",
+            format!(
+                "must be in [0, t_end) = [0, {}), got {}",
+                spec.t_end, spec.transient
+            ),
+        ));
+    }
+    if !(spec.output_dt.is_finite() && spec.output_dt > 0.0) {
+        return Err(setting(
+            "output_dt",
+            format!("must be finite and > 0, got {}", spec.output_dt),
+        ));
+    }
+    let rows = (spec.t_end - spec.transient) / spec.output_dt;
+    if rows > 5e7 {
+        return Err(setting(
+            "output_dt",
+            format!("gives {rows:.0} output rows; at most 5e7 (make it larger)"),
+        ));
+    }
+    if !(spec.rtol.is_finite() && spec.rtol > 0.0 && spec.rtol < 1.0) {
+        return Err(setting(
+            "rtol",
+            format!("must be in (0, 1), got {}", spec.rtol),
+        ));
+    }
+    if !(spec.atol.is_finite() && spec.atol > 0.0) {
+        return Err(setting(
+            "atol",
+            format!("must be finite and > 0, got {}", spec.atol),
+        ));
+    }
+    if !(spec.stick_tol.is_finite() && spec.stick_tol > 0.0) {
+        return Err(setting(
+            "stick_tol",
+            format!("must be finite and > 0, got {}", spec.stick_tol),
+        ));
+    }
+    if let SignModel::Exact = spec.params.friction.sign {
+        return Err(setting(
+            "friction_mode",
+            "the exact set-valued friction mode is not available for simulate yet; use regularised"
+                .into(),
+        ));
+    }
+    Ok(())
+}
+
+fn model_name(m: ModelKind) -> &'static str {
+    match m {
+        ModelKind::Full => "full",
+        ModelKind::Rigid => "rigid",
+    }
+}
+
+/// Run a simulation.
+pub fn simulate(spec: &SimulationSpec) -> Result<Simulation, SimError> {
+    validate(spec)?;
+    match spec.model {
+        ModelKind::Full => run(&FullModel::new(spec.params)?, spec),
+        ModelKind::Rigid => run(&RigidContactModel::new(spec.params)?, spec),
+    }
+}
+
+fn run<M: ContactModel>(model: &M, spec: &SimulationSpec) -> Result<Simulation, SimError> {
+    let method = spec.method.resolve(&spec.params);
+    match method {
+        Method::Dop853 => run_with(model, spec, &mut Dop853::new(), method),
+        Method::Rodas => run_with(model, spec, &mut Rodas::new(), method),
+    }
+}
+
+/// Statistics sampling interval: fine enough to unwrap the polar angle
+/// (`|gamma'| dt < 1/4`, with `|gamma'|` bounded by `(R/delta + 1) Omega + 5`).
+fn stats_dt(spec: &SimulationSpec) -> (f64, usize) {
+    let p = &spec.params;
+    let max_dt = 0.25 / ((p.r_over_delta + 1.0) * p.omega + 5.0);
+    let m = (spec.output_dt / max_dt).ceil().max(1.0) as usize;
+    (spec.output_dt / m as f64, m)
+}
+
+struct Accumulator {
+    t_last: f64,
+    in_contact: bool,
+    sticking: bool,
+    contact_time: f64,
+    stick_time: f64,
+    gamma_prev: f64,
+    gamma_unwrapped: f64,
+    gamma_start: Option<f64>,
+    rho_min: f64,
+    rho_max: f64,
+    f_n_min: f64,
+    f_n_max: f64,
+    onsets: u64,
+    stick_entries: u64,
+}
+
+fn run_with<M: ContactModel, S: Stepper>(
+    model: &M,
+    spec: &SimulationSpec,
+    stepper: &mut S,
+    method: Method,
+) -> Result<Simulation, SimError> {
+    let sys = Regularised::new(model);
+    let p = *model.params();
+    let (dt, every) = stats_dt(spec);
+    let t_a = spec.transient;
+    let k0 = (t_a / dt).ceil() as usize;
+    let k1 = (spec.t_end / dt).floor() as usize;
+    let mut times: Vec<f64> = (k0..=k1).map(|k| k as f64 * dt).collect();
+    if times.first() != Some(&t_a) {
+        times.insert(0, t_a);
+    }
+    let stick_tol = spec.stick_tol;
+    let rigid = model.dim() == 4;
+    let mut events: Vec<Event<'_>> = Vec::new();
+    let mut names: Vec<&'static str> = Vec::new();
+    if !rigid {
+        events.push(
+            Event::new("contact-onset", Direction::Rising, |_, y: &[f64]| {
+                y[0].hypot(y[1]) - 1.0
+            })
+            .with_action(EventAction::Restart),
+        );
+        names.push("contact-onset");
+        events.push(
+            Event::new("contact-loss", Direction::Falling, |_, y: &[f64]| {
+                y[0].hypot(y[1]) - 1.0
+            })
+            .with_action(EventAction::Restart),
+        );
+        names.push("contact-loss");
+    } else {
+        let sysr = &sys;
+        events.push(
+            Event::new("lift-off", Direction::Falling, move |t, y: &[f64]| {
+                let mut dy = [0.0; 4];
+                let mu = sysr.model.params().mu_at(sysr.model.v_rel(y));
+                sysr.model.rhs_mu(t, y, mu, &mut dy)
+            })
+            .with_action(EventAction::Stop),
+        );
+        names.push("lift-off");
+    }
+    let stick_g = |_: f64, y: &[f64]| model.v_rel(y).abs() - stick_tol;
+    events.push(Event::new("stick-entry", Direction::Falling, stick_g));
+    names.push("stick-entry");
+    events.push(Event::new("stick-exit", Direction::Rising, stick_g));
+    names.push("stick-exit");
+    let idx = |name: &str| names.iter().position(|n| *n == name);
+    let (i_on, i_off, i_se, i_sx) = (
+        idx("contact-onset"),
+        idx("contact-loss"),
+        idx("stick-entry"),
+        idx("stick-exit"),
+    );
+
+    let y0 = &spec.state;
+    if rigid {
+        let mut dy = [0.0; 4];
+        let f_n = model.rhs_mu(0.0, y0, p.mu_at(model.v_rel(y0)), &mut dy);
+        if f_n < 0.0 {
+            return Err(setting(
+                "state",
+                format!("the rigid-contact model needs F_n >= 0 at the start; this state gives F_n = {f_n:.6e}"),
+            ));
+        }
+    }
+    let mut acc = Accumulator {
+        t_last: t_a,
+        in_contact: model.in_contact(y0),
+        sticking: model.v_rel(y0).abs() < stick_tol,
+        contact_time: 0.0,
+        stick_time: 0.0,
+        gamma_prev: 0.0,
+        gamma_unwrapped: 0.0,
+        gamma_start: None,
+        rho_min: f64::INFINITY,
+        rho_max: f64::NEG_INFINITY,
+        f_n_min: f64::INFINITY,
+        f_n_max: f64::NEG_INFINITY,
+        onsets: 0,
+        stick_entries: 0,
+    };
+    let mut out_t = Vec::new();
+    let mut out_y = Vec::new();
+    let mut out_obs = Vec::new();
+    let mut all_events = Vec::new();
+    let mut sample_count = 0usize;
+    let mut observer = |s: Sample<'_>| {
+        let in_window = s.t >= t_a;
+        if in_window {
+            let span = s.t - acc.t_last;
+            if span > 0.0 {
+                if acc.in_contact {
+                    acc.contact_time += span;
+                    if acc.sticking {
+                        acc.stick_time += span;
+                    }
+                }
+                acc.t_last = s.t;
+            }
+        }
+        if let Some(i) = s.event {
+            all_events.push(NamedEvent {
+                name: names[i],
+                t: s.t,
+            });
+            let e = Some(i);
+            if e == i_on {
+                acc.in_contact = true;
+                acc.onsets += in_window as u64;
+            } else if e == i_off {
+                acc.in_contact = false;
+            } else if e == i_se {
+                acc.sticking = true;
+                acc.stick_entries += in_window as u64;
+            } else if e == i_sx {
+                acc.sticking = false;
+            }
+            return;
+        }
+        if !in_window {
+            return;
+        }
+        let obs = model.observables(s.t, s.y);
+        let g = model.gamma(s.y);
+        match acc.gamma_start {
+            None => {
+                acc.gamma_start = Some(g);
+                acc.gamma_unwrapped = g;
+            }
+            Some(_) => {
+                let mut d = g - acc.gamma_prev;
+                if !rigid {
+                    d = (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                        - std::f64::consts::PI;
+                }
+                acc.gamma_unwrapped += d;
+            }
+        }
+        acc.gamma_prev = g;
+        acc.rho_min = acc.rho_min.min(obs.rho);
+        acc.rho_max = acc.rho_max.max(obs.rho);
+        acc.f_n_min = acc.f_n_min.min(obs.f_n);
+        acc.f_n_max = acc.f_n_max.max(obs.f_n);
+        if sample_count % every == 0 {
+            out_t.push(s.t);
+            out_y.push(s.y.to_vec());
+            out_obs.push(obs);
+        }
+        sample_count += 1;
+    };
+    let opts = Options {
+        rtol: spec.rtol,
+        atol: spec.atol,
+        max_steps: spec.max_steps,
+        ..Options::default()
+    };
+    let sol = integrate_observed(
+        stepper,
+        &sys,
+        0.0,
+        y0,
+        spec.t_end,
+        &opts,
+        &OutputTimes::Times(times),
+        &events,
+        &mut observer,
+    )?;
+    let lifted = rigid && sol.termination != Termination::Completed;
+    let t_b = sol.t_final.max(t_a);
+    let span = t_b - t_a;
+    let mean_gamma_dot = match acc.gamma_start {
+        Some(g0) if span > 0.0 => (acc.gamma_unwrapped - g0) / span,
+        _ => f64::NAN,
+    };
+    let frac = |x: f64| {
+        if span > 0.0 {
+            (x / span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
+    };
+    let statistics = MotionStats {
+        t_start: t_a,
+        t_end: t_b,
+        contact_fraction: frac(acc.contact_time),
+        stick_fraction: frac(acc.stick_time),
+        mean_gamma_dot,
+        whirl_ratio: (p.omega > 0.0 && mean_gamma_dot.is_finite())
+            .then(|| mean_gamma_dot / p.omega),
+        rho_min: acc.rho_min,
+        rho_max: acc.rho_max,
+        f_n_min: acc.f_n_min,
+        f_n_max: acc.f_n_max,
+        contact_onsets: acc.onsets,
+        stick_entries: acc.stick_entries,
+    };
+    let motion = classify(&statistics, p.r_over_delta, lifted);
+    Ok(Simulation {
+        method,
+        t: out_t,
+        states: out_y,
+        observables: out_obs,
+        events: all_events,
+        solver: sol.stats,
+        statistics,
+        motion,
+        t_final: sol.t_final,
+    })
+}
