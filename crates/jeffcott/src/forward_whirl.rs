@@ -32,9 +32,12 @@ pub fn forward_slip_speed(p: &Params) -> f64 {
     p.omega * (p.r_over_delta + 1.0)
 }
 
-/// The friction coefficient in steady forward whirl (the law at the forward slip speed).
+/// The friction coefficient in steady forward whirl: the law at the forward slip speed,
+/// with the parameters' own treatment of the sign (regularised: `1 - O(1/(delta_f v))` of
+/// the exact value), so that the states below are exact equilibria of the models as
+/// configured.
 pub fn forward_mu(p: &Params) -> f64 {
-    p.friction.law.mu_slip(p.v_scale * forward_slip_speed(p))
+    p.mu_at(forward_slip_speed(p))
 }
 
 /// Eq. (24): the argument `A` of the arcsine; forward whirl exists where `|A| < 1`, with a
