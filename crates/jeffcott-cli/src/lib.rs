@@ -1,0 +1,4 @@
+//! Library part of the `jeffcott` command line: figure output and (later)
+//! the subcommands.
+
+pub mod plot;
