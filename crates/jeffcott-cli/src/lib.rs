@@ -1,4 +1,7 @@
-//! Library part of the `jeffcott` command line: figure output and (later)
-//! the subcommands.
+//! The command line's modules, a library so that tests can reach them: figure output,
+//! option parsing, file writers and one module per subcommand.
 
+pub mod output;
+pub mod params_args;
 pub mod plot;
+pub mod simulate_cmd;

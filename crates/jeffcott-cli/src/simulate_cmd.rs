@@ -1,0 +1,343 @@
+//! `jeffcott simulate`: one simulation, its trajectory, summary and pictures.
+
+use crate::output::{csv_bytes, ensure_dir, write_atomic};
+use crate::params_args::{build_params, params_json, read_config, ParamArgs, ParamConfig};
+use crate::plot::{self, save_figure, Circle, Figure, Panel, Series};
+use clap::{Args, ValueEnum};
+use jeffcott::simulate::{simulate, MethodChoice, ModelKind, Simulation, SimulationSpec};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Model names on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelArg {
+    /// The full 6-state model with a compliant stator.
+    Full,
+    /// The 4-state rigid-contact model.
+    Rigid,
+}
+
+/// Integrator names on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MethodArg {
+    /// Rodas for stiff regularised friction, DOP853 otherwise.
+    Auto,
+    /// Explicit DOP853.
+    Dop853,
+    /// Stiff Rosenbrock (Rodas).
+    Rodas,
+}
+
+/// Options of `jeffcott simulate`.
+#[derive(Args, Clone, Debug)]
+pub struct SimulateArgs {
+    /// TOML config file with any of these settings (options override it)
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Model [default full]
+    #[arg(long, value_enum)]
+    pub model: Option<ModelArg>,
+    /// Initial state, comma separated: full x,y,theta,x',y',theta'; rigid gamma,theta,gamma',theta'
+    /// [default full 1.001,0,0,0,-20,0; rigid 0,0,-6.6,0]
+    #[arg(long, allow_hyphen_values = true, value_delimiter = ',')]
+    pub state: Option<Vec<f64>>,
+    /// End time tau_end [default 200]
+    #[arg(long = "t-end")]
+    pub t_end: Option<f64>,
+    /// Time discarded before output and statistics [default t_end/2]
+    #[arg(long)]
+    pub transient: Option<f64>,
+    /// Output interval of trajectory.csv [default 0.01]
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Relative tolerance [default 1e-8]
+    #[arg(long)]
+    pub rtol: Option<f64>,
+    /// Absolute tolerance [default 1e-10]
+    #[arg(long)]
+    pub atol: Option<f64>,
+    /// Integrator [default auto]
+    #[arg(long, value_enum)]
+    pub method: Option<MethodArg>,
+    /// |v_rel| below which contact counts as stick [default 1e-4]
+    #[arg(long = "stick-tol")]
+    pub stick_tol: Option<f64>,
+    /// Output directory
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the summary JSON to stdout
+    #[arg(long)]
+    pub json: bool,
+    /// Skip the pictures
+    #[arg(long = "no-plots")]
+    pub no_plots: bool,
+    #[command(flatten)]
+    pub params: ParamArgs,
+}
+
+/// The config file of `simulate`: parameter keys plus these.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SimulateConfig {
+    model: Option<ModelArg>,
+    state: Option<Vec<f64>>,
+    t_end: Option<f64>,
+    transient: Option<f64>,
+    dt: Option<f64>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    method: Option<MethodArg>,
+    stick_tol: Option<f64>,
+    #[serde(flatten)]
+    params: ParamConfig,
+}
+
+/// Build the simulation from options and config.
+pub fn spec_from_args(a: &SimulateArgs) -> Result<SimulationSpec, String> {
+    let cfg: SimulateConfig = match &a.config {
+        Some(path) => read_config(path)?,
+        None => SimulateConfig::default(),
+    };
+    let params = build_params(&a.params, Some(&cfg.params))?;
+    let model = match a.model.or(cfg.model).unwrap_or(ModelArg::Full) {
+        ModelArg::Full => ModelKind::Full,
+        ModelArg::Rigid => ModelKind::Rigid,
+    };
+    let state = a
+        .state
+        .clone()
+        .or(cfg.state)
+        .unwrap_or_else(|| match model {
+            ModelKind::Full => vec![1.001, 0.0, 0.0, 0.0, -20.0, 0.0],
+            ModelKind::Rigid => vec![0.0, 0.0, -6.6, 0.0],
+        });
+    let mut spec = SimulationSpec::new(model, params, state);
+    spec.t_end = a.t_end.or(cfg.t_end).unwrap_or(200.0);
+    spec.transient = a.transient.or(cfg.transient).unwrap_or(spec.t_end / 2.0);
+    spec.output_dt = a.dt.or(cfg.dt).unwrap_or(0.01);
+    spec.rtol = a.rtol.or(cfg.rtol).unwrap_or(1e-8);
+    spec.atol = a.atol.or(cfg.atol).unwrap_or(1e-10);
+    spec.stick_tol = a.stick_tol.or(cfg.stick_tol).unwrap_or(1e-4);
+    spec.method = match a.method.or(cfg.method).unwrap_or(MethodArg::Auto) {
+        MethodArg::Auto => MethodChoice::Auto,
+        MethodArg::Dop853 => MethodChoice::Dop853,
+        MethodArg::Rodas => MethodChoice::Rodas,
+    };
+    jeffcott::simulate::validate(&spec).map_err(|e| e.to_string())?;
+    Ok(spec)
+}
+
+/// The summary object written to summary.json.
+pub fn summary_json(spec: &SimulationSpec, sim: &Simulation, wall: f64) -> serde_json::Value {
+    let s = &sim.statistics;
+    let mut counts = std::collections::BTreeMap::<&str, u64>::new();
+    for e in &sim.events {
+        *counts.entry(e.name).or_default() += 1;
+    }
+    serde_json::json!({
+        "model": match spec.model { ModelKind::Full => "full", ModelKind::Rigid => "rigid" },
+        "parameters": params_json(&spec.params),
+        "initial_state": spec.state,
+        "t_end": spec.t_end,
+        "t_final": sim.t_final,
+        "transient": spec.transient,
+        "output_dt": spec.output_dt,
+        "rtol": spec.rtol,
+        "atol": spec.atol,
+        "stick_tol": spec.stick_tol,
+        "solver": {
+            "method": sim.method,
+            "steps": sim.solver.steps,
+            "rejected": sim.solver.rejected,
+            "rhs_evals": sim.solver.rhs_evals,
+            "jac_evals": sim.solver.jac_evals,
+            "lu_decomps": sim.solver.lu_decomps,
+            "wall_time_s": wall,
+        },
+        "motion": sim.motion.name(),
+        "whirl_ratio": s.whirl_ratio,
+        "contact_fraction": s.contact_fraction,
+        "stick_fraction": s.stick_fraction,
+        "statistics": s,
+        "events": counts,
+    })
+}
+
+fn unwrap_angles(a: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut out: Vec<f64> = Vec::new();
+    for v in a {
+        match out.last() {
+            None => out.push(v),
+            Some(&prev) => {
+                let d = (v - prev + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                    - std::f64::consts::PI;
+                out.push(prev + d);
+            }
+        }
+    }
+    out
+}
+
+/// Write trajectory.csv.
+fn write_trajectory(spec: &SimulationSpec, sim: &Simulation, dir: &Path) -> Result<(), String> {
+    let bytes = match spec.model {
+        ModelKind::Full => csv_bytes(
+            &[
+                "tau",
+                "x",
+                "y",
+                "theta",
+                "dx",
+                "dy",
+                "dtheta",
+                "rho",
+                "gamma_dot",
+                "v_rel",
+                "f_n",
+            ],
+            sim.t
+                .iter()
+                .zip(&sim.states)
+                .zip(&sim.observables)
+                .map(|((t, y), o)| {
+                    let mut row = vec![*t];
+                    row.extend_from_slice(y);
+                    row.extend_from_slice(&[o.rho, o.gamma_dot, o.v_rel, o.f_n]);
+                    row
+                }),
+        )?,
+        ModelKind::Rigid => csv_bytes(
+            &[
+                "tau",
+                "x",
+                "y",
+                "theta",
+                "dtheta",
+                "gamma",
+                "gamma_dot",
+                "rho",
+                "v_rel",
+                "f_n",
+            ],
+            sim.t
+                .iter()
+                .zip(&sim.states)
+                .zip(&sim.observables)
+                .map(|((t, y), o)| {
+                    vec![
+                        *t,
+                        y[0].cos(),
+                        y[0].sin(),
+                        y[1],
+                        y[3],
+                        y[0],
+                        y[2],
+                        1.0,
+                        o.v_rel,
+                        o.f_n,
+                    ]
+                }),
+        )?,
+    };
+    write_atomic(&dir.join("trajectory.csv"), &bytes)
+}
+
+fn write_plots(spec: &SimulationSpec, sim: &Simulation, dir: &Path) -> Result<(), String> {
+    let (x, y, gamma): (Vec<f64>, Vec<f64>, Vec<f64>) = match spec.model {
+        ModelKind::Full => (
+            sim.states.iter().map(|s| s[0]).collect(),
+            sim.states.iter().map(|s| s[1]).collect(),
+            unwrap_angles(sim.states.iter().map(|s| s[1].atan2(s[0]))),
+        ),
+        ModelKind::Rigid => (
+            sim.states.iter().map(|s| s[0].cos()).collect(),
+            sim.states.iter().map(|s| s[0].sin()).collect(),
+            sim.states.iter().map(|s| s[0]).collect(),
+        ),
+    };
+    let p = &spec.params;
+    let title = format!(
+        "{} model, {}, μ₀ = {}, Ω = {}: {}",
+        match spec.model {
+            ModelKind::Full => "full",
+            ModelKind::Rigid => "rigid-contact",
+        },
+        match p.friction.law {
+            jeffcott::FrictionLaw::Coulomb { .. } => "Coulomb",
+            _ => "cubic",
+        },
+        p.mu_o(),
+        p.omega,
+        sim.motion.name()
+    );
+    let t = &sim.t;
+    let mut orbit = Panel::new("Rotor centre in the stator", "x / δ", "y / δ");
+    orbit.equal_aspect = true;
+    orbit
+        .series
+        .push(Series::line("orbit", x.clone(), y.clone()));
+    orbit
+        .circles
+        .push(Circle::dashed(0.0, 0.0, 1.0, "clearance ρ = 1"));
+    let mut disp = Panel::new("Lateral displacements", "τ", "x / δ, y / δ");
+    disp.series.push(Series::line("x", t.clone(), x));
+    disp.series.push(Series::line("y", t.clone(), y));
+    let mut angle = Panel::new("Polar angle (unwrapped)", "τ", "γ (rad)");
+    angle.series.push(Series::line("γ", t.clone(), gamma));
+    let err = |e: plot::PlotError| e.to_string();
+    for (stem, panel, size) in [
+        ("orbit", orbit, (900, 900)),
+        ("displacements", disp, (1200, 600)),
+        ("gamma", angle, (1200, 600)),
+    ] {
+        let fig = Figure {
+            title: title.clone(),
+            panels: vec![panel],
+            layout: (1, 1),
+            size,
+        };
+        save_figure(&fig, &dir.join(stem)).map_err(err)?;
+    }
+    Ok(())
+}
+
+/// Run the subcommand.
+pub fn run(a: &SimulateArgs) -> Result<(), String> {
+    let spec = spec_from_args(a)?;
+    let start = Instant::now();
+    let sim = simulate(&spec).map_err(|e| e.to_string())?;
+    let wall = start.elapsed().as_secs_f64();
+    let summary = summary_json(&spec, &sim, wall);
+    if let Some(dir) = &a.out {
+        ensure_dir(dir)?;
+        write_trajectory(&spec, &sim, dir)?;
+        let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
+        write_atomic(&dir.join("summary.json"), text.as_bytes())?;
+        if !a.no_plots {
+            write_plots(&spec, &sim, dir)?;
+        }
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?
+        );
+    } else {
+        let s = &sim.statistics;
+        eprintln!(
+            "motion {} (contact fraction {:.4}, whirl ratio {}, stick fraction {:.4}); {} steps, {} rejected, {} rhs evaluations, {:.3} s",
+            sim.motion.name(),
+            s.contact_fraction,
+            s.whirl_ratio.map(|w| format!("{w:.4}")).unwrap_or("n/a".into()),
+            s.stick_fraction,
+            sim.solver.steps,
+            sim.solver.rejected,
+            sim.solver.rhs_evals,
+            wall
+        );
+    }
+    Ok(())
+}
