@@ -17,7 +17,7 @@ use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use plotters::coord::ranged1d::{Ranged, ValueFormatter};
+use plotters::coord::ranged1d::Ranged;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
@@ -765,7 +765,59 @@ fn tick_counts(w: u32, h: u32, m: Metrics) -> (usize, usize) {
     )
 }
 
-/// Width in pixels of the widest tick label plotters will print for `r`.
+/// How tick values are printed: fixed or scientific, with a number of decimals.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum TickFormat {
+    Fixed(usize),
+    Sci(usize),
+}
+
+/// Prints a tick value, with a true minus sign and without "-0".
+fn format_tick(v: f64, f: TickFormat) -> String {
+    let s = match f {
+        TickFormat::Fixed(d) => format!("{v:.d$}"),
+        TickFormat::Sci(d) => format!("{v:.d$e}"),
+    };
+    let s = match s.strip_prefix('-') {
+        Some(rest) if rest.parse::<f64>() == Ok(0.0) => rest.to_string(),
+        _ => s,
+    };
+    s.replace('-', "\u{2212}")
+}
+
+/// The tick values plotters draws for range `r` when asked for `n` labels.
+fn tick_values(r: (f64, f64), n: usize) -> Vec<f64> {
+    RangedCoordf64::from(r.0..r.1).key_points(n)
+}
+
+/// The shortest format that prints every tick value of `r` accurately;
+/// scientific for magnitudes of 10⁵ and above or below 10⁻³.
+fn tick_format(r: (f64, f64), n: usize) -> TickFormat {
+    let ticks = tick_values(r, n);
+    let max = ticks.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let sci = max >= 1e5 || (max > 0.0 && max < 1e-3);
+    let tol = 1e-6 * (r.1 - r.0).abs() / n.max(1) as f64;
+    let make = |d| {
+        if sci {
+            TickFormat::Sci(d)
+        } else {
+            TickFormat::Fixed(d)
+        }
+    };
+    (0..=10)
+        .map(make)
+        .find(|&f| {
+            ticks.iter().all(|&v| {
+                format_tick(v, f)
+                    .replace('\u{2212}', "-")
+                    .parse::<f64>()
+                    .is_ok_and(|p| (p - v).abs() <= tol)
+            })
+        })
+        .unwrap_or(make(10))
+}
+
+/// Width in pixels of the widest tick label drawn for `r`.
 fn tick_label_width<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     r: (f64, f64),
@@ -773,10 +825,10 @@ fn tick_label_width<DB: DrawingBackend>(
     m: Metrics,
 ) -> Result<u32, DrawingAreaErrorKind<DB::ErrorType>> {
     let style = text(m.tick());
+    let f = tick_format(r, n);
     let mut w = 0;
-    for v in RangedCoordf64::from(r.0..r.1).key_points(n) {
-        let label = <RangedCoordf64 as ValueFormatter<f64>>::format(&v);
-        w = w.max(area.estimate_text_size(&label, &style)?.0);
+    for v in tick_values(r, n) {
+        w = w.max(area.estimate_text_size(&format_tick(v, f), &style)?.0);
     }
     Ok(w)
 }
@@ -823,6 +875,14 @@ fn configure_mesh<DB: DrawingBackend>(
 ) -> DrawResult<DB> {
     let (pw, ph) = chart.plotting_area().dim_in_pixel();
     let (nx, ny) = tick_counts(pw, ph, m);
+    let (xr, yr) = {
+        let area = chart.plotting_area();
+        (area.get_x_range(), area.get_y_range())
+    };
+    let fx = tick_format((xr.start, xr.end), nx);
+    let fy = tick_format((yr.start, yr.end), ny);
+    let x_fmt = move |v: &f64| format_tick(*v, fx);
+    let y_fmt = move |v: &f64| format_tick(*v, fy);
     let grid_style = if grid {
         ShapeStyle::from(&GRID_COLOR).stroke_width(1)
     } else {
@@ -839,6 +899,8 @@ fn configure_mesh<DB: DrawingBackend>(
         .light_line_style(TRANSPARENT)
         .x_labels(nx)
         .y_labels(ny)
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt)
         .draw()
 }
 
@@ -994,6 +1056,9 @@ fn draw_panel<DB: DrawingBackend>(
 
     for c in &panel.circles {
         let (cx, cy) = circle_points(c);
+        if cx.is_empty() {
+            continue;
+        }
         let mark = if c.dashed { Mark::Dashed } else { Mark::Line };
         draw_series(
             &mut chart,
@@ -1024,6 +1089,9 @@ fn draw_panel<DB: DrawingBackend>(
         legend.push(&s.label);
     }
     for (x, label) in &panel.vlines {
+        if !(x.is_finite() && *x >= xr.0 && *x <= xr.1) {
+            continue;
+        }
         let color = if panel.vlines.len() == 1 {
             CIRCLE_COLOR
         } else {
@@ -1362,6 +1430,21 @@ mod tests {
         let uy = (yr.1 - yr.0) / 200.0;
         assert!((ux - uy).abs() < 1e-12);
         assert!(xr.0 <= -1.0 && xr.1 >= 1.0 && yr.0 <= -1.0 && yr.1 >= 1.0);
+    }
+
+    #[test]
+    fn tick_labels_are_short_and_exact() {
+        assert_eq!(format_tick(-0.0001, TickFormat::Fixed(1)), "0.0");
+        assert_eq!(format_tick(-1.5, TickFormat::Fixed(1)), "\u{2212}1.5");
+        assert_eq!(tick_format((0.0, 20.0), 5), TickFormat::Fixed(0));
+        assert_eq!(tick_format((-1.0, 1.0), 5), TickFormat::Fixed(1));
+        assert_eq!(tick_format((0.0, 0.4), 5), TickFormat::Fixed(1));
+        assert!(matches!(tick_format((0.0, 1e8), 5), TickFormat::Sci(_)));
+        assert!(matches!(tick_format((0.0, 1e-5), 5), TickFormat::Sci(_)));
+        let f = tick_format((-1e307, 1e307), 5);
+        assert!(tick_values((-1e307, 1e307), 5)
+            .iter()
+            .all(|&v| format_tick(v, f).len() < 12));
     }
 
     #[test]

@@ -1,0 +1,350 @@
+//! Writes real figures to a temporary directory and inspects the files.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use jeffcott_cli::plot::{
+    save_figure, save_region_map, Circle, Figure, Panel, PlotError, RegionMap, Series,
+};
+
+/// A fresh temporary directory, or `$JEFFCOTT_PLOT_TEST_DIR/<name>` if that
+/// is set, to keep the pictures for looking at them.
+fn out_dir(name: &str) -> (Option<tempfile::TempDir>, PathBuf) {
+    match std::env::var_os("JEFFCOTT_PLOT_TEST_DIR") {
+        Some(d) => {
+            let p = PathBuf::from(d).join(name);
+            std::fs::create_dir_all(&p).unwrap();
+            (None, p)
+        }
+        None => {
+            let t = tempfile::tempdir().unwrap();
+            let p = t.path().to_path_buf();
+            (Some(t), p)
+        }
+    }
+}
+
+fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| a + (b - a) * i as f64 / (n.max(2) - 1) as f64)
+        .collect()
+}
+
+fn orbit_figure() -> Figure {
+    let tau = linspace(0.0, 20.0, 2000);
+    let x: Vec<f64> = tau.iter().map(|t| 1.2 * (2.0 * t).cos()).collect();
+    let y: Vec<f64> = tau.iter().map(|t| 0.8 * (2.0 * t).sin()).collect();
+    let gamma: Vec<f64> = tau
+        .iter()
+        .map(|t| (2.0 * t).rem_euclid(std::f64::consts::TAU))
+        .collect();
+
+    let mut orbit = Panel::new("Orbit", "x", "y");
+    orbit.equal_aspect = true;
+    orbit
+        .circles
+        .push(Circle::dashed(0.0, 0.0, 1.0, "clearance ρ = 1"));
+    orbit
+        .series
+        .push(Series::line("rotor centre", x.clone(), y.clone()));
+    let mut px = Panel::new("x(τ)", "τ", "x");
+    px.series.push(Series::line("x", tau.clone(), x));
+    px.vlines.push((4.0, "first contact".into()));
+    let mut py = Panel::new("y(τ)", "τ", "y");
+    py.series.push(Series::line("y", tau.clone(), y));
+    let mut pg = Panel::new("γ(τ)", "τ", "γ");
+    pg.series.push(Series::points("whirl angle γ", tau, gamma));
+    Figure {
+        title: "Test orbit Ω = 2, μ₀ = 0.1".into(),
+        panels: vec![orbit, px, py, pg],
+        layout: (2, 2),
+        size: (1000, 800),
+    }
+}
+
+fn region_map() -> RegionMap {
+    let x = linspace(0.5, 4.0, 60);
+    let y = linspace(0.0, 0.4, 40);
+    let mut cells = Vec::new();
+    for &m in &y {
+        for &o in &x {
+            cells.push(if m < 0.03 * o {
+                0
+            } else if o < 2.5 {
+                1
+            } else {
+                2
+            });
+        }
+    }
+    RegionMap {
+        title: "Regions test".into(),
+        x_label: "Ω".into(),
+        y_label: "μ₀".into(),
+        curves: vec![Series::dashed(
+            "lift-off",
+            x.clone(),
+            x.iter().map(|o| 0.03 * o).collect(),
+        )],
+        x,
+        y,
+        cells,
+        regions: vec![
+            ("no contact".into(), (204, 229, 255)),
+            ("forward whirl".into(), (255, 214, 170)),
+            ("backward whirl".into(), (190, 230, 200)),
+            ("never present".into(), (10, 10, 10)),
+        ],
+        ..RegionMap::default()
+    }
+}
+
+/// Checks the PNG signature, decodes it and returns (width, height, share
+/// of non-white pixels, whether an exact colour occurs).
+fn inspect_png(path: &Path, colour: [u8; 3]) -> (u32, u32, f64, bool) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+    let img = image::load_from_memory(&bytes).unwrap().to_rgb8();
+    let (w, h) = img.dimensions();
+    let mut ink = 0usize;
+    let mut found = false;
+    for p in img.pixels() {
+        if p.0 != [255, 255, 255] {
+            ink += 1;
+        }
+        found |= p.0 == colour;
+    }
+    (w, h, ink as f64 / (w * h) as f64, found)
+}
+
+/// The contents of all `<text>` elements of an SVG, trimmed.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = &t[t.find('>')? + 1..];
+            Some(body[..body.find("</text>")?].trim().to_string())
+        })
+        .collect()
+}
+
+fn paths(stem: &Path) -> [PathBuf; 2] {
+    let s = stem.display().to_string();
+    [format!("{s}.png").into(), format!("{s}.svg").into()]
+}
+
+#[test]
+fn figure_2x2_writes_png_and_svg() {
+    let (_tmp, dir) = out_dir("figure_2x2_writes_png_and_svg");
+    let stem = dir.join("sub/orbit");
+    let written = save_figure(&orbit_figure(), &stem).unwrap();
+    assert_eq!(written, paths(&stem));
+
+    let (w, h, ink, blue) = inspect_png(&written[0], [0, 114, 178]);
+    assert_eq!((w, h), (1000, 800));
+    assert!(ink > 0.02 && ink < 0.6, "ink share {ink}");
+    assert!(blue, "default palette colour missing");
+
+    let svg = std::fs::read_to_string(&written[1]).unwrap();
+    let texts = svg_texts(&svg);
+    assert!(svg.starts_with("<svg"));
+    assert!(svg.contains(r#"font-family="DejaVu Sans""#));
+    for t in [
+        "Test orbit Ω = 2, μ₀ = 0.1",
+        "clearance ρ = 1",
+        "rotor centre",
+        "first contact",
+        "whirl angle γ",
+        "Orbit",
+        "τ",
+    ] {
+        assert!(texts.iter().any(|x| x == t), "SVG lacks text {t:?}");
+    }
+}
+
+#[test]
+fn region_map_writes_cells_and_legend() {
+    let (_tmp, dir) = out_dir("region_map_writes_cells_and_legend");
+    let stem = dir.join("regions");
+    let written = save_region_map(&region_map(), &stem).unwrap();
+    assert_eq!(written, paths(&stem));
+
+    let (w, h, ink, orange) = inspect_png(&written[0], [255, 214, 170]);
+    assert_eq!((w, h), (1000, 750));
+    assert!(ink > 0.3, "ink share {ink}");
+    assert!(orange, "region colour missing");
+
+    let svg = std::fs::read_to_string(&written[1]).unwrap();
+    let texts = svg_texts(&svg);
+    for t in [
+        "Regions test",
+        "no contact",
+        "forward whirl",
+        "backward whirl",
+        "lift-off",
+        "Ω",
+        "μ₀",
+    ] {
+        assert!(texts.iter().any(|x| x == t), "SVG lacks text {t:?}");
+    }
+    assert!(
+        !texts.iter().any(|x| x == "never present"),
+        "absent regions stay out of the legend"
+    );
+}
+
+#[test]
+fn odd_inputs_do_not_panic() {
+    let (_tmp, dir) = out_dir("odd_inputs_do_not_panic");
+    let nan = f64::NAN;
+    let inf = f64::INFINITY;
+    let mut panels = vec![
+        Panel::default(),
+        Panel::new("empty series", "x", "y"),
+        Panel::new("all NaN", "x", "y"),
+        Panel::new("constant", "x", "y"),
+        Panel::new("single point", "x", "y"),
+        Panel::new("degenerate fixed ranges", "x", "y"),
+        Panel::new("huge values", "x", "y"),
+        Panel::new("bad circles", "x", "y"),
+    ];
+    panels[1].series.push(Series::line("none", vec![], vec![]));
+    panels[1]
+        .series
+        .push(Series::points("none", vec![], vec![]));
+    panels[2]
+        .series
+        .push(Series::line("nan", vec![nan; 5], vec![nan; 5]));
+    panels[2].equal_aspect = true;
+    panels[3].series.push(Series::line(
+        "flat",
+        vec![1.0, 2.0, 3.0],
+        vec![0.5, 0.5, 0.5],
+    ));
+    panels[3].series.push(Series::dashed(
+        "mismatched lengths",
+        vec![1.0, 2.0, 3.0],
+        vec![0.5],
+    ));
+    panels[4]
+        .series
+        .push(Series::points("one", vec![2.0], vec![3.0]));
+    panels[4].vlines.push((nan, "nan line".into()));
+    panels[5].x_range = Some((1.0, 1.0));
+    panels[5].y_range = Some((2.0, -2.0));
+    panels[5].series.push(Series::line(
+        "mostly outside",
+        vec![-5.0, 1.0, 5.0, nan, inf, 1.0],
+        vec![0.0, 1.0, 9.0, 1.0, 1.0, -inf],
+    ));
+    panels[6].series.push(Series::line(
+        "1e308",
+        vec![-1e308, 1e308],
+        vec![1e308, -1e308],
+    ));
+    panels[7].equal_aspect = true;
+    panels[7]
+        .circles
+        .push(Circle::solid(0.0, 0.0, -1.0, "r < 0"));
+    panels[7].circles.push(Circle::dashed(nan, 0.0, 1.0, "nan"));
+    let fig = Figure {
+        title: "odd".into(),
+        panels,
+        layout: (0, 3),
+        size: (900, 900),
+    };
+    save_figure(&fig, &dir.join("odd")).unwrap();
+
+    save_figure(&Figure::default(), &dir.join("empty")).unwrap();
+    let tiny = Figure {
+        size: (12, 9),
+        ..orbit_figure()
+    };
+    // A tiny image may fail to lay out, but must not panic.
+    let _ = save_figure(&tiny, &dir.join("tiny"));
+
+    let mut map = RegionMap::default();
+    save_region_map(&map, &dir.join("empty-map")).unwrap();
+    map.x = vec![1.0];
+    map.y = vec![0.0];
+    map.cells = vec![0];
+    map.regions = vec![("only".into(), (200, 200, 200))];
+    map.curves.push(Series::line("nan", vec![nan], vec![nan]));
+    save_region_map(&map, &dir.join("one-cell")).unwrap();
+}
+
+#[test]
+fn invalid_input_is_an_error_naming_the_file() {
+    let (_tmp, dir) = out_dir("invalid_input_is_an_error_naming_the_file");
+    let stem = dir.join("bad");
+    let zero = Figure {
+        size: (0, 100),
+        ..Figure::default()
+    };
+    match save_figure(&zero, &stem) {
+        Err(e @ PlotError::Invalid { .. }) => assert!(e.to_string().contains("bad.png")),
+        other => panic!("expected Invalid, got {other:?}"),
+    }
+
+    let mut map = region_map();
+    map.cells.pop();
+    assert!(matches!(
+        save_region_map(&map, &stem),
+        Err(PlotError::Invalid { .. })
+    ));
+    let mut map = region_map();
+    map.cells[0] = 99;
+    assert!(matches!(
+        save_region_map(&map, &stem),
+        Err(PlotError::Invalid { .. })
+    ));
+
+    // The parent "directory" is a regular file.
+    let file = dir.join("file");
+    std::fs::write(&file, b"x").unwrap();
+    let err = save_figure(&orbit_figure(), &file.join("fig")).unwrap_err();
+    assert!(matches!(err, PlotError::Io { .. }), "{err:?}");
+    assert!(err.to_string().contains("fig.png"), "{err}");
+}
+
+#[test]
+fn stem_with_dots_is_kept_whole() {
+    let (_tmp, dir) = out_dir("stem_with_dots_is_kept_whole");
+    let stem = dir.join("run.omega-1.5");
+    let written = save_figure(&Figure::default(), &stem).unwrap();
+    assert!(written[0].ends_with("run.omega-1.5.png"));
+    assert!(written[1].ends_with("run.omega-1.5.svg"));
+    assert!(written.iter().all(|p| p.exists()));
+}
+
+#[test]
+fn large_series_are_thinned_and_fast() {
+    let (_tmp, dir) = out_dir("large_series_are_thinned_and_fast");
+    let n = 100_000;
+    let t = linspace(0.0, 100.0, n);
+    let y: Vec<f64> = t.iter().map(|t| t.sin() + 0.1 * (13.0 * t).cos()).collect();
+    let mut p = Panel::new("100k points", "τ", "x");
+    p.series.push(Series::line("line", t.clone(), y.clone()));
+    p.series.push(Series::dashed(
+        "dashed",
+        t.clone(),
+        y.iter().map(|v| v + 1.0).collect(),
+    ));
+    p.series.push(Series::points(
+        "points",
+        t,
+        y.iter().map(|v| v - 1.0).collect(),
+    ));
+    let fig = Figure {
+        panels: vec![p],
+        size: (800, 500),
+        ..Figure::default()
+    };
+    let start = Instant::now();
+    let written = save_figure(&fig, &dir.join("big")).unwrap();
+    let elapsed = start.elapsed();
+    let svg_len = std::fs::metadata(&written[1]).unwrap().len();
+    assert!(svg_len < 3_000_000, "SVG is {svg_len} bytes");
+    // Generous: debug builds on a loaded 2-core machine.
+    assert!(elapsed.as_secs_f64() < 20.0, "took {elapsed:?}");
+}
