@@ -9,8 +9,8 @@
 //! both the bitmap and the SVG backend.  Input is never trusted: NaN and
 //! infinite values are skipped (lines break there), empty series and panels
 //! draw empty axes, degenerate ranges are padded, and very long series are
-//! thinned to what is visible at the output resolution (points closer than
-//! half a pixel to the previous kept point are dropped).
+//! thinned to what is visible at the output resolution (a point that falls
+//! on the same output pixel as the previous kept point is dropped).
 
 use std::collections::HashSet;
 use std::ffi::OsString;
