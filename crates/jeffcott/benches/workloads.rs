@@ -1,0 +1,71 @@
+//! Named workloads of the core-model issue, timed with criterion; steps and right-hand-side
+//! evaluations are printed beside the times (they do not vary between runs).
+//!
+//! - W1: full model, Coulomb, delta_f = 1e8, mu_o = 0.6, Omega = 2, state
+//!   (1.001, 0, 0, 0, -20, 0), tau in [0, 200], rtol 1e-8, atol 1e-10.
+//! - W2: rigid model, Coulomb, delta_f = 1e8, zeta_t = 0.01, Omega = 0.66, mu_o = 0.054,
+//!   state (0, 0, -6.6, 0), same span and tolerances.
+//! - W1 at delta_f = 1e3 with DOP853 (the non-stiff path on the same motion).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use jeffcott::simulate::{simulate, MethodChoice, ModelKind, SimulationSpec};
+use jeffcott::{Params, SignModel};
+use std::hint::black_box;
+
+fn w1(delta_f: f64, method: MethodChoice) -> SimulationSpec {
+    let mut p = Params::default().with_mu_o(0.6);
+    p.omega = 2.0;
+    p.friction.sign = SignModel::Regularised { delta_f };
+    let mut s = SimulationSpec::new(ModelKind::Full, p, vec![1.001, 0.0, 0.0, 0.0, -20.0, 0.0]);
+    s.method = method;
+    s
+}
+
+fn w2() -> SimulationSpec {
+    let mut p = Params::default().with_mu_o(0.054);
+    p.omega = 0.66;
+    p.zeta_t = 0.01;
+    SimulationSpec::new(ModelKind::Rigid, p, vec![0.0, 0.0, -6.6, 0.0])
+}
+
+fn report(name: &str, spec: &SimulationSpec) {
+    match simulate(spec) {
+        Ok(s) => eprintln!(
+            "{name}: method {:?}, motion {}, steps {}, rejected {}, rhs_evals {}, jac_evals {}, lu {}",
+            s.method,
+            s.motion.name(),
+            s.solver.steps,
+            s.solver.rejected,
+            s.solver.rhs_evals,
+            s.solver.jac_evals,
+            s.solver.lu_decomps
+        ),
+        Err(e) => eprintln!("{name}: failed: {e}"),
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let cases = [
+        (
+            "W1 full coulomb delta_f=1e8 (auto: rodas)",
+            w1(1e8, MethodChoice::Auto),
+        ),
+        ("W2 rigid coulomb delta_f=1e8 (auto: rodas)", w2()),
+        (
+            "W1 full coulomb delta_f=1e3 (dop853)",
+            w1(1e3, MethodChoice::Dop853),
+        ),
+    ];
+    let mut g = c.benchmark_group("workloads");
+    g.sample_size(10);
+    for (name, spec) in &cases {
+        report(name, spec);
+        g.bench_function(*name, |b| {
+            b.iter(|| simulate(black_box(spec)).map(|s| s.solver.steps))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
