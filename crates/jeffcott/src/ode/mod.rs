@@ -197,6 +197,14 @@ pub trait Stepper {
     fn interpolate(&self, t: f64, out: &mut [f64]);
     /// Work done so far.
     fn stats(&self) -> Stats;
+
+    /// Hint from the driver, given before [`Stepper::init`]: whether [`Stepper::interpolate`]
+    /// will be called (output at given times, events). A method may then skip work that only
+    /// the dense output needs (DOP853 saves three evaluations of `f` per step); its
+    /// `interpolate` must still return a (possibly lower-order) interpolant. Default: ignored.
+    fn set_dense_output(&mut self, needed: bool) {
+        let _ = needed;
+    }
 }
 
 /// Direction in which an event function must cross zero to count.
