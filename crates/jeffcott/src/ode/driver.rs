@@ -1,6 +1,31 @@
 //! The driver shared by every method: output by dense output, event location.
+//!
+//! # Events
+//!
+//! Every event function is evaluated at the start and at the end of every accepted step
+//! (and at every restart point). An event fires on a step `[t_a, t_b]` when the sign of `g`
+//! at `t_b` differs from its last nonzero sign, in a direction the event accepts. The root is
+//! then located on the dense output with a safeguarded Anderson-Bjorck (Illinois-type)
+//! regula falsi until the bracket is a few ulps wide (`|t - t_root| <= 4 eps |t|`); the
+//! reported time is the bracket end on the far side of the crossing, so `g` there already has
+//! the new sign (or is exactly zero) and the same crossing is never found twice, while
+//! `|g(t, y)|` is at round-off level.
+//!
+//! Exact zeros: a `g` that is exactly zero at a step end is not decided there; if the sign
+//! then changes, the crossing is reported at the last point where `g` was zero (the start of
+//! the step), and if `g` returns to its old sign it only touched zero and nothing is reported.
+//! A `g` that is zero at `t0` has no sign yet: leaving zero is not an event.
+//!
+//! Limitation: roots are seen only through sign changes between evaluation points. An even
+//! number of crossings of the same `g` within one step shows no sign change and is missed;
+//! an odd number shows one and a single root among them is reported. Keep `h_max` below the
+//! shortest time between two crossings of one function if that matters. Several *different*
+//! events in one step are all reported, earliest first.
 
-use super::{Event, OdeSystem, Options, OutputTimes, Solution, SolverError, Stepper};
+use super::{
+    Direction, Event, EventAction, EventRecord, OdeSystem, Options, OutputTimes, Solution,
+    SolverError, Stepper, Termination,
+};
 
 /// One output sample handed to an observer.
 #[derive(Clone, Copy, Debug)]
@@ -17,6 +42,14 @@ pub struct Sample<'s> {
 pub type Observer<'o> = dyn FnMut(Sample<'_>) + 'o;
 
 /// Integrate from `(t0, y0)` to `t_end`, collecting output samples and events.
+///
+/// Output samples (see [`OutputTimes`]) are stored in [`Solution::t`] and [`Solution::y`];
+/// with [`OutputTimes::None`] they stay empty and the final state is in
+/// [`Solution::y_final`]. With [`OutputTimes::Steps`] the samples are `t0` and the end of
+/// every accepted step, where a step cut short by a `Restart` or `Stop` event ends at the
+/// event. [`OutputTimes::Times`] must be non-decreasing and inside `[t0, t_end]`; times past
+/// a `Stop` event are not sampled. Events are in [`Solution::events`] (see the module
+/// documentation for how they are found).
 #[allow(clippy::too_many_arguments)]
 pub fn integrate<M: Stepper, S: OdeSystem>(
     method: &mut M,
@@ -28,12 +61,26 @@ pub fn integrate<M: Stepper, S: OdeSystem>(
     output: &OutputTimes,
     events: &[Event<'_>],
 ) -> Result<Solution, SolverError> {
-    let _ = (method, sys, t0, y0, t_end, opts, output, events);
-    unimplemented!("driver")
+    let mut ts = Vec::new();
+    let mut ys = Vec::new();
+    let mut store = |s: Sample<'_>| {
+        if s.event.is_none() {
+            ts.push(s.t);
+            ys.push(s.y.to_vec());
+        }
+    };
+    let mut sol = run(method, sys, t0, y0, t_end, opts, output, events, &mut store)?;
+    sol.t = ts;
+    sol.y = ys;
+    Ok(sol)
 }
 
 /// As [`integrate`], but output samples go to `observer` instead of being stored
 /// (the returned [`Solution`] has empty `t` and `y`; events are still recorded).
+///
+/// The observer also receives every located event as a sample with `event: Some(index)`,
+/// in time order with the regular samples (a regular sample at exactly the event time
+/// comes first).
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_observed<M: Stepper, S: OdeSystem>(
     method: &mut M,
@@ -46,6 +93,422 @@ pub fn integrate_observed<M: Stepper, S: OdeSystem>(
     events: &[Event<'_>],
     observer: &mut Observer<'_>,
 ) -> Result<Solution, SolverError> {
-    let _ = (method, sys, t0, y0, t_end, opts, output, events, observer);
-    unimplemented!("driver")
+    run(method, sys, t0, y0, t_end, opts, output, events, observer)
+}
+
+/// Sign with NaN and zero both 0.
+fn sgn(x: f64) -> i8 {
+    if x > 0.0 {
+        1
+    } else if x < 0.0 {
+        -1
+    } else {
+        0
+    }
+}
+
+/// Sign state of one event function at the current left end of the integration.
+#[derive(Clone, Copy, Debug)]
+struct EventState {
+    /// Last nonzero sign seen (0: `g` has been exactly zero since `t0`).
+    sign: i8,
+    /// `g` was exactly zero at the last evaluation point.
+    zero: bool,
+}
+
+impl EventState {
+    fn update(&mut self, g: f64) {
+        let s = sgn(g);
+        if s == 0 {
+            self.zero = true;
+        } else {
+            self.sign = s;
+            self.zero = false;
+        }
+    }
+}
+
+/// A crossing found on the current step.
+struct Candidate {
+    index: usize,
+    t: f64,
+    /// Sign of `g` after the crossing.
+    sign: i8,
+}
+
+fn eval_g(ev: &Event<'_>, t: f64, y: &[f64]) -> Result<f64, SolverError> {
+    let g = (ev.g)(t, y);
+    if g.is_nan() {
+        return Err(SolverError::InvalidInput(format!(
+            "event function '{}' returned NaN at t = {t:.17e}",
+            ev.name
+        )));
+    }
+    Ok(g)
+}
+
+/// Locate the root of `g` in `[lo, hi]`, where `g(lo)` has sign `s_lo != 0` and `g(hi)` has
+/// the opposite sign or is zero, by Anderson-Bjorck regula falsi with bisection safeguards.
+/// Returns the far end of the final bracket (`g` there has the new sign or is zero), which
+/// lies within `4 eps |t|` of the root.
+fn locate<F: FnMut(f64) -> Result<f64, SolverError>>(
+    mut g: F,
+    mut lo: f64,
+    mut glo: f64,
+    s_lo: i8,
+    mut hi: f64,
+    mut ghi: f64,
+) -> Result<f64, SolverError> {
+    if ghi == 0.0 {
+        // The crossing might still lie strictly inside; fall through with a tiny value
+        // of the right sign so the bracket logic below stays uniform.
+        ghi = -(s_lo as f64) * f64::MIN_POSITIVE;
+    }
+    if sgn(glo) != s_lo {
+        // g(lo) exactly zero but the sign before it was s_lo.
+        glo = (s_lo as f64) * f64::MIN_POSITIVE;
+    }
+    // Which end was kept in the last step: -1 lo, +1 hi, 0 none.
+    let mut kept = 0i8;
+    let mut width_before = hi - lo;
+    for iter in 0..400 {
+        let tol = 2.0 * f64::EPSILON * lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE);
+        let width = hi - lo;
+        if width <= tol {
+            break;
+        }
+        let mid = lo + 0.5 * width;
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        let mut x = hi - ghi * (hi - lo) / (ghi - glo);
+        // Bisect every third iteration unless the bracket halved meanwhile.
+        if iter % 3 == 2 {
+            if width > 0.5 * width_before {
+                x = mid;
+            }
+            width_before = width;
+        }
+        if !(x > lo && x < hi) {
+            x = mid;
+        }
+        // Keep away from the ends by half a tolerance so the bracket can collapse.
+        let min_gap = 0.5 * tol;
+        if x - lo < min_gap {
+            x = (lo + min_gap).min(mid);
+        } else if hi - x < min_gap {
+            x = (hi - min_gap).max(mid);
+        }
+        let gx = g(x)?;
+        let sx = sgn(gx);
+        if sx == 0 {
+            return Ok(x);
+        }
+        if sx == s_lo {
+            // Root in [x, hi]: lo moves, hi kept.
+            if kept == 1 {
+                let m = 1.0 - gx / glo;
+                ghi *= if m > 0.0 { m } else { 0.5 };
+            }
+            lo = x;
+            glo = gx;
+            kept = 1;
+        } else {
+            if kept == -1 {
+                let m = 1.0 - gx / ghi;
+                glo *= if m > 0.0 { m } else { 0.5 };
+            }
+            hi = x;
+            ghi = gx;
+            kept = -1;
+        }
+    }
+    Ok(hi)
+}
+
+/// Emits the regular output samples.
+struct Output<'a> {
+    kind: &'a OutputTimes,
+    /// Next index into `Times`.
+    next: usize,
+    buf: Vec<f64>,
+}
+
+impl Output<'_> {
+    /// Emit the `Times` samples at `t0` (before any step, from the initial state).
+    fn times_at_start(&mut self, t0: f64, y0: &[f64], observer: &mut Observer<'_>) {
+        if let OutputTimes::Times(v) = self.kind {
+            while self.next < v.len() && v[self.next] <= t0 {
+                observer(Sample {
+                    t: v[self.next],
+                    y: y0,
+                    event: None,
+                });
+                self.next += 1;
+            }
+        }
+    }
+
+    /// Emit the `Times` samples up to and including `t_upto` from the method's dense output.
+    fn times_upto<M: Stepper>(&mut self, method: &M, t_upto: f64, observer: &mut Observer<'_>) {
+        if let OutputTimes::Times(v) = self.kind {
+            while self.next < v.len() && v[self.next] <= t_upto {
+                let t = v[self.next];
+                method.interpolate(t, &mut self.buf);
+                observer(Sample {
+                    t,
+                    y: &self.buf,
+                    event: None,
+                });
+                self.next += 1;
+            }
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run<M: Stepper, S: OdeSystem>(
+    method: &mut M,
+    sys: &S,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    opts: &Options,
+    output: &OutputTimes,
+    events: &[Event<'_>],
+    observer: &mut Observer<'_>,
+) -> Result<Solution, SolverError> {
+    let bad = |s: String| Err(SolverError::InvalidInput(s));
+    if !t0.is_finite() || !t_end.is_finite() {
+        return bad(format!("the span [{t0}, {t_end}] must be finite"));
+    }
+    if t_end <= t0 {
+        return bad(format!(
+            "t_end must exceed t0 (time runs forward), got t0 = {t0}, t_end = {t_end}"
+        ));
+    }
+    let n = sys.dim();
+    if y0.len() != n {
+        return bad(format!(
+            "initial state has {} components, the system has {n}",
+            y0.len()
+        ));
+    }
+    if let OutputTimes::Times(v) = output {
+        if let Some(i) = v.iter().position(|t| !(*t >= t0 && *t <= t_end)) {
+            return bad(format!(
+                "output time {i} = {} lies outside [{t0}, {t_end}]",
+                v[i]
+            ));
+        }
+        if let Some(i) = v.windows(2).position(|w| w[1] < w[0]) {
+            return bad(format!(
+                "output times must be non-decreasing: t[{}] = {} > t[{}] = {}",
+                i,
+                v[i],
+                i + 1,
+                v[i + 1]
+            ));
+        }
+    }
+
+    method.set_dense_output(!events.is_empty() || matches!(output, OutputTimes::Times(_)));
+    method.init(sys, t0, y0, t_end, opts)?;
+
+    let mut out = Output {
+        kind: output,
+        next: 0,
+        buf: vec![0.0; n],
+    };
+    let steps_output = matches!(output, OutputTimes::Steps);
+    if steps_output {
+        observer(Sample {
+            t: t0,
+            y: y0,
+            event: None,
+        });
+    }
+    out.times_at_start(t0, y0, observer);
+
+    let mut state = Vec::with_capacity(events.len());
+    for ev in events {
+        let g = eval_g(ev, t0, y0)?;
+        let mut s = EventState {
+            sign: 0,
+            zero: false,
+        };
+        s.update(g);
+        state.push(s);
+    }
+
+    let mut records: Vec<EventRecord> = Vec::new();
+    let mut g_end = vec![0.0; events.len()];
+    let mut ybuf = vec![0.0; n];
+    let mut cands: Vec<Candidate> = Vec::new();
+    // Integration is complete when within rounding of t_end.
+    let t_close = 4.0 * f64::EPSILON * t_end.abs();
+
+    while t_end - method.t() > t_close {
+        let st = method.stats();
+        if st.steps + st.rejected >= opts.max_steps {
+            return Err(SolverError::MaxSteps {
+                t: method.t(),
+                max_steps: opts.max_steps,
+            });
+        }
+        method.step(sys, t_end)?;
+        let ta = method.t_prev();
+        let tb = method.t();
+
+        // Crossings on [ta, tb].
+        cands.clear();
+        for (i, ev) in events.iter().enumerate() {
+            let gb = eval_g(ev, tb, method.y())?;
+            g_end[i] = gb;
+            let s = state[i];
+            let sb = sgn(gb);
+            if sb == 0 || s.sign == 0 || sb == s.sign {
+                continue;
+            }
+            let wanted = match ev.direction {
+                Direction::Either => true,
+                Direction::Rising => sb > 0,
+                Direction::Falling => sb < 0,
+            };
+            if !wanted {
+                continue;
+            }
+            let t_root = if s.zero {
+                ta
+            } else {
+                method.interpolate(ta, &mut ybuf);
+                let ga = eval_g(ev, ta, &ybuf)?;
+                let m: &M = method;
+                let yb = &mut ybuf;
+                locate(
+                    |t| {
+                        m.interpolate(t, yb);
+                        eval_g(ev, t, yb)
+                    },
+                    ta,
+                    ga,
+                    s.sign,
+                    tb,
+                    gb,
+                )?
+            };
+            cands.push(Candidate {
+                index: i,
+                t: t_root,
+                sign: sb,
+            });
+        }
+        cands.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.index.cmp(&b.index)));
+
+        // Handle them in time order up to the first Restart or Stop.
+        let mut cut: Option<(f64, EventAction, usize)> = None;
+        for c in &cands {
+            if let Some((tc, _, _)) = cut {
+                if c.t > tc {
+                    break;
+                }
+            }
+            out.times_upto(method, c.t, observer);
+            let mut y_root = vec![0.0; n];
+            if c.t == tb {
+                y_root.copy_from_slice(method.y());
+            } else {
+                method.interpolate(c.t, &mut y_root);
+            }
+            let ev = &events[c.index];
+            match (cut, ev.action) {
+                (None, EventAction::Restart | EventAction::Stop) => {
+                    cut = Some((c.t, ev.action, c.index));
+                    if steps_output {
+                        observer(Sample {
+                            t: c.t,
+                            y: &y_root,
+                            event: None,
+                        });
+                    }
+                }
+                // A Stop at the same time as a Restart wins.
+                (Some((tc, EventAction::Restart, _)), EventAction::Stop) => {
+                    cut = Some((tc, EventAction::Stop, c.index));
+                }
+                _ => {}
+            }
+            observer(Sample {
+                t: c.t,
+                y: &y_root,
+                event: Some(c.index),
+            });
+            state[c.index] = EventState {
+                sign: c.sign,
+                zero: false,
+            };
+            records.push(EventRecord {
+                index: c.index,
+                t: c.t,
+                y: y_root,
+            });
+        }
+
+        match cut {
+            None => {
+                for (i, s) in state.iter_mut().enumerate() {
+                    s.update(g_end[i]);
+                }
+                out.times_upto(method, tb, observer);
+                if steps_output {
+                    observer(Sample {
+                        t: tb,
+                        y: method.y(),
+                        event: None,
+                    });
+                }
+            }
+            Some((tc, action, index)) => {
+                // The located state of the cutting event (the last record at time tc).
+                let y_cut = records
+                    .iter()
+                    .rev()
+                    .find(|r| r.index == index && r.t == tc)
+                    .map(|r| r.y.clone())
+                    .expect("cutting event was recorded");
+                if action == EventAction::Stop {
+                    return Ok(Solution {
+                        t: Vec::new(),
+                        y: Vec::new(),
+                        events: records,
+                        t_final: tc,
+                        y_final: y_cut,
+                        termination: Termination::Event(index),
+                        stats: method.stats(),
+                    });
+                }
+                // Restart: events handled at tc keep their new sign; the others take their
+                // sign at the restart point.
+                for (i, ev) in events.iter().enumerate() {
+                    if !cands.iter().any(|c| c.index == i && c.t <= tc) {
+                        let g = eval_g(ev, tc, &y_cut)?;
+                        state[i].update(g);
+                    }
+                }
+                method.restart(sys, tc, &y_cut)?;
+            }
+        }
+    }
+
+    // Times within rounding of t_end that the last step fell short of.
+    out.times_upto(method, t_end, observer);
+    Ok(Solution {
+        t: Vec::new(),
+        y: Vec::new(),
+        events: records,
+        t_final: method.t(),
+        y_final: method.y().to_vec(),
+        termination: Termination::Completed,
+        stats: method.stats(),
+    })
 }
