@@ -426,11 +426,17 @@ fn events_on_cosine_are_exact_and_filtered_by_direction() {
     let mut worst_g: f64 = 0.0;
     for r in &sol.events {
         worst_g = worst_g.max(r.y[0].abs());
+        // |g| = |t - t_root| |dg/dt| with |t - t_root| <= 4 eps t and |dg/dt| = 1.
+        assert!(
+            r.y[0].abs() <= 4.0 * f64::EPSILON * r.t,
+            "g = {:e} at {}",
+            r.y[0],
+            r.t
+        );
         // The state is the solution there.
         assert!(max_err(&r.y, &[r.t.cos(), -r.t.sin()]) < 1e-11);
     }
     println!("cosine events: worst |t - t_exact| = {worst_t:e}, |g(t_root, y_root)| = {worst_g:e}");
-    assert!(worst_g < 1e-14, "|g| at roots up to {worst_g:e}");
     // Records are in time order.
     assert!(sol.events.windows(2).all(|w| w[1].t >= w[0].t));
 }

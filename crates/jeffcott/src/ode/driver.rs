@@ -5,8 +5,8 @@
 //! Every event function is evaluated at the start and at the end of every accepted step
 //! (and at every restart point). An event fires on a step `[t_a, t_b]` when the sign of `g`
 //! at `t_b` differs from its last nonzero sign, in a direction the event accepts. The root is
-//! then located on the dense output with a safeguarded Anderson-Bjorck (Illinois-type)
-//! regula falsi until the bracket is a few ulps wide (`|t - t_root| <= 4 eps |t|`); the
+//! then located on the dense output with Brent's method (zeroin) until the bracket is a few
+//! ulps wide (`|t - t_root| <= 4 eps |t|`); the
 //! reported time is the bracket end on the far side of the crossing, so `g` there already has
 //! the new sign (or is exactly zero) and the same crossing is never found twice, while
 //! `|g(t, y)|` is at round-off level.
@@ -148,82 +148,88 @@ fn eval_g(ev: &Event<'_>, t: f64, y: &[f64]) -> Result<f64, SolverError> {
 }
 
 /// Locate the root of `g` in `[lo, hi]`, where `g(lo)` has sign `s_lo != 0` and `g(hi)` has
-/// the opposite sign or is zero, by Anderson-Bjorck regula falsi with bisection safeguards.
-/// Returns the far end of the final bracket (`g` there has the new sign or is zero), which
-/// lies within `4 eps |t|` of the root.
+/// the opposite sign, by Brent's method (zeroin: inverse quadratic interpolation and secant
+/// steps safeguarded by bisection) run to machine precision. Returns the end of the final
+/// bracket on the far side of the crossing (`g` there has the new sign or is zero), within
+/// `4 eps |t|` of the root.
 fn locate<F: FnMut(f64) -> Result<f64, SolverError>>(
     mut g: F,
-    mut lo: f64,
-    mut glo: f64,
+    lo: f64,
+    glo: f64,
     s_lo: i8,
-    mut hi: f64,
-    mut ghi: f64,
+    hi: f64,
+    ghi: f64,
 ) -> Result<f64, SolverError> {
-    if ghi == 0.0 {
-        // The crossing might still lie strictly inside; fall through with a tiny value
-        // of the right sign so the bracket logic below stays uniform.
-        ghi = -(s_lo as f64) * f64::MIN_POSITIVE;
-    }
-    if sgn(glo) != s_lo {
-        // g(lo) exactly zero but the sign before it was s_lo.
-        glo = (s_lo as f64) * f64::MIN_POSITIVE;
-    }
-    // Which end was kept in the last step: -1 lo, +1 hi, 0 none.
-    let mut kept = 0i8;
-    let mut width_before = hi - lo;
-    for iter in 0..400 {
-        let tol = 2.0 * f64::EPSILON * lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE);
-        let width = hi - lo;
-        if width <= tol {
+    // g(lo) may be exactly zero when the sign before it was s_lo; give it that sign.
+    let glo = if sgn(glo) == s_lo {
+        glo
+    } else {
+        (s_lo as f64) * f64::MIN_POSITIVE
+    };
+    let (mut a, mut fa) = (lo, glo);
+    let (mut b, mut fb) = (hi, ghi);
+    let (mut c, mut fc) = (a, fa);
+    let mut d = b - a;
+    let mut e = d;
+    for _ in 0..200 {
+        if (fb > 0.0) == (fc > 0.0) {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+        }
+        let tol1 = 2.0 * f64::EPSILON * b.abs();
+        let xm = 0.5 * (c - b);
+        if xm.abs() <= tol1 || fb == 0.0 {
             break;
         }
-        let mid = lo + 0.5 * width;
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        let mut x = hi - ghi * (hi - lo) / (ghi - glo);
-        // Bisect every third iteration unless the bracket halved meanwhile.
-        if iter % 3 == 2 {
-            if width > 0.5 * width_before {
-                x = mid;
+        if e.abs() >= tol1 && fa.abs() > fb.abs() {
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * xm * s;
+                q = 1.0 - s;
+            } else {
+                let qq = fa / fc;
+                let r = fb / fc;
+                p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
+                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
             }
-            width_before = width;
-        }
-        if !(x > lo && x < hi) {
-            x = mid;
-        }
-        // Keep away from the ends by half a tolerance so the bracket can collapse.
-        let min_gap = 0.5 * tol;
-        if x - lo < min_gap {
-            x = (lo + min_gap).min(mid);
-        } else if hi - x < min_gap {
-            x = (hi - min_gap).max(mid);
-        }
-        let gx = g(x)?;
-        let sx = sgn(gx);
-        if sx == 0 {
-            return Ok(x);
-        }
-        if sx == s_lo {
-            // Root in [x, hi]: lo moves, hi kept.
-            if kept == 1 {
-                let m = 1.0 - gx / glo;
-                ghi *= if m > 0.0 { m } else { 0.5 };
+            if p > 0.0 {
+                q = -q;
+            } else {
+                p = -p;
             }
-            lo = x;
-            glo = gx;
-            kept = 1;
+            if 2.0 * p < (3.0 * xm * q - (tol1 * q).abs()).min((e * q).abs()) {
+                e = d;
+                d = p / q;
+            } else {
+                d = xm;
+                e = d;
+            }
         } else {
-            if kept == -1 {
-                let m = 1.0 - gx / ghi;
-                glo *= if m > 0.0 { m } else { 0.5 };
-            }
-            hi = x;
-            ghi = gx;
-            kept = -1;
+            d = xm;
+            e = d;
         }
+        a = b;
+        fa = fb;
+        b += if d.abs() > tol1 { d } else { tol1.copysign(xm) };
+        fb = g(b)?;
     }
-    Ok(hi)
+    // b and c bracket the root; report the one past the crossing.
+    if fb == 0.0 || sgn(fb) != s_lo {
+        Ok(b)
+    } else {
+        Ok(c)
+    }
 }
 
 /// Emits the regular output samples.
@@ -511,4 +517,60 @@ fn run<M: Stepper, S: OdeSystem>(
         termination: Termination::Completed,
         stats: method.stats(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Root, number of evaluations.
+    fn find(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> (f64, usize) {
+        let mut count = 0;
+        let s_lo = sgn(f(lo));
+        let t = locate(
+            |t| {
+                count += 1;
+                Ok(f(t))
+            },
+            lo,
+            f(lo),
+            s_lo,
+            hi,
+            f(hi),
+        )
+        .unwrap();
+        // Far side of the crossing (or an exact zero).
+        assert!(sgn(f(t)) != s_lo, "g({t}) = {} on the near side", f(t));
+        (t, count)
+    }
+
+    #[test]
+    fn locate_reaches_machine_precision_on_the_far_side() {
+        type Case = (Box<dyn Fn(f64) -> f64>, f64, f64, f64);
+        let cases: Vec<Case> = vec![
+            (Box::new(|t| t - 1.0 / 3.0), 0.0, 1.0, 1.0 / 3.0),
+            (Box::new(f64::cos), 1.0, 2.0, std::f64::consts::FRAC_PI_2),
+            (Box::new(|t| (t - 0.7).powi(3)), 0.0, 1.0, 0.7),
+            (Box::new(|t| (50.0 * (t - 0.25)).tanh()), 0.0, 1.0, 0.25),
+            (
+                Box::new(|t| -(t - 1e3 * std::f64::consts::PI).sin()),
+                3141.0,
+                3142.0,
+                1e3 * std::f64::consts::PI,
+            ),
+        ];
+        for (k, (f, lo, hi, root)) in cases.into_iter().enumerate() {
+            let (t, count) = find(f, lo, hi);
+            assert!(
+                (t - root).abs() <= 4.0 * f64::EPSILON * root.abs(),
+                "case {k}: {t} vs {root}, diff {:e}",
+                t - root
+            );
+            // Simple roots converge fast; the triple root (case 2) needs about 2.5 times
+            // the 53 bisections.
+            let limit = if k == 2 { 160 } else { 20 };
+            assert!(count < limit, "case {k}: {count} evaluations");
+            println!("case {k}: {count} evaluations");
+        }
+    }
 }
