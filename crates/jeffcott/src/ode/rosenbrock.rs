@@ -35,16 +35,34 @@
 //! (`tests/ode_rodas.rs` and the unit tests below) check the observed order 5 with fixed
 //! steps, the dense-output accuracy, stiff accuracy and published reference solutions.
 //!
-//! # Step-size control
+//! # Error estimate and step-size control
 //!
-//! Hairer's controller as in `rodas.f`: error `err` = RMS norm of `k_8` scaled by
-//! `atol + rtol * max(|y0|, |y1|)`; new step `h / fac` with
+//! Two estimates, the larger one counts, both in the RMS norm scaled by
+//! `atol + rtol * max(|y0|, |y1|)`:
+//!
+//! 1. the embedded one, `k_8` (`O(h^5)`);
+//! 2. an end-point check (our addition, not in Hairer's code or OrdinaryDiffEq.jl): the
+//!    defect `y'(1) - f(t1, y1)` of the continuous extension, filtered through
+//!    `(I/(h gamma) - J(t1, y1))^-1`. It is `O(h^5)` as well on smooth non-stiff
+//!    components, and for stiff ones it measures how far `y1` is from where the fast
+//!    dynamics at `y1` relaxes to. Both members of the embedded pair are stiffly accurate and
+//!    damp the fast components alike, so the embedded estimate cannot see a step on which
+//!    the linearisation at the start stops holding: on a mass-on-belt model with regularised
+//!    Coulomb friction (`delta_f = 1e8`) one step of size 2 over the end of a stick phase
+//!    passed the embedded test and left a velocity error of 4.5e-4 (tolerance 5e-9). The
+//!    check costs one LU decomposition and one solve per accepted step; `f(t1, y1)` and
+//!    `J(t1, y1)` start the next step, so it costs no extra function or Jacobian
+//!    evaluations except on rejected steps.
+//!
+//! Step-size control as in Hairer's `rodas.f`: new step `h / fac` with
 //! `fac = clamp(err^(1/5) / 0.9, 1/6, 5)` (so the step changes by a factor in `[0.2, 6]`),
 //! combined with Gustafsson's predictive controller after the first accepted step; after a
-//! rejection the next step may not grow. The Jacobian and `df/dt` are evaluated once per
-//! step at its start and reused by the retries of a rejected step (only the LU is redone).
-//! Without `Options::h0` the first step comes from Hairer's starting-step heuristic
-//! (one explicit Euler probe, one extra right-hand-side evaluation).
+//! rejection the next step may not grow. The Jacobian and `df/dt` at the start of a step are
+//! reused by the retries of a rejected step (only the LU is redone). A singular iteration
+//! matrix halves the step (five times at most, then [`SolverError::SingularMatrix`]); a
+//! non-finite trial divides it by 5. Without `Options::h0` the first step comes from
+//! Hairer's starting-step heuristic (one explicit Euler probe, one extra right-hand-side
+//! evaluation).
 //!
 //! # Why hand-written
 //!
@@ -57,8 +75,11 @@
 //! friction, `delta_f = 1e8`, span 200, `rtol 1e-8`, `atol 1e-10`) were slow or fragile:
 //! diffsol's BDF 3.7 s / 3.7M steps (error 2e-4), differential-equations' BDF 0.33 s /
 //! 161k steps (only with a hand-set first step), russell_ode's Radau5 27 s. Our own numbers
-//! on the belt stick-slip model (`tests/ode_rodas.rs`, `belt_stick_slip_*`) and on Robertson
-//! are in the test output and in the report of the branch that introduced this file.
+//! (release build, `tests/ode_rodas.rs`): the 2-state belt stick-slip model with the same
+//! friction scales (`delta_f = 1e8`, span 200, `rtol 1e-8`, `atol 1e-10`, no hand-set first
+//! step) takes 1786 steps, 89 rejected, 14918 right-hand-side evaluations, about 1 ms, and
+//! agrees with a run at `rtol 1e-11` to 1.4e-8 at `t = 200`. Robertson on `[0, 40]` at
+//! `rtol 1e-8`, `atol 1e-14`: 154 steps, relative error 2e-9 against the published values.
 //!
 //! # Autonomous systems
 //!
@@ -292,8 +313,8 @@ mod lu {
 
     /// Solve `a x = b` in place with the factors from [`factor`].
     pub(super) fn solve(a: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
-        for k in 0..n {
-            b.swap(k, piv[k]);
+        for (k, &p) in piv.iter().enumerate().take(n) {
+            b.swap(k, p);
         }
         for i in 1..n {
             let mut s = b[i];
@@ -350,6 +371,10 @@ pub struct Rodas {
     err_acc: f64,
     /// `f0` holds `f(t, y)` already (computed by the starting-step heuristic).
     f0_fresh: bool,
+    /// `jac` holds `J(t, y)` already (computed by the end-point check of the last step).
+    jac_fresh: bool,
+    /// Jacobian at the end of the current trial step.
+    jac_new: Vec<f64>,
     f0: Vec<f64>,
     dfdt: Vec<f64>,
     jac: Vec<f64>,
@@ -360,8 +385,10 @@ pub struct Rodas {
     u: Vec<f64>,
     fu: Vec<f64>,
     y_new: Vec<f64>,
-    /// Dense-output vectors `K1, K2, K3`, 3 blocks of `n`.
+    /// Dense-output vectors `K1, K2, K3` of the last accepted step, 3 blocks of `n`.
     dense: Vec<f64>,
+    /// The same for the current trial step.
+    dense_new: Vec<f64>,
     stats: Stats,
 }
 
@@ -457,6 +484,7 @@ impl Rodas {
         self.err_acc = 1e-2;
         self.dense.iter_mut().for_each(|v| *v = 0.0);
         self.f0_fresh = false;
+        self.jac_fresh = false;
         self.eval_f0(sys)?;
         let span = (t_end - self.t).abs();
         self.h = match self.opts.h0 {
@@ -505,10 +533,10 @@ impl Rodas {
         (100.0 * h0).min(h1)
     }
 
-    /// One trial step of size `h` from `(t, y)` with the current Jacobian. Fills `y_new`,
-    /// `k`; returns the scaled error (`NaN` or infinity if anything was not finite), or
+    /// One trial step of size `h` from `(t, y)` to `t_new` with the current Jacobian.
+    /// Fills `y_new`, `k`, `dense_new` and `fu = f(t_new, y_new)`; returns the scaled error (`NaN` or infinity if anything was not finite), or
     /// `None` if the iteration matrix is singular.
-    fn attempt<Sys: OdeSystem>(&mut self, sys: &Sys, h: f64) -> Option<f64> {
+    fn attempt<Sys: OdeSystem>(&mut self, sys: &Sys, h: f64, t_new: f64) -> Option<f64> {
         let n = self.n;
         let fac = 1.0 / (h * tableau::GAMMA);
         for i in 0..n {
@@ -540,8 +568,8 @@ impl Rodas {
             }
             let hd = h * tableau::D[s];
             if hd != 0.0 {
-                for i in 0..n {
-                    ks[i] += hd * self.dfdt[i];
+                for (ki, fti) in ks.iter_mut().zip(&self.dfdt) {
+                    *ki += hd * fti;
                 }
             }
             for j in 0..s {
@@ -568,7 +596,67 @@ impl Rodas {
                 return Some(f64::NAN);
             }
         }
-        Some((sum / n as f64).sqrt())
+        let err_embedded = (sum / n as f64).sqrt();
+        if !err_embedded.is_finite() {
+            return Some(f64::NAN);
+        }
+        // Dense-output vectors of this trial.
+        for m in 0..3 {
+            for i in 0..n {
+                let mut v = 0.0;
+                for j in 0..S {
+                    v += tableau::H[m][j] * self.k[j * n + i];
+                }
+                self.dense_new[m * n + i] = v;
+            }
+        }
+        if err_embedded > 1.0 {
+            return Some(err_embedded);
+        }
+        // Second estimate, for a step that passed the first: the defect of the continuous
+        // extension at the end of the step, y'(1) - f(t1, y1) with
+        // h y'(1) = y1 - y0 - (K1 + K2 + K3), filtered through (I/(h gamma) - J(t1, y1))^-1.
+        // For non-stiff components it is O(h^5) like the embedded estimate; for stiff ones it
+        // is the distance of y1 from where the fast dynamics at y1 relaxes to. The embedded
+        // pair (both stiffly accurate) cannot see that distance when the linearisation at the
+        // start of the step stops holding inside it: a step across the end of a stick phase
+        // of a regularised-friction model passes the embedded test with an O(1e-4) error in
+        // the velocity. f(t1, y1) and J(t1, y1) are reused by the next step, so an accepted
+        // step costs one more LU decomposition and solve, nothing else.
+        sys.rhs(t_new, &self.y_new, &mut self.fu);
+        self.stats.rhs_evals += 1;
+        if self.fu.iter().any(|v| !v.is_finite()) {
+            return Some(f64::NAN);
+        }
+        self.stats.jac_evals += 1;
+        self.stats.rhs_evals += sys.jacobian(t_new, &self.y_new, &self.fu, &mut self.jac_new);
+        for i in 0..n {
+            for j in 0..n {
+                self.lu[i * n + j] = -self.jac_new[i * n + j];
+            }
+            self.lu[i * n + i] += fac;
+        }
+        self.stats.lu_decomps += 1;
+        if !lu::factor(&mut self.lu, n, &mut self.piv) {
+            // No filter available at the end point: rely on the embedded estimate.
+            return Some(err_embedded);
+        }
+        for i in 0..n {
+            let p = self.dense_new[i] + self.dense_new[n + i] + self.dense_new[2 * n + i];
+            self.u[i] = (self.y_new[i] - self.y[i] - p) / h - self.fu[i];
+        }
+        if self.u.iter().any(|v| !v.is_finite()) {
+            return Some(f64::NAN);
+        }
+        lu::solve(&self.lu, n, &self.piv, &mut self.u);
+        let mut sum = 0.0;
+        for i in 0..n {
+            let sk = self.opts.atol + self.opts.rtol * self.y[i].abs().max(self.y_new[i].abs());
+            let e = self.u[i] / sk;
+            sum += e * e;
+        }
+        let err_defect = (sum / n as f64).sqrt();
+        Some(err_embedded.max(err_defect))
     }
 }
 
@@ -607,6 +695,7 @@ impl Stepper for Rodas {
         self.f0 = vec![0.0; n];
         self.dfdt = vec![0.0; n];
         self.jac = vec![0.0; n * n];
+        self.jac_new = vec![0.0; n * n];
         self.lu = vec![0.0; n * n];
         self.piv = vec![0; n];
         self.k = vec![0.0; S * n];
@@ -614,6 +703,7 @@ impl Stepper for Rodas {
         self.fu = vec![0.0; n];
         self.y_new = vec![0.0; n];
         self.dense = vec![0.0; 3 * n];
+        self.dense_new = vec![0.0; 3 * n];
         self.stats = Stats::default();
         self.initialized = true;
         self.start(sys, t_end)
@@ -625,18 +715,21 @@ impl Stepper for Rodas {
                 "Rodas::step called before init".to_string(),
             ));
         }
-        if !(t_stop > self.t) || !t_stop.is_finite() {
+        if t_stop.is_nan() || t_stop <= self.t || !t_stop.is_finite() {
             return Err(SolverError::InvalidInput(format!(
                 "t_stop = {t_stop} must be finite and beyond t = {}",
                 self.t
             )));
         }
-        let n = self.n;
         let t = self.t;
-        // Derivative, Jacobian and df/dt at the start of the step, kept over retries.
+        // Derivative, Jacobian and df/dt at the start of the step, kept over retries (the
+        // first two usually come from the end-point check of the previous step).
         self.eval_f0(sys)?;
-        self.stats.jac_evals += 1;
-        self.stats.rhs_evals += sys.jacobian(t, &self.y, &self.f0, &mut self.jac);
+        if !self.jac_fresh {
+            self.stats.jac_evals += 1;
+            self.stats.rhs_evals += sys.jacobian(t, &self.y, &self.f0, &mut self.jac);
+        }
+        self.jac_fresh = false;
         self.stats.rhs_evals += sys.time_derivative(t, &self.y, &self.f0, &mut self.dfdt);
         if self.jac.iter().chain(&self.dfdt).any(|v| !v.is_finite()) {
             return Err(SolverError::NonFinite { t });
@@ -656,10 +749,17 @@ impl Stepper for Rodas {
                 h = t_stop - t;
                 last = true;
             }
-            if !(h > 0.0) || 0.1 * h <= t.abs() * f64::EPSILON {
-                return Err(SolverError::StepSizeUnderflow { t, h });
+            if h.is_nan() || h <= 0.0 || 0.1 * h <= t.abs() * f64::EPSILON {
+                // A step size driven to nothing by non-finite trial values is a
+                // non-finite right-hand side (or state), not a stiffness problem.
+                return Err(if n_non_finite > 0 {
+                    SolverError::NonFinite { t }
+                } else {
+                    SolverError::StepSizeUnderflow { t, h }
+                });
             }
-            let err = match self.attempt(sys, h) {
+            let t_new = if last { t_stop } else { t + h };
+            let err = match self.attempt(sys, h, t_new) {
                 Some(err) => err,
                 None => {
                     n_singular += 1;
@@ -696,23 +796,19 @@ impl Stepper for Rodas {
                 if self.reject {
                     h_new = h_new.min(h);
                 }
-                for m in 0..3 {
-                    for i in 0..n {
-                        let mut v = 0.0;
-                        for j in 0..S {
-                            v += tableau::H[m][j] * self.k[j * n + i];
-                        }
-                        self.dense[m * n + i] = v;
-                    }
-                }
+                std::mem::swap(&mut self.dense, &mut self.dense_new);
                 std::mem::swap(&mut self.y_prev, &mut self.y);
                 std::mem::swap(&mut self.y, &mut self.y_new);
                 self.t_prev = t;
-                self.t = if last { t_stop } else { t + h };
+                self.t = t_new;
                 self.h_last = self.t - self.t_prev;
                 self.h = h_new;
                 self.reject = false;
-                self.f0_fresh = false;
+                // f(t1, y1) and J(t1, y1) from the end-point check start the next step.
+                std::mem::swap(&mut self.f0, &mut self.fu);
+                self.f0_fresh = true;
+                std::mem::swap(&mut self.jac, &mut self.jac_new);
+                self.jac_fresh = true;
                 self.n_accepted += 1;
                 self.stats.steps += 1;
                 return Ok(());
