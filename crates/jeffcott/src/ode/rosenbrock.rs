@@ -79,7 +79,9 @@
 //! friction scales (`delta_f = 1e8`, span 200, `rtol 1e-8`, `atol 1e-10`, no hand-set first
 //! step) takes 1786 steps, 89 rejected, 14918 right-hand-side evaluations, about 1 ms, and
 //! agrees with a run at `rtol 1e-11` to 1.4e-8 at `t = 200`. Robertson on `[0, 40]` at
-//! `rtol 1e-8`, `atol 1e-14`: 154 steps, relative error 2e-9 against the published values.
+//! `rtol 1e-8`, `atol 1e-14`: 154 steps, relative error 2e-9 against the published values
+//! (diffsol's BDF: 350 steps, 3.6e-9; differential-equations' BDF: 376 steps, 7.9e-9;
+//! `tests/ode_rodas_compare.rs`).
 //!
 //! # Autonomous systems
 //!
@@ -897,9 +899,7 @@ mod tests {
         for j in 0..S - 1 {
             assert_eq!(tableau::B[j], tableau::A[S - 1][j]);
         }
-        // c_i = sum_j alpha_ij; the transformed a satisfy it only through gamma, so check
-        // the simplest order-1 condition instead: a linear problem y' = 1 (f_t = 0) gives
-        // k_i = h gamma_i-weighted increments summing to h. Done numerically below.
+        // Order-1 condition, numerically: y' = 1 must be integrated exactly.
         struct One;
         impl OdeSystem for One {
             fn dim(&self) -> usize {
