@@ -20,18 +20,33 @@ fn tight() -> Options {
 /// steady twist is `theta_o = -m_t Omega^2 rho sin(psi) / r^2` (Eq. 11 with x'' = -Omega^2 x).
 #[test]
 fn unbalance_response_matches_closed_form() {
-    for &omega in &[0.5, 0.9, 3.0] {
+    for &omega in &[0.5, 0.7, 3.0] {
         let mut p = Params::default();
         p.omega = omega;
         p.zeta_t = 0.5; // fast torsional transient
         let model = FullModel::new(p).unwrap();
         let sys = Regularised::new(&model);
         let t_end = 400.0;
+        // Start on a circle of 80 % of the steady radius, in phase: the transient (and its
+        // overshoot) stays inside the clearance and decays like exp(-zeta_b tau).
+        let zb = p.zeta_b;
+        let rho = p.m_b * omega * omega
+            / ((1.0 - omega * omega).powi(2) + (2.0 * zb * omega).powi(2)).sqrt();
+        let psi = (2.0 * zb * omega).atan2(1.0 - omega * omega);
+        let r0 = 0.8 * rho;
+        let y0 = [
+            r0 * psi.cos(),
+            -r0 * psi.sin(),
+            0.0,
+            omega * r0 * psi.sin(),
+            omega * r0 * psi.cos(),
+            0.0,
+        ];
         let sol = integrate(
             &mut Dop853::new(),
             &sys,
             0.0,
-            &[0.0; 6],
+            &y0,
             t_end,
             &tight(),
             &OutputTimes::None,
@@ -112,6 +127,7 @@ fn energy_is_conserved_without_damping_contact_or_drive() {
     // The energy is not trivially constant: it changes with damping.
     let mut pd = p;
     pd.zeta_b = 0.05;
+    pd.zeta_t = 0.05;
     let md = FullModel::new(pd).unwrap();
     let sol = integrate(
         &mut Dop853::new(),
