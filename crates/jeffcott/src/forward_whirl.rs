@@ -23,7 +23,7 @@
 use crate::model::{FullModel, Regularised, RigidContactModel};
 use crate::ode::OdeSystem;
 use crate::params::Params;
-use crate::stability::{central_jacobian, eigenvalues, Eigen};
+use crate::stability::{central_jacobian, central_jacobian_step, eigenvalues, Eigen};
 use serde::Serialize;
 
 /// Slip speed of steady forward whirl on the rigid stator, `v_rel = Omega (R/delta + 1)`
@@ -189,6 +189,12 @@ pub fn rotating_rhs(sys: &Regularised<'_, FullModel>, omega: f64, z: &[f64], out
     out[5] = f[5];
 }
 
+/// A difference step that keeps a point at radius `rho > 1` on the contact side of the
+/// kink of Eq. (15).
+fn kink_step(rho: f64) -> f64 {
+    f64::EPSILON.cbrt().min(0.05 * (rho - 1.0).abs()).max(1e-12)
+}
+
 /// Newton's method for the full model's steady forward whirl, from the rigid-model whirl
 /// `guess` (radius `1 + F_n / kappa`). `None` if Newton does not converge to a state in
 /// contact.
@@ -223,7 +229,9 @@ pub fn compliant_whirl(p: &Params, guess: &ForwardWhirl) -> Option<CompliantWhir
                 f_n: p.kappa * (rho_o - 1.0),
             });
         }
-        let jac = central_jacobian(residual, &q);
+        // Difference steps well inside the contact (the kink of F_n at rho = 1).
+        let rho = q[0].hypot(q[1]);
+        let jac = central_jacobian_step(residual, &q, kink_step(rho));
         let step = crate::stability::solve_dense(&jac, &r, 3)?;
         for i in 0..3 {
             q[i] -= step[i];
@@ -242,6 +250,10 @@ pub fn compliant_stability(p: &Params, w: &CompliantWhirl) -> Result<Eigen, crat
     let sys = Regularised::new(&model);
     let (s, c) = w.gamma_o.sin_cos();
     let z = [w.rho_o * c, w.rho_o * s, w.theta_o, 0.0, 0.0, 0.0];
-    let jac = central_jacobian(|z, out| rotating_rhs(&sys, p.omega, z, out), &z);
+    let jac = central_jacobian_step(
+        |z, out| rotating_rhs(&sys, p.omega, z, out),
+        &z,
+        kink_step(w.rho_o),
+    );
     Ok(eigenvalues(&jac, 6))
 }

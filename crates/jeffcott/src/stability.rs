@@ -26,15 +26,23 @@ impl Eigen {
     }
 }
 
-/// Central-difference Jacobian of `f: R^n -> R^n` at `x`, row-major `n x n`.
+/// Central-difference Jacobian of `f: R^n -> R^n` at `x`, row-major `n x n`, with steps
+/// `eps^(1/3) max(|x_j|, 1)` (error of order `eps^(2/3)` relative for smooth `f`).
 pub fn central_jacobian(f: impl Fn(&[f64], &mut [f64]), x: &[f64]) -> Vec<f64> {
+    central_jacobian_step(f, x, f64::EPSILON.cbrt())
+}
+
+/// As [`central_jacobian`] with steps `h max(|x_j|, 1)`: for a field that is smooth only
+/// within a distance of `x` (the contact kink at `rho = 1` lies `F_n / kappa` away from a
+/// compliant whirl), `h` must stay below that distance.
+pub fn central_jacobian_step(f: impl Fn(&[f64], &mut [f64]), x: &[f64], h: f64) -> Vec<f64> {
     let n = x.len();
     let mut jac = vec![0.0; n * n];
     let mut xp = x.to_vec();
     let mut fp = vec![0.0; n];
     let mut fm = vec![0.0; n];
     for j in 0..n {
-        let h = f64::EPSILON.cbrt() * x[j].abs().max(1.0);
+        let h = h * x[j].abs().max(1.0);
         xp[j] = x[j] + h;
         f(&xp, &mut fp);
         xp[j] = x[j] - h;
