@@ -33,6 +33,7 @@ pub enum MethodArg {
 
 /// Options of `jeffcott simulate`.
 #[derive(Args, Clone, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct SimulateArgs {
     /// TOML config file with any of these settings (options override it)
     #[arg(long)]
@@ -50,7 +51,7 @@ pub struct SimulateArgs {
     /// Time discarded before output and statistics [default t_end/2]
     #[arg(long)]
     pub transient: Option<f64>,
-    /// Output interval of trajectory.csv [default 0.01]
+    /// Output interval of trajectory.csv [default 0.005]
     #[arg(long)]
     pub dt: Option<f64>,
     /// Relative tolerance [default 1e-8]
@@ -117,7 +118,7 @@ pub fn spec_from_args(a: &SimulateArgs) -> Result<SimulationSpec, String> {
     let mut spec = SimulationSpec::new(model, params, state);
     spec.t_end = a.t_end.or(cfg.t_end).unwrap_or(200.0);
     spec.transient = a.transient.or(cfg.transient).unwrap_or(spec.t_end / 2.0);
-    spec.output_dt = a.dt.or(cfg.dt).unwrap_or(0.01);
+    spec.output_dt = a.dt.or(cfg.dt).unwrap_or(0.005);
     spec.rtol = a.rtol.or(cfg.rtol).unwrap_or(1e-8);
     spec.atol = a.atol.or(cfg.atol).unwrap_or(1e-10);
     spec.stick_tol = a.stick_tol.or(cfg.stick_tol).unwrap_or(1e-4);
@@ -283,20 +284,37 @@ fn write_plots(spec: &SimulationSpec, sim: &Simulation, dir: &Path) -> Result<()
         .circles
         .push(Circle::dashed(0.0, 0.0, 1.0, "clearance ρ = 1"));
     let mut disp = Panel::new("Lateral displacements", "τ", "x / δ, y / δ");
-    disp.series.push(Series::line("x", t.clone(), x));
-    disp.series.push(Series::line("y", t.clone(), y));
+    disp.series.push(Series::line("x", t.clone(), x.clone()));
+    disp.series.push(Series::line("y", t.clone(), y.clone()));
+    // A detail of about the last five whirl periods, where the waveform is visible.
+    let whirl = sim
+        .statistics
+        .mean_gamma_dot
+        .abs()
+        .max(spec.params.omega)
+        .max(1e-3);
+    let t_from = sim.t_final - 5.0 * std::f64::consts::TAU / whirl;
+    let k0 = t.partition_point(|&v| v < t_from);
+    let mut detail = Panel::new("Detail: the end of the run", "τ", "x / δ, y / δ");
+    detail
+        .series
+        .push(Series::line("x", t[k0..].to_vec(), x[k0..].to_vec()));
+    detail
+        .series
+        .push(Series::line("y", t[k0..].to_vec(), y[k0..].to_vec()));
     let mut angle = Panel::new("Polar angle (unwrapped)", "τ", "γ (rad)");
     angle.series.push(Series::line("γ", t.clone(), gamma));
     let err = |e: plot::PlotError| e.to_string();
-    for (stem, panel, size) in [
-        ("orbit", orbit, (900, 900)),
-        ("displacements", disp, (1200, 600)),
-        ("gamma", angle, (1200, 600)),
+    for (stem, panels, size) in [
+        ("orbit", vec![orbit], (900, 900)),
+        ("displacements", vec![disp, detail], (1200, 1000)),
+        ("gamma", vec![angle], (1200, 600)),
     ] {
+        let layout = (panels.len(), 1);
         let fig = Figure {
             title: title.clone(),
-            panels: vec![panel],
-            layout: (1, 1),
+            panels,
+            layout,
             size,
         };
         save_figure(&fig, &dir.join(stem)).map_err(err)?;

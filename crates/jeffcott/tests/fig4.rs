@@ -37,8 +37,7 @@ fn free_whirl_is_reached() {
 #[test]
 fn backward_whirl_is_reached() {
     let p = fig4();
-    let mut spec =
-        SimulationSpec::new(ModelKind::Full, p, vec![1.001, 0.0, 0.0, 0.0, -20.0, 0.0]);
+    let mut spec = SimulationSpec::new(ModelKind::Full, p, vec![1.001, 0.0, 0.0, 0.0, -20.0, 0.0]);
     spec.t_end = 60.0;
     spec.transient = 40.0;
     let sim = simulate(&spec).unwrap();
@@ -50,7 +49,10 @@ fn backward_whirl_is_reached() {
     // about -(R/delta)/rho with rho = 1 + F_n/kappa.
     let rho_mean = 0.5 * (s.rho_min + s.rho_max);
     let w = s.whirl_ratio.unwrap();
-    assert!((w * rho_mean + 10.0).abs() < 0.05, "whirl ratio {w}, rho {rho_mean}");
+    assert!(
+        (w * rho_mean + 10.0).abs() < 0.05,
+        "whirl ratio {w}, rho {rho_mean}"
+    );
 }
 
 /// The forward whirl exists (Eq. 24 holds, F_n > 0 on both roots) and its stable root is
@@ -74,11 +76,22 @@ fn forward_whirl_is_unstable_on_a_compliant_stator_for_every_stiffness() {
         let e = compliant_stability(&p, &c).unwrap();
         assert!(e.max_re() > 0.9, "{e:?}");
         let freq = e.leading_im();
-        assert!((freq / kappa.sqrt() - 1.0).abs() < 0.05, "contact-mode frequency {freq}");
+        assert!(
+            (freq / kappa.sqrt() - 1.0).abs() < 0.05,
+            "contact-mode frequency {freq}"
+        );
         // The remaining eigenvalues approach the rigid model's.
         let slow: Vec<f64> = e.re[2..].to_vec();
-        let d = slow.iter().zip(&rigid.re).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        assert!(d < 20.0 / kappa.sqrt(), "kappa {kappa}: {slow:?} vs {:?}", rigid.re);
+        let d = slow
+            .iter()
+            .zip(&rigid.re)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            d < 20.0 / kappa.sqrt(),
+            "kappa {kappa}: {slow:?} vs {:?}",
+            rigid.re
+        );
         growth.push(e.max_re());
     }
     // The growth rate converges as kappa -> infinity (Cauchy: successive changes shrink).
@@ -99,7 +112,11 @@ fn simulated_departure_grows_at_the_eigenvalue_rate() {
     let mut y0 = c.state(&p);
     y0[3] += 1e-6;
     let times: Vec<f64> = (0..=12_000).map(|k| k as f64 * 1e-3).collect();
-    let opts = Options { rtol: 1e-11, atol: 1e-13, ..Options::default() };
+    let opts = Options {
+        rtol: 1e-11,
+        atol: 1e-13,
+        ..Options::default()
+    };
     let sol = integrate(
         &mut Dop853::new(),
         &Regularised::new(&model),
@@ -129,7 +146,10 @@ fn simulated_departure_grows_at_the_eigenvalue_rate() {
     let (mx, my) = (sx / n, sy / n);
     let slope = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
         / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
-    assert!((slope - lambda).abs() < 0.03 * lambda, "simulated {slope} vs eigenvalue {lambda}");
+    assert!(
+        (slope - lambda).abs() < 0.03 * lambda,
+        "simulated {slope} vs eigenvalue {lambda}"
+    );
 }
 
 /// And the departure ends in backward whirl: the forward whirl of Fig. 4 is not reached in
