@@ -146,8 +146,9 @@ fn simulated_departure_grows_at_the_eigenvalue_rate() {
     let (mx, my) = (sx / n, sy / n);
     let slope = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
         / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    eprintln!("simulated growth rate {slope:.4}, eigenvalue real part {lambda:.4}");
     assert!(
-        (slope - lambda).abs() < 0.03 * lambda,
+        (slope - lambda).abs() < 0.01 * lambda,
         "simulated {slope} vs eigenvalue {lambda}"
     );
 }
