@@ -231,3 +231,44 @@ fn rigid_model_holds_its_stable_whirl() {
     );
     assert!((y[1] - w.theta_o).abs() < 1e-6);
 }
+
+/// A Poincare section on a scalar function with a direction: `y = 0` crossed upwards by the
+/// steady free whirl happens on the positive x axis at radius rho_ss, once per drive period,
+/// and the located states lie on the section to round-off.
+#[test]
+fn poincare_section_of_the_unbalance_orbit() {
+    use jeffcott::ode::{Direction, Event};
+    let omega = 0.7;
+    let mut p = Params::default();
+    p.omega = omega;
+    p.zeta_t = 0.5;
+    let model = FullModel::new(p).unwrap();
+    let rho = p.m_b * omega * omega
+        / ((1.0 - omega * omega).powi(2) + (2.0 * p.zeta_b * omega).powi(2)).sqrt();
+    let y0 = [0.8 * rho, 0.0, 0.0, 0.0, 0.8 * rho * omega, 0.0];
+    let events = [Event::new("section", Direction::Rising, |_, y: &[f64]| {
+        y[1]
+    })];
+    let sol = integrate(
+        &mut Dop853::new(),
+        &Regularised::new(&model),
+        0.0,
+        &y0,
+        500.0,
+        &tight(),
+        &OutputTimes::None,
+        &events,
+    )
+    .unwrap();
+    let late: Vec<_> = sol.events.iter().filter(|e| e.t > 350.0).collect();
+    assert!(late.len() > 10);
+    for e in &late {
+        assert!(e.y[1].abs() < 1e-13, "off the section by {}", e.y[1]);
+        assert!((e.y[0] - rho).abs() < 1e-9, "x {} vs rho {rho}", e.y[0]);
+        assert!(e.y[4] > 0.0, "rising");
+    }
+    let period = std::f64::consts::TAU / omega;
+    for w in late.windows(2) {
+        assert!((w[1].t - w[0].t - period).abs() < 1e-9);
+    }
+}
