@@ -1,7 +1,7 @@
 //! The models with the regularised friction law of Eq. (20), as an ODE system.
 
 use super::ContactModel;
-use crate::ode::OdeSystem;
+use crate::ode::{forward_difference, OdeSystem};
 
 /// A contact model whose friction coefficient comes from the parameters' law with the
 /// regularised sign, `mu = mu(v_scale v_rel)` (Eqs. 18-20).
@@ -45,19 +45,15 @@ impl<'m, M: ContactModel> OdeSystem for Regularised<'m, M> {
     fn jacobian(&self, t: f64, y: &[f64], f: &[f64], jac: &mut [f64]) -> u64 {
         let n = self.model.dim();
         let mu = self.mu(y);
-        let mut yp = y.to_vec();
-        let mut fp = vec![0.0; n];
-        for j in 0..n {
-            let h = f64::EPSILON.sqrt() * y[j].abs().max(1e-5);
-            yp[j] = y[j] + h;
-            let h = yp[j] - y[j];
-            self.model.rhs_mu(t, &yp, mu, &mut fp);
-            for i in 0..n {
-                jac[i * n + j] = (fp[i] - f[i]) / h;
-            }
-            yp[j] = y[j];
-        }
-        let mut evals = n as u64;
+        // The smooth part, differenced with mu frozen.
+        let mut evals = forward_difference(
+            |y, out| {
+                self.model.rhs_mu(t, y, mu, out);
+            },
+            y,
+            f,
+            jac,
+        );
         if self.model.in_contact(y) {
             let dmu = self.model.params().dmu_dv_rel(self.model.v_rel(y));
             if dmu != 0.0 {

@@ -55,16 +55,27 @@ pub fn forward_difference_jacobian<S: OdeSystem + ?Sized>(
     f: &[f64],
     jac: &mut [f64],
 ) -> u64 {
-    let n = sys.dim();
+    forward_difference(|y, out| sys.rhs(t, y, out), y, f, jac)
+}
+
+/// Forward-difference Jacobian of `g: R^n -> R^n` at `y`, where `g0 = g(y)`, row-major;
+/// steps `sqrt(eps) max(|y_j|, 1e-5)`. Returns the number of evaluations (`n`).
+pub fn forward_difference(
+    g: impl Fn(&[f64], &mut [f64]),
+    y: &[f64],
+    g0: &[f64],
+    jac: &mut [f64],
+) -> u64 {
+    let n = y.len();
     let mut yp = y.to_vec();
     let mut fp = vec![0.0; n];
     for j in 0..n {
         let h = f64::EPSILON.sqrt() * y[j].abs().max(1e-5);
         yp[j] = y[j] + h;
         let h = yp[j] - y[j];
-        sys.rhs(t, &yp, &mut fp);
+        g(&yp, &mut fp);
         for i in 0..n {
-            jac[i * n + j] = (fp[i] - f[i]) / h;
+            jac[i * n + j] = (fp[i] - g0[i]) / h;
         }
         yp[j] = y[j];
     }
