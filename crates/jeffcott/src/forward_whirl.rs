@@ -86,7 +86,8 @@ fn wrap(a: f64) -> f64 {
 /// `torsion = false`, `theta_o = 0` (the paper's Section 3, `k -> infinity`).
 pub fn forward_whirl_states(p: &Params, torsion: bool) -> Vec<ForwardWhirl> {
     let a = existence_argument(p);
-    if !(a.abs() <= 1.0) || p.omega <= 0.0 {
+    // (NaN arguments fail the test too.)
+    if a.is_nan() || a.abs() > 1.0 || p.omega <= 0.0 {
         return Vec::new();
     }
     let mu = forward_mu(p);

@@ -455,7 +455,7 @@ fn run_with<M: ContactModel, S: Stepper>(
         acc.rho_max = acc.rho_max.max(obs.rho);
         acc.f_n_min = acc.f_n_min.min(obs.f_n);
         acc.f_n_max = acc.f_n_max.max(obs.f_n);
-        if sample_count % every == 0 {
+        if sample_count.is_multiple_of(every) {
             out_t.push(s.t);
             out_y.push(s.y.to_vec());
             out_obs.push(obs);

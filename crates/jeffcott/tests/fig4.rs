@@ -1,3 +1,4 @@
+#![allow(clippy::field_reassign_with_default)]
 //! The paper's Fig. 4 case, mu = 0.6, Omega = 2, Coulomb, full model: which of the three
 //! motions it reports (forward whirl with contact, free whirl, backward whirl) can be
 //! reached, and why forward whirl cannot on a compliant stator.

@@ -1,3 +1,4 @@
+#![allow(clippy::field_reassign_with_default)]
 //! Forward synchronous whirl: the closed forms of Eqs. (22)-(24) and (30) against the
 //! models' own right-hand sides, the compliant whirl against the rigid one as kappa grows,
 //! and the linear stability against its closed form.

@@ -1,3 +1,4 @@
+#![allow(clippy::field_reassign_with_default)]
 //! The models against oracles that could prove them wrong: the closed-form unbalance
 //! response of the free linear rotor, conservation of energy without damping, contact and
 //! drive, and the full model tending to the rigid-contact model as kappa grows.

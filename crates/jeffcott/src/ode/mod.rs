@@ -242,12 +242,15 @@ pub enum EventAction {
     Stop,
 }
 
+/// The scalar function `g(t, y)` of an event.
+pub type EventFn<'a> = Box<dyn Fn(f64, &[f64]) -> f64 + 'a>;
+
 /// An event: a root of a scalar function `g(t, y)` crossed in a given direction.
 pub struct Event<'a> {
     /// Name used in records (`"contact-onset"`, `"section"`, ...).
     pub name: &'a str,
     /// The scalar function whose zero is the event.
-    pub g: Box<dyn Fn(f64, &[f64]) -> f64 + 'a>,
+    pub g: EventFn<'a>,
     /// Which crossings count.
     pub direction: Direction,
     /// What to do on a crossing.
