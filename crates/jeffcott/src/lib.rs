@@ -11,6 +11,7 @@
 
 pub mod forward_whirl;
 pub mod friction;
+pub mod maps;
 pub mod model;
 pub mod motion;
 pub mod ode;

@@ -1,0 +1,196 @@
+//! The (Omega, mu_o) grid of a map and the parallel sweep over its cells.
+
+use rayon::prelude::*;
+use serde::Serialize;
+use std::fmt;
+
+/// A bad grid axis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridError(pub String);
+
+impl fmt::Display for GridError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for GridError {}
+
+/// `n` equally spaced values from `start` to `stop` inclusive (`n = 1`: the single value
+/// `start`, which must equal `stop`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct GridAxis {
+    /// First value.
+    pub start: f64,
+    /// Last value.
+    pub stop: f64,
+    /// Number of values.
+    pub n: usize,
+}
+
+impl GridAxis {
+    /// A checked axis: finite ends, `start <= stop`, `n >= 1`, `n = 1` only for
+    /// `start == stop`, `n >= 2` for `start < stop`.
+    pub fn new(start: f64, stop: f64, n: usize) -> Result<Self, GridError> {
+        if !start.is_finite() || !stop.is_finite() {
+            return Err(GridError(format!(
+                "the ends must be finite numbers, got {start}:{stop}"
+            )));
+        }
+        if n == 0 {
+            return Err(GridError("N must be at least 1, got 0".into()));
+        }
+        if start > stop {
+            return Err(GridError(format!(
+                "A must not exceed B, got A = {start} > B = {stop}"
+            )));
+        }
+        if n == 1 && start != stop {
+            return Err(GridError(format!(
+                "N = 1 needs A = B (a single value), got {start}:{stop}:1"
+            )));
+        }
+        if n > 1 && start == stop {
+            return Err(GridError(format!(
+                "A = B = {start} gives one value; use N = 1, got N = {n}"
+            )));
+        }
+        Ok(GridAxis { start, stop, n })
+    }
+
+    /// Parse `A:B:N` (for example `0.5:4:351`).
+    pub fn parse(s: &str) -> Result<Self, GridError> {
+        let parts: Vec<&str> = s.split(':').collect();
+        if parts.len() != 3 {
+            return Err(GridError(format!(
+                "expected A:B:N (N points from A to B inclusive), got '{s}'"
+            )));
+        }
+        let num = |t: &str, what: &str| {
+            t.trim()
+                .parse::<f64>()
+                .map_err(|_| GridError(format!("{what} = '{t}' is not a number (in '{s}')")))
+        };
+        let a = num(parts[0], "A")?;
+        let b = num(parts[1], "B")?;
+        let n = parts[2].trim().parse::<usize>().map_err(|_| {
+            GridError(format!(
+                "N = '{}' is not a whole number >= 1 (in '{s}')",
+                parts[2]
+            ))
+        })?;
+        GridAxis::new(a, b, n)
+    }
+
+    /// The `k`-th value, `start + (stop - start) k / (n - 1)` (the last is `stop` exactly).
+    pub fn value(&self, k: usize) -> f64 {
+        if self.n == 1 {
+            self.start
+        } else if k + 1 == self.n {
+            self.stop
+        } else {
+            self.start + (self.stop - self.start) * (k as f64 / (self.n - 1) as f64)
+        }
+    }
+
+    /// All values.
+    pub fn values(&self) -> Vec<f64> {
+        (0..self.n).map(|k| self.value(k)).collect()
+    }
+}
+
+/// A rectangular grid over `(Omega, mu_o)`; cells are ordered row-major with `Omega`
+/// fastest: cell `j * n_omega + i` is `(omega[i], mu_o[j])`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Grid {
+    /// Drive speeds.
+    pub omega: GridAxis,
+    /// Friction coefficients `mu_o`.
+    pub mu_o: GridAxis,
+}
+
+impl Grid {
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.omega.n * self.mu_o.n
+    }
+
+    /// Whether there are no cells (never, for checked axes).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// `(Omega, mu_o)` of cell `k`.
+    pub fn cell(&self, k: usize) -> (f64, f64) {
+        (
+            self.omega.value(k % self.omega.n),
+            self.mu_o.value(k / self.omega.n),
+        )
+    }
+}
+
+/// Evaluate `f(Omega, mu_o)` on every cell in parallel (rayon), in grid order; `progress`
+/// is called once per finished cell (from worker threads). Each cell is computed on its
+/// own, so the result does not depend on the number of threads.
+pub fn sweep<T, F, P>(grid: &Grid, f: F, progress: P) -> Vec<T>
+where
+    T: Send,
+    F: Fn(f64, f64) -> T + Sync,
+    P: Fn() + Sync,
+{
+    (0..grid.len())
+        .into_par_iter()
+        .map(|k| {
+            let (w, m) = grid.cell(k);
+            let out = f(w, m);
+            progress();
+            out
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axis_values_and_errors() {
+        let a = GridAxis::parse("0.5:4:351").unwrap();
+        assert_eq!(a.value(0), 0.5);
+        assert_eq!(a.value(350), 4.0);
+        assert!((a.value(1) - 0.51).abs() < 1e-15);
+        assert_eq!(GridAxis::parse("2:2:1").unwrap().values(), vec![2.0]);
+        for (s, want) in [
+            ("0:1:0", "at least 1"),
+            ("1:0:5", "must not exceed"),
+            ("a:1:5", "'a' is not a number"),
+            ("0:1", "expected A:B:N"),
+            ("0:1:2.5", "whole number"),
+            ("0:1:1", "N = 1 needs A = B"),
+            ("0:inf:3", "finite"),
+        ] {
+            let e = GridAxis::parse(s).unwrap_err().to_string();
+            assert!(e.contains(want), "{s}: {e}");
+        }
+    }
+
+    #[test]
+    fn sweep_is_in_grid_order() {
+        let g = Grid {
+            omega: GridAxis::new(0.0, 1.0, 3).unwrap(),
+            mu_o: GridAxis::new(10.0, 20.0, 2).unwrap(),
+        };
+        let v = sweep(&g, |w, m| (w, m), || {});
+        assert_eq!(
+            v,
+            vec![
+                (0.0, 10.0),
+                (0.5, 10.0),
+                (1.0, 10.0),
+                (0.0, 20.0),
+                (0.5, 20.0),
+                (1.0, 20.0)
+            ]
+        );
+    }
+}

@@ -1,0 +1,248 @@
+//! Forward whirl with torsion (Section 4.1, Figs. 6 and 8): for one `(Omega, mu_o)`, both
+//! steady states of Eqs. (29)-(30), the eigenvalues of the 4-state rigid-contact model
+//! linearised there (Eqs. 31-35), the region, and, beyond the paper's rigid stator, the
+//! stability of the same whirl in the full model with the given `kappa`.
+//!
+//! The *primary* root is the one whose 4x4 Jacobian has a positive determinant (an even
+//! number of real positive eigenvalues: the continuation of the stable root of Section 3;
+//! the other root, with a negative determinant, is a saddle and can never be stable).
+//! Its region:
+//!
+//! - `no-solution`: Eq. (24) fails;
+//! - `lift-off`: `F_n <= 0` at the primary root;
+//! - `stable`: all eigenvalues in the left half plane;
+//! - `hopf-lift-off` / `hopf-cycle`: unstable only through complex pairs (a Hopf
+//!   instability), and the oscillation from the perturbed equilibrium lifts off / stays in
+//!   contact ([`super::limit_cycle`]);
+//! - `hopf`: Hopf-unstable, the decision not made (switched off or the integration failed);
+//! - `unstable`: a real positive eigenvalue.
+
+use super::limit_cycle::{hopf_outcome, CycleOutcome, CycleResult, CycleSettings};
+use super::MapBase;
+use crate::forward_whirl::{
+    compliant_stability, compliant_whirl, existence_argument, forward_mu, forward_whirl_states,
+    rigid_stability, ForwardWhirl,
+};
+use crate::stability::Eigen;
+use serde::Serialize;
+
+/// The regions of the forward-whirl-with-torsion map.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TorsionRegion {
+    /// Eq. (24) fails.
+    NoSolution,
+    /// `F_n <= 0` at the primary root.
+    LiftOff,
+    /// Linearly stable.
+    Stable,
+    /// Unstable through a real eigenvalue.
+    Unstable,
+    /// Hopf-unstable, the ensuing oscillation lifts off (the paper's yellow).
+    HopfLiftOff,
+    /// Hopf-unstable, the oscillation settles on a limit cycle in contact (green).
+    HopfCycle,
+    /// Hopf-unstable, not decided.
+    Hopf,
+}
+
+impl TorsionRegion {
+    /// Every region, in index order.
+    pub const ALL: [TorsionRegion; 7] = [
+        TorsionRegion::NoSolution,
+        TorsionRegion::LiftOff,
+        TorsionRegion::Stable,
+        TorsionRegion::Unstable,
+        TorsionRegion::HopfLiftOff,
+        TorsionRegion::HopfCycle,
+        TorsionRegion::Hopf,
+    ];
+
+    /// The name used in files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            TorsionRegion::NoSolution => "no-solution",
+            TorsionRegion::LiftOff => "lift-off",
+            TorsionRegion::Stable => "stable",
+            TorsionRegion::Unstable => "unstable",
+            TorsionRegion::HopfLiftOff => "hopf-lift-off",
+            TorsionRegion::HopfCycle => "hopf-cycle",
+            TorsionRegion::Hopf => "hopf",
+        }
+    }
+}
+
+/// One steady state with its rigid-model eigenvalues.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TorsionRoot {
+    /// The steady state (`gamma_o`, `theta_o`, `F_n`, ...).
+    pub whirl: ForwardWhirl,
+    /// Eigenvalues of the 4x4 rigid-model Jacobian.
+    pub eig: Eigen,
+    /// Sign of the Jacobian's determinant (product of the eigenvalues).
+    pub det_sign: f64,
+}
+
+/// The full-model (compliant stator) whirl next to the primary root.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CompliantResult {
+    /// Normal force of the compliant whirl.
+    pub f_n: f64,
+    /// Largest real part of its 6 eigenvalues.
+    pub max_re: f64,
+    /// Imaginary part of the leading eigenvalue.
+    pub leading_im: f64,
+}
+
+/// What to compute per cell.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TorsionOptions {
+    /// Decide lift-off versus limit cycle at Hopf-unstable points (integration).
+    pub limit_cycles: bool,
+    /// Settings of that decision.
+    pub cycle: CycleSettings,
+    /// Compute the compliant-stator whirl and its stability.
+    pub compliant: bool,
+}
+
+impl Default for TorsionOptions {
+    fn default() -> Self {
+        TorsionOptions {
+            limit_cycles: true,
+            cycle: CycleSettings::default(),
+            compliant: true,
+        }
+    }
+}
+
+/// One cell of the torsion map.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TorsionCell {
+    /// Drive speed.
+    pub omega: f64,
+    /// Zero-speed friction coefficient.
+    pub mu_o: f64,
+    /// Friction coefficient at the forward slip speed.
+    pub mu: f64,
+    /// Eq. (24)'s argument.
+    pub arg: f64,
+    /// Both roots (0 or 2).
+    pub roots: Vec<TorsionRoot>,
+    /// Index of the primary root in `roots`.
+    pub primary: Option<usize>,
+    /// The region.
+    pub region: TorsionRegion,
+    /// The limit-cycle decision, where made.
+    pub cycle: Option<CycleResult>,
+    /// Whether the decision was attempted and the integration failed.
+    pub cycle_failed: bool,
+    /// The compliant whirl's stability, where computed and found.
+    pub compliant: Option<CompliantResult>,
+}
+
+impl TorsionCell {
+    /// The primary root.
+    pub fn primary_root(&self) -> Option<&TorsionRoot> {
+        self.primary.map(|i| &self.roots[i])
+    }
+}
+
+fn det_sign(e: &Eigen) -> f64 {
+    let (mut re, mut im) = (1.0f64, 0.0f64);
+    for (a, b) in e.re.iter().zip(&e.im) {
+        let r = re * a - im * b;
+        im = re * b + im * a;
+        re = r;
+    }
+    re.signum()
+}
+
+/// Whether the only eigenvalues with positive real part come in complex pairs.
+fn hopf_type(e: &Eigen) -> bool {
+    let scale = e.re.iter().chain(&e.im).fold(1.0f64, |a, v| a.max(v.abs()));
+    e.re.iter()
+        .zip(&e.im)
+        .filter(|(re, _)| **re >= 0.0)
+        .all(|(_, im)| im.abs() > 1e-9 * scale)
+}
+
+/// Evaluate one cell.
+pub fn torsion_cell(base: &MapBase, omega: f64, mu_o: f64, opt: &TorsionOptions) -> TorsionCell {
+    let p = base.at(omega, mu_o);
+    let mut cell = TorsionCell {
+        omega,
+        mu_o,
+        mu: f64::NAN,
+        arg: f64::NAN,
+        roots: Vec::new(),
+        primary: None,
+        region: TorsionRegion::NoSolution,
+        cycle: None,
+        cycle_failed: false,
+        compliant: None,
+    };
+    if p.validate().is_err() {
+        return cell;
+    }
+    cell.mu = forward_mu(&p);
+    cell.arg = existence_argument(&p);
+    for w in forward_whirl_states(&p, true) {
+        let Ok(eig) = rigid_stability(&p, &w) else {
+            return cell;
+        };
+        cell.roots.push(TorsionRoot {
+            det_sign: det_sign(&eig),
+            whirl: w,
+            eig,
+        });
+    }
+    if cell.roots.is_empty() {
+        return cell;
+    }
+    // Primary: positive determinant; at the fold (one root) that root.
+    let primary = cell
+        .roots
+        .iter()
+        .position(|r| r.det_sign > 0.0)
+        .unwrap_or(0);
+    cell.primary = Some(primary);
+    let root = &cell.roots[primary];
+    if opt.compliant && root.whirl.f_n > 0.0 {
+        cell.compliant = compliant_whirl(&p, &root.whirl).and_then(|c| {
+            compliant_stability(&p, &c).ok().map(|e| CompliantResult {
+                f_n: c.f_n,
+                max_re: e.max_re(),
+                leading_im: e.leading_im(),
+            })
+        });
+    }
+    cell.region = if root.whirl.f_n <= 0.0 {
+        TorsionRegion::LiftOff
+    } else if root.eig.max_re() < 0.0 {
+        TorsionRegion::Stable
+    } else if !hopf_type(&root.eig) {
+        TorsionRegion::Unstable
+    } else if !opt.limit_cycles {
+        TorsionRegion::Hopf
+    } else {
+        match hopf_outcome(&p, &root.whirl, &root.eig, &opt.cycle) {
+            Ok(r) => {
+                cell.cycle = Some(r);
+                match r.outcome {
+                    CycleOutcome::LiftOff => TorsionRegion::HopfLiftOff,
+                    CycleOutcome::Cycle => TorsionRegion::HopfCycle,
+                }
+            }
+            Err(_) => {
+                cell.cycle_failed = true;
+                TorsionRegion::Hopf
+            }
+        }
+    };
+    cell
+}
+
+/// Whether the compliant whirl of the cell is linearly stable (false where not computed).
+pub fn stable_compliant(cell: &TorsionCell) -> bool {
+    cell.compliant.is_some_and(|c| c.max_re < 0.0)
+}
