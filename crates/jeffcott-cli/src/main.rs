@@ -2,7 +2,7 @@
 //! and writes files.
 
 use clap::{Parser, Subcommand};
-use jeffcott_cli::simulate_cmd;
+use jeffcott_cli::{friction_cmd, map_cmd, simulate_cmd};
 
 #[derive(Parser)]
 #[command(
@@ -19,12 +19,18 @@ struct Cli {
 enum Command {
     /// Simulate one motion of the full or the rigid-contact model
     Simulate(simulate_cmd::SimulateArgs),
+    /// Steady-state maps over an (Omega, mu_o) grid (Figs. 3, 5, 6, 8)
+    Map(map_cmd::MapArgs),
+    /// Friction coefficient mu(v) of the friction laws (Fig. 2)
+    Friction(friction_cmd::FrictionArgs),
 }
 
 fn main() {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Simulate(a) => simulate_cmd::run(a),
+        Command::Map(a) => map_cmd::run(a),
+        Command::Friction(a) => friction_cmd::run(a),
     };
     if let Err(e) = result {
         eprintln!("jeffcott: error: {e}");

@@ -246,3 +246,36 @@ pub fn torsion_cell(base: &MapBase, omega: f64, mu_o: f64, opt: &TorsionOptions)
 pub fn stable_compliant(cell: &TorsionCell) -> bool {
     cell.compliant.is_some_and(|c| c.max_re < 0.0)
 }
+
+/// The Hopf boundary on one `Omega` column: the `mu_o` in `[lo, hi]` where the primary
+/// root's spectral abscissa changes sign, by bisection to `tol` (needs a sign change and the
+/// whirl in contact at both ends); `None` otherwise.
+pub fn hopf_boundary(base: &MapBase, omega: f64, lo: f64, hi: f64, tol: f64) -> Option<f64> {
+    let opt = TorsionOptions {
+        limit_cycles: false,
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    let f = |mu: f64| {
+        let c = torsion_cell(base, omega, mu, &opt);
+        c.primary_root()
+            .filter(|r| r.whirl.f_n > 0.0)
+            .map(|r| r.eig.max_re())
+    };
+    let (mut a, mut b) = (lo, hi);
+    let (fa, fb) = (f(a)?, f(b)?);
+    if (fa < 0.0) == (fb < 0.0) {
+        return None;
+    }
+    let neg_a = fa < 0.0;
+    while b - a > tol {
+        let m = 0.5 * (a + b);
+        let fm = f(m)?;
+        if (fm < 0.0) == neg_a {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    Some(0.5 * (a + b))
+}

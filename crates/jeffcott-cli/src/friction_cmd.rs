@@ -1,0 +1,122 @@
+//! `jeffcott friction`: the friction laws mu(v) of Eqs. (18)-(20) (Fig. 2), as
+//! `friction.csv` (columns `v`, then one per law) and `friction.png` / `friction.svg`.
+
+use crate::output::{ensure_dir, write_atomic};
+use crate::params_args::FrictionKind;
+use crate::plot::{save_figure, Figure, Panel, Series};
+use clap::Args;
+use jeffcott::friction::{Friction, FrictionLaw, SignModel};
+use jeffcott::maps::GridAxis;
+use std::path::PathBuf;
+
+/// Options of `jeffcott friction`.
+#[derive(Args, Clone, Debug)]
+pub struct FrictionArgs {
+    /// Law to show [default: both, as Fig. 2]
+    #[arg(long, value_enum)]
+    pub friction: Option<FrictionKind>,
+    /// Zero-speed coefficient mu_o
+    #[arg(long = "mu-o", default_value_t = 0.1)]
+    pub mu_o: f64,
+    /// Cubic law: minimum coefficient mu_m
+    #[arg(long = "mu-m", default_value_t = 0.05)]
+    pub mu_m: f64,
+    /// Cubic law: speed of the minimum v_m, m/s
+    #[arg(long = "v-m", default_value_t = 0.1)]
+    pub v_m: f64,
+    /// Slip speeds v (m/s): N points from A to B inclusive
+    #[arg(
+        long,
+        value_name = "A:B:N",
+        default_value = "-0.25:0.25:501",
+        allow_hyphen_values = true
+    )]
+    pub v: String,
+    /// Regularise the sign with Eq. (20) and this delta_f (1/(m/s)); default: the exact
+    /// sign (0 at v = 0, the middle of the set-valued interval)
+    #[arg(long = "delta-f")]
+    pub delta_f: Option<f64>,
+    /// Output directory
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Skip the pictures
+    #[arg(long = "no-plots")]
+    pub no_plots: bool,
+}
+
+/// Run `jeffcott friction`.
+pub fn run(a: &FrictionArgs) -> Result<(), String> {
+    let axis = GridAxis::parse(&a.v).map_err(|e| format!("invalid --v: {e}"))?;
+    let sign = match a.delta_f {
+        None => SignModel::Exact,
+        Some(d) if d > 0.0 && d.is_finite() => SignModel::Regularised { delta_f: d },
+        Some(d) => return Err(format!("invalid --delta-f {d}: must be finite and > 0")),
+    };
+    if !(a.mu_o.is_finite() && a.mu_o >= 0.0) {
+        return Err(format!("invalid --mu-o {}: must be >= 0", a.mu_o));
+    }
+    let mut laws: Vec<(&str, FrictionLaw)> = Vec::new();
+    if a.friction != Some(FrictionKind::Cubic) {
+        laws.push(("coulomb", FrictionLaw::Coulomb { mu_o: a.mu_o }));
+    }
+    if a.friction != Some(FrictionKind::Coulomb) {
+        if !(a.v_m.is_finite() && a.v_m > 0.0) {
+            return Err(format!("invalid --v-m {}: must be > 0 (m/s)", a.v_m));
+        }
+        if !(a.mu_m.is_finite() && (0.0..=a.mu_o).contains(&a.mu_m)) {
+            return Err(format!(
+                "invalid --mu-m {}: must be in [0, mu_o] = [0, {}]",
+                a.mu_m, a.mu_o
+            ));
+        }
+        laws.push((
+            "cubic",
+            FrictionLaw::Cubic {
+                mu_o: a.mu_o,
+                mu_m: a.mu_m,
+                v_m: a.v_m,
+            },
+        ));
+    }
+    let v = axis.values();
+    let cols: Vec<Vec<f64>> = laws
+        .iter()
+        .map(|(_, law)| {
+            let fr = Friction { law: *law, sign };
+            v.iter().map(|&s| fr.mu(s)).collect()
+        })
+        .collect();
+    ensure_dir(&a.out)?;
+    let mut header = vec!["v"];
+    header.extend(laws.iter().map(|l| l.0));
+    let rows = (0..v.len()).map(|k| {
+        let mut r = vec![v[k]];
+        r.extend(cols.iter().map(|c| c[k]));
+        r
+    });
+    let bytes = crate::output::csv_bytes(&header, rows)?;
+    write_atomic(&a.out.join("friction.csv"), &bytes)?;
+    if !a.no_plots {
+        let mut panel = Panel::new(
+            "Friction coefficient (Fig. 2)",
+            "relative speed v (m/s)",
+            "mu",
+        );
+        for ((name, law), c) in laws.iter().zip(&cols) {
+            let label = match law {
+                FrictionLaw::Coulomb { mu_o } => format!("{name}, mu_o = {mu_o}"),
+                FrictionLaw::Cubic { mu_o, mu_m, v_m } => {
+                    format!("{name}, mu_o = {mu_o}, v_m = {v_m}, mu_m = {mu_m}")
+                }
+            };
+            panel.series.push(Series::line(label, v.clone(), c.clone()));
+        }
+        let fig = Figure {
+            panels: vec![panel],
+            size: (1000, 700),
+            ..Figure::default()
+        };
+        save_figure(&fig, &a.out.join("friction")).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}

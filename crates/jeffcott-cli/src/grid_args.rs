@@ -1,0 +1,58 @@
+//! The parameter options of `map`: every option of [`ParamArgs`], except that `--omega` and
+//! `--mu-o` take grids `A:B:N` instead of single values.
+
+use crate::params_args::ParamArgs;
+use clap::{ArgMatches, Args, Command, FromArgMatches};
+
+/// [`ParamArgs`] with `--omega` and `--mu-o` as grids.
+#[derive(Clone, Debug, Default)]
+pub struct GridParamArgs {
+    /// `--omega A:B:N`, unparsed.
+    pub omega: Option<String>,
+    /// `--mu-o A:B:N`, unparsed.
+    pub mu_o: Option<String>,
+    /// The other parameter options (`omega` and `mu_o` always unset).
+    pub params: ParamArgs,
+}
+
+impl FromArgMatches for GridParamArgs {
+    fn from_arg_matches(m: &ArgMatches) -> Result<Self, clap::Error> {
+        Self::from_arg_matches_mut(&mut m.clone())
+    }
+
+    fn from_arg_matches_mut(m: &mut ArgMatches) -> Result<Self, clap::Error> {
+        let omega = m.remove_one::<String>("omega");
+        let mu_o = m.remove_one::<String>("mu_o");
+        let params = ParamArgs::from_arg_matches_mut(m)?;
+        Ok(GridParamArgs {
+            omega,
+            mu_o,
+            params,
+        })
+    }
+
+    fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
+        *self = Self::from_arg_matches(m)?;
+        Ok(())
+    }
+}
+
+impl Args for GridParamArgs {
+    fn augment_args(cmd: Command) -> Command {
+        ParamArgs::augment_args(cmd)
+            .mut_arg("omega", |a| {
+                a.value_parser(clap::builder::NonEmptyStringValueParser::new())
+                    .value_name("A:B:N")
+                    .help("Grid of drive speeds: N points from A to B inclusive (A:A:1 is the single value A)")
+            })
+            .mut_arg("mu_o", |a| {
+                a.value_parser(clap::builder::NonEmptyStringValueParser::new())
+                    .value_name("A:B:N")
+                    .help("Grid of zero-speed friction coefficients mu_o: N points from A to B inclusive")
+            })
+    }
+
+    fn augment_args_for_update(cmd: Command) -> Command {
+        Self::augment_args(cmd)
+    }
+}

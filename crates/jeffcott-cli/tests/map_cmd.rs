@@ -1,0 +1,141 @@
+//! `jeffcott map` and `jeffcott friction` end to end: documented columns, thread-count
+//! invariance, bad ranges rejected with a message naming the option.
+
+use jeffcott_cli::map_cmd::{BACKWARD_COLUMNS, SYNC_COLUMNS, TORSION_COLUMNS};
+use std::process::Command;
+
+fn run(args: &[&str], threads: &str) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_jeffcott"))
+        .args(args)
+        .env("RAYON_NUM_THREADS", threads)
+        .output()
+        .expect("run jeffcott")
+}
+
+fn header(path: &std::path::Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn map_csv_has_the_documented_columns_and_is_thread_count_invariant() {
+    let dir = tempfile::tempdir().unwrap();
+    for (kind, cols, extra) in [
+        ("forward-whirl", SYNC_COLUMNS, vec![]),
+        (
+            "forward-whirl-torsion",
+            TORSION_COLUMNS,
+            vec!["--zeta-t", "0"],
+        ),
+        ("backward-whirl-bound", BACKWARD_COLUMNS, vec![]),
+    ] {
+        let mut outs = Vec::new();
+        for threads in ["1", "2"] {
+            let out = dir.path().join(format!("{kind}-{threads}"));
+            let o = out.to_str().unwrap();
+            let mut args = vec![
+                "map", kind, "--omega", "0.8:3:12", "--mu-o", "0:0.8:9", "--out", o,
+            ];
+            args.extend(&extra);
+            if threads == "2" {
+                args.push("--no-plots");
+            }
+            let r = run(&args, threads);
+            assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+            assert_eq!(header(&out.join("map.csv")), cols);
+            assert_eq!(header(&out.join("curves.csv")), ["curve", "omega", "mu_o"]);
+            let json: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(out.join("map.json")).unwrap())
+                    .unwrap();
+            let total: u64 = json["counts"]
+                .as_object()
+                .unwrap()
+                .values()
+                .map(|v| v.as_u64().unwrap())
+                .sum();
+            assert_eq!(total, 12 * 9);
+            outs.push(std::fs::read(out.join("map.csv")).unwrap());
+            if threads == "1" {
+                assert!(out.join("map.png").exists() && out.join("map.svg").exists());
+            }
+        }
+        assert_eq!(
+            outs[0], outs[1],
+            "{kind}: CSV differs between 1 and 2 threads"
+        );
+        let rows = String::from_utf8(outs[0].clone()).unwrap().lines().count();
+        assert_eq!(rows, 1 + 12 * 9);
+    }
+}
+
+#[test]
+fn bad_ranges_are_rejected_naming_the_option() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = dir.path().to_str().unwrap();
+    for (opt, val, want) in [
+        ("--omega", "2:1:5", "invalid --omega: A must not exceed B"),
+        ("--mu-o", "0:1:0", "invalid --mu-o: N must be at least 1"),
+        (
+            "--mu-o",
+            "0:one:3",
+            "invalid --mu-o: B = 'one' is not a number",
+        ),
+        ("--omega", "1:2", "invalid --omega: expected A:B:N"),
+    ] {
+        let r = run(&["map", "forward-whirl", opt, val, "--out", o], "1");
+        assert!(!r.status.success());
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(err.contains(want), "{opt} {val}: {err}");
+    }
+    // A single value A:A:1 is fine.
+    let r = run(
+        &[
+            "map",
+            "forward-whirl",
+            "--omega",
+            "2:2:1",
+            "--mu-o",
+            "0.3:0.3:1",
+            "--out",
+            o,
+            "--no-plots",
+        ],
+        "1",
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+}
+
+#[test]
+fn friction_writes_both_laws_of_fig_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = dir.path().to_str().unwrap();
+    let r = run(&["friction", "--out", o], "1");
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let p = dir.path().join("friction.csv");
+    assert_eq!(header(&p), ["v", "coulomb", "cubic"]);
+    // The cubic minimum mu_m = 0.05 at v = v_m = 0.1 (Fig. 2's parameters).
+    let text = std::fs::read_to_string(&p).unwrap();
+    let row: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse().unwrap())
+                .collect::<Vec<f64>>()
+        })
+        .find(|r| (r[0] - 0.1).abs() < 1e-12)
+        .unwrap();
+    assert!(
+        (row[1] - 0.1).abs() < 1e-15 && (row[2] - 0.05).abs() < 1e-12,
+        "{row:?}"
+    );
+    assert!(dir.path().join("friction.png").exists());
+    let r = run(&["friction", "--friction", "coulomb", "--out", o], "1");
+    assert!(r.status.success());
+    assert_eq!(header(&p), ["v", "coulomb"]);
+}

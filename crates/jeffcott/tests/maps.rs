@@ -1,0 +1,279 @@
+//! Steady-state maps: the boundary curves against their defining equations, the
+//! Newton-with-starts solve against the closed forms, the classification against the
+//! no-torsion limit and against direct integration.
+
+use jeffcott::forward_whirl::{forward_whirl_states, rigid_stability};
+use jeffcott::maps::boundaries::{fold_points, lift_off_lines, lift_off_on_stable_root};
+use jeffcott::maps::limit_cycle::{hopf_outcome, CycleOutcome, CycleSettings};
+use jeffcott::maps::steady_newton::steady_states_newton;
+use jeffcott::maps::synchronous::{sync_cell, SyncRegion};
+use jeffcott::maps::torsion::{torsion_cell, TorsionOptions, TorsionRegion};
+use jeffcott::maps::{LawFamily, MapBase, MuM};
+use jeffcott::model::{Regularised, RigidContactModel};
+use jeffcott::ode::{dop853::Dop853, integrate, Options, OutputTimes};
+use jeffcott::Params;
+
+fn base(zeta_t: f64, family: LawFamily) -> MapBase {
+    let p = Params {
+        zeta_t,
+        ..Params::default()
+    };
+    MapBase { params: p, family }
+}
+
+fn families() -> Vec<LawFamily> {
+    vec![
+        LawFamily::Coulomb,
+        LawFamily::Cubic {
+            v_m: 0.25,
+            mu_m: MuM::Ratio(1.5),
+        },
+        LawFamily::Cubic {
+            v_m: 0.1,
+            mu_m: MuM::Ratio(1.5),
+        },
+    ]
+}
+
+#[test]
+fn lift_off_lines_solve_their_equation_and_do_not_depend_on_mu() {
+    let lines = lift_off_lines(0.1, 0.5);
+    assert_eq!(lines.len(), 2);
+    for l in &lines {
+        let s = l.omega * l.omega;
+        let g = 4.0 * 0.01 * s + (1.0 - s) * (1.0 - s) - 0.25 * s * s;
+        assert!(g.abs() < 1e-14, "{l:?}");
+        for fam in families() {
+            let b = base(0.0, fam);
+            for mu in [0.0, 0.05, 0.2, 0.5, 0.9] {
+                // Some root has F_n = 0 exactly on the line, whatever mu and the law.
+                let c = sync_cell(&b, l.omega, mu);
+                let fmin = c
+                    .roots
+                    .iter()
+                    .map(|r| r.whirl.f_n.abs())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(fmin < 1e-9, "Omega {} mu {mu} {fam:?}: {c:?}", l.omega);
+            }
+        }
+    }
+    // The lower line lies on the stable root (the dashed line of Fig. 3): F_n of the stable
+    // root changes sign there for every mu; the upper line lies on the saddle.
+    let b = base(0.0, LawFamily::Coulomb);
+    for mu in [0.0, 0.1, 0.3, 0.6, 1.0] {
+        assert_eq!(lift_off_on_stable_root(&b, lines[0].omega, mu), Some(true));
+        assert_eq!(lift_off_on_stable_root(&b, lines[1].omega, mu), Some(false));
+        let f = |w: f64| sync_cell(&b, w, mu).stable_root().unwrap().whirl.f_n;
+        assert!(f(lines[0].omega - 1e-6) < 0.0 && f(lines[0].omega + 1e-6) > 0.0);
+        assert_eq!(
+            sync_cell(&b, lines[0].omega - 1e-6, mu).region,
+            SyncRegion::LiftOff
+        );
+    }
+}
+
+#[test]
+fn on_the_fold_the_two_roots_coincide() {
+    for fam in families() {
+        let b = base(0.0, fam);
+        for w in [0.6, 1.5, 2.0, 3.0, 4.0] {
+            let pts = fold_points(&b, w);
+            assert!(!pts.is_empty(), "{fam:?} {w}");
+            for fp in pts {
+                assert!(fp.residual < 1e-10, "{fp:?}");
+                // On one side of the fold two roots, on the other none; the two roots
+                // separate like the square root of the distance to the fold, so they
+                // coincide on it.
+                let sep = |dm: f64| {
+                    let lo = sync_cell(&b, w, (fp.mu_o - dm).max(0.0));
+                    let hi = sync_cell(&b, w, fp.mu_o + dm);
+                    assert!(
+                        lo.roots.len() + hi.roots.len() == 2 && lo.roots.len() != hi.roots.len(),
+                        "{fp:?} {dm}: {} {}",
+                        lo.roots.len(),
+                        hi.roots.len()
+                    );
+                    let c = if lo.roots.len() == 2 { lo } else { hi };
+                    (c.roots[0].whirl.psi - c.roots[1].whirl.psi).abs()
+                };
+                let (d6, d8) = (sep(1e-6), sep(1e-8));
+                assert!(d6 < 0.05, "{fp:?}: {d6}");
+                assert!((d8 / d6 - 0.1).abs() < 0.01, "{fp:?}: {d8} / {d6}");
+            }
+        }
+    }
+}
+
+#[test]
+fn newton_from_starts_finds_exactly_the_closed_form_roots() {
+    for fam in families() {
+        for zeta_t in [0.0, 0.01, 0.1] {
+            let b = base(zeta_t, fam);
+            let mut empty = 0;
+            for &(w, mu) in &[
+                (1.0, 0.2),
+                (2.0, 0.35),
+                (3.5, 0.1),
+                (1.6, 0.9),
+                (0.9, 0.05),
+                (2.0, 0.99),
+                (0.6, 0.99),
+            ] {
+                let p = b.at(w, mu);
+                let closed = forward_whirl_states(&p, true);
+                let newton = steady_states_newton(&p, 24, 10.0).unwrap();
+                empty += closed.is_empty() as usize;
+                assert_eq!(newton.len(), closed.len(), "{fam:?} {w} {mu}: {newton:?}");
+                for c in &closed {
+                    let hit = newton.iter().any(|n| {
+                        let dg = (n.gamma_o - c.gamma_o + std::f64::consts::PI)
+                            .rem_euclid(std::f64::consts::TAU)
+                            - std::f64::consts::PI;
+                        dg.abs() < 1e-10 && (n.theta_o - c.theta_o).abs() < 1e-10
+                    });
+                    assert!(hit, "{c:?} not in {newton:?}");
+                }
+            }
+            // Some points lie outside Eq. (24), where Newton finds nothing either.
+            assert!(empty >= 1, "{fam:?}");
+        }
+    }
+}
+
+#[test]
+fn very_stiff_torsion_agrees_with_the_no_torsion_stability() {
+    // r -> infinity freezes theta: the primary root is the no-torsion stable root, and the
+    // lateral eigenvalues (|Im| well below r) have the no-torsion map's stability. (The
+    // torsional pair at |Im| ~ r keeps a damping that does not vanish with r, so it is not
+    // part of this limit.)
+    let opt = TorsionOptions {
+        limit_cycles: false,
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    for fam in families() {
+        let mut b = base(0.05, fam);
+        b.params.r = 1e3;
+        for k in 0..12 {
+            for j in 0..9 {
+                let (w, mu) = (0.6 + 0.3 * k as f64, 0.05 + 0.11 * j as f64);
+                let s = sync_cell(&b, w, mu);
+                let t = torsion_cell(&b, w, mu, &opt);
+                assert_eq!(s.roots.len(), t.roots.len());
+                let (Some(a), Some(c)) = (s.stable, t.primary) else {
+                    assert_eq!(s.region, SyncRegion::NoSolution);
+                    assert_eq!(t.region, TorsionRegion::NoSolution);
+                    continue;
+                };
+                assert_eq!(a, c, "{fam:?} Omega {w} mu {mu}");
+                let e = &t.roots[c].eig;
+                let lateral_max =
+                    e.re.iter()
+                        .zip(&e.im)
+                        .filter(|(_, im)| im.abs() < 100.0)
+                        .map(|(re, _)| *re)
+                        .fold(f64::NEG_INFINITY, f64::max);
+                assert!(
+                    (lateral_max - s.roots[a].max_re).abs() < 1e-3,
+                    "{fam:?} Omega {w} mu {mu}: {lateral_max} vs {}",
+                    s.roots[a].max_re
+                );
+                assert_eq!(lateral_max < 0.0, s.roots[a].max_re < 0.0);
+                if s.region == SyncRegion::LiftOff {
+                    assert_eq!(t.region, TorsionRegion::LiftOff);
+                }
+            }
+        }
+    }
+}
+
+/// Integrate the rigid model from `y0` for `t_end`; the final state.
+fn settle(p: &Params, y0: &[f64], t_end: f64) -> Vec<f64> {
+    let model = RigidContactModel::new(*p).unwrap();
+    let sys = Regularised::new(&model);
+    let opts = Options {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..Options::default()
+    };
+    integrate(
+        &mut Dop853::new(),
+        &sys,
+        0.0,
+        y0,
+        t_end,
+        &opts,
+        &OutputTimes::None,
+        &[],
+    )
+    .unwrap()
+    .y_final
+}
+
+#[test]
+fn a_long_simulation_settles_on_the_stable_equilibrium() {
+    // Cells classified `stable`: the rigid model, started well away (0.05 in gamma and
+    // theta), settles on that root and not on the other.
+    let opt = TorsionOptions {
+        limit_cycles: false,
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    for &(zeta_t, w, mu) in &[(0.0, 3.0, 0.45), (0.01, 1.5, 0.2), (0.1, 2.5, 0.3)] {
+        let b = base(zeta_t, LawFamily::Coulomb);
+        let c = torsion_cell(&b, w, mu, &opt);
+        assert_eq!(c.region, TorsionRegion::Stable, "{zeta_t} {w} {mu}");
+        let root = c.primary_root().unwrap();
+        let p = b.at(w, mu);
+        let mut y0 = root.whirl.state(&p).to_vec();
+        y0[0] += 0.05;
+        y0[1] += 0.05;
+        let t_end = 40.0 / -root.eig.max_re();
+        let y = settle(&p, &y0, t_end);
+        let dg = (y[0] - w * t_end - root.whirl.gamma_o + std::f64::consts::PI)
+            .rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        assert!(dg.abs() < 1e-6, "gamma_hat {dg} at {zeta_t} {w} {mu}");
+        assert!((y[1] - root.whirl.theta_o).abs() < 1e-6);
+        assert!((y[2] - w).abs() < 1e-6 && y[3].abs() < 1e-6, "{y:?}");
+    }
+}
+
+#[test]
+fn hopf_unstable_points_drift_away_and_the_decision_is_robust() {
+    // (zeta_t, Omega, mu_o, expected): the decision with the default settings equals that
+    // with a 100x smaller perturbation and a cap twice as long.
+    let cases = [
+        (0.0, 2.0, 0.35, CycleOutcome::Cycle),
+        (0.0, 1.0, 0.35, CycleOutcome::LiftOff),
+        (0.01, 3.9, 0.1, CycleOutcome::LiftOff),
+        (0.01, 2.2, 0.1, CycleOutcome::Cycle),
+    ];
+    for &(zeta_t, w, mu, want) in &cases {
+        let b = base(zeta_t, LawFamily::Coulomb);
+        let p = b.at(w, mu);
+        let root = forward_whirl_states(&p, true)
+            .into_iter()
+            .find(|r| r.branch == 0)
+            .unwrap();
+        let eig = rigid_stability(&p, &root).unwrap();
+        assert!(eig.max_re() > 0.0 && eig.leading_im() > 0.0);
+        let s = CycleSettings::default();
+        let a = hopf_outcome(&p, &root, &eig, &s).unwrap();
+        let fine = CycleSettings {
+            perturbation: 1e-6,
+            growth_lengths: Some(2.0 * ((1e6f64).ln() + 40.0)),
+            t_max: 4e4,
+            ..s
+        };
+        let c = hopf_outcome(&p, &root, &eig, &fine).unwrap();
+        assert_eq!(a.outcome, want, "{zeta_t} {w} {mu}: {a:?}");
+        assert_eq!(c.outcome, want, "{zeta_t} {w} {mu}: {c:?}");
+        if want == CycleOutcome::Cycle {
+            // Both converged to the same cycle (section amplitude within 1 %).
+            assert!(a.converged && c.converged, "{a:?} {c:?}");
+            assert!((a.amplitude - c.amplitude).abs() < 0.01 * a.amplitude);
+            assert!(a.f_n_min > 0.0);
+        }
+    }
+}
