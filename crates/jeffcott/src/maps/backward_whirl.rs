@@ -32,7 +32,7 @@ pub fn omega_stick(
     mass: BarthaMass,
     mu_o: f64,
 ) -> f64 {
-    if !(mu_o > 0.0) {
+    if mu_o.is_nan() || mu_o <= 0.0 {
         return f64::INFINITY;
     }
     let (wn, zeta) = match mass {

@@ -62,7 +62,7 @@ pub fn lift_off_lines(zeta_b: f64, m_b: f64) -> Vec<LiftOffLine> {
     let b = 2.0 - 4.0 * zeta_b * zeta_b;
     let mut out = Vec::new();
     for s in quadratic_roots(a, b, -1.0) {
-        if !(s > 0.0) {
+        if s.is_nan() || s <= 0.0 {
             continue;
         }
         let mut w = s.sqrt();
@@ -122,7 +122,7 @@ pub fn fold_points(base: &MapBase, omega: f64) -> Vec<FoldPoint> {
     let p0 = base.at(omega, 0.0);
     let (zb, mb) = (p0.zeta_b, p0.m_b);
     let w = omega;
-    if !(w > 0.0) {
+    if w.is_nan() || w <= 0.0 {
         return Vec::new();
     }
     let a_of = |mu_o: f64| existence_argument(&base.at(omega, mu_o));
