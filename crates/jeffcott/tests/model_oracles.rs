@@ -20,18 +20,33 @@ fn tight() -> Options {
 /// steady twist is `theta_o = -m_t Omega^2 rho sin(psi) / r^2` (Eq. 11 with x'' = -Omega^2 x).
 #[test]
 fn unbalance_response_matches_closed_form() {
-    for &omega in &[0.5, 0.9, 3.0] {
+    for &omega in &[0.5, 0.7, 3.0] {
         let mut p = Params::default();
         p.omega = omega;
         p.zeta_t = 0.5; // fast torsional transient
         let model = FullModel::new(p).unwrap();
         let sys = Regularised::new(&model);
         let t_end = 400.0;
+        // Start on a circle of 80 % of the steady radius, in phase: the transient (and its
+        // overshoot) stays inside the clearance and decays like exp(-zeta_b tau).
+        let zb = p.zeta_b;
+        let rho = p.m_b * omega * omega
+            / ((1.0 - omega * omega).powi(2) + (2.0 * zb * omega).powi(2)).sqrt();
+        let psi = (2.0 * zb * omega).atan2(1.0 - omega * omega);
+        let r0 = 0.8 * rho;
+        let y0 = [
+            r0 * psi.cos(),
+            -r0 * psi.sin(),
+            0.0,
+            omega * r0 * psi.sin(),
+            omega * r0 * psi.cos(),
+            0.0,
+        ];
         let sol = integrate(
             &mut Dop853::new(),
             &sys,
             0.0,
-            &[0.0; 6],
+            &y0,
             t_end,
             &tight(),
             &OutputTimes::None,
@@ -112,6 +127,7 @@ fn energy_is_conserved_without_damping_contact_or_drive() {
     // The energy is not trivially constant: it changes with damping.
     let mut pd = p;
     pd.zeta_b = 0.05;
+    pd.zeta_t = 0.05;
     let md = FullModel::new(pd).unwrap();
     let sol = integrate(
         &mut Dop853::new(),
@@ -214,4 +230,45 @@ fn rigid_model_holds_its_stable_whirl() {
         "gamma_o off by {d}"
     );
     assert!((y[1] - w.theta_o).abs() < 1e-6);
+}
+
+/// A Poincare section on a scalar function with a direction: `y = 0` crossed upwards by the
+/// steady free whirl happens on the positive x axis at radius rho_ss, once per drive period,
+/// and the located states lie on the section to round-off.
+#[test]
+fn poincare_section_of_the_unbalance_orbit() {
+    use jeffcott::ode::{Direction, Event};
+    let omega = 0.7;
+    let mut p = Params::default();
+    p.omega = omega;
+    p.zeta_t = 0.5;
+    let model = FullModel::new(p).unwrap();
+    let rho = p.m_b * omega * omega
+        / ((1.0 - omega * omega).powi(2) + (2.0 * p.zeta_b * omega).powi(2)).sqrt();
+    let y0 = [0.8 * rho, 0.0, 0.0, 0.0, 0.8 * rho * omega, 0.0];
+    let events = [Event::new("section", Direction::Rising, |_, y: &[f64]| {
+        y[1]
+    })];
+    let sol = integrate(
+        &mut Dop853::new(),
+        &Regularised::new(&model),
+        0.0,
+        &y0,
+        500.0,
+        &tight(),
+        &OutputTimes::None,
+        &events,
+    )
+    .unwrap();
+    let late: Vec<_> = sol.events.iter().filter(|e| e.t > 350.0).collect();
+    assert!(late.len() > 10);
+    for e in &late {
+        assert!(e.y[1].abs() < 1e-13, "off the section by {}", e.y[1]);
+        assert!((e.y[0] - rho).abs() < 1e-9, "x {} vs rho {rho}", e.y[0]);
+        assert!(e.y[4] > 0.0, "rising");
+    }
+    let period = std::f64::consts::TAU / omega;
+    for w in late.windows(2) {
+        assert!((w[1].t - w[0].t - period).abs() < 1e-9);
+    }
 }
