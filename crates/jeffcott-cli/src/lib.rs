@@ -1,6 +1,7 @@
 //! The command line's modules, a library so that tests can reach them: figure output,
 //! option parsing, file writers and one module per subcommand.
 
+pub mod figures_cmd;
 pub mod friction_cmd;
 pub mod grid_args;
 pub mod map_cmd;

@@ -2,7 +2,7 @@
 //! and writes files.
 
 use clap::{Parser, Subcommand};
-use jeffcott_cli::{friction_cmd, map_cmd, simulate_cmd};
+use jeffcott_cli::{figures_cmd, friction_cmd, map_cmd, simulate_cmd};
 
 #[derive(Parser)]
 #[command(
@@ -23,16 +23,31 @@ enum Command {
     Map(map_cmd::MapArgs),
     /// Friction coefficient mu(v) of the friction laws (Fig. 2)
     Friction(friction_cmd::FrictionArgs),
+    /// Every figure of the paper, with its data, and docs/REPRODUCTION.md's report
+    Figures(figures_cmd::FiguresArgs),
+}
+
+/// Run one command.
+fn execute(command: &Command) -> Result<(), String> {
+    match command {
+        Command::Simulate(a) => simulate_cmd::run(a),
+        Command::Map(a) => map_cmd::run(a),
+        Command::Friction(a) => friction_cmd::run(a),
+        Command::Figures(a) => figures_cmd::run_figures(a, &dispatch),
+    }
+}
+
+/// Run a command line given without the program name (what `figures` uses for each run).
+fn dispatch(args: &[String]) -> Result<(), String> {
+    let cli =
+        Cli::try_parse_from(std::iter::once("jeffcott".to_string()).chain(args.iter().cloned()))
+            .map_err(|e| e.to_string())?;
+    execute(&cli.command)
 }
 
 fn main() {
     let cli = Cli::parse();
-    let result = match &cli.command {
-        Command::Simulate(a) => simulate_cmd::run(a),
-        Command::Map(a) => map_cmd::run(a),
-        Command::Friction(a) => friction_cmd::run(a),
-    };
-    if let Err(e) = result {
+    if let Err(e) = execute(&cli.command) {
         eprintln!("jeffcott: error: {e}");
         std::process::exit(2);
     }

@@ -16,6 +16,7 @@ pub mod model;
 pub mod motion;
 pub mod ode;
 pub mod params;
+pub mod reproduction;
 pub mod simulate;
 pub mod stability;
 

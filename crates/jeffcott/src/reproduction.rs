@@ -1,0 +1,358 @@
+//! The paper's claims, figure by figure, beside what jeffcott computes: the content of
+//! `docs/REPRODUCTION.md`.
+//!
+//! Every number here is independent of the resolution of the figures' grids: boundary curves
+//! solved to 1e-10, eigenvalues, and classifications on fixed small lattices or at fixed
+//! points, so the report is the same whether the figures were drawn at full or quick
+//! resolution, and a test can check the committed copy is current.
+
+use crate::forward_whirl::{
+    compliant_stability, compliant_whirl, existence_argument, forward_whirl_states, rigid_stability,
+};
+use crate::maps::backward_whirl::{omega_stick, BarthaMass};
+use crate::maps::boundaries::{fold_points, lift_off_lines, lift_off_on_stable_root};
+use crate::maps::synchronous::{sync_cell, SyncRegion};
+use crate::maps::torsion::{torsion_cell, TorsionOptions, TorsionRegion};
+use crate::maps::{MapBase, MuM};
+use crate::motion::Motion;
+use crate::simulate::{simulate, ModelKind, SimulationSpec};
+use crate::{FrictionLaw, Params};
+use serde::Serialize;
+
+/// Whether jeffcott's computation supports the paper's claim.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// The computation supports the claim.
+    Agrees,
+    /// The computation contradicts the claim (the reason says why).
+    Differs,
+}
+
+/// One claim of the paper and what jeffcott finds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Claim {
+    /// Figure number.
+    pub figure: u32,
+    /// The paper's claim, as a short fact.
+    pub paper: String,
+    /// What jeffcott computes, with numbers.
+    pub computed: String,
+    /// Agrees or differs.
+    pub verdict: Verdict,
+    /// For a difference: the reason found.
+    pub reason: Option<String>,
+    /// A fact the computation itself rests on (closed forms, definitions): it must agree,
+    /// and the tests require it to.
+    pub must_agree: bool,
+}
+
+fn claim(figure: u32, paper: &str, computed: String, agrees: bool, reason: Option<&str>) -> Claim {
+    Claim {
+        figure,
+        paper: paper.to_string(),
+        computed,
+        verdict: if agrees {
+            Verdict::Agrees
+        } else {
+            Verdict::Differs
+        },
+        reason: if agrees {
+            None
+        } else {
+            reason.map(str::to_string)
+        },
+        must_agree: false,
+    }
+}
+
+/// A claim that must agree (see [`Claim::must_agree`]).
+fn fact(figure: u32, paper: &str, computed: String, agrees: bool, reason: Option<&str>) -> Claim {
+    Claim {
+        must_agree: true,
+        ..claim(figure, paper, computed, agrees, reason)
+    }
+}
+
+/// Fig. 2: the friction laws.
+pub fn fig2() -> Vec<Claim> {
+    let law = FrictionLaw::Cubic {
+        mu_o: 0.1,
+        mu_m: 0.05,
+        v_m: 0.1,
+    };
+    // Golden-section search for the minimum of the cubic law on (0, 1) m/s.
+    let (mut a, mut b) = (1e-9, 1.0);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..200 {
+        let (c, d) = (b - g * (b - a), a + g * (b - a));
+        if law.mu_slip(c) < law.mu_slip(d) {
+            b = d
+        } else {
+            a = c
+        }
+    }
+    let v = 0.5 * (a + b);
+    let m = law.mu_slip(v);
+    vec![fact(
+        2,
+        "Cubic law (mu_o = 0.1, v_m = 0.1, mu_m = 0.05) falls to its minimum mu_m at |v| = v_m, then rises; Coulomb stays at mu_o",
+        format!("minimum {m:.6} at v = {v:.6} m/s; mu(0+) = {:.6}", law.mu_slip(1e-12)),
+        (m - 0.05).abs() < 1e-9 && (v - 0.1).abs() < 1e-6,
+        Some("the minimum is elsewhere"),
+    )]
+}
+
+fn base(law: FrictionLaw, zeta_t: f64) -> MapBase {
+    let mut p = Params::default();
+    p.friction.law = law;
+    p.zeta_t = zeta_t;
+    MapBase::new(p)
+}
+
+/// Fig. 3: forward synchronous whirl without torsion.
+pub fn fig3() -> Vec<Claim> {
+    let mut out = Vec::new();
+    let coulomb = base(FrictionLaw::Coulomb { mu_o: 0.5 }, 0.01);
+    let p = coulomb.params;
+    let lines = lift_off_lines(p.zeta_b, p.m_b);
+    let on_stable: Vec<f64> = lines
+        .iter()
+        .map(|l| l.omega)
+        .filter(|&w| {
+            [0.05, 0.5, 1.0]
+                .iter()
+                .all(|&mu| lift_off_on_stable_root(&coulomb, w, mu) == Some(true))
+        })
+        .collect();
+    out.push(fact(
+        3,
+        "The lift-off boundary (F_n = 0) is a vertical dashed line in (Omega, mu), left of which contact is lost",
+        format!(
+            "F_n = 0 does not depend on mu: Omega = {} (roots of the lift-off condition); on the stable root for mu_o = 0.05, 0.5, 1: Omega = {}",
+            lines.iter().map(|l| format!("{:.6}", l.omega)).collect::<Vec<_>>().join(", "),
+            on_stable.iter().map(|w| format!("{w:.6}")).collect::<Vec<_>>().join(", ")
+        ),
+        on_stable.len() == 1,
+        Some("the stable root crosses F_n = 0 on more than one line"),
+    ));
+    let cell = sync_cell(&coulomb, 2.0, 0.6);
+    out.push(fact(
+        3,
+        "At mu = 0.6, Omega = 2 (Fig. 4's point) forward whirl with contact exists",
+        format!(
+            "region {} (Eq. 24's argument {:.4})",
+            cell.region.name(),
+            existence_argument(&coulomb.at(2.0, 0.6))
+        ),
+        cell.region == SyncRegion::ForwardWhirl,
+        Some("no stable root with contact there"),
+    ));
+    // Cubic law: fold against mu_o and against mu_m, compared with Coulomb's, at Omega = 1.
+    let cubic = base(
+        FrictionLaw::Cubic {
+            mu_o: 0.5,
+            mu_m: 0.5 / 1.5,
+            v_m: 0.25,
+        },
+        0.01,
+    );
+    let mut cubic = cubic;
+    cubic.family = crate::maps::LawFamily::Cubic {
+        v_m: 0.25,
+        mu_m: MuM::Ratio(1.5),
+    };
+    let fold = |b: &MapBase, w: f64| {
+        fold_points(b, w)
+            .into_iter()
+            .filter(|f| f.sign > 0.0)
+            .map(|f| f.mu_o)
+            .next()
+    };
+    let w = 2.0;
+    let (fc, fq) = (fold(&coulomb, w), fold(&cubic, w));
+    let (below, below_as_mu_m) = match (fc, fq) {
+        (Some(c), Some(q)) => (q < c, q / 1.5 < c),
+        _ => (false, false),
+    };
+    out.push(claim(
+        3,
+        "With cubic friction (v_m = 0.25, mu_m = mu_o/1.5) the existence boundary drops below the Coulomb line at lower Omega",
+        format!(
+            "at Omega = {w} (slip speed 0.22 m/s < v_m): Coulomb fold mu_o = {}; cubic fold mu_o = {}, i.e. mu_m = {}",
+            fc.map(|v| format!("{v:.4}")).unwrap_or("-".into()),
+            fq.map(|v| format!("{v:.4}")).unwrap_or("-".into()),
+            fq.map(|v| format!("{:.4}", v / 1.5)).unwrap_or("-".into()),
+        ),
+        below,
+        if below_as_mu_m {
+            Some("drawn against mu_o the cubic boundary lies above the Coulomb one (the cubic mu is below mu_o at these speeds); the paper's description fits only with mu_m = mu_o/1.5 as the ordinate")
+        } else {
+            Some("the cubic fold is neither below Coulomb against mu_o nor against mu_m")
+        },
+    ));
+    out
+}
+
+/// Fig. 4: coexisting motions at mu = 0.6, Omega = 2.
+pub fn fig4() -> Vec<Claim> {
+    let mut p = Params::default().with_mu_o(0.6);
+    p.omega = 2.0;
+    let mut free = SimulationSpec::new(
+        ModelKind::Full,
+        p,
+        vec![-0.6553, -0.0873, 0.0, 0.1746, -1.3106, 0.0],
+    );
+    free.t_end = 100.0;
+    free.transient = 50.0;
+    let mut backward =
+        SimulationSpec::new(ModelKind::Full, p, vec![1.001, 0.0, 0.0, 0.0, -20.0, 0.0]);
+    backward.t_end = 20.0;
+    backward.transient = 10.0;
+    let name = |s: &SimulationSpec| simulate(s).map(|r| r.motion).ok();
+    let (mf, mb) = (name(&free), name(&backward));
+    let w = forward_whirl_states(&p, true)[0];
+    let rigid = rigid_stability(&p, &w)
+        .map(|e| e.max_re())
+        .unwrap_or(f64::NAN);
+    let comp = compliant_whirl(&p, &w).and_then(|c| compliant_stability(&p, &c).ok());
+    let mut growth = Vec::new();
+    for kappa in [1e4, 1e6] {
+        let mut q = p;
+        q.kappa = kappa;
+        let g = compliant_whirl(&q, &w)
+            .and_then(|c| compliant_stability(&q, &c).ok())
+            .map(|e| e.max_re())
+            .unwrap_or(f64::NAN);
+        growth.push(g);
+    }
+    let comp_re = comp.as_ref().map(|e| e.max_re()).unwrap_or(f64::NAN);
+    vec![
+        claim(
+            4,
+            "Free whirl without contact is reached from some initial conditions",
+            format!("from (-0.6553, -0.0873, 0, 0.1746, -1.3106, 0): {}", mf.map(|m| m.name()).unwrap_or("failed")),
+            mf == Some(Motion::FreeWhirl),
+            Some("the motion did not settle in free whirl"),
+        ),
+        claim(
+            4,
+            "Self-excited backward whirl is reached from other initial conditions",
+            format!("from (1.001, 0, 0, 0, -20, 0): {}", mb.map(|m| m.name()).unwrap_or("failed")),
+            mb == Some(Motion::BackwardWhirl),
+            Some("the motion did not settle in backward whirl"),
+        ),
+        claim(
+            4,
+            "Forward whirl with contact coexists with them (it is stable: Fig. 3)",
+            format!(
+                "rigid stator: stable (largest Re {rigid:+.4}); full model, kappa = 1e4: unstable, contact-mode pair Re {comp_re:+.4} at Im {:.1}; Re {:+.4} at kappa = 1e6",
+                comp.as_ref().map(|e| e.leading_im()).unwrap_or(f64::NAN),
+                growth[1]
+            ),
+            comp_re < 0.0,
+            Some("the paper's stability assumes a rigid stator; on the compliant stator the contact mode (frequency ~ sqrt(kappa)) is a friction-induced flutter growing at about mu_o Omega - zeta_b for every kappa, so the whirl is not an attractor of the full model; simulation from 1e-6 away grows at the eigenvalue's rate and ends in backward whirl"),
+        ),
+    ]
+}
+
+/// Fig. 5: Bartha's bound, Eq. (28).
+pub fn fig5() -> Vec<Claim> {
+    let p = Params::default();
+    let m = omega_stick(p.zeta_b, p.r_over_delta, 0.9, BarthaMass::Rotor, 0.1);
+    let t = omega_stick(p.zeta_b, p.r_over_delta, 0.9, BarthaMass::Total, 0.1);
+    vec![fact(
+        5,
+        "Pure-stick backward whirl needs Omega above Eq. (28), a bound that falls as mu_o grows",
+        format!(
+            "at mu_o = 0.1: Omega > {m:.4} with the rotor mass M (the paper's omega_n, zeta), {t:.4} with M + m (the model's own limit); at mu_o = 1: {:.4}",
+            omega_stick(p.zeta_b, p.r_over_delta, 0.9, BarthaMass::Rotor, 1.0)
+        ),
+        m > omega_stick(p.zeta_b, p.r_over_delta, 0.9, BarthaMass::Rotor, 1.0),
+        Some("the bound does not fall with mu_o"),
+    )]
+}
+
+fn lattice_counts(b: &MapBase, lc: bool) -> (usize, usize, usize) {
+    let opt = TorsionOptions {
+        limit_cycles: lc,
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    let (mut hopf, mut yellow, mut green) = (0, 0, 0);
+    for i in 0..8 {
+        for j in 0..8 {
+            let w = 0.9 + 3.0 * i as f64 / 7.0;
+            let mu = 0.05 + 0.9 * j as f64 / 7.0;
+            match torsion_cell(b, w, mu, &opt).region {
+                TorsionRegion::HopfLiftOff => {
+                    hopf += 1;
+                    yellow += 1
+                }
+                TorsionRegion::HopfCycle => {
+                    hopf += 1;
+                    green += 1
+                }
+                TorsionRegion::Hopf => hopf += 1,
+                _ => {}
+            }
+        }
+    }
+    (hopf, yellow, green)
+}
+
+/// Figs. 6 and 8: forward whirl with torsion, on a fixed 8 x 8 lattice (Omega 0.9..3.9,
+/// mu_o 0.05..0.95).
+pub fn fig6_8() -> Vec<Claim> {
+    let (h0, y0, g0) = lattice_counts(&base(FrictionLaw::Coulomb { mu_o: 0.5 }, 0.0), true);
+    let (h1, y1, g1) = lattice_counts(&base(FrictionLaw::Coulomb { mu_o: 0.5 }, 0.01), true);
+    let cubic = |zt: f64| {
+        let mut b = base(
+            FrictionLaw::Cubic {
+                mu_o: 0.5,
+                mu_m: 0.5 / 1.5,
+                v_m: 1.0,
+            },
+            zt,
+        );
+        b.family = crate::maps::LawFamily::Cubic {
+            v_m: 1.0,
+            mu_m: MuM::Ratio(1.5),
+        };
+        lattice_counts(&b, false).0
+    };
+    let (c01, c1) = (cubic(0.01), cubic(0.1));
+    vec![
+        claim(
+            6,
+            "Coulomb friction alone gives Hopf instability of forward whirl with torsion (no velocity weakening needed)",
+            format!("Hopf-unstable lattice points: {h0} of 64 (zeta_t = 0), {h1} of 64 (zeta_t = 0.01)"),
+            h0 > 0 && h1 > 0,
+            Some("no Hopf instability with Coulomb friction"),
+        ),
+        claim(
+            6,
+            "Increasing the torsional damping reduces the region where the rotor breaks contact (yellow)",
+            format!("lift-off after Hopf: {y0} points at zeta_t = 0, {y1} at zeta_t = 0.01; limit cycle in contact: {g0} and {g1}"),
+            y1 < y0,
+            Some("the lift-off region does not shrink with zeta_t"),
+        ),
+        claim(
+            8,
+            "Fig. 8 (cubic, v_m = 1, mu_m = mu_o/1.5) shows Hopf regions; the caption says zeta_t = 0.01, the text zeta_t = 0.1",
+            format!("Hopf-unstable lattice points: {c01} of 64 at zeta_t = 0.01, {c1} at zeta_t = 0.1"),
+            c01 > 0 && c1 > 0,
+            Some("only zeta_t = 0.01 (the caption) has Hopf regions; at zeta_t = 0.1 (the text) every point in contact is stable, so the text's value is a slip"),
+        ),
+    ]
+}
+
+/// Every claim, in figure order.
+pub fn claims() -> Vec<Claim> {
+    let mut v = fig2();
+    v.extend(fig3());
+    v.extend(fig4());
+    v.extend(fig5());
+    v.extend(fig6_8());
+    v
+}
