@@ -4,7 +4,7 @@
 use crate::model::{ContactModel, FullModel, Observables, Regularised, RigidContactModel};
 use crate::motion::{classify, Motion, MotionStats};
 use crate::ode::{
-    dop853::Dop853, integrate_observed, rosenbrock::Rodas, Direction, Event, EventAction, Method,
+    dop853::Dop853, integrate_observed, radau::Radau5, rosenbrock::Rodas, Direction, Event, EventAction, Method,
     Options, OutputTimes, Sample, SolverError, Stats, Stepper, Termination,
 };
 use crate::params::{ParamError, Params};
@@ -43,6 +43,8 @@ pub enum MethodChoice {
     Dop853,
     /// Rodas.
     Rodas,
+    /// Radau5.
+    Radau5,
 }
 
 impl MethodChoice {
@@ -51,6 +53,7 @@ impl MethodChoice {
         match self {
             MethodChoice::Dop853 => Method::Dop853,
             MethodChoice::Rodas => Method::Rodas,
+            MethodChoice::Radau5 => Method::Radau5,
             MethodChoice::Auto => match p.friction.sign {
                 SignModel::Regularised { delta_f } if delta_f * p.v_scale >= 1e3 => Method::Rodas,
                 _ => Method::Dop853,
@@ -277,6 +280,7 @@ fn run<M: ContactModel>(model: &M, spec: &SimulationSpec) -> Result<Simulation, 
     match method {
         Method::Dop853 => run_with(model, spec, &mut Dop853::new(), method),
         Method::Rodas => run_with(model, spec, &mut Rodas::new(), method),
+        Method::Radau5 => run_with(model, spec, &mut Radau5::new(), method),
     }
 }
 

@@ -11,6 +11,7 @@
 
 pub mod dop853;
 mod driver;
+pub mod radau;
 pub mod rosenbrock;
 
 pub use driver::{integrate, integrate_observed, Observer, Sample};
@@ -319,4 +320,6 @@ pub enum Method {
     Dop853,
     /// Linearly implicit (Rosenbrock) stiff method.
     Rodas,
+    /// Radau IIA implicit Runge-Kutta method of order 5 (stiff), after Hairer's RADAU5.
+    Radau5,
 }
