@@ -27,8 +27,10 @@ pub enum MethodArg {
     Auto,
     /// Explicit DOP853.
     Dop853,
-    /// Stiff Rosenbrock (Rodas).
+    /// Stiff Rosenbrock (Rodas5P).
     Rodas,
+    /// Stiff implicit Runge-Kutta (Radau IIA, order 5).
+    Radau5,
 }
 
 /// Options of `jeffcott simulate`.
@@ -126,6 +128,7 @@ pub fn spec_from_args(a: &SimulateArgs) -> Result<SimulationSpec, String> {
         MethodArg::Auto => MethodChoice::Auto,
         MethodArg::Dop853 => MethodChoice::Dop853,
         MethodArg::Rodas => MethodChoice::Rodas,
+        MethodArg::Radau5 => MethodChoice::Radau5,
     };
     jeffcott::simulate::validate(&spec).map_err(|e| e.to_string())?;
     Ok(spec)

@@ -4,8 +4,8 @@
 use crate::model::{ContactModel, FullModel, Observables, Regularised, RigidContactModel};
 use crate::motion::{classify, Motion, MotionStats};
 use crate::ode::{
-    dop853::Dop853, integrate_observed, radau::Radau5, rosenbrock::Rodas, Direction, Event, EventAction, Method,
-    Options, OutputTimes, Sample, SolverError, Stats, Stepper, Termination,
+    dop853::Dop853, integrate_observed, radau::Radau5, rosenbrock::Rodas, Direction, Event,
+    EventAction, Method, Options, OutputTimes, Sample, SolverError, Stats, Stepper, Termination,
 };
 use crate::params::{ParamError, Params};
 use crate::SignModel;
