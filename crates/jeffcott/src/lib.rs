@@ -7,7 +7,8 @@
 //! Layers: [`params`] (the non-dimensional groups and their validation) and [`friction`]
 //! (Eqs. 18-20) feed the [`model`]s (the full compliant-stator model, Eqs. 9-16, and the
 //! rigid-contact reduced model, Eqs. 12-14 with `rho = 1`); [`ode`] integrates them with
-//! dense output and events; the analyses build on both.
+//! dense output and events; [`stick_slip`] integrates either model with the exact
+//! set-valued friction law, event-driven mode by mode; the analyses build on both.
 
 pub mod forward_whirl;
 pub mod friction;
@@ -17,6 +18,7 @@ pub mod ode;
 pub mod params;
 pub mod simulate;
 pub mod stability;
+pub mod stick_slip;
 
 pub use friction::{Friction, FrictionLaw, SignModel};
 pub use model::{ContactModel, FullModel, Observables, Regularised, RigidContactModel};

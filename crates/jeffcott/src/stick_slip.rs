@@ -1,0 +1,976 @@
+//! Exact set-valued friction: event-driven stick-slip integration without regularisation.
+//!
+//! The friction laws of Eqs. (18)-(19) contain `sgn v`, set-valued at `v = 0`
+//! (`mu in [-mu_o, mu_o]`). The paper smooths it with Eq. (20), `(2/pi) atan(delta_f v)`,
+//! `delta_f = 1e8`, which makes the problem extremely stiff. Here the discontinuous system is
+//! treated as what it is, a Filippov system with the switching surface `v_rel = 0`
+//! (Eq. 17), and integrated mode by mode:
+//!
+//! - **Slip** ([`Mode::SlipPositive`], [`Mode::SlipNegative`]): the sign of `v_rel` is fixed,
+//!   `mu = mu_o s - mu_1 v + mu_3 v^3` with `s = +-1` ([`FrictionLaw::with_sign`],
+//!   `v = v_scale v_rel`). The model's right-hand side is smooth; the segment stops where
+//!   `s v_rel` falls through 0.
+//! - **Stick** ([`Mode::Stick`]): `v_rel = 0` is held as a constraint by eliminating one
+//!   velocity ([`StickSlipModel::stick_index`]): `gamma' = -(Omega + theta') R/delta` in the
+//!   rigid model (3 states), `theta' = -(x y' - y x')/(rho R/delta) - Omega` in the full model
+//!   (5 states), so `v_rel` is 0 by construction. The friction coefficient is the one the
+//!   constraint needs, `mu_needed`, solving `d v_rel / d tau = 0`
+//!   ([`StickSlipModel::stick_friction`]): the full model is affine in `mu`
+//!   (`d v_rel/d tau = a + b mu`, `mu_needed = -a/b`); in the rigid model the stick
+//!   accelerations, `F_n` (Eq. 12) and the friction force `F_t = mu F_n` solve a linear
+//!   system, `mu_needed = F_t / F_n`. Stick is valid while `|mu_needed| < mu_o`; the segment
+//!   stops where `|mu_needed|` reaches `mu_o` (the bound of both laws at `v = 0`).
+//! - **Free** ([`Mode::Free`], full model only): no contact (`rho <= 1`), no friction; the
+//!   segment stops at contact onset `rho = 1`.
+//!
+//! Contact loss (`rho = 1` falling, full model) ends stick or slip (no friction off the
+//! stator); lift-off (`F_n = 0` falling, rigid model) ends the integration, since the
+//! reduced model no longer holds.
+//!
+//! # The Filippov decision at `v_rel = 0`
+//!
+//! At a point on the switching surface (a slip segment reaching `v_rel = 0`, a stick
+//! segment reaching `|mu_needed| = mu_o`, or an initial state with `v_rel = 0`) the two
+//! one-sided vector fields are those with `mu = +mu_o` (the `v_rel > 0` side) and
+//! `mu = -mu_o` (the `v_rel < 0` side). With `g+ = d v_rel/d tau` under the first and
+//! `g-` under the second:
+//!
+//! - `g+ < 0 < g-`: both fields point towards `v_rel = 0` (attractive sliding): **stick**,
+//!   provided `|mu_needed| < mu_o` (the same quantity the stick-exit event watches, so a
+//!   stick segment always starts strictly inside its domain; with `d(d v_rel/d tau)/d mu < 0`,
+//!   friction opposing slip, the two conditions are the same one);
+//! - `g+ >= 0` and `g- >= 0`: slip with `v_rel > 0` (crossing upwards, or leaving stick
+//!   upwards when `mu_needed` reached `+mu_o`); `g+ <= 0` and `g- <= 0`: slip with
+//!   `v_rel < 0`;
+//! - `g- < 0 < g+` (repulsive, never met while friction opposes slip): keep the previous
+//!   slip direction.
+//!
+//! # Chattering and switches at the same time
+//!
+//! Each segment starts its switching functions with the sign of the side it starts on (the
+//! function is 0 there: the driver alone would not see it leave zero the wrong way), so a
+//! switch that the dynamics undoes at once is located within the first step and decided
+//! again from the new point. Consecutive segments of (almost) zero length are counted: more
+//! than [`MAX_SAME_TIME_SWITCHES`] of them is a Zeno point and an error, as is exceeding
+//! [`ExactOptions::max_switches`]. Because the decision and the stick-exit event use the
+//! same `mu_needed`, entering stick with `|mu_needed| = mu_o` exactly decides slip, and no
+//! loop arises.
+//!
+//! # Use
+//!
+//! [`integrate`] / [`integrate_observed`] take any [`StickSlipModel`] (implemented here for
+//! [`RigidContactModel`] and [`FullModel`]), an initial state of the model (full state
+//! vector; in stick the eliminated velocity is recomputed from the others), a span, user
+//! [`Event`]s on the full state, and an observer; they return one stitched
+//! [`StickSlipSolution`] with the events, the mode history, and the work summed over
+//! segments. Example: the backward-whirl cycle of the rigid model with exact friction,
+//! sampled at a Poincare section `theta' = 0` (falling):
+//!
+//! ```
+//! use jeffcott::ode::{Direction, Event, EventAction, OutputTimes};
+//! use jeffcott::stick_slip::{integrate, ExactOptions, Mode};
+//! use jeffcott::{Params, RigidContactModel, SignModel};
+//!
+//! let mut p = Params::default().with_mu_o(0.054);
+//! p.omega = 0.66;
+//! p.friction.sign = SignModel::Exact;
+//! let model = RigidContactModel::new(p).unwrap();
+//! let section = Event::new("section", Direction::Falling, |_, y: &[f64]| y[3]);
+//! let sol = integrate(
+//!     &model,
+//!     0.0,
+//!     &[0.0, 0.0, -6.6, 0.0],
+//!     50.0,
+//!     &ExactOptions::default(),
+//!     &OutputTimes::None,
+//!     &[section],
+//! )
+//! .unwrap();
+//! assert!(sol.modes.iter().any(|m| m.mode == Mode::Stick));
+//! assert!(sol.modes.iter().any(|m| m.mode != Mode::Stick));
+//! assert!(!sol.events.is_empty());
+//! ```
+
+use crate::friction::FrictionLaw;
+use crate::model::{ContactModel, FullModel, Observables, RigidContactModel};
+use crate::ode::{
+    dop853::Dop853, integrate_observed as ode_integrate, rosenbrock::Rodas, Direction, Event,
+    EventAction, EventRecord, Method, Observer, OdeSystem, Options, OutputTimes, Sample,
+    SolverError, Stats, Termination,
+};
+use serde::Serialize;
+use std::fmt;
+
+/// Largest model dimension the stack buffers hold.
+const MAX_DIM: usize = 8;
+
+/// Consecutive segments of zero length (a switch immediately followed by another at the same
+/// time) allowed before the integration reports a Zeno point.
+pub const MAX_SAME_TIME_SWITCHES: u32 = 16;
+
+/// The state of the contact between two switches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    /// No contact (full model, `rho <= 1`): no friction.
+    Free,
+    /// Slip with `v_rel > 0`: `mu = mu_o - mu_1 v + mu_3 v^3`.
+    SlipPositive,
+    /// Slip with `v_rel < 0`: `mu = -mu_o - mu_1 v + mu_3 v^3`.
+    SlipNegative,
+    /// Stick: `v_rel = 0` held, `mu = mu_needed`, `|mu_needed| < mu_o`.
+    Stick,
+}
+
+impl Mode {
+    /// The name used in files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Mode::Free => "free",
+            Mode::SlipPositive => "slip-positive",
+            Mode::SlipNegative => "slip-negative",
+            Mode::Stick => "stick",
+        }
+    }
+
+    fn slip_sign(&self) -> Option<f64> {
+        match self {
+            Mode::SlipPositive => Some(1.0),
+            Mode::SlipNegative => Some(-1.0),
+            _ => None,
+        }
+    }
+}
+
+/// One interval of the mode history.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ModeInterval {
+    /// Start time.
+    pub t_start: f64,
+    /// End time.
+    pub t_end: f64,
+    /// The mode in `[t_start, t_end]`.
+    pub mode: Mode,
+}
+
+/// How the stator meets the rotor in a model: which contact events the integration needs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ContactGeometry {
+    /// Compliant stator (full model): contact while `rho > 1`; onset and loss are events.
+    Compliant,
+    /// Contact as a constraint (rigid model): valid while the constraint force `F_n >= 0`;
+    /// `F_n` falling to 0 (lift-off) ends the integration.
+    Constraint,
+    /// Permanent contact with a given normal force (test models such as a mass on a belt).
+    Permanent,
+}
+
+/// What the exact stick-slip integration needs from a model beyond [`ContactModel`].
+pub trait StickSlipModel: ContactModel {
+    /// Index of the velocity eliminated in stick (`v_rel` must be affine in it).
+    fn stick_index(&self) -> usize;
+    /// The value of `y[stick_index]` that makes `v_rel = 0` given the other components
+    /// (must not read `y[stick_index]`).
+    fn rolling_velocity(&self, y: &[f64]) -> f64;
+    /// The contact events the model needs.
+    fn contact_geometry(&self) -> ContactGeometry;
+
+    /// `(mu_needed, F_n)`: the friction coefficient that keeps `d v_rel/d tau = 0` at
+    /// `(t, y)`, and the normal force with it. `mu_needed` is infinite (never NaN) when no
+    /// friction coefficient can hold the constraint (`F_n = 0`).
+    ///
+    /// Default, for models affine in `mu`: `d v_rel/d tau = grad v_rel . f(t, y; mu) = a + b mu`
+    /// with `a` at `mu = 0` and `b = grad v_rel . (f(mu = 1) - f(mu = 0))`, so
+    /// `mu_needed = -a/b`.
+    fn stick_friction(&self, t: f64, y: &[f64]) -> (f64, f64) {
+        let n = self.dim();
+        let mut g = [0.0; MAX_DIM];
+        self.grad_v_rel(y, &mut g[..n]);
+        let mut f0 = [0.0; MAX_DIM];
+        let mut f1 = [0.0; MAX_DIM];
+        let f_n = self.rhs_mu(t, y, 0.0, &mut f0[..n]);
+        self.rhs_mu(t, y, 1.0, &mut f1[..n]);
+        let a = dot(&g[..n], &f0[..n]);
+        let b = dot(&g[..n], &f1[..n]) - a;
+        (ratio(-a, b), f_n)
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `num / den`, infinite (signed) rather than NaN when `den = 0`, and 0 for `0/0`.
+fn ratio(num: f64, den: f64) -> f64 {
+    if den != 0.0 {
+        let r = num / den;
+        if r.is_nan() {
+            f64::INFINITY
+        } else {
+            r
+        }
+    } else if num == 0.0 {
+        0.0
+    } else {
+        f64::INFINITY.copysign(num)
+    }
+}
+
+impl StickSlipModel for RigidContactModel {
+    /// Stick eliminates `gamma'`.
+    fn stick_index(&self) -> usize {
+        2
+    }
+
+    /// Eq. (17) with `rho = 1` and `v_rel = 0`: `gamma' = -(Omega + theta') R/delta`.
+    fn rolling_velocity(&self, y: &[f64]) -> f64 {
+        let p = self.params();
+        -(p.omega + y[3]) * p.r_over_delta
+    }
+
+    fn contact_geometry(&self) -> ContactGeometry {
+        ContactGeometry::Constraint
+    }
+
+    /// Rolling constraint in Eqs. (12)-(14): with `gamma'' = -(R/delta) theta''` and the
+    /// friction force `F_t = mu F_n` as an unknown, (13) gives
+    /// `F_t = Q + (R/delta - m_b cos psi) theta''` and (14) gives
+    /// `theta'' (1 - m_t (R/delta) cos psi + m_f (R/delta - m_b cos psi)) = S - m_f Q`, then
+    /// (12) `F_n = P + m_b sin psi theta''` and `mu_needed = F_t / F_n` (`P`, `Q`, `S` as in
+    /// [`RigidContactModel::solve`], with `gamma'` the rolling velocity).
+    fn stick_friction(&self, t: f64, y: &[f64]) -> (f64, f64) {
+        let p = self.params();
+        let rd = p.r_over_delta;
+        let (g, th, dg, dth) = (y[0], y[1], y[2], y[3]);
+        let psi = p.omega * t - g + th;
+        let (s, c) = psi.sin_cos();
+        let bd = p.omega + dth;
+        let pp = p.m_b * bd * bd * c + dg * dg - 1.0;
+        let q = -2.0 * p.zeta_b * dg + p.m_b * bd * bd * s;
+        let ss = -2.0 * p.zeta_t * dth - p.r * p.r * th - p.m_t * dg * dg * s;
+        let d = 1.0 - p.m_t * rd * c + p.m_f * (rd - p.m_b * c);
+        let thdd = (ss - p.m_f * q) / d;
+        let f_t = q + (rd - p.m_b * c) * thdd;
+        let f_n = pp + p.m_b * s * thdd;
+        (ratio(f_t, f_n), f_n)
+    }
+}
+
+impl StickSlipModel for FullModel {
+    /// Stick eliminates `theta'`.
+    fn stick_index(&self) -> usize {
+        5
+    }
+
+    /// Eq. (17) with `v_rel = 0`: `theta' = -(x y' - y x')/(rho R/delta) - Omega`.
+    fn rolling_velocity(&self, y: &[f64]) -> f64 {
+        let p = self.params();
+        let rho = y[0].hypot(y[1]);
+        let whirl = if rho > 0.0 {
+            (y[0] * y[4] - y[1] * y[3]) / rho
+        } else {
+            0.0
+        };
+        -whirl / p.r_over_delta - p.omega
+    }
+
+    fn contact_geometry(&self) -> ContactGeometry {
+        ContactGeometry::Compliant
+    }
+}
+
+/// Settings of an exact stick-slip integration.
+#[derive(Clone, Debug)]
+pub struct ExactOptions {
+    /// Tolerances and step limits of every segment (`max_steps` bounds the total).
+    pub ode: Options,
+    /// The integrator of the segments: DOP853 (default; without the regularisation the
+    /// problem is not stiff) or Rodas.
+    pub method: Method,
+    /// Largest number of segment boundaries (mode switches) before giving up.
+    pub max_switches: u64,
+}
+
+impl Default for ExactOptions {
+    fn default() -> Self {
+        ExactOptions {
+            ode: Options::default(),
+            method: Method::Dop853,
+            max_switches: 1_000_000,
+        }
+    }
+}
+
+/// How an exact integration ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum End {
+    /// Reached the end of the span.
+    Completed,
+    /// Stopped by the user event with this index.
+    Event(usize),
+    /// Rigid model: the constraint force `F_n` fell to 0 (the reduced model stops holding).
+    LiftOff,
+}
+
+/// Why an exact integration failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StickSlipError {
+    /// A segment's integration failed.
+    Solver(SolverError),
+    /// More than `max_switches` mode switches (chattering).
+    TooManySwitches {
+        /// Time reached.
+        t: f64,
+        /// The limit.
+        max_switches: u64,
+    },
+    /// More than [`MAX_SAME_TIME_SWITCHES`] switches at the same time (a Zeno point).
+    Zeno {
+        /// Where.
+        t: f64,
+    },
+    /// Bad arguments (dimension, initial state).
+    InvalidInput(String),
+}
+
+impl fmt::Display for StickSlipError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StickSlipError::Solver(e) => write!(f, "{e}"),
+            StickSlipError::TooManySwitches { t, max_switches } => write!(
+                f,
+                "more than max_switches = {max_switches} stick-slip mode switches by tau = {t:.9e} (chattering)"
+            ),
+            StickSlipError::Zeno { t } => write!(
+                f,
+                "more than {MAX_SAME_TIME_SWITCHES} stick-slip mode switches at the same time tau = {t:.9e} (Zeno point)"
+            ),
+            StickSlipError::InvalidInput(s) => write!(f, "invalid input: {s}"),
+        }
+    }
+}
+
+impl std::error::Error for StickSlipError {}
+
+impl From<SolverError> for StickSlipError {
+    fn from(e: SolverError) -> Self {
+        StickSlipError::Solver(e)
+    }
+}
+
+/// The stitched result of an exact integration.
+#[derive(Clone, Debug)]
+pub struct StickSlipSolution {
+    /// Output times (empty from [`integrate_observed`]).
+    pub t: Vec<f64>,
+    /// Full states at the output times.
+    pub y: Vec<Vec<f64>>,
+    /// Located user events (indices into the user's slice, full states).
+    pub events: Vec<EventRecord>,
+    /// Mode history, contiguous, adjacent intervals of different modes.
+    pub modes: Vec<ModeInterval>,
+    /// Time reached.
+    pub t_final: f64,
+    /// Full state reached.
+    pub y_final: Vec<f64>,
+    /// How it ended.
+    pub end: End,
+    /// Work summed over segments.
+    pub stats: Stats,
+    /// Mode changes (entries in `modes` minus one).
+    pub switches: u64,
+    /// Integration segments (a grazing return to `v_rel = 0` starts a new segment in the
+    /// same mode).
+    pub segments: u64,
+}
+
+/// The friction coefficient in slip with sign `s` at state `y`.
+#[inline]
+fn slip_mu<M: ContactModel + ?Sized>(model: &M, s: f64, y: &[f64]) -> f64 {
+    let p = model.params();
+    p.friction.law.with_sign(s, p.v_scale * model.v_rel(y))
+}
+
+/// Full state from the stick state `z` (one component fewer).
+fn expand<M: StickSlipModel + ?Sized>(model: &M, z: &[f64], y: &mut [f64]) {
+    let k = model.stick_index();
+    y[..k].copy_from_slice(&z[..k]);
+    y[k + 1..].copy_from_slice(&z[k..]);
+    y[k] = 0.0;
+    y[k] = model.rolling_velocity(y);
+}
+
+/// Stick state from a full state (drop the eliminated velocity).
+fn reduce(k: usize, y: &[f64], z: &mut [f64]) {
+    z[..k].copy_from_slice(&y[..k]);
+    z[k..].copy_from_slice(&y[k + 1..]);
+}
+
+/// The right-hand side of a model in one mode (in stick: of the reduced state).
+pub struct ModeSystem<'m, M: StickSlipModel> {
+    model: &'m M,
+    mode: Mode,
+}
+
+impl<'m, M: StickSlipModel> ModeSystem<'m, M> {
+    /// The system of `model` in `mode`.
+    pub fn new(model: &'m M, mode: Mode) -> Self {
+        ModeSystem { model, mode }
+    }
+}
+
+impl<M: StickSlipModel> OdeSystem for ModeSystem<'_, M> {
+    fn dim(&self) -> usize {
+        match self.mode {
+            Mode::Stick => self.model.dim() - 1,
+            _ => self.model.dim(),
+        }
+    }
+
+    #[inline]
+    fn rhs(&self, t: f64, z: &[f64], dz: &mut [f64]) {
+        match self.mode {
+            Mode::Free => {
+                self.model.rhs_mu(t, z, 0.0, dz);
+            }
+            Mode::SlipPositive => {
+                self.model.rhs_mu(t, z, slip_mu(self.model, 1.0, z), dz);
+            }
+            Mode::SlipNegative => {
+                self.model.rhs_mu(t, z, slip_mu(self.model, -1.0, z), dz);
+            }
+            Mode::Stick => {
+                let n = self.model.dim();
+                let mut y = [0.0; MAX_DIM];
+                expand(self.model, z, &mut y[..n]);
+                let (mu, _) = self.model.stick_friction(t, &y[..n]);
+                // mu is infinite only where F_n = 0, which multiplies it.
+                let mu = if mu.is_finite() { mu } else { 0.0 };
+                let mut f = [0.0; MAX_DIM];
+                self.model.rhs_mu(t, &y[..n], mu, &mut f[..n]);
+                reduce(self.model.stick_index(), &f[..n], dz);
+            }
+        }
+    }
+}
+
+/// `d v_rel/d tau` at `(t, y)` with friction coefficient `mu`.
+fn v_rel_rate<M: StickSlipModel + ?Sized>(model: &M, t: f64, y: &[f64], mu: f64) -> f64 {
+    let n = model.dim();
+    let mut g = [0.0; MAX_DIM];
+    let mut f = [0.0; MAX_DIM];
+    model.grad_v_rel(y, &mut g[..n]);
+    model.rhs_mu(t, y, mu, &mut f[..n]);
+    dot(&g[..n], &f[..n])
+}
+
+/// The Filippov decision at a point of the switching surface `v_rel = 0` (module doc);
+/// `prev` breaks the repulsive tie.
+pub fn decide<M: StickSlipModel + ?Sized>(model: &M, t: f64, y: &[f64], prev: Mode) -> Mode {
+    if model.contact_geometry() == ContactGeometry::Compliant && !model.in_contact(y) {
+        return Mode::Free;
+    }
+    let law: FrictionLaw = model.params().friction.law;
+    let mu_o = law.mu_o();
+    // One-sided fields: v_rel -> 0+ and 0- (the cubic terms vanish at v = 0).
+    let gp = v_rel_rate(model, t, y, law.with_sign(1.0, 0.0));
+    let gm = v_rel_rate(model, t, y, law.with_sign(-1.0, 0.0));
+    if gp < 0.0 && gm > 0.0 {
+        let (mu_n, _) = model.stick_friction(t, y);
+        if mu_n.abs() < mu_o {
+            Mode::Stick
+        } else if mu_n > 0.0 {
+            Mode::SlipPositive
+        } else {
+            Mode::SlipNegative
+        }
+    } else if gp >= 0.0 && gm >= 0.0 && (gp > 0.0 || gm > 0.0) {
+        Mode::SlipPositive
+    } else if gp <= 0.0 && gm <= 0.0 && (gp < 0.0 || gm < 0.0) {
+        Mode::SlipNegative
+    } else {
+        match prev {
+            Mode::SlipNegative => Mode::SlipNegative,
+            _ => Mode::SlipPositive,
+        }
+    }
+}
+
+/// The mode of an initial state: free off the stator, the Filippov decision on the surface
+/// (`|v_rel| <= 1e-12 (1 + Omega R/delta)`), otherwise slip in the direction of `v_rel`.
+pub fn initial_mode<M: StickSlipModel + ?Sized>(model: &M, t: f64, y: &[f64]) -> Mode {
+    if model.contact_geometry() == ContactGeometry::Compliant && !model.in_contact(y) {
+        return Mode::Free;
+    }
+    let v = model.v_rel(y);
+    let p = model.params();
+    if v.abs() <= 1e-12 * (1.0 + (p.omega * p.r_over_delta).abs()) {
+        decide(model, t, y, Mode::SlipPositive)
+    } else if v > 0.0 {
+        Mode::SlipPositive
+    } else {
+        Mode::SlipNegative
+    }
+}
+
+/// Observables with the friction of the exact law: `mu_needed` when sticking (in contact
+/// with `v_rel = 0` to round-off), the slip value otherwise; `F_n` with that `mu`.
+pub fn observables<M: StickSlipModel + ?Sized>(model: &M, t: f64, y: &[f64]) -> Observables {
+    let n = model.dim();
+    let v_rel = model.v_rel(y);
+    let p = model.params();
+    let contact = model.contact_geometry() != ContactGeometry::Compliant || model.in_contact(y);
+    let on_surface = v_rel.abs() <= 1e-10 * (1.0 + (p.omega * p.r_over_delta).abs());
+    let mu = if !contact {
+        0.0
+    } else if on_surface {
+        let (mu_n, _) = model.stick_friction(t, y);
+        mu_n.clamp(-p.mu_o(), p.mu_o())
+    } else {
+        p.friction.law.mu_slip(p.v_scale * v_rel)
+    };
+    let mut dy = [0.0; MAX_DIM];
+    let f_n = model.rhs_mu(t, y, mu, &mut dy[..n]);
+    Observables {
+        rho: model.rho(y),
+        gamma_dot: model.gamma_dot(y),
+        v_rel,
+        f_n,
+        mu,
+    }
+}
+
+/// What an internal (mode) event marks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Switch {
+    /// `s v_rel` fell through 0.
+    VRelZero,
+    /// `|mu_needed|` reached `mu_o`.
+    StickLimit,
+    ContactOnset,
+    ContactLoss,
+    LiftOff,
+}
+
+/// Integrate `model` with exact set-valued friction from `(t0, y0)` to `t_end`, storing the
+/// output samples (full states) in the solution. See [`integrate_observed`].
+pub fn integrate<M: StickSlipModel>(
+    model: &M,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    opts: &ExactOptions,
+    output: &OutputTimes,
+    events: &[Event<'_>],
+) -> Result<StickSlipSolution, StickSlipError> {
+    let mut ts = Vec::new();
+    let mut ys = Vec::new();
+    let mut store = |s: Sample<'_>| {
+        if s.event.is_none() {
+            ts.push(s.t);
+            ys.push(s.y.to_vec());
+        }
+    };
+    let mut sol = integrate_observed(model, t0, y0, t_end, opts, output, events, &mut store)?;
+    sol.t = ts;
+    sol.y = ys;
+    Ok(sol)
+}
+
+/// Integrate `model` with exact set-valued friction from `(t0, y0)` to `t_end`, one
+/// [`crate::ode::integrate_observed`] call per mode segment, stitched.
+///
+/// - `y0` is a full state of the model; if it starts in stick its eliminated velocity is
+///   recomputed from the others (so `v_rel = 0` exactly).
+/// - `events` are user events on the full state `(t, y)`, with their usual actions
+///   (`Stop` ends the whole integration with [`End::Event`]); they are located across all
+///   segments and reported with their index in `events`.
+/// - `observer` receives the output samples (full states) and the user events, as with the
+///   driver; `Steps` output gives every segment's step ends, segment starts not repeated.
+/// - The mode history is in [`StickSlipSolution::modes`]; the work, summed over segments,
+///   in [`StickSlipSolution::stats`].
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_observed<M: StickSlipModel>(
+    model: &M,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    opts: &ExactOptions,
+    output: &OutputTimes,
+    events: &[Event<'_>],
+    observer: &mut Observer<'_>,
+) -> Result<StickSlipSolution, StickSlipError> {
+    let n = model.dim();
+    if !(2..=MAX_DIM).contains(&n) {
+        return Err(StickSlipError::InvalidInput(format!(
+            "model dimension {n} outside 2..={MAX_DIM}"
+        )));
+    }
+    if y0.len() != n {
+        return Err(StickSlipError::InvalidInput(format!(
+            "initial state has {} components, the model has {n}",
+            y0.len()
+        )));
+    }
+    if !(t0.is_finite() && t_end.is_finite() && t_end > t0) {
+        return Err(StickSlipError::InvalidInput(format!(
+            "the span [{t0}, {t_end}] must be finite with t_end > t0"
+        )));
+    }
+    let geometry = model.contact_geometry();
+    let k = model.stick_index();
+    let mu_o = model.params().mu_o();
+
+    let mut t = t0;
+    let mut y = y0.to_vec();
+    let mut mode = initial_mode(model, t, &y);
+    if mode == Mode::Stick {
+        y[k] = model.rolling_velocity(&y);
+    }
+    if geometry == ContactGeometry::Constraint {
+        let f_n = normal_force(model, mode, t, &y);
+        if f_n.is_nan() || f_n < 0.0 {
+            return Err(StickSlipError::InvalidInput(format!(
+                "the rigid-contact model needs F_n >= 0 at the start; this state gives F_n = {f_n:.6e}"
+            )));
+        }
+    }
+
+    let mut stats = Stats::default();
+    let mut records: Vec<EventRecord> = Vec::new();
+    let mut modes: Vec<ModeInterval> = Vec::new();
+    let mut segments = 0u64;
+    let mut boundaries = 0u64;
+    let mut same_time = 0u32;
+    let mut emitted = 0usize;
+    let mut h_next = f64::NAN;
+    let t_close = 4.0 * f64::EPSILON * t_end.abs().max(t0.abs());
+    let end;
+    loop {
+        if t_end - t <= t_close {
+            end = End::Completed;
+            break;
+        }
+        let t_seg = t;
+        let stick = mode == Mode::Stick;
+        let m = if stick { n - 1 } else { n };
+        // Internal events: the switching surfaces of this mode.
+        let mut evs: Vec<Event<'_>> = Vec::new();
+        let mut kinds: Vec<Switch> = Vec::new();
+        // Full state of the segment's state vector (z in stick).
+        let full = move |z: &[f64], y: &mut [f64]| {
+            if stick {
+                expand(model, z, &mut y[..n]);
+            } else {
+                y[..n].copy_from_slice(&z[..n]);
+            }
+        };
+        // Start every switching function on the side the segment starts on.
+        let at_start = move |t: f64, start_sign: f64, g: f64| {
+            if t == t_seg {
+                start_sign
+            } else {
+                g
+            }
+        };
+        match mode {
+            Mode::SlipPositive | Mode::SlipNegative => {
+                let s = mode.slip_sign().expect("slip");
+                evs.push(
+                    Event::new("v-rel-zero", Direction::Falling, move |t, z: &[f64]| {
+                        at_start(t, 1.0, s * model.v_rel(z))
+                    })
+                    .with_action(EventAction::Stop),
+                );
+                kinds.push(Switch::VRelZero);
+            }
+            Mode::Stick => {
+                evs.push(
+                    Event::new("stick-limit", Direction::Falling, move |t, z: &[f64]| {
+                        let mut y = [0.0; MAX_DIM];
+                        full(z, &mut y);
+                        let (mu_n, _) = model.stick_friction(t, &y[..n]);
+                        // Finite, so that the driver can locate the root.
+                        (mu_o - mu_n.abs()).max(-1e300)
+                    })
+                    .with_action(EventAction::Stop),
+                );
+                kinds.push(Switch::StickLimit);
+            }
+            Mode::Free => {
+                evs.push(
+                    Event::new("contact-onset", Direction::Rising, move |t, z: &[f64]| {
+                        at_start(t, -1.0, model.rho(z) - 1.0)
+                    })
+                    .with_action(EventAction::Stop),
+                );
+                kinds.push(Switch::ContactOnset);
+            }
+        }
+        if mode != Mode::Free {
+            match geometry {
+                ContactGeometry::Compliant => {
+                    evs.push(
+                        Event::new("contact-loss", Direction::Falling, move |t, z: &[f64]| {
+                            let mut y = [0.0; MAX_DIM];
+                            full(z, &mut y);
+                            at_start(t, 1.0, model.rho(&y[..n]) - 1.0)
+                        })
+                        .with_action(EventAction::Stop),
+                    );
+                    kinds.push(Switch::ContactLoss);
+                }
+                ContactGeometry::Constraint => {
+                    evs.push(
+                        Event::new("lift-off", Direction::Falling, move |t, z: &[f64]| {
+                            let mut y = [0.0; MAX_DIM];
+                            full(z, &mut y);
+                            normal_force(model, mode, t, &y[..n])
+                        })
+                        .with_action(EventAction::Stop),
+                    );
+                    kinds.push(Switch::LiftOff);
+                }
+                ContactGeometry::Permanent => {}
+            }
+        }
+        let n_int = evs.len();
+        for ev in events {
+            let g = &ev.g;
+            evs.push(Event {
+                name: ev.name,
+                g: Box::new(move |t, z: &[f64]| {
+                    let mut y = [0.0; MAX_DIM];
+                    full(z, &mut y);
+                    g(t, &y[..n])
+                }),
+                direction: ev.direction,
+                action: ev.action,
+            });
+        }
+
+        let mut z = vec![0.0; m];
+        if stick {
+            reduce(k, &y, &mut z);
+        } else {
+            z.copy_from_slice(&y);
+        }
+        let out = match output {
+            OutputTimes::None => OutputTimes::None,
+            OutputTimes::Steps => OutputTimes::Steps,
+            OutputTimes::Times(v) => OutputTimes::Times(v[emitted.min(v.len())..].to_vec()),
+        };
+        let steps_output = matches!(output, OutputTimes::Steps);
+        let skip_first = steps_output && segments > 0;
+        let mut skipped = false;
+        let mut emitted_here = 0usize;
+        let mut seg_records: Vec<EventRecord> = Vec::new();
+        let mut obs = |s: Sample<'_>| {
+            let mut yb = [0.0; MAX_DIM];
+            full(s.y, &mut yb);
+            match s.event {
+                Some(i) if i >= n_int => {
+                    seg_records.push(EventRecord {
+                        index: i - n_int,
+                        t: s.t,
+                        y: yb[..n].to_vec(),
+                    });
+                    observer(Sample {
+                        t: s.t,
+                        y: &yb[..n],
+                        event: Some(i - n_int),
+                    });
+                }
+                Some(_) => {}
+                None => {
+                    if skip_first && !skipped {
+                        skipped = true;
+                        return;
+                    }
+                    emitted_here += 1;
+                    observer(Sample {
+                        t: s.t,
+                        y: &yb[..n],
+                        event: None,
+                    });
+                }
+            }
+        };
+        let sys = ModeSystem::new(model, mode);
+        let mut seg_opts = opts.ode.clone();
+        let used = stats.steps + stats.rejected;
+        seg_opts.max_steps = opts.ode.max_steps.saturating_sub(used).max(1);
+        if opts.ode.h0.is_none() && h_next.is_finite() && h_next > 0.0 {
+            // Carry the step size over the switch (saves the starting-step heuristic).
+            seg_opts.h0 = Some(h_next);
+        }
+        let sol = match opts.method {
+            Method::Dop853 => {
+                let mut st = Dop853::new();
+                let r = ode_integrate(&mut st, &sys, t, &z, t_end, &seg_opts, &out, &evs, &mut obs);
+                h_next = st.next_step_size();
+                r
+            }
+            Method::Rodas => {
+                let mut st = Rodas::new();
+                let r = ode_integrate(&mut st, &sys, t, &z, t_end, &seg_opts, &out, &evs, &mut obs);
+                h_next = st.next_step_size();
+                r
+            }
+        };
+        let sol = sol?;
+        segments += 1;
+        emitted += emitted_here;
+        records.append(&mut seg_records);
+        stats += sol.stats;
+        t = sol.t_final;
+        let mut yn = vec![0.0; n];
+        full(&sol.y_final, &mut yn);
+        y = yn;
+        push_interval(&mut modes, t_seg, t, mode);
+
+        let i = match sol.termination {
+            Termination::Completed => {
+                end = End::Completed;
+                break;
+            }
+            Termination::Event(i) => i,
+        };
+        if i >= n_int {
+            end = End::Event(i - n_int);
+            break;
+        }
+        let next = match kinds[i] {
+            Switch::LiftOff => {
+                end = End::LiftOff;
+                break;
+            }
+            Switch::ContactLoss => Mode::Free,
+            Switch::ContactOnset => initial_mode(model, t, &y),
+            Switch::VRelZero | Switch::StickLimit => decide(model, t, &y, mode),
+        };
+        if next == Mode::Stick {
+            y[k] = model.rolling_velocity(&y);
+        }
+        // In the rigid model F_n depends on mu, which jumps on entering stick.
+        if geometry == ContactGeometry::Constraint
+            && normal_force(model, next, t, &y).partial_cmp(&0.0)
+                != Some(std::cmp::Ordering::Greater)
+        {
+            end = End::LiftOff;
+            break;
+        }
+        boundaries += 1;
+        if boundaries > opts.max_switches {
+            return Err(StickSlipError::TooManySwitches {
+                t,
+                max_switches: opts.max_switches,
+            });
+        }
+        if t - t_seg <= 4.0 * f64::EPSILON * t.abs().max(1.0) {
+            same_time += 1;
+            if same_time > MAX_SAME_TIME_SWITCHES {
+                return Err(StickSlipError::Zeno { t });
+            }
+        } else {
+            same_time = 0;
+        }
+        mode = next;
+    }
+    let switches = modes.len().saturating_sub(1) as u64;
+    Ok(StickSlipSolution {
+        t: Vec::new(),
+        y: Vec::new(),
+        events: records,
+        modes,
+        t_final: t,
+        y_final: y,
+        end,
+        stats,
+        switches,
+        segments,
+    })
+}
+
+/// Append `[t0, t1]` in `mode`, merging with the previous interval when the mode is the same.
+fn push_interval(modes: &mut Vec<ModeInterval>, t0: f64, t1: f64, mode: Mode) {
+    if let Some(last) = modes.last_mut() {
+        if last.mode == mode {
+            last.t_end = t1;
+            return;
+        }
+    }
+    modes.push(ModeInterval {
+        t_start: t0,
+        t_end: t1,
+        mode,
+    });
+}
+
+/// The normal force in `mode` at the full state `y`.
+fn normal_force<M: StickSlipModel + ?Sized>(model: &M, mode: Mode, t: f64, y: &[f64]) -> f64 {
+    let n = model.dim();
+    let mut dy = [0.0; MAX_DIM];
+    match mode {
+        Mode::Free => model.rhs_mu(t, y, 0.0, &mut dy[..n]),
+        Mode::SlipPositive => model.rhs_mu(t, y, slip_mu(model, 1.0, y), &mut dy[..n]),
+        Mode::SlipNegative => model.rhs_mu(t, y, slip_mu(model, -1.0, y), &mut dy[..n]),
+        Mode::Stick => model.stick_friction(t, y).1,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Params;
+
+    /// The rigid model's stick friction (linear solve) equals the root of the one-sided
+    /// rates (rational in mu), and the stick right-hand side keeps v_rel' = 0.
+    #[test]
+    fn rigid_stick_friction_holds_the_constraint() {
+        let mut p = Params::default().with_mu_o(0.3);
+        p.omega = 0.66;
+        let m = RigidContactModel::new(p).unwrap();
+        let mut y = [0.3, -0.05, 0.0, 0.02];
+        y[2] = m.rolling_velocity(&y);
+        assert!(m.v_rel(&y).abs() < 1e-14);
+        let (mu, f_n) = m.stick_friction(0.7, &y);
+        let rate = v_rel_rate(&m, 0.7, &y, mu);
+        assert!(rate.abs() < 1e-12, "rate {rate}");
+        let (f_n2, _, _) = m.solve(0.7, &y, mu);
+        assert!((f_n - f_n2).abs() < 1e-12 * f_n.abs().max(1.0));
+        // Default (affine) formula is wrong for the rigid model only by its nonlinearity:
+        // check the override against bisection of the rate instead.
+        let (mut lo, mut hi) = (-5.0, 5.0);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if v_rel_rate(&m, 0.7, &y, mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        assert!((0.5 * (lo + hi) - mu).abs() < 1e-12, "{lo} vs {mu}");
+    }
+
+    #[test]
+    fn full_stick_friction_holds_the_constraint() {
+        let mut p = Params::default();
+        p.friction.sign = crate::SignModel::Exact;
+        let m = FullModel::new(p).unwrap();
+        let mut y = [1.03, 0.1, 0.01, 0.5, -19.0, 0.0];
+        y[5] = m.rolling_velocity(&y);
+        assert!(m.v_rel(&y).abs() < 1e-13);
+        let (mu, _) = m.stick_friction(0.3, &y);
+        assert!(v_rel_rate(&m, 0.3, &y, mu).abs() < 1e-9);
+        let sys = ModeSystem::new(&m, Mode::Stick);
+        let mut z = [0.0; 5];
+        reduce(5, &y, &mut z);
+        let mut dz = [0.0; 5];
+        sys.rhs(0.3, &z, &mut dz);
+        let mut f = [0.0; 6];
+        m.rhs_mu(0.3, &y, mu, &mut f);
+        assert_eq!(&dz[..], &[f[0], f[1], f[2], f[3], f[4]][..]);
+    }
+}

@@ -1,0 +1,434 @@
+//! Exact set-valued friction (`stick_slip`): the regularised law approaches it as delta_f
+//! grows; a mass on a moving belt has its closed-form stick phase; v_rel is exactly 0 in
+//! stick; the number of switches stays bounded; same-time switches end.
+
+use jeffcott::model::ContactModel;
+use jeffcott::ode::{Direction, Event, EventAction, OutputTimes};
+use jeffcott::simulate::{simulate, ModelKind, SimError, SimulationSpec};
+use jeffcott::stick_slip::{
+    integrate, ContactGeometry, End, ExactOptions, Mode, StickSlipError, StickSlipModel,
+};
+use jeffcott::{FrictionLaw, FullModel, Params, RigidContactModel, SignModel};
+
+fn w2_params(sign: SignModel) -> Params {
+    let mut p = Params::default().with_mu_o(0.054);
+    p.omega = 0.66;
+    p.zeta_t = 0.01;
+    p.friction.sign = sign;
+    p
+}
+
+/// Fig. 10c: pure stick of the rigid model at Omega = 7.98, mu_o = 0.05.
+fn stick_params(sign: SignModel) -> Params {
+    let mut p = Params::default().with_mu_o(0.05);
+    p.omega = 7.98;
+    p.zeta_t = 0.01;
+    p.friction.sign = sign;
+    p
+}
+
+fn run(p: Params, model: ModelKind, state: Vec<f64>, t_end: f64, rtol: f64) -> Vec<Vec<f64>> {
+    let mut s = SimulationSpec::new(model, p, state);
+    s.t_end = t_end;
+    s.transient = 0.0;
+    s.output_dt = 0.05;
+    s.rtol = rtol;
+    s.atol = rtol * 1e-2;
+    simulate(&s).unwrap().states
+}
+
+fn max_diff(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .flat_map(|(u, v)| u.iter().zip(v).map(|(x, y)| (x - y).abs()))
+        .fold(0.0, f64::max)
+}
+
+/// The regularised solutions converge to the exact one as delta_f grows, on the stick-slip
+/// cycle W2 (Fig. 10a) and on the pure-stick cycle of Fig. 10c.
+#[test]
+fn regularised_approaches_exact_as_delta_f_grows() {
+    for (name, params, state, t_end) in [
+        (
+            "W2 stick-slip",
+            w2_params as fn(SignModel) -> Params,
+            vec![0.0, 0.0, -6.6, 0.0],
+            40.0,
+        ),
+        (
+            "Fig. 10c pure stick",
+            stick_params,
+            vec![0.0, 0.0, -79.8, 0.0],
+            10.0,
+        ),
+    ] {
+        let exact = run(
+            params(SignModel::Exact),
+            ModelKind::Rigid,
+            state.clone(),
+            t_end,
+            1e-10,
+        );
+        let mut diffs = Vec::new();
+        for delta_f in [1e4, 1e6, 1e8] {
+            let reg = run(
+                params(SignModel::Regularised { delta_f }),
+                ModelKind::Rigid,
+                state.clone(),
+                t_end,
+                1e-10,
+            );
+            diffs.push(max_diff(&exact, &reg));
+        }
+        println!("{name}: max |regularised - exact| for delta_f 1e4, 1e6, 1e8: {diffs:?}");
+        assert!(
+            diffs[0] > 3.0 * diffs[1] && diffs[1] > 3.0 * diffs[2],
+            "{name}: {diffs:?}"
+        );
+        assert!(diffs[2] < 1e-2, "{name}: {diffs:?}");
+    }
+}
+
+/// A mass on a belt moving at `v_b`, spring `k` to ground, normal force `N`, unit mass:
+/// `x'' = -k x - mu N`, `v_rel = x' - v_b`; stick `x = x0 + v_b t` until `k x = mu_o N`.
+struct Belt {
+    p: Params,
+    k: f64,
+    n: f64,
+    v_b: f64,
+}
+
+impl Belt {
+    fn new(law: FrictionLaw) -> Self {
+        let p = Params {
+            omega: 0.0,
+            v_scale: 1.0,
+            friction: jeffcott::Friction {
+                law,
+                sign: SignModel::Exact,
+            },
+            ..Params::default()
+        };
+        Belt {
+            p,
+            k: 1.0,
+            n: 1.0,
+            v_b: 0.5,
+        }
+    }
+}
+
+impl ContactModel for Belt {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn params(&self) -> &Params {
+        &self.p
+    }
+    fn state_names(&self) -> &'static [&'static str] {
+        &["x", "dx"]
+    }
+    fn rhs_mu(&self, _t: f64, y: &[f64], mu: f64, dy: &mut [f64]) -> f64 {
+        dy[0] = y[1];
+        dy[1] = -self.k * y[0] - mu * self.n;
+        self.n
+    }
+    fn v_rel(&self, y: &[f64]) -> f64 {
+        y[1] - self.v_b
+    }
+    fn grad_v_rel(&self, _y: &[f64], g: &mut [f64]) {
+        g.copy_from_slice(&[0.0, 1.0]);
+    }
+    fn in_contact(&self, _y: &[f64]) -> bool {
+        true
+    }
+    fn rho(&self, _y: &[f64]) -> f64 {
+        1.0
+    }
+    fn gamma_dot(&self, _y: &[f64]) -> f64 {
+        0.0
+    }
+    fn gamma(&self, _y: &[f64]) -> f64 {
+        0.0
+    }
+}
+
+impl StickSlipModel for Belt {
+    fn stick_index(&self) -> usize {
+        1
+    }
+    fn rolling_velocity(&self, _y: &[f64]) -> f64 {
+        self.v_b
+    }
+    fn contact_geometry(&self) -> ContactGeometry {
+        ContactGeometry::Permanent
+    }
+}
+
+fn opts(rtol: f64) -> ExactOptions {
+    let mut o = ExactOptions::default();
+    o.ode.rtol = rtol;
+    o.ode.atol = rtol * 1e-2;
+    o
+}
+
+fn times(t_end: f64, dt: f64) -> OutputTimes {
+    OutputTimes::Times((0..=(t_end / dt) as usize).map(|i| i as f64 * dt).collect())
+}
+
+/// Coulomb belt from rest on the belt at x0 = 0: stick `x = v_b t` until
+/// `t* = mu_o N / (k v_b)`, then slip `x = x_c + (v_b/w) sin(w (t - t*))` around
+/// `x_c = mu_o N / k`, which returns tangentially to the stick boundary after each period
+/// (|mu_needed| = mu_o exactly there: the same-time switch case) and slips again.
+#[test]
+fn belt_coulomb_closed_form() {
+    let mu_o = 0.3;
+    let belt = Belt::new(FrictionLaw::Coulomb { mu_o });
+    let x_c = mu_o * belt.n / belt.k;
+    let t_star = x_c / belt.v_b;
+    let w = belt.k.sqrt();
+    let t_end = t_star + 5.0 * std::f64::consts::TAU;
+    let sol = integrate(
+        &belt,
+        0.0,
+        &[0.0, belt.v_b],
+        t_end,
+        &opts(1e-11),
+        &times(t_end, 0.01),
+        &[],
+    )
+    .unwrap();
+    assert_eq!(sol.end, End::Completed);
+    assert_eq!(sol.modes[0].mode, Mode::Stick);
+    assert!(
+        (sol.modes[0].t_end - t_star).abs() < 1e-12,
+        "stick ends at {} vs t* = {t_star}",
+        sol.modes[0].t_end
+    );
+    let mut err: f64 = 0.0;
+    for (t, y) in sol.t.iter().zip(&sol.y) {
+        let (x, v) = if *t <= t_star {
+            (belt.v_b * t, belt.v_b)
+        } else {
+            let ph = w * (t - t_star);
+            (x_c + belt.v_b / w * ph.sin(), belt.v_b * ph.cos())
+        };
+        err = err.max((y[0] - x).abs()).max((y[1] - v).abs());
+        if *t < t_star {
+            // Stick: v_rel exactly 0 by construction.
+            assert_eq!(belt.v_rel(y), 0.0);
+        }
+    }
+    println!(
+        "Coulomb belt: max error {err:.2e}, {} switches, {} segments, modes {:?}",
+        sol.switches,
+        sol.segments,
+        sol.modes.iter().map(|m| m.mode.name()).collect::<Vec<_>>()
+    );
+    assert!(err < 1e-8, "{err}");
+    // At most a stick touch and its exit per grazing return.
+    assert!(sol.switches <= 1 + 2 * 5, "{}", sol.switches);
+}
+
+/// Cubic (velocity-weakening) belt: a genuine stick-slip cycle. Every stick phase is the
+/// closed form `x = x_entry + v_b (t - t_entry)` with `v_rel = 0`, and ends where the
+/// spring force reaches the static friction, `k x = mu_o N`.
+#[test]
+fn belt_cubic_stick_phases() {
+    let mu_o = 0.3;
+    // Belt speed below v_m: the slip phase stays in the velocity-weakening branch, whose
+    // negative damping brings v_rel back to 0.
+    let mut belt = Belt::new(FrictionLaw::Cubic {
+        mu_o,
+        mu_m: 0.2,
+        v_m: 0.5,
+    });
+    belt.v_b = 0.2;
+    let x_c = mu_o * belt.n / belt.k;
+    let t_end = 60.0;
+    let sol = integrate(
+        &belt,
+        0.0,
+        &[0.0, belt.v_b],
+        t_end,
+        &opts(1e-11),
+        &times(t_end, 0.01),
+        &[],
+    )
+    .unwrap();
+    let sticks: Vec<_> = sol.modes.iter().filter(|m| m.mode == Mode::Stick).collect();
+    let slips = sol
+        .modes
+        .iter()
+        .filter(|m| m.mode == Mode::SlipNegative)
+        .count();
+    println!(
+        "cubic belt: {} switches, {} stick phases, {slips} slip phases",
+        sol.switches,
+        sticks.len()
+    );
+    assert!(sticks.len() >= 5, "{:?}", sol.modes);
+    assert!(sol.modes.iter().all(|m| m.mode != Mode::SlipPositive));
+    // Bounded: alternating stick and slip, one cycle at least every 2 pi / w.
+    assert!(sol.switches <= 2 * sticks.len() as u64);
+    let mut checked = 0;
+    for st in &sticks {
+        let i0 = sol.t.iter().position(|t| *t >= st.t_start).unwrap();
+        let x_entry = sol.y[i0][0] - belt.v_b * (sol.t[i0] - st.t_start);
+        for (t, y) in sol.t.iter().zip(&sol.y) {
+            if *t > st.t_start && *t < st.t_end {
+                let x = x_entry + belt.v_b * (t - st.t_start);
+                assert!((y[0] - x).abs() < 1e-12, "t = {t}: {} vs {x}", y[0]);
+                assert_eq!(belt.v_rel(y), 0.0);
+                checked += 1;
+            }
+        }
+        if st.t_end < t_end {
+            // Exit at the static friction limit.
+            let x_exit = x_entry + belt.v_b * (st.t_end - st.t_start);
+            assert!((x_exit - x_c).abs() < 1e-9, "exit at x = {x_exit}");
+        }
+    }
+    assert!(checked > 100);
+}
+
+/// Starting exactly on the stick boundary (`|mu_needed| = mu_o`) decides slip at once;
+/// starting a hair inside sticks and leaves at the same time: no loop, no error.
+#[test]
+fn same_time_switches_terminate() {
+    let belt = Belt::new(FrictionLaw::Coulomb { mu_o: 0.3 });
+    for x0 in [0.3, 0.3 - 1e-15, 0.3 - 1e-13] {
+        let sol = integrate(
+            &belt,
+            0.0,
+            &[x0, belt.v_b],
+            10.0,
+            &opts(1e-10),
+            &OutputTimes::None,
+            &[],
+        )
+        .unwrap();
+        println!("x0 = {x0}: modes {:?}", sol.modes);
+        assert!(sol.switches <= 5, "{:?}", sol.modes);
+        // Then the slip circle x = x_c + (v_b/w) sin(w t) (w = 1), as from x_c itself.
+        let (x, v) = (0.3 + belt.v_b * 10f64.sin(), belt.v_b * 10f64.cos());
+        assert!((sol.y_final[0] - x).abs() < 1e-7, "{:?}", sol.y_final);
+        assert!((sol.y_final[1] - v).abs() < 1e-7, "{:?}", sol.y_final);
+    }
+}
+
+/// W1 (full model, Fig. 4 backward whirl): after the initial impacts the rotor sticks for
+/// good; v_rel is 0 (to round-off of Eq. 17) at every stick sample; O(1) switches, all
+/// within the first time units.
+#[test]
+fn w1_pure_stick_bounded_switches_and_zero_slip() {
+    let mut p = Params::default().with_mu_o(0.6);
+    p.omega = 2.0;
+    p.friction.sign = SignModel::Exact;
+    let model = FullModel::new(p).unwrap();
+    let sol = integrate(
+        &model,
+        0.0,
+        &[1.001, 0.0, 0.0, 0.0, -20.0, 0.0],
+        50.0,
+        &opts(1e-8),
+        &times(50.0, 0.01),
+        &[],
+    )
+    .unwrap();
+    let last = sol.modes.last().unwrap();
+    println!(
+        "W1: {} switches, last mode {:?} from {}",
+        sol.switches, last.mode, last.t_start
+    );
+    assert_eq!(last.mode, Mode::Stick);
+    assert!(last.t_start < 5.0);
+    assert!(sol.switches < 100, "{}", sol.switches);
+    let mut n = 0;
+    for (t, y) in sol.t.iter().zip(&sol.y) {
+        if sol
+            .modes
+            .iter()
+            .any(|m| m.mode == Mode::Stick && *t > m.t_start && *t < m.t_end)
+        {
+            assert!(model.v_rel(y).abs() < 1e-13, "t = {t}: {}", model.v_rel(y));
+            n += 1;
+        }
+    }
+    assert!(n > 4000);
+}
+
+/// Fig. 10c pure stick with the rigid model: no switch at all, v_rel exactly 0; user
+/// events are located through the reduced stick state and a Stop event ends the run.
+#[test]
+fn rigid_pure_stick_and_user_events() {
+    let model = RigidContactModel::new(stick_params(SignModel::Exact)).unwrap();
+    let section = Event::new("section", Direction::Falling, |_, y: &[f64]| y[3]);
+    let stop = Event::new("stop", Direction::Rising, |t, _: &[f64]| t - 7.5)
+        .with_action(EventAction::Stop);
+    let sol = integrate(
+        &model,
+        0.0,
+        &[0.0, 0.0, -79.8, 0.0],
+        10.0,
+        &opts(1e-9),
+        &times(10.0, 0.01),
+        &[section, stop],
+    )
+    .unwrap();
+    assert_eq!(sol.switches, 0);
+    assert_eq!(sol.modes.len(), 1);
+    assert_eq!(sol.modes[0].mode, Mode::Stick);
+    assert_eq!(sol.end, End::Event(1));
+    assert!((sol.t_final - 7.5).abs() < 1e-12);
+    for y in &sol.y {
+        assert_eq!(model.v_rel(y), 0.0);
+    }
+    let sections: Vec<_> = sol.events.iter().filter(|e| e.index == 0).collect();
+    assert!(sections.len() > 3);
+    for e in sections {
+        assert!(e.y[3].abs() < 1e-10);
+    }
+}
+
+/// Exact W2 through `simulate`: stick-slip (stick fraction strictly between 0 and 1,
+/// hundreds of switches in 200 time units, bounded by two per cycle), with far fewer steps
+/// than the regularised Rodas path; a tight switch limit is an error that names it.
+#[test]
+fn w2_exact_simulation_and_switch_limit() {
+    let s = SimulationSpec::new(
+        ModelKind::Rigid,
+        w2_params(SignModel::Exact),
+        vec![0.0, 0.0, -6.6, 0.0],
+    );
+    let sim = simulate(&s).unwrap();
+    println!(
+        "W2 exact: steps {}, rhs {}, switches {}, stick fraction {}",
+        sim.solver.steps, sim.solver.rhs_evals, sim.mode_switches, sim.statistics.stick_fraction
+    );
+    assert_eq!(sim.motion.name(), "backward-whirl");
+    let f = sim.statistics.stick_fraction;
+    assert!(f > 0.3 && f < 0.8, "{f}");
+    assert!(sim.mode_switches > 100 && sim.mode_switches < 1000);
+    assert!(sim.solver.steps < 27_341 / 5);
+
+    let model = RigidContactModel::new(w2_params(SignModel::Exact)).unwrap();
+    let o = ExactOptions {
+        max_switches: 10,
+        ..ExactOptions::default()
+    };
+    let e = integrate(
+        &model,
+        0.0,
+        &[0.0, 0.0, -6.6, 0.0],
+        200.0,
+        &o,
+        &OutputTimes::None,
+        &[],
+    )
+    .unwrap_err();
+    assert!(matches!(e, StickSlipError::TooManySwitches { .. }));
+    assert!(e.to_string().contains("max_switches = 10"), "{e}");
+    let _ = SimError::StickSlip(e);
+}
