@@ -8,6 +8,7 @@ use crate::ode::{
     Options, OutputTimes, Sample, SolverError, Stats, Stepper, Termination,
 };
 use crate::params::{ParamError, Params};
+use crate::stick_slip::{self, End, ExactOptions, Mode, StickSlipError, StickSlipModel};
 use crate::SignModel;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -37,7 +38,8 @@ impl ModelKind {
 #[serde(rename_all = "kebab-case")]
 pub enum MethodChoice {
     /// Rodas when the regularised friction is stiff (`delta_f v_scale >= 1e3`, i.e. the
-    /// regularisation is narrower than 1e-3 in `v_rel`), DOP853 otherwise.
+    /// regularisation is narrower than 1e-3 in `v_rel`), DOP853 otherwise (always with the
+    /// exact friction, whose mode segments are not stiff).
     Auto,
     /// DOP853.
     Dop853,
@@ -121,6 +123,9 @@ pub enum SimError {
     },
     /// The integrator failed.
     Solver(SolverError),
+    /// The exact stick-slip integration failed beyond a segment's solver (chattering,
+    /// a Zeno point).
+    StickSlip(StickSlipError),
 }
 
 impl fmt::Display for SimError {
@@ -129,6 +134,7 @@ impl fmt::Display for SimError {
             SimError::Param(e) => write!(f, "{e}"),
             SimError::Setting { name, message } => write!(f, "invalid {name}: {message}"),
             SimError::Solver(e) => write!(f, "integration failed: {e}"),
+            SimError::StickSlip(e) => write!(f, "exact stick-slip integration failed: {e}"),
         }
     }
 }
@@ -138,6 +144,19 @@ impl std::error::Error for SimError {}
 impl From<ParamError> for SimError {
     fn from(e: ParamError) -> Self {
         SimError::Param(e)
+    }
+}
+
+impl From<StickSlipError> for SimError {
+    fn from(e: StickSlipError) -> Self {
+        match e {
+            StickSlipError::Solver(e) => SimError::Solver(e),
+            StickSlipError::InvalidInput(m) => SimError::Setting {
+                name: "state",
+                message: m,
+            },
+            e => SimError::StickSlip(e),
+        }
     }
 }
 
@@ -177,6 +196,10 @@ pub struct Simulation {
     pub motion: Motion,
     /// Time reached (less than `t_end` when the rigid model lifted off).
     pub t_final: f64,
+    /// Exact friction: the mode history (transient included); empty when regularised.
+    pub modes: Vec<stick_slip::ModeInterval>,
+    /// Exact friction: the number of mode switches; 0 when regularised.
+    pub mode_switches: u64,
 }
 
 fn setting(name: &'static str, message: String) -> SimError {
@@ -246,10 +269,11 @@ pub fn validate(spec: &SimulationSpec) -> Result<(), SimError> {
             format!("must be finite and > 0, got {}", spec.stick_tol),
         ));
     }
-    if let SignModel::Exact = spec.params.friction.sign {
+    if let (SignModel::Exact, MethodChoice::Rodas) = (spec.params.friction.sign, spec.method) {
         return Err(setting(
-            "friction_mode",
-            "the exact set-valued friction mode is not available for simulate yet; use regularised"
+            "method",
+            "rodas is for the stiff regularised friction; friction_mode exact integrates its \
+             mode segments with dop853 (use --method auto or dop853)"
                 .into(),
         ));
     }
@@ -272,8 +296,11 @@ pub fn simulate(spec: &SimulationSpec) -> Result<Simulation, SimError> {
     }
 }
 
-fn run<M: ContactModel>(model: &M, spec: &SimulationSpec) -> Result<Simulation, SimError> {
+fn run<M: StickSlipModel>(model: &M, spec: &SimulationSpec) -> Result<Simulation, SimError> {
     let method = spec.method.resolve(&spec.params);
+    if spec.params.friction.sign == SignModel::Exact {
+        return run_exact(model, spec);
+    }
     match method {
         Method::Dop853 => run_with(model, spec, &mut Dop853::new(), method),
         Method::Rodas => run_with(model, spec, &mut Rodas::new(), method),
@@ -316,12 +343,7 @@ fn run_with<M: ContactModel, S: Stepper>(
     let p = *model.params();
     let (dt, every) = stats_dt(spec);
     let t_a = spec.transient;
-    let k0 = (t_a / dt).ceil() as usize;
-    let k1 = (spec.t_end / dt).floor() as usize;
-    let mut times: Vec<f64> = (k0..=k1).map(|k| k as f64 * dt).collect();
-    if times.first() != Some(&t_a) {
-        times.insert(0, t_a);
-    }
+    let times = sample_times(spec, dt);
     let stick_tol = spec.stick_tol;
     let rigid = model.dim() == 4;
     let mut events: Vec<Event<'_>> = Vec::new();
@@ -519,5 +541,184 @@ fn run_with<M: ContactModel, S: Stepper>(
         statistics,
         motion,
         t_final: sol.t_final,
+        modes: Vec::new(),
+        mode_switches: 0,
+    })
+}
+
+/// The output and statistics times of a simulation: every statistics interval `dt` in
+/// `[transient, t_end]`, the transient itself first.
+fn sample_times(spec: &SimulationSpec, dt: f64) -> Vec<f64> {
+    let t_a = spec.transient;
+    let k0 = (t_a / dt).ceil() as usize;
+    let k1 = (spec.t_end / dt).floor() as usize;
+    let mut times: Vec<f64> = (k0..=k1).map(|k| k as f64 * dt).collect();
+    if times.first() != Some(&t_a) {
+        times.insert(0, t_a);
+    }
+    times
+}
+
+/// Simulation with the exact set-valued friction ([`stick_slip`]): contact and stick
+/// fractions are exact time fractions of the mode history, and the events are its switches.
+fn run_exact<M: StickSlipModel>(model: &M, spec: &SimulationSpec) -> Result<Simulation, SimError> {
+    let p = *model.params();
+    let (dt, every) = stats_dt(spec);
+    let t_a = spec.transient;
+    let times = sample_times(spec, dt);
+    let rigid = model.dim() == 4;
+    let mut out_t = Vec::new();
+    let mut out_y = Vec::new();
+    let mut out_obs = Vec::new();
+    let mut gamma_prev = 0.0;
+    let mut gamma_unwrapped = 0.0;
+    let mut gamma_start: Option<f64> = None;
+    let (mut rho_min, mut rho_max) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut f_n_min, mut f_n_max) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut sample_count = 0usize;
+    let mut observer = |s: Sample<'_>| {
+        if s.event.is_some() || s.t < t_a {
+            return;
+        }
+        let obs = stick_slip::observables(model, s.t, s.y);
+        let g = model.gamma(s.y);
+        match gamma_start {
+            None => {
+                gamma_start = Some(g);
+                gamma_unwrapped = g;
+            }
+            Some(_) => {
+                let mut d = g - gamma_prev;
+                if !rigid {
+                    d = (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                        - std::f64::consts::PI;
+                }
+                gamma_unwrapped += d;
+            }
+        }
+        gamma_prev = g;
+        rho_min = rho_min.min(obs.rho);
+        rho_max = rho_max.max(obs.rho);
+        f_n_min = f_n_min.min(obs.f_n);
+        f_n_max = f_n_max.max(obs.f_n);
+        if sample_count.is_multiple_of(every) {
+            out_t.push(s.t);
+            out_y.push(s.y.to_vec());
+            out_obs.push(obs);
+        }
+        sample_count += 1;
+    };
+    let opts = ExactOptions {
+        ode: Options {
+            rtol: spec.rtol,
+            atol: spec.atol,
+            max_steps: spec.max_steps,
+            ..Options::default()
+        },
+        ..ExactOptions::default()
+    };
+    let sol = stick_slip::integrate_observed(
+        model,
+        0.0,
+        &spec.state,
+        spec.t_end,
+        &opts,
+        &OutputTimes::Times(times),
+        &[],
+        &mut observer,
+    )?;
+    let lifted = sol.end == End::LiftOff;
+    let t_b = sol.t_final.max(t_a);
+    let span = t_b - t_a;
+    // Exact time fractions and counts from the mode history, over [t_a, t_b].
+    let (mut contact_time, mut stick_time) = (0.0, 0.0);
+    let (mut onsets, mut stick_entries) = (0u64, 0u64);
+    let mut events = Vec::new();
+    for (i, m) in sol.modes.iter().enumerate() {
+        let overlap = (m.t_end.min(t_b) - m.t_start.max(t_a)).max(0.0);
+        if m.mode != Mode::Free {
+            contact_time += overlap;
+        }
+        if m.mode == Mode::Stick {
+            stick_time += overlap;
+        }
+        if i == 0 {
+            continue;
+        }
+        let prev = sol.modes[i - 1].mode;
+        let t = m.t_start;
+        let in_window = t >= t_a;
+        if prev == Mode::Free {
+            events.push(NamedEvent {
+                name: "contact-onset",
+                t,
+            });
+            onsets += in_window as u64;
+        }
+        if m.mode == Mode::Free {
+            events.push(NamedEvent {
+                name: "contact-loss",
+                t,
+            });
+        }
+        if prev == Mode::Stick {
+            events.push(NamedEvent {
+                name: "stick-exit",
+                t,
+            });
+        }
+        if m.mode == Mode::Stick {
+            events.push(NamedEvent {
+                name: "stick-entry",
+                t,
+            });
+            stick_entries += in_window as u64;
+        }
+    }
+    if lifted {
+        events.push(NamedEvent {
+            name: "lift-off",
+            t: sol.t_final,
+        });
+    }
+    let mean_gamma_dot = match gamma_start {
+        Some(g0) if span > 0.0 => (gamma_unwrapped - g0) / span,
+        _ => f64::NAN,
+    };
+    let frac = |x: f64| {
+        if span > 0.0 {
+            (x / span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
+    };
+    let statistics = MotionStats {
+        t_start: t_a,
+        t_end: t_b,
+        contact_fraction: frac(contact_time),
+        stick_fraction: frac(stick_time),
+        mean_gamma_dot,
+        whirl_ratio: (p.omega > 0.0 && mean_gamma_dot.is_finite())
+            .then(|| mean_gamma_dot / p.omega),
+        rho_min,
+        rho_max,
+        f_n_min,
+        f_n_max,
+        contact_onsets: onsets,
+        stick_entries,
+    };
+    let motion = classify(&statistics, p.r_over_delta, lifted);
+    Ok(Simulation {
+        method: Method::Dop853,
+        t: out_t,
+        states: out_y,
+        observables: out_obs,
+        events,
+        solver: sol.stats,
+        statistics,
+        motion,
+        t_final: sol.t_final,
+        modes: sol.modes,
+        mode_switches: sol.switches,
     })
 }
