@@ -19,6 +19,16 @@ pub enum FrictionKind {
     Cubic,
 }
 
+/// Treatment of the set-valued sign of the friction laws on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrictionMode {
+    /// Exact set-valued friction: event-driven stick-slip (`jeffcott::stick_slip`).
+    Exact,
+    /// Eq. (20): sgn v ~ (2/pi) atan(delta_f v), stiff for large delta_f.
+    Regularised,
+}
+
 /// Options naming the paper's symbols. Every one is optional: unset ones keep the config
 /// file's or the default value.
 #[derive(Args, Clone, Debug, Default)]
@@ -38,7 +48,12 @@ pub struct ParamArgs {
     /// Cubic law: speed of the minimum v_m, m/s [default 0.5]
     #[arg(long = "v-m")]
     pub v_m: Option<f64>,
-    /// Regularisation delta_f of Eq. (20), 1/(m/s) [default 1e8]
+    /// Treatment of sgn v at v = 0: exact (event-driven stick-slip) or regularised (Eq. 20)
+    /// [default exact; regularised when --delta-f is given]
+    #[arg(long = "friction-mode", value_enum)]
+    pub friction_mode: Option<FrictionMode>,
+    /// Regularisation delta_f of Eq. (20), 1/(m/s); implies --friction-mode regularised
+    /// [default 1e8 when regularised]
     #[arg(long = "delta-f")]
     pub delta_f: Option<f64>,
     /// Lateral damping zeta_b [default 0.1]
@@ -101,6 +116,7 @@ pub struct ParamConfig {
     pub mu_o: Option<f64>,
     pub mu_m: Option<f64>,
     pub v_m: Option<f64>,
+    pub friction_mode: Option<FrictionMode>,
     pub delta_f: Option<f64>,
     pub zeta_b: Option<f64>,
     pub zeta_t: Option<f64>,
@@ -122,6 +138,7 @@ impl ParamConfig {
             mu_o: self.mu_o,
             mu_m: self.mu_m,
             v_m: self.v_m,
+            friction_mode: self.friction_mode,
             delta_f: self.delta_f,
             zeta_b: self.zeta_b,
             zeta_t: self.zeta_t,
@@ -209,11 +226,21 @@ pub fn build_params(cli: &ParamArgs, config: Option<&ParamConfig>) -> Result<Par
             v_m: pick(cli.v_m, cfg.v_m).unwrap_or(0.5),
         },
     };
-    let delta_f = pick(cli.delta_f, cfg.delta_f).unwrap_or(1e8);
-    p.friction = Friction {
-        law,
-        sign: SignModel::Regularised { delta_f },
+    let delta_f = pick(cli.delta_f, cfg.delta_f);
+    let mode = pick(cli.friction_mode, cfg.friction_mode);
+    let sign = match (mode, delta_f) {
+        (Some(FrictionMode::Exact), Some(_)) => {
+            return Err(
+                "--delta-f applies to --friction-mode regularised only (given with --friction-mode exact)"
+                    .into(),
+            )
+        }
+        (Some(FrictionMode::Exact), None) | (None, None) => SignModel::Exact,
+        (Some(FrictionMode::Regularised), d) | (None, d @ Some(_)) => SignModel::Regularised {
+            delta_f: d.unwrap_or(1e8),
+        },
     };
+    p.friction = Friction { law, sign };
     p.validate().map_err(|e| e.to_string())?;
     Ok(p)
 }

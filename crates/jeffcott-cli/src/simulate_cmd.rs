@@ -156,6 +156,7 @@ pub fn summary_json(spec: &SimulationSpec, sim: &Simulation, wall: f64) -> serde
             "rhs_evals": sim.solver.rhs_evals,
             "jac_evals": sim.solver.jac_evals,
             "lu_decomps": sim.solver.lu_decomps,
+            "mode_switches": sim.mode_switches,
             "wall_time_s": wall,
         },
         "motion": sim.motion.name(),

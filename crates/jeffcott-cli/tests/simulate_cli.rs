@@ -220,3 +220,47 @@ fn bad_input_is_rejected_with_the_parameter_and_its_range() {
     fails_with(&["--omega", "two"], "invalid value 'two'");
     fails_with(&["--mu-m", "0.1"], "cubic law only");
 }
+
+/// `--friction-mode`: exact is the default without `--delta-f`; `--delta-f` implies
+/// regularised; both together with exact is an error naming the options; the config key
+/// `friction_mode` is read.
+#[test]
+fn friction_mode_option_and_config_key() {
+    let run = |args: &[&str]| {
+        let o = jeffcott()
+            .args(["simulate", "--json", "--no-plots", "--model", "rigid"])
+            .args(["--mu-o", "0.054", "--omega", "0.66", "--t-end", "20"])
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let v = run(&[]);
+    assert_eq!(v["parameters"]["friction_mode"], "exact");
+    assert_eq!(v["solver"]["method"], "dop853");
+    assert!(v["solver"]["mode_switches"].as_u64().unwrap() > 10);
+    assert!(v["events"]["stick-entry"].as_u64().unwrap() > 5);
+    let v = run(&["--delta-f", "1e6"]);
+    assert_eq!(v["parameters"]["friction_mode"], "regularised");
+    assert_eq!(v["parameters"]["delta_f"].as_f64().unwrap(), 1e6);
+    let v = run(&["--friction-mode", "regularised"]);
+    assert_eq!(v["parameters"]["delta_f"].as_f64().unwrap(), 1e8);
+    fails_with(
+        &["--friction-mode", "exact", "--delta-f", "1e8"],
+        "--delta-f applies to --friction-mode regularised only",
+    );
+    fails_with(
+        &["--friction-mode", "exact", "--method", "rodas"],
+        "invalid method",
+    );
+    fails_with(&["--friction-mode", "sticky"], "invalid value 'sticky'");
+
+    let dir = tmp("mode-config");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("run.toml");
+    std::fs::write(&cfg, "friction_mode = \"regularised\"\ndelta_f = 1e5\n").unwrap();
+    let v = run(&["--config", cfg.to_str().unwrap()]);
+    assert_eq!(v["parameters"]["friction_mode"], "regularised");
+    assert_eq!(v["parameters"]["delta_f"].as_f64().unwrap(), 1e5);
+}
