@@ -6,6 +6,9 @@
 //! - W2: rigid model, Coulomb, delta_f = 1e8, zeta_t = 0.01, Omega = 0.66, mu_o = 0.054,
 //!   state (0, 0, -6.6, 0), same span and tolerances.
 //! - W1 at delta_f = 1e3 with DOP853 (the non-stiff path on the same motion).
+//! - W1 and W2 with the exact set-valued friction (`stick_slip`, DOP853 per mode segment),
+//!   at the same tolerances, and W2 exact at rtol 1e-5 (still about 100 times closer to the
+//!   Filippov solution than the regularised run at delta_f = 1e8; see the README).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use jeffcott::simulate::{simulate, MethodChoice, ModelKind, SimulationSpec};
@@ -21,6 +24,12 @@ fn w1(delta_f: f64, method: MethodChoice) -> SimulationSpec {
     s
 }
 
+fn w1_exact() -> SimulationSpec {
+    let mut s = w1(1e8, MethodChoice::Auto);
+    s.params.friction.sign = SignModel::Exact;
+    s
+}
+
 fn w2() -> SimulationSpec {
     let mut p = Params::default().with_mu_o(0.054);
     p.omega = 0.66;
@@ -28,17 +37,26 @@ fn w2() -> SimulationSpec {
     SimulationSpec::new(ModelKind::Rigid, p, vec![0.0, 0.0, -6.6, 0.0])
 }
 
+fn w2_exact(rtol: f64) -> SimulationSpec {
+    let mut s = w2();
+    s.params.friction.sign = SignModel::Exact;
+    s.rtol = rtol;
+    s.atol = rtol * 1e-2;
+    s
+}
+
 fn report(name: &str, spec: &SimulationSpec) {
     match simulate(spec) {
         Ok(s) => eprintln!(
-            "{name}: method {:?}, motion {}, steps {}, rejected {}, rhs_evals {}, jac_evals {}, lu {}",
+            "{name}: method {:?}, motion {}, steps {}, rejected {}, rhs_evals {}, jac_evals {}, lu {}, mode switches {}",
             s.method,
             s.motion.name(),
             s.solver.steps,
             s.solver.rejected,
             s.solver.rhs_evals,
             s.solver.jac_evals,
-            s.solver.lu_decomps
+            s.solver.lu_decomps,
+            s.mode_switches
         ),
         Err(e) => eprintln!("{name}: failed: {e}"),
     }
@@ -54,6 +72,12 @@ fn bench(c: &mut Criterion) {
         (
             "W1 full coulomb delta_f=1e3 (dop853)",
             w1(1e3, MethodChoice::Dop853),
+        ),
+        ("W1 full coulomb exact (dop853 per mode)", w1_exact()),
+        ("W2 rigid coulomb exact (dop853 per mode)", w2_exact(1e-8)),
+        (
+            "W2 rigid coulomb exact rtol=1e-5 (dop853 per mode)",
+            w2_exact(1e-5),
         ),
     ];
     let mut g = c.benchmark_group("workloads");
