@@ -272,11 +272,13 @@ pub fn validate(spec: &SimulationSpec) -> Result<(), SimError> {
             format!("must be finite and > 0, got {}", spec.stick_tol),
         ));
     }
-    if let (SignModel::Exact, MethodChoice::Rodas) = (spec.params.friction.sign, spec.method) {
+    if let (SignModel::Exact, MethodChoice::Rodas | MethodChoice::Radau5) =
+        (spec.params.friction.sign, spec.method)
+    {
         return Err(setting(
             "method",
-            "rodas is for the stiff regularised friction; friction_mode exact integrates its \
-             mode segments with dop853 (use --method auto or dop853)"
+            "rodas and radau5 are for the stiff regularised friction; friction_mode exact \
+             integrates its mode segments with dop853 (use --method auto or dop853)"
                 .into(),
         ));
     }

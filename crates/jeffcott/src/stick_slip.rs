@@ -93,6 +93,7 @@
 
 use crate::friction::FrictionLaw;
 use crate::model::{ContactModel, FullModel, Observables, RigidContactModel};
+use crate::ode::radau::Radau5;
 use crate::ode::{
     dop853::Dop853, integrate_observed as ode_integrate, rosenbrock::Rodas, Direction, Event,
     EventAction, EventRecord, Method, Observer, OdeSystem, Options, OutputTimes, Sample,
@@ -814,6 +815,12 @@ pub fn integrate_observed<M: StickSlipModel>(
             }
             Method::Rodas => {
                 let mut st = Rodas::new();
+                let r = ode_integrate(&mut st, &sys, t, &z, t_end, &seg_opts, &out, &evs, &mut obs);
+                h_next = st.next_step_size();
+                r
+            }
+            Method::Radau5 => {
+                let mut st = Radau5::new();
                 let r = ode_integrate(&mut st, &sys, t, &z, t_end, &seg_opts, &out, &evs, &mut obs);
                 h_next = st.next_step_size();
                 r
