@@ -89,7 +89,9 @@ fn recipes(quick: bool) -> Vec<Recipe> {
                 run("free-whirl", &format!("simulate --omega 2 --mu-o 0.6 --state=-0.6553,-0.0873,0,0.1746,-1.3106,0 {t4}")),
                 run(
                     "forward-whirl-departure",
-                    &format!("simulate --omega 2 --mu-o 0.6 --state=-0.2354,-0.9722,-0.0351,1.9444,-0.4708,0 {t4f}"),
+                    &format!(
+                        "simulate --omega 2 --mu-o 0.6 --delta-f 1e8 --state=-0.2354,-0.9722,-0.0351,1.9444,-0.4708,0 {t4f}"
+                    ),
                 ),
             ],
         },
