@@ -158,7 +158,7 @@ fn very_stiff_torsion_agrees_with_the_no_torsion_stability() {
             for j in 0..9 {
                 let (w, mu) = (0.6 + 0.3 * k as f64, 0.05 + 0.11 * j as f64);
                 let s = sync_cell(&b, w, mu);
-                let t = torsion_cell(&b, w, mu, &opt);
+                let t = torsion_cell(&b, w, mu, &opt).unwrap();
                 assert_eq!(s.roots.len(), t.roots.len());
                 let (Some(a), Some(c)) = (s.stable, t.primary) else {
                     assert_eq!(s.region, SyncRegion::NoSolution);
@@ -221,7 +221,7 @@ fn a_long_simulation_settles_on_the_stable_equilibrium() {
     };
     for &(zeta_t, w, mu) in &[(0.0, 3.0, 0.45), (0.01, 1.5, 0.2), (0.1, 2.5, 0.3)] {
         let b = base(zeta_t, LawFamily::Coulomb);
-        let c = torsion_cell(&b, w, mu, &opt);
+        let c = torsion_cell(&b, w, mu, &opt).unwrap();
         assert_eq!(c.region, TorsionRegion::Stable, "{zeta_t} {w} {mu}");
         let root = c.primary_root().unwrap();
         let p = b.at(w, mu);
@@ -276,4 +276,32 @@ fn hopf_unstable_points_drift_away_and_the_decision_is_robust() {
             assert!(a.f_n_min > 0.0);
         }
     }
+}
+
+#[test]
+fn a_failing_cell_is_an_error_not_a_panic() {
+    // A Hopf-unstable cell (Fig. 6a's band) with a step limit of 5 per chunk: the
+    // limit-cycle integration fails and the cell says why.
+    let b = base(0.0, LawFamily::Coulomb);
+    let mut opt = TorsionOptions::default();
+    opt.compliant = false;
+    let (w, mu) = (2.0, 0.3);
+    let ok = torsion_cell(&b, w, mu, &opt).unwrap();
+    assert!(
+        matches!(
+            ok.region,
+            TorsionRegion::HopfCycle | TorsionRegion::HopfLiftOff
+        ),
+        "{:?}",
+        ok.region
+    );
+    opt.cycle.max_steps = 5;
+    let e = torsion_cell(&b, w, mu, &opt).unwrap_err();
+    assert_eq!(e.stage, "limit-cycle decision");
+    assert!(e.to_string().contains("steps"), "{e}");
+    // Invalid parameters are an error naming the parameter, not a region.
+    let mut bad = b;
+    bad.params.kappa = f64::NAN;
+    let e = torsion_cell(&bad, w, mu, &opt).unwrap_err();
+    assert!(e.to_string().contains("kappa"), "{e}");
 }

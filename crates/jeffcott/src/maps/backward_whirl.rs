@@ -11,10 +11,10 @@
 //! `M/(M + m)` (0.9 for Table 1; the non-dimensional groups do not carry it) the paper's
 //! convention is `omega_n/omega_b = 1/sqrt(ratio)`, `zeta = zeta_b/sqrt(ratio)`.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Which mass Eq. (28) uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BarthaMass {
     /// The paper's: rotor mass `M` only.

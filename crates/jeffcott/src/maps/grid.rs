@@ -1,7 +1,7 @@
 //! The (Omega, mu_o) grid of a map and the parallel sweep over its cells.
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// A bad grid axis.
@@ -18,7 +18,7 @@ impl std::error::Error for GridError {}
 
 /// `n` equally spaced values from `start` to `stop` inclusive (`n = 1`: the single value
 /// `start`, which must equal `stop`).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GridAxis {
     /// First value.
     pub start: f64,
@@ -101,7 +101,7 @@ impl GridAxis {
 
 /// A rectangular grid over `(Omega, mu_o)`; cells are ordered row-major with `Omega`
 /// fastest: cell `j * n_omega + i` is `(omega[i], mu_o[j])`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Grid {
     /// Drive speeds.
     pub omega: GridAxis,
@@ -109,7 +109,23 @@ pub struct Grid {
     pub mu_o: GridAxis,
 }
 
+/// The largest number of cells a [`Grid::new`] accepts (10^8: beyond that the rows alone
+/// would not fit in memory on an ordinary machine).
+pub const MAX_CELLS: usize = 100_000_000;
+
 impl Grid {
+    /// A checked grid: at most [`MAX_CELLS`] cells (the axes are checked by
+    /// [`GridAxis::new`]).
+    pub fn new(omega: GridAxis, mu_o: GridAxis) -> Result<Self, GridError> {
+        match omega.n.checked_mul(mu_o.n) {
+            Some(n) if n <= MAX_CELLS => Ok(Grid { omega, mu_o }),
+            _ => Err(GridError(format!(
+                "{} x {} cells is more than the {MAX_CELLS} a map allows",
+                omega.n, mu_o.n
+            ))),
+        }
+    }
+
     /// Number of cells.
     pub fn len(&self) -> usize {
         self.omega.n * self.mu_o.n
@@ -120,7 +136,8 @@ impl Grid {
         self.len() == 0
     }
 
-    /// `(Omega, mu_o)` of cell `k`.
+    /// `(Omega, mu_o)` of cell `k` (the stable cell index of sweeps: row-major, Omega
+    /// fastest).
     pub fn cell(&self, k: usize) -> (f64, f64) {
         (
             self.omega.value(k % self.omega.n),

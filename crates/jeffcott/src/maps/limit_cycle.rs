@@ -30,10 +30,10 @@ use crate::ode::{
 };
 use crate::params::Params;
 use crate::stability::Eigen;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Settings of the limit-cycle decision.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CycleSettings {
     /// Added to `gamma` and to `theta` of the equilibrium.
     pub perturbation: f64,

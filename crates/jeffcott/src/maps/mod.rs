@@ -21,14 +21,44 @@ pub mod steady_newton;
 pub mod synchronous;
 pub mod torsion;
 
-pub use grid::{sweep, Grid, GridAxis, GridError};
+pub use grid::{sweep, Grid, GridAxis, GridError, MAX_CELLS};
 
 use crate::friction::FrictionLaw;
 use crate::params::Params;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Why one cell of a sweep could not be evaluated: the stage that failed (`parameters`,
+/// `rigid-model eigenvalues`, `limit-cycle decision`, ...) and the message (a solver's
+/// step size underflow, NaN or step limit). Sweeps record it in the cell's row and go on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CellError {
+    /// What was being computed.
+    pub stage: &'static str,
+    /// Why it failed.
+    pub message: String,
+}
+
+impl CellError {
+    /// An error of `stage`.
+    pub fn new(stage: &'static str, message: impl Into<String>) -> Self {
+        CellError {
+            stage,
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for CellError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.stage, self.message)
+    }
+}
+
+impl std::error::Error for CellError {}
 
 /// How the cubic law's minimum `mu_m` follows `mu_o` across a map.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MuM {
     /// `mu_m = mu_o / ratio` (the paper's figures: ratio 1.5).
@@ -38,7 +68,7 @@ pub enum MuM {
 }
 
 /// The friction law of a map as a family in `mu_o`, the map's ordinate.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "law", rename_all = "kebab-case")]
 pub enum LawFamily {
     /// Eq. (18) with the cell's `mu_o`.
@@ -94,7 +124,7 @@ impl LawFamily {
 }
 
 /// A map's fixed parameters: everything but `(Omega, mu_o)`, which the grid sets.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MapBase {
     /// The parameters (their `omega` and `mu_o` are replaced cell by cell).
     pub params: Params,

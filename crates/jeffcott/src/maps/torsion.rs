@@ -14,17 +14,21 @@
 //! - `hopf-lift-off` / `hopf-cycle`: unstable only through complex pairs (a Hopf
 //!   instability), and the oscillation from the perturbed equilibrium lifts off / stays in
 //!   contact ([`super::limit_cycle`]);
-//! - `hopf`: Hopf-unstable, the decision not made (switched off or the integration failed);
+//! - `hopf`: Hopf-unstable, the decision switched off;
 //! - `unstable`: a real positive eigenvalue.
+//!
+//! A cell that cannot be evaluated (invalid parameters, non-finite eigenvalues, a failed
+//! limit-cycle integration: step size underflow, NaN, step limit) is a [`CellError`], never
+//! a panic and never a silently wrong region.
 
 use super::limit_cycle::{hopf_outcome, CycleOutcome, CycleResult, CycleSettings};
-use super::MapBase;
+use super::{CellError, MapBase};
 use crate::forward_whirl::{
     compliant_stability, compliant_whirl, existence_argument, forward_mu, forward_whirl_states,
     rigid_stability, ForwardWhirl,
 };
 use crate::stability::Eigen;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The regions of the forward-whirl-with-torsion map.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
@@ -42,7 +46,7 @@ pub enum TorsionRegion {
     HopfLiftOff,
     /// Hopf-unstable, the oscillation settles on a limit cycle in contact (green).
     HopfCycle,
-    /// Hopf-unstable, not decided.
+    /// Hopf-unstable, the decision switched off.
     Hopf,
 }
 
@@ -95,7 +99,7 @@ pub struct CompliantResult {
 }
 
 /// What to compute per cell.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TorsionOptions {
     /// Decide lift-off versus limit cycle at Hopf-unstable points (integration).
     pub limit_cycles: bool,
@@ -134,8 +138,6 @@ pub struct TorsionCell {
     pub region: TorsionRegion,
     /// The limit-cycle decision, where made.
     pub cycle: Option<CycleResult>,
-    /// Whether the decision was attempted and the integration failed.
-    pub cycle_failed: bool,
     /// The compliant whirl's stability, where computed and found.
     pub compliant: Option<CompliantResult>,
 }
@@ -166,9 +168,16 @@ fn hopf_type(e: &Eigen) -> bool {
         .all(|(_, im)| im.abs() > 1e-9 * scale)
 }
 
-/// Evaluate one cell.
-pub fn torsion_cell(base: &MapBase, omega: f64, mu_o: f64, opt: &TorsionOptions) -> TorsionCell {
+/// Evaluate one cell; an error names the stage that failed and why.
+pub fn torsion_cell(
+    base: &MapBase,
+    omega: f64,
+    mu_o: f64,
+    opt: &TorsionOptions,
+) -> Result<TorsionCell, CellError> {
     let p = base.at(omega, mu_o);
+    p.validate()
+        .map_err(|e| CellError::new("parameters", e.to_string()))?;
     let mut cell = TorsionCell {
         omega,
         mu_o,
@@ -178,18 +187,19 @@ pub fn torsion_cell(base: &MapBase, omega: f64, mu_o: f64, opt: &TorsionOptions)
         primary: None,
         region: TorsionRegion::NoSolution,
         cycle: None,
-        cycle_failed: false,
         compliant: None,
     };
-    if p.validate().is_err() {
-        return cell;
-    }
     cell.mu = forward_mu(&p);
     cell.arg = existence_argument(&p);
     for w in forward_whirl_states(&p, true) {
-        let Ok(eig) = rigid_stability(&p, &w) else {
-            return cell;
-        };
+        let eig = rigid_stability(&p, &w)
+            .map_err(|e| CellError::new("rigid-model eigenvalues", e.to_string()))?;
+        if eig.re.iter().chain(&eig.im).any(|v| !v.is_finite()) {
+            return Err(CellError::new(
+                "rigid-model eigenvalues",
+                format!("non-finite eigenvalues at gamma_o = {}", w.gamma_o),
+            ));
+        }
         cell.roots.push(TorsionRoot {
             det_sign: det_sign(&eig),
             whirl: w,
@@ -197,7 +207,7 @@ pub fn torsion_cell(base: &MapBase, omega: f64, mu_o: f64, opt: &TorsionOptions)
         });
     }
     if cell.roots.is_empty() {
-        return cell;
+        return Ok(cell);
     }
     // Primary: positive determinant; at the fold (one root) that root.
     let primary = cell
@@ -225,21 +235,15 @@ pub fn torsion_cell(base: &MapBase, omega: f64, mu_o: f64, opt: &TorsionOptions)
     } else if !opt.limit_cycles {
         TorsionRegion::Hopf
     } else {
-        match hopf_outcome(&p, &root.whirl, &root.eig, &opt.cycle) {
-            Ok(r) => {
-                cell.cycle = Some(r);
-                match r.outcome {
-                    CycleOutcome::LiftOff => TorsionRegion::HopfLiftOff,
-                    CycleOutcome::Cycle => TorsionRegion::HopfCycle,
-                }
-            }
-            Err(_) => {
-                cell.cycle_failed = true;
-                TorsionRegion::Hopf
-            }
+        let r = hopf_outcome(&p, &root.whirl, &root.eig, &opt.cycle)
+            .map_err(|e| CellError::new("limit-cycle decision", e.to_string()))?;
+        cell.cycle = Some(r);
+        match r.outcome {
+            CycleOutcome::LiftOff => TorsionRegion::HopfLiftOff,
+            CycleOutcome::Cycle => TorsionRegion::HopfCycle,
         }
     };
-    cell
+    Ok(cell)
 }
 
 /// Whether the compliant whirl of the cell is linearly stable (false where not computed).
@@ -257,7 +261,7 @@ pub fn hopf_boundary(base: &MapBase, omega: f64, lo: f64, hi: f64, tol: f64) -> 
         ..TorsionOptions::default()
     };
     let f = |mu: f64| {
-        let c = torsion_cell(base, omega, mu, &opt);
+        let c = torsion_cell(base, omega, mu, &opt).ok()?;
         c.primary_root()
             .filter(|r| r.whirl.f_n > 0.0)
             .map(|r| r.eig.max_re())
