@@ -1,10 +1,15 @@
 //! The command line's modules, a library so that tests can reach them: figure output,
-//! option parsing, file writers and one module per subcommand.
+//! option parsing, file writers, the sweep engine and one module per subcommand.
 
+pub mod cli;
 pub mod friction_cmd;
 pub mod grid_args;
 pub mod map_cmd;
+pub mod map_outputs;
+pub mod map_rows;
+pub mod merge_cmd;
 pub mod output;
 pub mod params_args;
 pub mod plot;
 pub mod simulate_cmd;
+pub mod sweep;

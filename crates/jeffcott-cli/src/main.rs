@@ -1,38 +1,12 @@
 //! `jeffcott`: the command line. Each subcommand parses its options, calls the core library
 //! and writes files.
 
-use clap::{Parser, Subcommand};
-use jeffcott_cli::{friction_cmd, map_cmd, simulate_cmd};
-
-#[derive(Parser)]
-#[command(
-    name = "jeffcott",
-    version,
-    about = "Nonlinear dynamics of a Jeffcott rotor with torsion and rotor-stator contact"
-)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Simulate one motion of the full or the rigid-contact model
-    Simulate(simulate_cmd::SimulateArgs),
-    /// Steady-state maps over an (Omega, mu_o) grid (Figs. 3, 5, 6, 8)
-    Map(map_cmd::MapArgs),
-    /// Friction coefficient mu(v) of the friction laws (Fig. 2)
-    Friction(friction_cmd::FrictionArgs),
-}
+use clap::Parser;
+use jeffcott_cli::cli::{run, Cli};
 
 fn main() {
     let cli = Cli::parse();
-    let result = match &cli.command {
-        Command::Simulate(a) => simulate_cmd::run(a),
-        Command::Map(a) => map_cmd::run(a),
-        Command::Friction(a) => friction_cmd::run(a),
-    };
-    if let Err(e) = result {
+    if let Err(e) = run(&cli) {
         eprintln!("jeffcott: error: {e}");
         std::process::exit(2);
     }

@@ -364,17 +364,34 @@ fn save_both(
         path: path.to_path_buf(),
         message: e.to_string(),
     };
+    // Drawn into temporary files (same directory, same extension), then renamed: a reader
+    // never sees half a picture.
+    let (png_tmp, svg_tmp) = (tmp_path(&png), tmp_path(&svg));
     {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        let root = BitMapBackend::new(&png_tmp, size).into_drawing_area();
         draw_png(&root).map_err(|e| fail(&png, &e))?;
         root.present().map_err(|e| fail(&png, &e))?;
     }
     {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        let root = SVGBackend::new(&svg_tmp, size).into_drawing_area();
         draw_svg(&root).map_err(|e| fail(&svg, &e))?;
         root.present().map_err(|e| fail(&svg, &e))?;
     }
+    for (tmp, dst) in [(&png_tmp, &png), (&svg_tmp, &svg)] {
+        std::fs::rename(tmp, dst).map_err(|source| PlotError::Io {
+            path: dst.clone(),
+            source,
+        })?;
+    }
     Ok(vec![png, svg])
+}
+
+/// `dir/.stem.tmpPID.ext` next to `path`, keeping the extension (the bitmap backend picks
+/// the format from it).
+fn tmp_path(path: &Path) -> PathBuf {
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("plot");
+    let ext = path.extension().and_then(|s| s.to_str()).unwrap_or("");
+    path.with_file_name(format!(".{stem}.tmp{}.{ext}", std::process::id()))
 }
 
 // ---------------------------------------------------------------------------

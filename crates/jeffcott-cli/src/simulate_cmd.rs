@@ -1,6 +1,7 @@
 //! `jeffcott simulate`: one simulation, its trajectory, summary and pictures.
 
-use crate::output::{csv_bytes, ensure_dir, write_atomic};
+use crate::output::{csv_bytes, write_atomic};
+use crate::sweep::check_out_dir;
 use crate::params_args::{build_params, params_json, read_config, ParamArgs, ParamConfig};
 use crate::plot::{self, save_figure, Circle, Figure, Panel, Series};
 use clap::{Args, ValueEnum};
@@ -75,6 +76,9 @@ pub struct SimulateArgs {
     /// Skip the pictures
     #[arg(long = "no-plots")]
     pub no_plots: bool,
+    /// Overwrite an existing, non-empty output directory
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub params: ParamArgs,
 }
@@ -325,12 +329,14 @@ fn write_plots(spec: &SimulationSpec, sim: &Simulation, dir: &Path) -> Result<()
 /// Run the subcommand.
 pub fn run(a: &SimulateArgs) -> Result<(), String> {
     let spec = spec_from_args(a)?;
+    if let Some(dir) = &a.out {
+        check_out_dir(dir, a.force)?;
+    }
     let start = Instant::now();
     let sim = simulate(&spec).map_err(|e| e.to_string())?;
     let wall = start.elapsed().as_secs_f64();
     let summary = summary_json(&spec, &sim, wall);
     if let Some(dir) = &a.out {
-        ensure_dir(dir)?;
         write_trajectory(&spec, &sim, dir)?;
         let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
         write_atomic(&dir.join("summary.json"), text.as_bytes())?;

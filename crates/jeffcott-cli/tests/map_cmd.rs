@@ -1,7 +1,7 @@
 //! `jeffcott map` and `jeffcott friction` end to end: documented columns, thread-count
 //! invariance, bad ranges rejected with a message naming the option.
 
-use jeffcott_cli::map_cmd::{BACKWARD_COLUMNS, SYNC_COLUMNS, TORSION_COLUMNS};
+use jeffcott_cli::map_rows::{BACKWARD_COLUMNS, SYNC_COLUMNS, TORSION_COLUMNS};
 use std::process::Command;
 
 fn run(args: &[&str], threads: &str) -> std::process::Output {

@@ -1,0 +1,52 @@
+//! The command line's top level: the subcommands and their dispatch (a library module, so
+//! that tests can parse argument lists in-process).
+
+use crate::{friction_cmd, map_cmd, merge_cmd, simulate_cmd};
+use clap::{Parser, Subcommand};
+
+/// `jeffcott`.
+#[derive(Parser, Debug)]
+#[command(
+    name = "jeffcott",
+    version,
+    about = "Nonlinear dynamics of a Jeffcott rotor with torsion and rotor-stator contact"
+)]
+pub struct Cli {
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Simulate one motion of the full or the rigid-contact model
+    Simulate(simulate_cmd::SimulateArgs),
+    /// Steady-state maps over an (Omega, mu_o) grid (Figs. 3, 5, 6, 8)
+    Map(map_cmd::MapArgs),
+    /// Join the shards of a sweep (`--shard K/N` runs) into one result
+    Merge(merge_cmd::MergeArgs),
+    /// Friction coefficient mu(v) of the friction laws (Fig. 2)
+    Friction(friction_cmd::FrictionArgs),
+}
+
+/// Run a parsed command.
+pub fn run(cli: &Cli) -> Result<(), String> {
+    match &cli.command {
+        Command::Simulate(a) => simulate_cmd::run(a),
+        Command::Map(a) => map_cmd::run(a),
+        Command::Merge(a) => merge_cmd::run(a),
+        Command::Friction(a) => friction_cmd::run(a),
+    }
+}
+
+/// Parse and validate a command without running it or touching files (for tests): the
+/// error is what the binary would print.
+pub fn check(args: &[String]) -> Result<(), String> {
+    let cli = Cli::try_parse_from(args).map_err(|e| e.to_string())?;
+    match &cli.command {
+        Command::Simulate(a) => simulate_cmd::spec_from_args(a).map(|_| ()),
+        Command::Map(a) => map_cmd::prepare(a).map(|_| ()),
+        Command::Merge(_) | Command::Friction(_) => Ok(()),
+    }
+}

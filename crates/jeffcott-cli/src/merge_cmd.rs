@@ -1,0 +1,70 @@
+//! `jeffcott merge DIR... --out DIR`: join the shards of a sweep (`--shard K/N` runs) into
+//! the result of the unsharded run.
+//!
+//! Checks ([`crate::sweep::merge_shards`]): every directory holds the same sweep (same
+//! recorded parameters, columns, cell count and jeffcott version; the error names the
+//! differing key), every shard is finished, every cell is present exactly once (the error
+//! lists the missing or duplicate cells and the shards that hold them). Then the sweep's
+//! own outputs are rebuilt from the merged rows: for a map `map.csv` (byte-identical to the
+//! unsharded run's), `curves.csv`, `map.json` (counts, failures, `sweep.merged_from`) and
+//! `map.png` / `map.svg`, plus `map.sweep.json` (the record, without shard).
+
+use crate::map_cmd::MapSpec;
+use crate::map_outputs::{write_outputs, Provenance};
+use crate::output::write_atomic;
+use crate::sweep::{check_out_dir, merge_shards};
+use clap::Args;
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Options of `jeffcott merge`.
+#[derive(Args, Clone, Debug)]
+pub struct MergeArgs {
+    /// Shard directories (the --out of each `--shard K/N` run)
+    #[arg(required = true, num_args = 1..)]
+    pub shards: Vec<PathBuf>,
+    /// Output directory of the merged result
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Overwrite an existing output directory
+    #[arg(long)]
+    pub force: bool,
+    /// Skip the pictures (does not change map.csv)
+    #[arg(long = "no-plots")]
+    pub no_plots: bool,
+}
+
+/// Run `jeffcott merge`.
+pub fn run(a: &MergeArgs) -> Result<(), String> {
+    let t0 = Instant::now();
+    let merged = merge_shards(&a.shards)?;
+    if a.shards.iter().any(|s| s == &a.out) {
+        return Err("--out must not be one of the shard directories".into());
+    }
+    check_out_dir(&a.out, a.force)?;
+    let text = serde_json::to_string_pretty(&merged.record).map_err(|e| e.to_string())?;
+    let prov = Provenance {
+        sweep: json!({
+            "merged_from": a.shards.iter().map(|s| s.display().to_string()).collect::<Vec<_>>(),
+        }),
+        threads: rayon::current_num_threads(),
+        wall_time_s: t0.elapsed().as_secs_f64(),
+    };
+    match merged.name.as_str() {
+        "map" => {
+            let spec: MapSpec = serde_json::from_value(merged.record["parameters"].clone())
+                .map_err(|e| format!("the recorded map parameters do not read back: {e}"))?;
+            write_outputs(&spec, &merged.rows, &a.out, a.no_plots, &prov)?;
+        }
+        other => return Err(format!("merge does not know how to finish a '{other}' sweep")),
+    }
+    write_atomic(&a.out.join(format!("{}.sweep.json", merged.name)), text.as_bytes())?;
+    eprintln!(
+        "jeffcott merge: {} shards, {} cells -> {}",
+        a.shards.len(),
+        merged.rows.len(),
+        a.out.display()
+    );
+    Ok(())
+}
