@@ -122,8 +122,11 @@ pub fn parse_grid(a: &MapArgs) -> Result<Grid, String> {
     let axis = |opt: &Option<String>, def: &str, name: &str| {
         GridAxis::parse(opt.as_deref().unwrap_or(def)).map_err(|e| format!("invalid --{name}: {e}"))
     };
-    Grid::new(axis(&a.grid.omega, dw, "omega")?, axis(&a.grid.mu_o, dm, "mu-o")?)
-        .map_err(|e| format!("invalid grid --omega x --mu-o: {e}"))
+    Grid::new(
+        axis(&a.grid.omega, dw, "omega")?,
+        axis(&a.grid.mu_o, dm, "mu-o")?,
+    )
+    .map_err(|e| format!("invalid grid --omega x --mu-o: {e}"))
 }
 
 /// Everything that determines a map's rows: recorded as the sweep's parameters.

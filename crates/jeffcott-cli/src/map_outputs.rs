@@ -7,8 +7,8 @@
 use crate::map_cmd::{MapKind, MapSpec};
 use crate::map_rows::{columns, f, num};
 use crate::output::write_atomic;
-use crate::plot::{save_region_map, RegionMap, Series};
 use crate::params_args::params_json;
+use crate::plot::{save_region_map, RegionMap, Series};
 use jeffcott::maps::backward_whirl::{omega_stick, BarthaMass};
 use jeffcott::maps::boundaries::{fold_points, lift_off_lines, lift_off_on_stable_root};
 use jeffcott::maps::synchronous::SyncRegion;
@@ -27,7 +27,11 @@ struct Rows<'a> {
 impl<'a> Rows<'a> {
     fn new(kind: MapKind, rows: &'a [Vec<String>]) -> Self {
         Rows {
-            index: columns(kind).iter().enumerate().map(|(i, c)| (*c, i)).collect(),
+            index: columns(kind)
+                .iter()
+                .enumerate()
+                .map(|(i, c)| (*c, i))
+                .collect(),
             rows,
         }
     }
@@ -155,7 +159,12 @@ pub fn write_outputs(
         size: (1300, 800),
         cells: r
             .iter("region")
-            .map(|n| names.iter().position(|(m, _)| m == n).unwrap_or(names.len() - 1))
+            .map(|n| {
+                names
+                    .iter()
+                    .position(|(m, _)| m == n)
+                    .unwrap_or(names.len() - 1)
+            })
             .collect(),
         regions: names,
         ..RegionMap::default()
@@ -252,21 +261,27 @@ fn torsion_outputs(
         o.insert("hopf_boundary_points".into(), json!(hopf.len()));
     }
     obj.insert("curves".into(), s);
-    let lc_status = counts(r.iter("lc_status").filter(|s| !s.is_empty() && *s != "none"));
+    let lc_status = counts(
+        r.iter("lc_status")
+            .filter(|s| !s.is_empty() && *s != "none"),
+    );
     obj.insert(
         "limit_cycle".into(),
         json!({
             "enabled": opt.limit_cycles, "settings": opt.cycle, "status_counts": lc_status,
         }),
     );
-    obj.insert("compliant".into(), json!({
-        "enabled": opt.compliant, "kappa": base.params.kappa,
-        "cells_computed": computed.len(), "cells_stable": n_cs,
-        "max_re_range": [
-            computed.iter().copied().fold(f64::INFINITY, f64::min),
-            computed.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        ],
-    }));
+    obj.insert(
+        "compliant".into(),
+        json!({
+            "enabled": opt.compliant, "kappa": base.params.kappa,
+            "cells_computed": computed.len(), "cells_stable": n_cs,
+            "max_re_range": [
+                computed.iter().copied().fold(f64::INFINITY, f64::min),
+                computed.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ],
+        }),
+    );
     map.curves = series;
     map.title = format!(
         "Forward whirl with torsion (Figs. 6, 8), {}, zeta_t = {}",
@@ -281,8 +296,17 @@ fn backward_outputs(
     obj: &mut serde_json::Map<String, Value>,
     map: &mut RegionMap,
 ) -> Vec<Curve> {
-    let (p, grid, mass, ratio) = (spec.base.params, &spec.grid, spec.bartha_mass, spec.mass_ratio);
-    let n = if grid.mu_o.n > 1 { grid.mu_o.n.max(400) } else { 1 };
+    let (p, grid, mass, ratio) = (
+        spec.base.params,
+        &spec.grid,
+        spec.bartha_mass,
+        spec.mass_ratio,
+    );
+    let n = if grid.mu_o.n > 1 {
+        grid.mu_o.n.max(400)
+    } else {
+        1
+    };
     let mus = GridAxis::new(grid.mu_o.start, grid.mu_o.stop, n)
         .unwrap_or(grid.mu_o)
         .values();
@@ -502,4 +526,3 @@ fn law_label(base: &MapBase) -> String {
         },
     }
 }
-

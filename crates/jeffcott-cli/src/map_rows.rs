@@ -122,10 +122,9 @@ fn sync_row(spec: &MapSpec, w: f64, m: f64) -> Result<Vec<String>, String> {
     r.push(f(c.arg));
     r.push(c.roots.len().to_string());
     for k in 0..2 {
-        let (g, n, x) = c
-            .roots
-            .get(k)
-            .map_or((nan, nan, nan), |r| (r.whirl.gamma_o, r.whirl.f_n, r.max_re));
+        let (g, n, x) = c.roots.get(k).map_or((nan, nan, nan), |r| {
+            (r.whirl.gamma_o, r.whirl.f_n, r.max_re)
+        });
         r.extend([f(g), f(n), f(x)]);
     }
     r.push(c.stable.map_or("-1".into(), |k| k.to_string()));

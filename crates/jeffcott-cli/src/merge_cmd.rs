@@ -57,9 +57,16 @@ pub fn run(a: &MergeArgs) -> Result<(), String> {
                 .map_err(|e| format!("the recorded map parameters do not read back: {e}"))?;
             write_outputs(&spec, &merged.rows, &a.out, a.no_plots, &prov)?;
         }
-        other => return Err(format!("merge does not know how to finish a '{other}' sweep")),
+        other => {
+            return Err(format!(
+                "merge does not know how to finish a '{other}' sweep"
+            ))
+        }
     }
-    write_atomic(&a.out.join(format!("{}.sweep.json", merged.name)), text.as_bytes())?;
+    write_atomic(
+        &a.out.join(format!("{}.sweep.json", merged.name)),
+        text.as_bytes(),
+    )?;
     eprintln!(
         "jeffcott merge: {} shards, {} cells -> {}",
         a.shards.len(),

@@ -1,9 +1,9 @@
 //! `jeffcott simulate`: one simulation, its trajectory, summary and pictures.
 
 use crate::output::{csv_bytes, write_atomic};
-use crate::sweep::check_out_dir;
 use crate::params_args::{build_params, params_json, read_config, ParamArgs, ParamConfig};
 use crate::plot::{self, save_figure, Circle, Figure, Panel, Series};
+use crate::sweep::check_out_dir;
 use clap::{Args, ValueEnum};
 use jeffcott::simulate::{simulate, MethodChoice, ModelKind, Simulation, SimulationSpec};
 use serde::Deserialize;

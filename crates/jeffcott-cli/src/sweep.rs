@@ -220,7 +220,12 @@ pub fn json_differences(a: &Value, b: &Value) -> Vec<String> {
                         format!("{path}.{k}")
                     };
                     let null = Value::Null;
-                    walk(&p, x.get(k).unwrap_or(&null), y.get(k).unwrap_or(&null), out);
+                    walk(
+                        &p,
+                        x.get(k).unwrap_or(&null),
+                        y.get(k).unwrap_or(&null),
+                        out,
+                    );
                 }
             }
             _ if a != b => out.push(format!("{path}: {a} vs {b}")),
@@ -311,7 +316,9 @@ pub fn read_rows(
         let row = fields[1..].to_vec();
         if let Some(old) = rows.insert(index, row.clone()) {
             if old != row {
-                return Err(bad(format!("cell {index} appears twice with different rows")));
+                return Err(bad(format!(
+                    "cell {index} appears twice with different rows"
+                )));
             }
         }
     }
@@ -610,7 +617,9 @@ fn list(ks: &[usize]) -> String {
 /// shard), every cell appears exactly once. Errors name the directory and the
 /// differing key, or the missing / duplicate cells (and the shards that would hold them).
 pub fn merge_shards(dirs: &[PathBuf]) -> Result<Merged, String> {
-    let first = dirs.first().ok_or("merge needs at least one shard directory")?;
+    let first = dirs
+        .first()
+        .ok_or("merge needs at least one shard directory")?;
     let name = sweep_name_in(first)?;
     let mut common: Option<(Value, &Path)> = None;
     let mut shards: Vec<(Shard, &Path)> = Vec::new();
@@ -631,15 +640,12 @@ pub fn merge_shards(dirs: &[PathBuf]) -> Result<Merged, String> {
         if rec.get("format").and_then(Value::as_str) != Some(FORMAT) {
             return Err(format!("{}: not a {FORMAT} record", rec_path.display()));
         }
-        let shard = rec
-            .get("shard")
-            .and_then(Shard::from_json)
-            .ok_or_else(|| {
-                format!(
-                    "{} is not a shard (it was run without --shard); merge joins shards",
-                    dir.display()
-                )
-            })?;
+        let shard = rec.get("shard").and_then(Shard::from_json).ok_or_else(|| {
+            format!(
+                "{} is not a shard (it was run without --shard); merge joins shards",
+                dir.display()
+            )
+        })?;
         rec["shard"] = Value::Null;
         match &common {
             None => common = Some((rec.clone(), dir)),
@@ -717,7 +723,11 @@ pub fn merge_shards(dirs: &[PathBuf]) -> Result<Merged, String> {
         let mut hint: Vec<String> = Vec::new();
         let ns: std::collections::BTreeSet<usize> = shards.iter().map(|s| s.0.n).collect();
         for n in ns {
-            let have: Vec<usize> = shards.iter().filter(|s| s.0.n == n).map(|s| s.0.k).collect();
+            let have: Vec<usize> = shards
+                .iter()
+                .filter(|s| s.0.n == n)
+                .map(|s| s.0.k)
+                .collect();
             let absent: Vec<String> = (1..=n)
                 .filter(|k| !have.contains(k))
                 .map(|k| format!("{k}/{n}"))

@@ -191,14 +191,51 @@ fn bad_invocations_exit_2_with_a_message() {
         out.to_str().unwrap(),
     );
     for (args, want) in [
-        (vec!["map", "forward-whirl", "--config", c, "--out", o], "bogus_key"),
-        (vec!["map", "forward-whirl", "--config", cg, "--out", o], "'omega' is a grid axis"),
+        (
+            vec!["map", "forward-whirl", "--config", c, "--out", o],
+            "bogus_key",
+        ),
+        (
+            vec!["map", "forward-whirl", "--config", cg, "--out", o],
+            "'omega' is a grid axis",
+        ),
         (vec!["simulate", "--config", c], "bogus_key"),
-        (vec!["map", "forward-whirl", "--zeta-b=-1", "--out", o], "zeta_b"),
-        (vec!["map", "forward-whirl", "--omega", "0:1:99999999999", "--mu-o", "0:1:99999999999", "--out", o], "cells is more than"),
-        (vec!["map", "forward-whirl", "--omega", "nan:1:3", "--out", o], "finite"),
-        (vec!["map", "forward-whirl-torsion", "--max-steps", "0", "--out", o], "--max-steps 0"),
-        (vec!["map", "forward-whirl", "--shard", "3/2", "--out", o], "--shard '3/2'"),
+        (
+            vec!["map", "forward-whirl", "--zeta-b=-1", "--out", o],
+            "zeta_b",
+        ),
+        (
+            vec![
+                "map",
+                "forward-whirl",
+                "--omega",
+                "0:1:99999999999",
+                "--mu-o",
+                "0:1:99999999999",
+                "--out",
+                o,
+            ],
+            "cells is more than",
+        ),
+        (
+            vec!["map", "forward-whirl", "--omega", "nan:1:3", "--out", o],
+            "finite",
+        ),
+        (
+            vec![
+                "map",
+                "forward-whirl-torsion",
+                "--max-steps",
+                "0",
+                "--out",
+                o,
+            ],
+            "--max-steps 0",
+        ),
+        (
+            vec!["map", "forward-whirl", "--shard", "3/2", "--out", o],
+            "--shard '3/2'",
+        ),
         (vec!["simulate", "--t-end", "abc"], "invalid value 'abc'"),
         (vec!["simulate", "--mu-o", "-0.5"], "mu_o"),
         (vec!["merge", "--out", o, e], "holds no sweep"),

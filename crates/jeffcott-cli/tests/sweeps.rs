@@ -62,7 +62,10 @@ fn start_and_kill(dir: &Path, args: &[&str], out: &str, threads: &str, rows: usi
     let t0 = Instant::now();
     while partial_lines(&partial) < rows + 1 {
         assert!(t0.elapsed() < Duration::from_secs(120), "no progress");
-        assert!(child.try_wait().unwrap().is_none(), "finished before the kill");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "finished before the kill"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
     child.kill().unwrap(); // SIGKILL on Unix
@@ -95,7 +98,11 @@ fn exact_commands_shards_merge_and_kill_resume_are_byte_identical() {
         assert!(d.join(&out).join("map.shard.csv").exists());
         assert!(!d.join(&out).join("map.csv").exists());
     }
-    ok(&run(d, &["merge", "s1", "s2", "s3", "--out", "merged"], "2"));
+    ok(&run(
+        d,
+        &["merge", "s1", "s2", "s3", "--out", "merged"],
+        "2",
+    ));
     assert_eq!(std::fs::read(d.join("merged/map.csv")).unwrap(), full);
     assert_eq!(
         std::fs::read(d.join("merged/curves.csv")).unwrap(),
@@ -153,7 +160,11 @@ fn kill_with_one_thread_resume_with_two() {
     let d = tmp.path();
     ok(&run(d, &refs(&with(SMALL, &["--out", "ref"])), "2"));
     start_and_kill(d, &refs(&with(SMALL, &["--out", "cut"])), "cut", "1", 40);
-    ok(&run(d, &refs(&with(SMALL, &["--out", "cut", "--resume"])), "2"));
+    ok(&run(
+        d,
+        &refs(&with(SMALL, &["--out", "cut", "--resume"])),
+        "2",
+    ));
     assert_eq!(
         std::fs::read(d.join("cut/map.csv")).unwrap(),
         std::fs::read(d.join("ref/map.csv")).unwrap()
@@ -212,7 +223,11 @@ fn output_directories_resume_checks_and_force() {
         "cannot be used with",
     );
     // --resume on a missing directory starts the sweep.
-    ok(&run(d, &refs(&with(FAST, &["--out", "new", "--resume"])), "2"));
+    ok(&run(
+        d,
+        &refs(&with(FAST, &["--out", "new", "--resume"])),
+        "2",
+    ));
     assert_eq!(std::fs::read(d.join("new/map.csv")).unwrap(), first);
     // A directory with other files is not a sweep.
     std::fs::create_dir(d.join("other")).unwrap();
@@ -223,7 +238,14 @@ fn output_directories_resume_checks_and_force() {
     );
     // simulate too.
     let sim = [
-        "simulate", "--model", "rigid", "--t-end", "5", "--no-plots", "--out", "sim",
+        "simulate",
+        "--model",
+        "rigid",
+        "--t-end",
+        "5",
+        "--no-plots",
+        "--out",
+        "sim",
     ];
     ok(&run(d, &sim, "1"));
     fails_with(&run(d, &sim, "1"), "pass --force");
@@ -238,7 +260,11 @@ fn merge_names_missing_duplicate_cells_and_differing_parameters() {
     let d = tmp.path();
     for k in 1..=4 {
         let (s, o) = (format!("{k}/4"), format!("s{k}"));
-        ok(&run(d, &refs(&with(FAST, &["--shard", &s, "--out", &o])), "2"));
+        ok(&run(
+            d,
+            &refs(&with(FAST, &["--shard", &s, "--out", &o])),
+            "2",
+        ));
     }
     ok(&run(d, &refs(&with(FAST, &["--out", "full"])), "2"));
     ok(&run(
@@ -265,7 +291,11 @@ fn merge_names_missing_duplicate_cells_and_differing_parameters() {
     let o = run(d, &["merge", "s1", "s2", "s3", "--out", "m2"], "2");
     fails_with(&o, "shards not given: 4/4");
     fails_with(
-        &run(d, &["merge", "s1", "s2", "s3", "s4", "s4", "--out", "m2"], "2"),
+        &run(
+            d,
+            &["merge", "s1", "s2", "s3", "s4", "s4", "--out", "m2"],
+            "2",
+        ),
         "cells present more than once: 3, 7",
     );
     fails_with(
@@ -288,7 +318,14 @@ fn merge_names_missing_duplicate_cells_and_differing_parameters() {
         &run(d, &["merge", "s1", "s2", "s3", "s4", "--out", "m"], "2"),
         "pass --force",
     );
-    fails_with(&run(d, &["map", "forward-whirl", "--shard", "0/3", "--out", "z"], "2"), "invalid --shard '0/3': K must be in [1, N]");
+    fails_with(
+        &run(
+            d,
+            &["map", "forward-whirl", "--shard", "0/3", "--out", "z"],
+            "2",
+        ),
+        "invalid --shard '0/3': K must be in [1, N]",
+    );
 }
 
 /// A cell whose solver fails is a row with region `error` and its message; the sweep goes

@@ -37,7 +37,13 @@ fn fig6(c: &mut Criterion) {
         };
         g.throughput(Throughput::Elements(grid.len() as u64));
         g.bench_function(name, |b| {
-            b.iter(|| black_box(sweep(&grid, |w, m| torsion_cell(&base, w, m, &opt).ok(), || {})))
+            b.iter(|| {
+                black_box(sweep(
+                    &grid,
+                    |w, m| torsion_cell(&base, w, m, &opt).ok(),
+                    || {},
+                ))
+            })
         });
     }
     g.finish();

@@ -283,8 +283,10 @@ fn a_failing_cell_is_an_error_not_a_panic() {
     // A Hopf-unstable cell (Fig. 6a's band) with a step limit of 5 per chunk: the
     // limit-cycle integration fails and the cell says why.
     let b = base(0.0, LawFamily::Coulomb);
-    let mut opt = TorsionOptions::default();
-    opt.compliant = false;
+    let mut opt = TorsionOptions {
+        compliant: false,
+        ..TorsionOptions::default()
+    };
     let (w, mu) = (2.0, 0.3);
     let ok = torsion_cell(&b, w, mu, &opt).unwrap();
     assert!(
