@@ -23,6 +23,11 @@
 //! - **Free** ([`Mode::Free`], full model only): no contact (`rho <= 1`), no friction; the
 //!   segment stops at contact onset `rho = 1`.
 //!
+//! The mode after a contact onset is a contact mode (slip in the direction of `v_rel`, or
+//! the decision below on `v_rel = 0`), whatever the sign of `rho - 1` at the located point:
+//! that point is on `rho = 1` to round-off, often exactly, where the state alone would read
+//! as free and a free segment would find the same onset again at once.
+//!
 //! Contact loss (`rho = 1` falling, full model) ends stick or slip (no friction off the
 //! stator); lift-off (`F_n = 0` falling, rigid model) ends the integration, since the
 //! reduced model no longer holds.
@@ -472,6 +477,17 @@ pub fn decide<M: StickSlipModel + ?Sized>(model: &M, t: f64, y: &[f64], prev: Mo
     if model.contact_geometry() == ContactGeometry::Compliant && !model.in_contact(y) {
         return Mode::Free;
     }
+    decide_in_contact(model, t, y, prev)
+}
+
+/// [`decide`] for a state taken to be in contact, whatever `rho` says (at a located contact
+/// onset `rho = 1` to round-off, so `in_contact` may be false there).
+fn decide_in_contact<M: StickSlipModel + ?Sized>(
+    model: &M,
+    t: f64,
+    y: &[f64],
+    prev: Mode,
+) -> Mode {
     let law: FrictionLaw = model.params().friction.law;
     let mu_o = law.mu_o();
     // One-sided fields: v_rel -> 0+ and 0- (the cubic terms vanish at v = 0).
@@ -508,6 +524,24 @@ pub fn initial_mode<M: StickSlipModel + ?Sized>(model: &M, t: f64, y: &[f64]) ->
     let p = model.params();
     if v.abs() <= 1e-12 * (1.0 + (p.omega * p.r_over_delta).abs()) {
         decide(model, t, y, Mode::SlipPositive)
+    } else if v > 0.0 {
+        Mode::SlipPositive
+    } else {
+        Mode::SlipNegative
+    }
+}
+
+/// The mode entered at a located contact onset (`rho = 1` rising): a contact mode, never
+/// [`Mode::Free`]. The located state sits on `rho = 1` to round-off, often exactly at (or a
+/// rounding error below) it, where [`initial_mode`] would say free, and a free segment
+/// restarted there finds the same onset again at once: an endless chain of zero-length free
+/// segments. The event, not the sign of `rho - 1` at the located point, says which side the
+/// trajectory goes to.
+fn onset_mode<M: StickSlipModel + ?Sized>(model: &M, t: f64, y: &[f64]) -> Mode {
+    let v = model.v_rel(y);
+    let p = model.params();
+    if v.abs() <= 1e-12 * (1.0 + (p.omega * p.r_over_delta).abs()) {
+        decide_in_contact(model, t, y, Mode::SlipPositive)
     } else if v > 0.0 {
         Mode::SlipPositive
     } else {
@@ -854,7 +888,7 @@ pub fn integrate_observed<M: StickSlipModel>(
                 break;
             }
             Switch::ContactLoss => Mode::Free,
-            Switch::ContactOnset => initial_mode(model, t, &y),
+            Switch::ContactOnset => onset_mode(model, t, &y),
             Switch::VRelZero | Switch::StickLimit => decide(model, t, &y, mode),
         };
         if next == Mode::Stick {

@@ -432,3 +432,89 @@ fn w2_exact_simulation_and_switch_limit() {
     assert!(e.to_string().contains("max_switches = 10"), "{e}");
     let _ = SimError::StickSlip(e);
 }
+
+/// 1e-4 off the unstable forward whirl of the full model at Omega = 2, mu_o = 0.6: the
+/// stator contact oscillates with growing amplitude around rho = 1 + 2.6e-4 and first dips
+/// below rho = 1 at tau ~ 2.036.
+fn grazing_spec(sign: SignModel) -> SimulationSpec {
+    let mut p = Params::default().with_mu_o(0.6);
+    p.omega = 2.0;
+    p.friction.sign = sign;
+    let mut s = SimulationSpec::new(
+        ModelKind::Full,
+        p,
+        vec![-0.2354, -0.9722, -0.0351, 1.9444, -0.4708, 0.0],
+    );
+    s.t_end = 40.0;
+    s.transient = 30.0;
+    s
+}
+
+fn first_event(sim: &jeffcott::simulate::Simulation, name: &str) -> f64 {
+    sim.events
+        .iter()
+        .find(|e| e.name == name)
+        .unwrap_or_else(|| panic!("no {name} event"))
+        .t
+}
+
+/// Regression: the contact onset after the first contact loss (tau ~ 2.0409) used to start
+/// an endless chain of zero-length free segments (the located onset state has rho = 1
+/// exactly, which `initial_mode` called free). Exact friction now runs to tau = 40 with a
+/// bounded number of switches, and agrees with the regularised run (delta_f = 1e8): same
+/// first contact loss and re-onset, both leave the forward whirl and end in backward whirl.
+#[test]
+fn grazing_contact_of_full_model_matches_regularised() {
+    let exact = simulate(&grazing_spec(SignModel::Exact)).unwrap();
+    let reg = simulate(&grazing_spec(SignModel::Regularised { delta_f: 1e8 })).unwrap();
+    println!(
+        "exact: {} switches, {} steps, motion {}; regularised: {} steps, motion {}",
+        exact.mode_switches,
+        exact.solver.steps,
+        exact.motion.name(),
+        reg.solver.steps,
+        reg.motion.name()
+    );
+    assert!((exact.t_final - 40.0).abs() < 1e-9);
+    assert!(exact.mode_switches < 2_000, "{}", exact.mode_switches);
+    for name in ["contact-loss", "contact-onset"] {
+        let (te, tr) = (first_event(&exact, name), first_event(&reg, name));
+        println!("first {name}: exact {te:.9}, regularised {tr:.9}");
+        assert!((te - tr).abs() < 1e-3, "{name}: {te} vs {tr}");
+    }
+    assert!((first_event(&exact, "contact-loss") - 2.0364).abs() < 1e-3);
+    assert_eq!(exact.motion.name(), "backward-whirl");
+    assert_eq!(reg.motion.name(), "backward-whirl");
+    for s in [&exact, &reg] {
+        assert!(s.statistics.whirl_ratio.unwrap() < 0.0);
+    }
+}
+
+/// States on rho = 1 exactly (as a located contact onset leaves them), crossing and
+/// tangential (rho' = 0, rho'' > 0 and < 0), slipping: a few switches, no chattering.
+#[test]
+fn grazing_contact_unit_case_does_not_chatter() {
+    let mut p = Params::default().with_mu_o(0.6);
+    p.omega = 2.0;
+    p.friction.sign = SignModel::Exact;
+    let m = FullModel::new(p).unwrap();
+    let o = ExactOptions {
+        max_switches: 20,
+        ..ExactOptions::default()
+    };
+    // (x', y'): crossing outwards, tangential fast (centrifugal rho'' > 0), tangential slow.
+    for (dx, dy) in [(0.01, 1.0), (0.0, 2.0), (0.0, 0.2), (-1e-9, 2.0)] {
+        let y0 = [1.0, 0.0, dx, dy, 0.0, 0.0];
+        assert_eq!(m.rho(&y0), 1.0);
+        let sol = integrate(&m, 0.0, &y0, 0.5, &o, &OutputTimes::None, &[])
+            .unwrap_or_else(|e| panic!("(x', y') = ({dx}, {dy}): {e}"));
+        assert_eq!(sol.end, End::Completed);
+        assert!(sol.switches <= 4, "({dx}, {dy}): {:?}", sol.modes);
+        if dx > 0.0 || dy == 2.0 {
+            // Outwards (or centrifugal): contact at once, slipping forwards.
+            assert_eq!(sol.modes[0].mode, Mode::Free);
+            assert!(sol.modes.len() >= 2 && sol.modes[1].mode == Mode::SlipPositive);
+            assert!(sol.modes[0].t_end < 1e-3, "{:?}", sol.modes);
+        }
+    }
+}
