@@ -93,7 +93,7 @@ fn recipes(quick: bool) -> Vec<Recipe> {
                 run(
                     "forward-whirl-departure",
                     &format!(
-                        "simulate --omega 2 --mu-o 0.6 --delta-f 1e8 --state=-0.2354,-0.9722,-0.0351,1.9444,-0.4708,0 {t4f}"
+                        "simulate --omega 2 --mu-o 0.6 --state=-0.2354,-0.9722,-0.0351,1.9444,-0.4708,0 {t4f}"
                     ),
                 ),
             ],

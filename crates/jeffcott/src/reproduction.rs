@@ -198,6 +198,10 @@ pub fn fig3() -> Vec<Claim> {
 pub fn fig4() -> Vec<Claim> {
     let mut p = Params::default().with_mu_o(0.6);
     p.omega = 2.0;
+    // The simulations use the exact set-valued friction (the eigenvalues below do not depend
+    // on it: forward whirl slips at v_rel = 22).
+    let mut pe = p;
+    pe.friction.sign = crate::SignModel::Exact;
     let mut free = SimulationSpec::new(
         ModelKind::Full,
         p,

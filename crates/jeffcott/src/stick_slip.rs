@@ -482,12 +482,7 @@ pub fn decide<M: StickSlipModel + ?Sized>(model: &M, t: f64, y: &[f64], prev: Mo
 
 /// [`decide`] for a state taken to be in contact, whatever `rho` says (at a located contact
 /// onset `rho = 1` to round-off, so `in_contact` may be false there).
-fn decide_in_contact<M: StickSlipModel + ?Sized>(
-    model: &M,
-    t: f64,
-    y: &[f64],
-    prev: Mode,
-) -> Mode {
+fn decide_in_contact<M: StickSlipModel + ?Sized>(model: &M, t: f64, y: &[f64], prev: Mode) -> Mode {
     let law: FrictionLaw = model.params().friction.law;
     let mu_o = law.mu_o();
     // One-sided fields: v_rel -> 0+ and 0- (the cubic terms vanish at v = 0).
