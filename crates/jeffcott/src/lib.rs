@@ -9,6 +9,7 @@
 //! rigid-contact reduced model, Eqs. 12-14 with `rho = 1`); [`ode`] integrates them with
 //! dense output and events; the analyses build on both.
 
+pub mod dynamics;
 pub mod forward_whirl;
 pub mod friction;
 pub mod maps;
