@@ -1,1 +1,349 @@
+//! One-parameter bifurcation diagrams by direct integration (the paper's Fig. 7): sweep a
+//! parameter, each step starting from the previous attractor, record the Poincare points of
+//! the steady state ([`super::steady`]), and label the transitions along the branch.
+//!
+//! Transitions, labelled on the first parameter value past them:
+//! - `hopf`: equilibrium <-> cycle (period 0 <-> period >= 1);
+//! - `period-doubling`: the number of distinct section points doubles (or halves, when the
+//!   sweep runs the other way);
+//! - `lift-off` (rigid model: `F_n` reached 0) and `contact-loss` (full model: `rho < 1`):
+//!   the contact branch ends there and the sweep in that direction stops.
+//!
+//! Continuation: the models are autonomous in the frames of [`super::frame`], so the
+//! previous attractor's state is a valid start at the next value. A stable equilibrium is
+//! perturbed by `perturbation` (in `psi` and `theta`, or `u` and `theta`) before the next
+//! step, so that an instability shows within the step instead of waiting for round-off.
 
+use super::frame::{PsiFrame, RotatingFrame};
+use super::steady::{find_steady, Steady, SteadyKind, SteadySettings};
+use crate::forward_whirl::{compliant_whirl, forward_whirl_states, rigid_stability};
+use crate::friction::FrictionLaw;
+use crate::maps::torsion::{torsion_cell, TorsionOptions};
+use crate::maps::MapBase;
+use crate::ode::SolverError;
+use crate::params::Params;
+use crate::simulate::ModelKind;
+use crate::SignModel;
+use serde::Serialize;
+
+/// The parameters a diagram can sweep, by their command-line names (underscores or
+/// hyphens).
+pub const SWEEPABLE: &[&str] = &[
+    "omega",
+    "mu_o",
+    "mu_m",
+    "v_m",
+    "delta_f",
+    "zeta_b",
+    "zeta_t",
+    "r",
+    "m_b",
+    "m_t",
+    "m_f",
+    "r_over_delta",
+    "kappa",
+    "v_scale",
+];
+
+/// Set the named parameter; `mu_o` keeps a cubic law's ratio `mu_o / mu_m`.
+pub fn set_param(p: &mut Params, name: &str, v: f64) -> Result<(), String> {
+    let name = name.replace('-', "_");
+    match name.as_str() {
+        "omega" => p.omega = v,
+        "zeta_b" => p.zeta_b = v,
+        "zeta_t" => p.zeta_t = v,
+        "r" => p.r = v,
+        "m_b" => p.m_b = v,
+        "m_t" => p.m_t = v,
+        "m_f" => p.m_f = v,
+        "r_over_delta" => p.r_over_delta = v,
+        "kappa" => p.kappa = v,
+        "v_scale" => p.v_scale = v,
+        "mu_o" => {
+            p.friction.law = match p.friction.law {
+                FrictionLaw::Coulomb { .. } => FrictionLaw::Coulomb { mu_o: v },
+                FrictionLaw::Cubic { mu_o, mu_m, v_m } => FrictionLaw::Cubic {
+                    mu_o: v,
+                    mu_m: if mu_o > 0.0 { mu_m * v / mu_o } else { mu_m },
+                    v_m,
+                },
+            }
+        }
+        "mu_m" | "v_m" => match &mut p.friction.law {
+            FrictionLaw::Cubic { mu_m, v_m, .. } => {
+                if name == "mu_m" {
+                    *mu_m = v
+                } else {
+                    *v_m = v
+                }
+            }
+            FrictionLaw::Coulomb { .. } => {
+                return Err(format!("{name} applies to the cubic law only"));
+            }
+        },
+        "delta_f" => p.friction.sign = SignModel::Regularised { delta_f: v },
+        _ => {
+            return Err(format!(
+                "unknown parameter '{name}' (one of {})",
+                SWEEPABLE.join(", ")
+            ))
+        }
+    }
+    Ok(())
+}
+
+/// A transition along the branch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Transition {
+    /// Equilibrium <-> cycle.
+    Hopf,
+    /// The number of section points doubles (halves).
+    PeriodDoubling,
+    /// `F_n` reached zero (rigid model).
+    LiftOff,
+    /// `rho` fell below 1 (full model).
+    ContactLoss,
+}
+
+impl Transition {
+    /// Name in files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Transition::Hopf => "hopf",
+            Transition::PeriodDoubling => "period-doubling",
+            Transition::LiftOff => "lift-off",
+            Transition::ContactLoss => "contact-loss",
+        }
+    }
+}
+
+/// One parameter value of the branch.
+#[derive(Clone, Debug, Serialize)]
+pub struct BranchPoint {
+    /// The swept parameter's value.
+    pub value: f64,
+    /// The steady state (its `points` are the diagram's ordinates).
+    pub steady: Steady,
+    /// The transition between the previous value and this one, if any.
+    pub event: Option<Transition>,
+    /// The reference phase `gamma_o` of `gamma_hat` used (the primary forward whirl's, 0
+    /// where it does not exist).
+    pub gamma_o: f64,
+}
+
+/// A located transition: between `from` and `to` (the first value past it).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TransitionPoint {
+    /// What happened.
+    pub kind: Transition,
+    /// Last value before.
+    pub from: f64,
+    /// First value past.
+    pub to: f64,
+    /// Midpoint, the estimate to the sweep's resolution.
+    pub estimate: f64,
+}
+
+/// What to sweep.
+#[derive(Clone, Debug)]
+pub struct BifurcationSpec {
+    /// Model (its autonomous frame is integrated).
+    pub model: ModelKind,
+    /// Parameters other than the swept one.
+    pub base: Params,
+    /// The swept parameter's name ([`SWEEPABLE`]).
+    pub param: String,
+    /// The values, in sweep order.
+    pub values: Vec<f64>,
+    /// Initial model state (`[gamma, theta, gamma', theta']` or `[x, y, theta, x', y',
+    /// theta']` at `tau = 0`); `None`: the primary forward whirl at the first value
+    /// (compliant whirl for the full model), perturbed by `perturbation`.
+    pub initial: Option<Vec<f64>>,
+    /// Steady-state detection (its `gamma_o` is set per value).
+    pub steady: SteadySettings,
+    /// Perturbation added to a stable equilibrium before the next value.
+    pub perturbation: f64,
+}
+
+/// The primary forward whirl (positive determinant of the rigid Jacobian) at `p`.
+fn primary_whirl(p: &Params) -> Option<crate::forward_whirl::ForwardWhirl> {
+    let roots = forward_whirl_states(p, true);
+    let pick = roots.iter().find(|w| {
+        rigid_stability(p, w).is_ok_and(|e| {
+            let (mut re, mut im) = (1.0f64, 0.0f64);
+            for (a, b) in e.re.iter().zip(&e.im) {
+                let r = re * a - im * b;
+                im = re * b + im * a;
+                re = r;
+            }
+            re > 0.0
+        })
+    });
+    pick.or(roots.first()).copied()
+}
+
+enum AnyFlow {
+    Rigid(PsiFrame),
+    Full(RotatingFrame),
+}
+
+fn perturb(z: &mut [f64], model: ModelKind, eps: f64) {
+    match model {
+        ModelKind::Rigid => {
+            z[0] += eps;
+            z[1] += eps;
+        }
+        ModelKind::Full => {
+            z[0] *= 1.0 + eps;
+            z[2] += eps;
+        }
+    }
+}
+
+/// Sweep the branch (module doc). Stops after a lift-off or loss of contact.
+pub fn bifurcation(spec: &BifurcationSpec) -> Result<Vec<BranchPoint>, String> {
+    let mut out: Vec<BranchPoint> = Vec::new();
+    let mut z: Option<Vec<f64>> = None;
+    for &v in &spec.values {
+        let mut p = spec.base;
+        set_param(&mut p, &spec.param, v)?;
+        p.validate().map_err(|e| e.to_string())?;
+        let whirl = primary_whirl(&p);
+        let gamma_o = match spec.model {
+            ModelKind::Rigid => whirl.map_or(0.0, |w| w.gamma_o),
+            ModelKind::Full => whirl
+                .and_then(|w| {
+                    compliant_whirl(&p, &w)
+                        .map(|c| c.gamma_o)
+                        .or(Some(w.gamma_o))
+                })
+                .unwrap_or(0.0),
+        };
+        let flow = match spec.model {
+            ModelKind::Rigid => AnyFlow::Rigid(PsiFrame::new(p).map_err(|e| e.to_string())?),
+            ModelKind::Full => AnyFlow::Full(RotatingFrame::new(p).map_err(|e| e.to_string())?),
+        };
+        let z0 = match z.take() {
+            Some(z) => z,
+            None => {
+                let mut z0 = match (&flow, &spec.initial) {
+                    (AnyFlow::Rigid(f), Some(y)) => f.from_model(0.0, y).to_vec(),
+                    (AnyFlow::Full(f), Some(y)) => f.from_model(0.0, y).to_vec(),
+                    (AnyFlow::Rigid(f), None) => {
+                        let w = whirl.ok_or_else(|| {
+                            format!(
+                                "no forward whirl at {} = {v}: give an initial state",
+                                spec.param
+                            )
+                        })?;
+                        f.from_model(0.0, &w.state(&p)).to_vec()
+                    }
+                    (AnyFlow::Full(f), None) => {
+                        let c = whirl.and_then(|w| compliant_whirl(&p, &w)).ok_or_else(|| {
+                            format!(
+                                "no compliant forward whirl at {} = {v}: give an initial state",
+                                spec.param
+                            )
+                        })?;
+                        f.from_model(0.0, &c.state(&p)).to_vec()
+                    }
+                };
+                if spec.initial.is_none() {
+                    perturb(&mut z0, spec.model, spec.perturbation);
+                }
+                z0
+            }
+        };
+        let mut s = spec.steady;
+        s.gamma_o = gamma_o;
+        let run = |f: &dyn Fn() -> Result<Steady, SolverError>| f();
+        let steady = match &flow {
+            AnyFlow::Rigid(f) => run(&|| find_steady(f, &z0, &s)),
+            AnyFlow::Full(f) => run(&|| find_steady(f, &z0, &s)),
+        }
+        .map_err(|e| format!("{} = {v}: integration failed: {e}", spec.param))?;
+        let event = match steady.kind {
+            SteadyKind::LiftOff => Some(Transition::LiftOff),
+            SteadyKind::ContactLoss => Some(Transition::ContactLoss),
+            _ => out.last().and_then(|prev| {
+                let (a, b) = (prev.steady.period, steady.period);
+                let settled =
+                    |k: SteadyKind| matches!(k, SteadyKind::Equilibrium | SteadyKind::Cycle);
+                if !(settled(prev.steady.kind) && settled(steady.kind)) {
+                    None
+                } else if (a == 0) != (b == 0) {
+                    Some(Transition::Hopf)
+                } else if a > 0 && (b == 2 * a || a == 2 * b) {
+                    Some(Transition::PeriodDoubling)
+                } else {
+                    None
+                }
+            }),
+        };
+        let ends = matches!(steady.kind, SteadyKind::LiftOff | SteadyKind::ContactLoss);
+        let mut next = steady.z.clone();
+        if steady.kind == SteadyKind::Equilibrium {
+            perturb(&mut next, spec.model, spec.perturbation);
+        }
+        z = Some(next);
+        out.push(BranchPoint {
+            value: v,
+            steady,
+            event,
+            gamma_o,
+        });
+        if ends {
+            break;
+        }
+    }
+    Ok(out)
+}
+
+/// The transitions of a branch, located between neighbouring values.
+pub fn transitions(branch: &[BranchPoint]) -> Vec<TransitionPoint> {
+    branch
+        .windows(2)
+        .filter_map(|w| {
+            w[1].event.map(|kind| TransitionPoint {
+                kind,
+                from: w[0].value,
+                to: w[1].value,
+                estimate: 0.5 * (w[0].value + w[1].value),
+            })
+        })
+        .collect()
+}
+
+/// The Hopf point of the primary forward whirl in `Omega` at fixed `mu_o`, from the
+/// eigenvalues of the rigid model (the spectral abscissa changes sign), by bisection in
+/// `[lo, hi]` to `tol`; `None` without a sign change with the whirl in contact at both ends.
+pub fn eigenvalue_hopf_omega(base: &MapBase, mu_o: f64, lo: f64, hi: f64, tol: f64) -> Option<f64> {
+    let opt = TorsionOptions {
+        limit_cycles: false,
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    let f = |w: f64| {
+        torsion_cell(base, w, mu_o, &opt)
+            .primary_root()
+            .filter(|r| r.whirl.f_n > 0.0)
+            .map(|r| r.eig.max_re())
+    };
+    let (mut a, mut b) = (lo, hi);
+    let (fa, fb) = (f(a)?, f(b)?);
+    if (fa < 0.0) == (fb < 0.0) {
+        return None;
+    }
+    let neg_a = fa < 0.0;
+    while b - a > tol {
+        let m = 0.5 * (a + b);
+        let fm = f(m)?;
+        if (fm < 0.0) == neg_a {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    Some(0.5 * (a + b))
+}

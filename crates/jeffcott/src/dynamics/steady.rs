@@ -37,6 +37,9 @@ use crate::ode::{
 use crate::stability::{central_jacobian_step, eigenvalues, solve_dense};
 use serde::Serialize;
 
+/// Smallest oscillation amplitude (of the recorded quantity) a shot cycle must have.
+pub const MIN_CYCLE_AMPLITUDE: f64 = 1e-6;
+
 /// Settings of the steady-state detection.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct SteadySettings {
@@ -345,36 +348,44 @@ impl Chart {
     }
 }
 
+/// The result of `p` returns.
+struct Mapped {
+    z: Vec<f64>,
+    vals: Vec<f64>,
+    t: f64,
+    /// Largest `|value - opposite value|` (NaN if no opposite crossing was seen).
+    amp: f64,
+}
+
 /// A cycle found by shooting.
 struct Shot {
     z: Vec<f64>,
     points: Vec<f64>,
     cycle_time: f64,
-    residual: f64,
+    amplitude: f64,
     multiplier: f64,
 }
 
 impl<'f, F: Flow> Runner<'f, F> {
     /// `p` returns from `z`: the end state, the section values and the time; `None` if a
     /// return did not reach the section.
-    fn map_p(
-        &mut self,
-        z: &[f64],
-        p: usize,
-    ) -> Result<Option<(Vec<f64>, Vec<f64>, f64)>, SolverError> {
+    fn map_p(&mut self, z: &[f64], p: usize) -> Result<Option<Mapped>, SolverError> {
         let mut z = z.to_vec();
         let mut vals = Vec::with_capacity(p);
         let mut t = 0.0;
+        let mut amp = 0.0f64;
         for _ in 0..p {
             let r = self.advance(&z)?;
             if r.hit != Hit::Section {
                 return Ok(None);
             }
             t += r.dt;
-            vals.push(self.s.section.value(self.flow, &r.z, self.s.gamma_o));
+            let v = self.s.section.value(self.flow, &r.z, self.s.gamma_o);
+            amp = amp.max((v - r.opposite).abs());
+            vals.push(v);
             z = r.z;
         }
-        Ok(Some((z, vals, t)))
+        Ok(Some(Mapped { z, vals, t, amp }))
     }
 
     /// Newton's method on `P^p(w) = w` (module doc, rule 3).
@@ -385,7 +396,13 @@ impl<'f, F: Flow> Runner<'f, F> {
         let mut w = chart.coords(z0);
         let mut jac = [0.0; 9];
         for _ in 0..12 {
-            let Some((zp, vals, t)) = self.map_p(&chart.embed(&w), p)? else {
+            let Some(Mapped {
+                z: zp,
+                vals,
+                t,
+                amp,
+            }) = self.map_p(&chart.embed(&w), p)?
+            else {
                 return Ok(None);
             };
             let g = chart.diff(&chart.coords(&zp), &w);
@@ -403,7 +420,7 @@ impl<'f, F: Flow> Runner<'f, F> {
                     z: chart.embed(&w),
                     points: vals,
                     cycle_time: t,
-                    residual: gn,
+                    amplitude: amp,
                     multiplier: m,
                 }));
             }
@@ -412,10 +429,10 @@ impl<'f, F: Flow> Runner<'f, F> {
                 let h = 1e-6 * w[j].abs().max(1.0);
                 let mut wj = w;
                 wj[j] += h;
-                let Some((zj, _, _)) = self.map_p(&chart.embed(&wj), p)? else {
+                let Some(mj) = self.map_p(&chart.embed(&wj), p)? else {
                     return Ok(None);
                 };
-                let d = chart.diff(&chart.coords(&zj), &base);
+                let d = chart.diff(&chart.coords(&mj.z), &base);
                 for i in 0..3 {
                     jac[i * 3 + j] = d[i] / h;
                 }
@@ -678,12 +695,18 @@ pub fn find_steady<F: Flow>(
                 });
             if let Some(p) = cand {
                 if let Some(shot) = run.shoot(&z, p)? {
-                    // A real oscillation, not a spiral collapsed onto an equilibrium.
-                    let amp_ok = !oscillating || amp_max > 10.0 * s.eq_tol;
+                    // A real oscillation, not Newton collapsed onto the equilibrium (where
+                    // the section degenerates).
+                    // Near a focus the return map's residual is about `(1 - q) d` at
+                    // distance `d` from it, so Newton stops within `tol / (1 - q)` of the
+                    // equilibrium: a cycle must be well clear of that.
+                    let degenerate = 100.0 * s.tol / (1.0 - shot.multiplier).max(1e-12);
+                    let amp_ok =
+                        !oscillating || shot.amplitude > MIN_CYCLE_AMPLITUDE.max(degenerate);
                     if shot.multiplier < 1.0 && amp_ok {
                         // Verification: one more period repeats to tol.
-                        if let Some((zv, _, _)) = run.map_p(&shot.z, p)? {
-                            let e = dist(flow, &zv, &shot.z);
+                        if let Some(mv) = run.map_p(&shot.z, p)? {
+                            let e = dist(flow, &mv.z, &shot.z);
                             if e <= 10.0 * s.tol {
                                 let t_all = t + shot.cycle_time;
                                 return Ok(done(
