@@ -1,6 +1,10 @@
 //! The command line's modules, a library so that tests can reach them: figure output,
 //! option parsing, file writers and one module per subcommand.
 
+pub mod backward_map;
+pub mod bifurcation_cmd;
+pub mod cycle_cmd;
+pub mod dynamics_args;
 pub mod friction_cmd;
 pub mod grid_args;
 pub mod map_cmd;

@@ -2,7 +2,7 @@
 //! and writes files.
 
 use clap::{Parser, Subcommand};
-use jeffcott_cli::{friction_cmd, map_cmd, simulate_cmd};
+use jeffcott_cli::{bifurcation_cmd, cycle_cmd, friction_cmd, map_cmd, simulate_cmd};
 
 #[derive(Parser)]
 #[command(
@@ -23,6 +23,10 @@ enum Command {
     Map(map_cmd::MapArgs),
     /// Friction coefficient mu(v) of the friction laws (Fig. 2)
     Friction(friction_cmd::FrictionArgs),
+    /// One-parameter bifurcation diagram by direct integration, Poincare sections (Fig. 7)
+    Bifurcation(bifurcation_cmd::BifurcationArgs),
+    /// The steady limit cycle of the rigid model at one point (Fig. 10)
+    Cycle(cycle_cmd::CycleArgs),
 }
 
 fn main() {
@@ -31,6 +35,8 @@ fn main() {
         Command::Simulate(a) => simulate_cmd::run(a),
         Command::Map(a) => map_cmd::run(a),
         Command::Friction(a) => friction_cmd::run(a),
+        Command::Bifurcation(a) => bifurcation_cmd::run(a),
+        Command::Cycle(a) => cycle_cmd::run(a),
     };
     if let Err(e) = result {
         eprintln!("jeffcott: error: {e}");

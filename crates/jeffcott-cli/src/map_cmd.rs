@@ -30,6 +30,8 @@ pub enum MapKind {
     ForwardWhirlTorsion,
     /// Bartha's pure-stick backward-whirl bound, Eq. (28) (Fig. 5).
     BackwardWhirlBound,
+    /// Backward whirl with torsion by integration to the steady cycle (Fig. 9).
+    BackwardWhirl,
 }
 
 impl MapKind {
@@ -38,6 +40,7 @@ impl MapKind {
             MapKind::ForwardWhirl => "forward-whirl",
             MapKind::ForwardWhirlTorsion => "forward-whirl-torsion",
             MapKind::BackwardWhirlBound => "backward-whirl-bound",
+            MapKind::BackwardWhirl => "backward-whirl",
         }
     }
 }
@@ -88,6 +91,11 @@ pub struct MapArgs {
     /// Skip the pictures
     #[arg(long = "no-plots")]
     pub no_plots: bool,
+    /// backward-whirl: |v_rel| below which contact counts as stick [default 1e-4]
+    #[arg(long = "stick-tol")]
+    pub stick_tol: Option<f64>,
+    #[command(flatten)]
+    pub steady: crate::dynamics_args::SteadyArgs,
     #[command(flatten)]
     pub grid: GridParamArgs,
 }
@@ -97,6 +105,7 @@ fn default_grid(kind: MapKind) -> (&'static str, &'static str) {
         MapKind::ForwardWhirl => ("0.5:4:351", "0:1:201"),
         MapKind::ForwardWhirlTorsion => ("0.5:4:141", "0:1:101"),
         MapKind::BackwardWhirlBound => ("0:1:201", "0.005:1:200"),
+        MapKind::BackwardWhirl => ("0.1:10:100", "0.01:0.3:30"),
     }
 }
 
@@ -533,9 +542,23 @@ pub fn run(a: &MapArgs) -> Result<(), String> {
         size: (1300, 800),
         ..RegionMap::default()
     };
+    if a.kind == MapKind::BackwardWhirl {
+        pb.finish_and_clear();
+        let s = crate::cycle_cmd::backward_settings(&a.steady, a.stick_tol, None)?;
+        return crate::backward_map::run(
+            &grid,
+            &base,
+            &s,
+            a.mass_ratio,
+            &a.out,
+            a.no_plots,
+            summary,
+        );
+    }
     let curves: Vec<Curve>;
     let csv;
     match a.kind {
+        MapKind::BackwardWhirl => unreachable!("handled above"),
         MapKind::ForwardWhirl => {
             let cells = sweep(&grid, |w, m| sync_cell(&base, w, m), inc);
             csv = sync_csv(&cells)?;

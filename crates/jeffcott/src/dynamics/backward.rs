@@ -117,8 +117,14 @@ pub fn rolling_start(p: &Params) -> [f64; 4] {
     [0.0, 0.0, -p.r_over_delta * p.omega, 0.0]
 }
 
-/// Integrate to the steady backward whirl at `p` and classify it.
+/// Integrate to the steady backward whirl at `p` from the rolling start and classify it.
 pub fn backward_cycle(p: &Params, s: &BackwardSettings) -> BackwardCycle {
+    cycle_from(p, &rolling_start(p), s)
+}
+
+/// Integrate from `z0` (in the frame `[psi, theta, gamma', theta']`) to the steady cycle
+/// at `p` and classify it.
+pub fn cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> BackwardCycle {
     let fail = |msg: String| BackwardCycle {
         region: BackwardRegion::Error,
         steady: Steady {
@@ -142,7 +148,7 @@ pub fn backward_cycle(p: &Params, s: &BackwardSettings) -> BackwardCycle {
         Ok(f) => f,
         Err(e) => return fail(e.to_string()),
     };
-    let steady = match find_steady(&flow, &rolling_start(p), &s.steady) {
+    let steady = match find_steady(&flow, z0, &s.steady) {
         Ok(st) => st,
         Err(e) => return fail(e.to_string()),
     };

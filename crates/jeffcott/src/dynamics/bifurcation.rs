@@ -201,6 +201,10 @@ fn perturb(z: &mut [f64], model: ModelKind, eps: f64) {
     }
 }
 
+fn settled(k: SteadyKind) -> bool {
+    matches!(k, SteadyKind::Equilibrium | SteadyKind::Cycle)
+}
+
 /// Sweep the branch (module doc). Stops after a lift-off or loss of contact.
 pub fn bifurcation(spec: &BifurcationSpec) -> Result<Vec<BranchPoint>, String> {
     let mut out: Vec<BranchPoint> = Vec::new();
@@ -266,20 +270,23 @@ pub fn bifurcation(spec: &BifurcationSpec) -> Result<Vec<BranchPoint>, String> {
         let event = match steady.kind {
             SteadyKind::LiftOff => Some(Transition::LiftOff),
             SteadyKind::ContactLoss => Some(Transition::ContactLoss),
-            _ => out.last().and_then(|prev| {
-                let (a, b) = (prev.steady.period, steady.period);
-                let settled =
-                    |k: SteadyKind| matches!(k, SteadyKind::Equilibrium | SteadyKind::Cycle);
-                if !(settled(prev.steady.kind) && settled(steady.kind)) {
-                    None
-                } else if (a == 0) != (b == 0) {
-                    Some(Transition::Hopf)
-                } else if a > 0 && (b == 2 * a || a == 2 * b) {
-                    Some(Transition::PeriodDoubling)
-                } else {
-                    None
-                }
-            }),
+            // Compared with the last value that settled (unconverged values are skipped).
+            _ => out
+                .iter()
+                .rev()
+                .find(|b| settled(b.steady.kind))
+                .and_then(|prev| {
+                    let (a, b) = (prev.steady.period, steady.period);
+                    if !settled(steady.kind) {
+                        None
+                    } else if (a == 0) != (b == 0) {
+                        Some(Transition::Hopf)
+                    } else if a > 0 && (b == 2 * a || a == 2 * b) {
+                        Some(Transition::PeriodDoubling)
+                    } else {
+                        None
+                    }
+                }),
         };
         let ends = matches!(steady.kind, SteadyKind::LiftOff | SteadyKind::ContactLoss);
         let mut next = steady.z.clone();
@@ -300,19 +307,25 @@ pub fn bifurcation(spec: &BifurcationSpec) -> Result<Vec<BranchPoint>, String> {
     Ok(out)
 }
 
-/// The transitions of a branch, located between neighbouring values.
+/// The transitions of a branch, each between the last value that settled before it
+/// (unconverged values skipped) and the first value past it.
 pub fn transitions(branch: &[BranchPoint]) -> Vec<TransitionPoint> {
-    branch
-        .windows(2)
-        .filter_map(|w| {
-            w[1].event.map(|kind| TransitionPoint {
+    let mut out = Vec::new();
+    let mut last: Option<f64> = None;
+    for b in branch {
+        if let (Some(kind), Some(from)) = (b.event, last) {
+            out.push(TransitionPoint {
                 kind,
-                from: w[0].value,
-                to: w[1].value,
-                estimate: 0.5 * (w[0].value + w[1].value),
-            })
-        })
-        .collect()
+                from,
+                to: b.value,
+                estimate: 0.5 * (from + b.value),
+            });
+        }
+        if settled(b.steady.kind) {
+            last = Some(b.value);
+        }
+    }
+    out
 }
 
 /// The Hopf point of the primary forward whirl in `Omega` at fixed `mu_o`, from the

@@ -20,7 +20,9 @@
 //!    the current point, for the `p` whose section states nearly repeat; the fixed point is
 //!    accepted when it repeats to `tol` after `p` more returns and its Floquet multipliers
 //!    (eigenvalues of the difference Jacobian of `P^p`) lie inside the unit circle (so an
-//!    unstable cycle is never reported as the attractor).
+//!    unstable cycle is never reported as the attractor). Near a focus the section
+//!    degenerates and Newton can stall on the spiral: a shot smaller than `1e-2` around an
+//!    equilibrium that Newton finds linearly stable is rejected.
 //!
 //! Rules 2-3 make the cost a few dozen returns wherever the attractor is hyperbolic,
 //! whatever its contraction rate (the torsion mode decays like `exp(-zeta_t tau)`, 100 time
@@ -39,6 +41,10 @@ use serde::Serialize;
 
 /// Smallest oscillation amplitude (of the recorded quantity) a shot cycle must have.
 pub const MIN_CYCLE_AMPLITUDE: f64 = 1e-6;
+
+/// Shot cycles smaller than this (in the recorded quantity) around a stable equilibrium
+/// are rejected.
+pub const SMALL_CYCLE: f64 = 1e-2;
 
 /// Settings of the steady-state detection.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -395,6 +401,7 @@ impl<'f, F: Flow> Runner<'f, F> {
         };
         let mut w = chart.coords(z0);
         let mut jac = [0.0; 9];
+        let mut have_jac = false;
         for _ in 0..12 {
             let Some(Mapped {
                 z: zp,
@@ -408,7 +415,24 @@ impl<'f, F: Flow> Runner<'f, F> {
             let g = chart.diff(&chart.coords(&zp), &w);
             let gn = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let scale = 1.0 + w.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            if gn <= self.s.tol * scale {
+            let converged = gn <= self.s.tol * scale;
+            if !converged || !have_jac {
+                let base = chart.coords(&zp);
+                for j in 0..3 {
+                    let h = 1e-6 * w[j].abs().max(1.0);
+                    let mut wj = w;
+                    wj[j] += h;
+                    let Some(mj) = self.map_p(&chart.embed(&wj), p)? else {
+                        return Ok(None);
+                    };
+                    let d = chart.diff(&chart.coords(&mj.z), &base);
+                    for i in 0..3 {
+                        jac[i * 3 + j] = d[i] / h;
+                    }
+                }
+                have_jac = true;
+            }
+            if converged {
                 let mult = eigenvalues(&jac, 3);
                 let m = mult
                     .re
@@ -423,19 +447,6 @@ impl<'f, F: Flow> Runner<'f, F> {
                     amplitude: amp,
                     multiplier: m,
                 }));
-            }
-            let base = chart.coords(&zp);
-            for j in 0..3 {
-                let h = 1e-6 * w[j].abs().max(1.0);
-                let mut wj = w;
-                wj[j] += h;
-                let Some(mj) = self.map_p(&chart.embed(&wj), p)? else {
-                    return Ok(None);
-                };
-                let d = chart.diff(&chart.coords(&mj.z), &base);
-                for i in 0..3 {
-                    jac[i * 3 + j] = d[i] / h;
-                }
             }
             let mut a = jac;
             for i in 0..3 {
@@ -508,6 +519,10 @@ pub fn find_steady<F: Flow>(
     let mut dts: Vec<f64> = Vec::new();
     let mut amps: Vec<f64> = Vec::new();
     let mut next_shot = 8usize;
+    let mut eq_cache: Option<bool> = None;
+    let mut eq_stable = |run: &mut Runner<'_, F>, z: &[f64]| -> bool {
+        *eq_cache.get_or_insert_with(|| run.equilibrium(z).is_some_and(|(_, _, re, _)| re < 0.0))
+    };
     let mut next_eq = 1usize;
     let done = |run: &Runner<'_, F>,
                 kind,
@@ -661,8 +676,15 @@ pub fn find_steady<F: Flow>(
                 break;
             }
             let e = err(p);
-            let small_vs_amp = !oscillating || e <= 1e-4 * amp_max;
-            if e <= s.tol && small_vs_amp {
+            // A slowly growing or decaying spiral has section steps and amplitude changes
+            // proportional to its amplitude: demand both be negligible.
+            let steady_amp = !oscillating
+                || (e <= 1e-4 * amp_max
+                    && (amps[n - 1] - amps[n - 1 - p]).abs() <= 1e-5 * amps[n - 1]);
+            if e <= s.tol
+                && steady_amp
+                && !(oscillating && amps[n - 1] < SMALL_CYCLE && eq_stable(&mut run, &z))
+            {
                 let time: f64 = dts[n - p..].iter().sum();
                 return Ok(done(
                     &run,
@@ -701,8 +723,18 @@ pub fn find_steady<F: Flow>(
                     // distance `d` from it, so Newton stops within `tol / (1 - q)` of the
                     // equilibrium: a cycle must be well clear of that.
                     let degenerate = 100.0 * s.tol / (1.0 - shot.multiplier).max(1e-12);
-                    let amp_ok =
+                    let mut amp_ok =
                         !oscillating || shot.amplitude > MIN_CYCLE_AMPLITUDE.max(degenerate);
+                    // A small "cycle" around a linearly stable equilibrium is Newton
+                    // stalled on the equilibrium's spiral (the section degenerates there);
+                    // only a large cycle can coexist with a stable equilibrium.
+                    if amp_ok
+                        && oscillating
+                        && shot.amplitude < SMALL_CYCLE
+                        && eq_stable(&mut run, &shot.z)
+                    {
+                        amp_ok = false;
+                    }
                     if shot.multiplier < 1.0 && amp_ok {
                         // Verification: one more period repeats to tol.
                         if let Some(mv) = run.map_p(&shot.z, p)? {
