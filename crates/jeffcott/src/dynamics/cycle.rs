@@ -67,7 +67,9 @@ pub fn sample_cycle<F: Flow>(
     atol: f64,
 ) -> Result<(Vec<CycleSample>, Stats), SolverError> {
     let n = n.max(2);
-    let times: Vec<f64> = (0..n).map(|k| period * k as f64 / (n - 1) as f64).collect();
+    let times: Vec<f64> = (0..n)
+        .map(|k| (period * k as f64 / (n - 1) as f64).min(period))
+        .collect();
     let opts = Options {
         rtol,
         atol,
