@@ -88,7 +88,7 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
         Some(p) => read_config(p)?,
         None => ParamConfig::default(),
     };
-    let base = build_params(&a.params, Some(&cfg))?;
+    let base = jeffcott::dynamics::frame::regularised(build_params(&a.params, Some(&cfg))?);
     for v in [axis.start, axis.stop] {
         let mut p = base;
         set_param(&mut p, &param, v)?;

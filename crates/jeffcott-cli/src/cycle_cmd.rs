@@ -101,7 +101,7 @@ pub fn run(a: &CycleArgs) -> Result<(), String> {
         Some(p) => read_config(p)?,
         None => ParamConfig::default(),
     };
-    let p = build_params(&a.params, Some(&cfg))?;
+    let p = jeffcott::dynamics::frame::regularised(build_params(&a.params, Some(&cfg))?);
     let s = backward_settings(&a.steady, a.stick_tol, a.samples)?;
     let c = match &a.state {
         None => backward_cycle(&p, &s),

@@ -78,9 +78,8 @@ impl SteadyArgs {
             s.method = match m {
                 MethodArg::Dop853 => Method::Dop853,
                 MethodArg::Rodas => Method::Rodas,
+                MethodArg::Radau5 => Method::Radau5,
                 MethodArg::Auto => s.method,
-                #[allow(unreachable_patterns)]
-                _ => return Err("--method: only dop853 and rodas are supported here".into()),
             };
         }
         if let Some(v) = self.rtol {

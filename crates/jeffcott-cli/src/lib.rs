@@ -5,6 +5,7 @@ pub mod backward_map;
 pub mod bifurcation_cmd;
 pub mod cycle_cmd;
 pub mod dynamics_args;
+pub mod figures_cmd;
 pub mod friction_cmd;
 pub mod grid_args;
 pub mod map_cmd;

@@ -543,6 +543,18 @@ pub fn run(a: &MapArgs) -> Result<(), String> {
         ..RegionMap::default()
     };
     if a.kind == MapKind::BackwardWhirl {
+        // The dynamics frames integrate the regularised law (exact stick-slip not wired in).
+        base.params = jeffcott::dynamics::frame::regularised(base.params);
+        if let Some(o) = summary.as_object_mut() {
+            o.insert("parameters".into(), {
+                let mut pj = params_json(&base.params);
+                if let Some(m) = pj.as_object_mut() {
+                    m.remove("omega");
+                    m.remove("mu_o");
+                }
+                pj
+            });
+        }
         pb.finish_and_clear();
         let s = crate::cycle_cmd::backward_settings(&a.steady, a.stick_tol, None)?;
         return crate::backward_map::run(

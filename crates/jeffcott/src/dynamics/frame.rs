@@ -12,12 +12,31 @@
 //!   `z = [u, v, theta, u', v', theta']` with `x + i y = (u + i v) e^{i Omega tau}`
 //!   ([`crate::forward_whirl::rotating_rhs`]); `gamma - Omega tau = atan2(v, u)`.
 //!
-//! Friction is the parameters' law with the regularised sign (Eq. 20).
+//! Friction is the parameters' law with the regularised sign (Eq. 20); parameters asking
+//! for the exact set-valued sign ([`SignModel::Exact`]) are given the paper's regularisation
+//! `delta_f = 1e8` ([`regularised`]): the event-driven stick-slip integrator
+//! (`crate::stick_slip`) is not yet wired into these frames.
 
 use crate::forward_whirl::rotating_rhs;
 use crate::model::{ContactModel, FullModel, Regularised, RigidContactModel};
 use crate::ode::{forward_difference, OdeSystem};
 use crate::params::{ParamError, Params};
+use crate::SignModel;
+
+/// The paper's regularisation of the sign (Eq. 20 with `delta_f = 1e8`), used when the
+/// parameters ask for the exact sign.
+pub const DEFAULT_DELTA_F: f64 = 1e8;
+
+/// `p` with the regularised sign: unchanged if it is regularised already, else
+/// `delta_f = DEFAULT_DELTA_F`.
+pub fn regularised(mut p: Params) -> Params {
+    if p.friction.sign == SignModel::Exact {
+        p.friction.sign = SignModel::Regularised {
+            delta_f: DEFAULT_DELTA_F,
+        };
+    }
+    p
+}
 
 /// An autonomous form of a contact model with the quantities the dynamics analyses read.
 pub trait Flow: OdeSystem + Sync {
@@ -52,7 +71,7 @@ impl PsiFrame {
     /// The frame for validated parameters.
     pub fn new(p: Params) -> Result<Self, ParamError> {
         Ok(PsiFrame {
-            model: RigidContactModel::new(p)?,
+            model: RigidContactModel::new(regularised(p))?,
         })
     }
 
@@ -176,7 +195,7 @@ impl RotatingFrame {
     /// The frame for validated parameters.
     pub fn new(p: Params) -> Result<Self, ParamError> {
         Ok(RotatingFrame {
-            model: FullModel::new(p)?,
+            model: FullModel::new(regularised(p))?,
         })
     }
 

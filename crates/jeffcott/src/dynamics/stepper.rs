@@ -2,6 +2,7 @@
 //! be generic over the stepper.
 
 use crate::ode::dop853::Dop853;
+use crate::ode::radau::Radau5;
 use crate::ode::rosenbrock::Rodas;
 use crate::ode::{Method, OdeSystem, Options, SolverError, Stats, Stepper};
 
@@ -11,6 +12,8 @@ pub enum AnyStepper {
     Dop853(Box<Dop853>),
     /// Linearly implicit Rodas5P.
     Rodas(Box<Rodas>),
+    /// Implicit Radau IIA of order 5.
+    Radau5(Box<Radau5>),
 }
 
 impl AnyStepper {
@@ -19,6 +22,7 @@ impl AnyStepper {
         match method {
             Method::Dop853 => AnyStepper::Dop853(Box::new(Dop853::new())),
             Method::Rodas => AnyStepper::Rodas(Box::new(Rodas::new())),
+            Method::Radau5 => AnyStepper::Radau5(Box::new(Radau5::new())),
         }
     }
 
@@ -27,6 +31,7 @@ impl AnyStepper {
         match self {
             AnyStepper::Dop853(s) => s.next_step_size(),
             AnyStepper::Rodas(s) => s.next_step_size(),
+            AnyStepper::Radau5(s) => s.next_step_size(),
         }
     }
 }
@@ -36,6 +41,7 @@ macro_rules! delegate {
         match $self {
             AnyStepper::Dop853($s) => $e,
             AnyStepper::Rodas($s) => $e,
+            AnyStepper::Radau5($s) => $e,
         }
     };
 }
