@@ -90,9 +90,12 @@ pub fn csv(grid: &Grid, cells: &[BackwardCycle]) -> Result<Vec<u8>, String> {
     w.into_inner().map_err(|e| e.to_string())
 }
 
+/// Points `(Omega, mu_o)` of a boundary curve.
+pub type Curve = Vec<(f64, f64)>;
+
 /// Per `mu_o` row: the smallest `Omega` whose cell is in contact (not lift-off), and the
 /// smallest `Omega` from which every larger cell is pure stick.
-pub fn boundaries(grid: &Grid, cells: &[BackwardCycle]) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+pub fn boundaries(grid: &Grid, cells: &[BackwardCycle]) -> (Curve, Curve) {
     let (nx, ny) = (grid.omega.n, grid.mu_o.n);
     let mut contact = Vec::new();
     let mut stick = Vec::new();

@@ -711,8 +711,7 @@ pub fn find_steady<F: Flow>(
                 .map(|(p, e)| {
                     // The smallest divisor-compatible period with a comparable error.
                     (1..=p)
-                        .filter(|q| p % q == 0 && n > 2 * q && err(*q) <= 4.0 * e)
-                        .next()
+                        .find(|q| p % q == 0 && n > 2 * q && err(*q) <= 4.0 * e)
                         .unwrap_or(p)
                 });
             if let Some(p) = cand {

@@ -1,0 +1,122 @@
+//! `jeffcott bifurcation`, `jeffcott cycle` and `jeffcott map backward-whirl` end to end:
+//! the documented files and columns, and errors naming the option.
+
+use std::process::Command;
+
+fn run(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_jeffcott"))
+        .args(args)
+        .env("RAYON_NUM_THREADS", "2")
+        .output()
+        .expect("run jeffcott")
+}
+
+fn header(path: &std::path::Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn bifurcation_writes_rows_transitions_and_pictures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("b");
+    let o = run(&[
+        "bifurcation",
+        "--zeta-t",
+        "0.01",
+        "--mu-o",
+        "0.1",
+        "--param",
+        "omega",
+        "--range",
+        "2.0:2.3:7",
+        "--direction",
+        "both",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        header(&out.join("bifurcation.csv"))[..5],
+        ["omega", "section", "period", "event", "direction"]
+    );
+    let csv = std::fs::read_to_string(out.join("bifurcation.csv")).unwrap();
+    assert!(csv.contains(",hopf,"), "{csv}");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("bifurcation.json")).unwrap())
+            .unwrap();
+    let hopf = j["eigenvalue_hopf"].as_f64().unwrap();
+    assert!((hopf - 2.0653).abs() < 1e-3);
+    assert!(j["transitions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|t| t["kind"] == "hopf"));
+    for f in ["bifurcation.png", "bifurcation.svg"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let bad = run(&[
+        "bifurcation",
+        "--param",
+        "nope",
+        "--range",
+        "1:2:3",
+        "--out",
+        "x",
+    ]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--param"));
+}
+
+#[test]
+fn cycle_and_backward_map_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c");
+    let o = run(&[
+        "cycle",
+        "--omega",
+        "0.66",
+        "--mu-o",
+        "0.054",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        header(&out.join("cycle.csv")),
+        ["tau", "theta", "dtheta", "gamma_dot", "v_rel", "f_n", "psi"]
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("cycle.json")).unwrap()).unwrap();
+    assert_eq!(j["classification"], "stick-slip");
+    assert_eq!(j["parameters"]["friction_mode"], "regularised");
+    for f in ["phase.png", "phase.svg", "v_rel.png", "v_rel.svg"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let m = dir.path().join("m");
+    let o = run(&[
+        "map",
+        "backward-whirl",
+        "--omega",
+        "0.2:2:4",
+        "--mu-o",
+        "0.05:0.2:2",
+        "--out",
+        m.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        header(&m.join("map.csv")),
+        jeffcott_cli::backward_map::COLUMNS.to_vec()
+    );
+    let text = std::fs::read_to_string(m.join("map.csv")).unwrap();
+    assert_eq!(text.lines().count(), 1 + 8);
+    assert!(text.contains(",pure-stick,"));
+    let curves = std::fs::read_to_string(m.join("curves.csv")).unwrap();
+    assert!(curves.contains("bartha-rotor-mass") && curves.contains("contact-lower-boundary"));
+}

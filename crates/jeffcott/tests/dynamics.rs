@@ -1,0 +1,246 @@
+//! Dynamics oracles: the simulated Hopf point against the eigenvalue crossing (Fig. 7),
+//! period doubling seen as two distinct section points, pure stick with v_rel ~ 0 (Fig.
+//! 10), a converged cycle repeating after one more period, results unchanged with a longer
+//! transient or without Newton shooting, and the paper's Fig. 9 claims checked.
+
+use jeffcott::dynamics::backward::{backward_cycle, BackwardRegion, BackwardSettings};
+use jeffcott::dynamics::bifurcation::{
+    bifurcation, eigenvalue_hopf_omega, transitions, BifurcationSpec, Transition,
+};
+use jeffcott::dynamics::frame::PsiFrame;
+use jeffcott::dynamics::{find_steady, SteadyKind, SteadySettings};
+use jeffcott::maps::backward_whirl::{omega_stick, BarthaMass};
+use jeffcott::maps::MapBase;
+use jeffcott::simulate::ModelKind;
+use jeffcott::Params;
+
+fn fig7(zeta_t: f64, mu_o: f64) -> Params {
+    Params {
+        zeta_t,
+        ..Params::default()
+    }
+    .with_mu_o(mu_o)
+}
+
+fn sweep(p: Params, values: Vec<f64>) -> Vec<jeffcott::dynamics::bifurcation::BranchPoint> {
+    bifurcation(&BifurcationSpec {
+        model: ModelKind::Rigid,
+        base: p,
+        param: "omega".into(),
+        values,
+        initial: None,
+        steady: SteadySettings::default(),
+        perturbation: 1e-4,
+    })
+    .unwrap()
+}
+
+fn axis(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|k| a + (b - a) * k as f64 / (n - 1) as f64)
+        .collect()
+}
+
+/// Fig. 7(a): the Hopf point of the sweep (step 0.02) brackets the eigenvalue crossing.
+#[test]
+fn fig7a_hopf_agrees_with_eigenvalues() {
+    let p = fig7(0.0, 0.35);
+    let hopf = eigenvalue_hopf_omega(&MapBase::new(p), 0.35, 2.0, 3.0, 1e-10).unwrap();
+    assert!((hopf - 2.578).abs() < 1e-3, "{hopf}");
+    let br = sweep(p, axis(2.7, 2.4, 16));
+    let t = transitions(&br);
+    let h = t
+        .iter()
+        .find(|t| t.kind == Transition::Hopf)
+        .expect("a Hopf");
+    // Within the sweep's resolution: the eigenvalue crossing lies in the bracket.
+    assert!(h.to <= hopf && hopf <= h.from, "{h:?} vs {hopf}");
+    // Supercritical: the cycle grows from zero as Omega decreases.
+    let first = br
+        .iter()
+        .find(|b| b.steady.kind == SteadyKind::Cycle)
+        .unwrap();
+    assert_eq!(first.steady.period, 1);
+}
+
+/// Fig. 7(b): Hopf at the eigenvalue crossing, then period doubling (two distinct section
+/// points), then lift-off, as Omega increases.
+#[test]
+fn fig7b_hopf_period_doubling_lift_off() {
+    let p = fig7(0.01, 0.10);
+    let hopf = eigenvalue_hopf_omega(&MapBase::new(p), 0.1, 1.5, 2.5, 1e-10).unwrap();
+    let br = sweep(p, axis(2.0, 2.9, 46));
+    let t = transitions(&br);
+    let kinds: Vec<Transition> = t.iter().map(|t| t.kind).collect();
+    assert_eq!(
+        kinds,
+        vec![
+            Transition::Hopf,
+            Transition::PeriodDoubling,
+            Transition::LiftOff
+        ],
+        "{t:?}"
+    );
+    assert!(t[0].from <= hopf && hopf <= t[0].to, "{:?} vs {hopf}", t[0]);
+    let pd = br
+        .iter()
+        .find(|b| b.event == Some(Transition::PeriodDoubling))
+        .unwrap();
+    assert_eq!(pd.steady.period, 2);
+    let (a, b) = (pd.steady.points[0], pd.steady.points[1]);
+    assert!((a - b).abs() > 0.1, "distinct section points {a} {b}");
+    assert!(t[1].to < 2.3 && t[2].to > 2.6, "{t:?}");
+}
+
+/// A converged cycle repeats after one more period; a longer transient and direct
+/// iteration without Newton give the same cycle.
+#[test]
+fn cycle_repeats_and_is_independent_of_the_method() {
+    let p = fig7(0.01, 0.10).clone_omega(2.4);
+    // The attractor at Omega = 2.4 (a period-2 cycle, continued from 2.1), restarted off it.
+    let br = sweep(p, axis(2.1, 2.4, 16));
+    let last = br.last().unwrap();
+    assert_eq!((last.value, last.steady.period), (2.4, 2));
+    let flow = PsiFrame::new(p).unwrap();
+    let mut z0 = last.steady.z.clone();
+    z0[0] += 1e-3;
+    let s = SteadySettings {
+        gamma_o: last.gamma_o,
+        ..SteadySettings::default()
+    };
+    let a = find_steady(&flow, &z0, &s).unwrap();
+    assert_eq!(a.kind, SteadyKind::Cycle);
+    assert!(a.residual < 1e-6, "repeat residual {}", a.residual);
+    let b = find_steady(
+        &flow,
+        &z0,
+        &SteadySettings {
+            transient: 500.0,
+            ..s
+        },
+    )
+    .unwrap();
+    let c = find_steady(
+        &flow,
+        &z0,
+        &SteadySettings {
+            shooting: false,
+            ..s
+        },
+    )
+    .unwrap();
+    for o in [&b, &c] {
+        assert_eq!(o.kind, SteadyKind::Cycle);
+        assert_eq!(o.period, a.period);
+        let mut x = a.points.clone();
+        let mut y = o.points.clone();
+        x.sort_by(f64::total_cmp);
+        y.sort_by(f64::total_cmp);
+        for (u, v) in x.iter().zip(&y) {
+            assert!((u - v).abs() < 1e-5, "{u} {v}");
+        }
+        assert!((o.cycle_time - a.cycle_time).abs() < 1e-5 * a.cycle_time);
+    }
+}
+
+/// Fig. 10: stick-slip at (0.66, 0.054), pure stick at (7.98, 0.05) with v_rel ~ 0.
+#[test]
+fn fig10_cycles() {
+    let s = BackwardSettings::default();
+    let ss = backward_cycle(&fig7(0.01, 0.054).clone_omega(0.66), &s);
+    assert_eq!(ss.region, BackwardRegion::StickSlip);
+    let st = ss.stats.unwrap();
+    assert!(st.stick_fraction > 0.2 && st.stick_fraction < 0.9, "{st:?}");
+    assert!(st.v_rel_max > 0.1);
+    let ps = backward_cycle(&fig7(0.01, 0.05).clone_omega(7.98), &s);
+    assert_eq!(ps.region, BackwardRegion::PureStick);
+    let st = ps.stats.unwrap();
+    // Regularised stick: v_rel ~ mu / (delta_f v_scale) ~ 1e-6, far below the 1e-4 tolerance.
+    assert!(st.v_rel_max < 1e-5, "{st:?}");
+    // Rolling: gamma' = -(R/delta)(Omega + theta'), whirl ratio -10.
+    assert!((st.whirl_ratio + 10.0).abs() < 1e-4);
+    // The cycle closes after one turn of psi: 1/(1 + R/delta) drive periods.
+    assert!(
+        (st.period_drive - 1.0 / 11.0).abs() < 1e-3,
+        "{}",
+        st.period_drive
+    );
+    // Same answer by direct iteration alone.
+    let direct = backward_cycle(
+        &fig7(0.01, 0.05).clone_omega(7.98),
+        &BackwardSettings {
+            steady: SteadySettings {
+                shooting: false,
+                t_max: 1e4,
+                ..s.steady
+            },
+            ..s
+        },
+    );
+    assert_eq!(direct.region, BackwardRegion::PureStick);
+    let d = direct.stats.unwrap();
+    assert!((d.theta_mean - st.theta_mean).abs() < 1e-6);
+}
+
+trait WithOmega {
+    fn clone_omega(&self, omega: f64) -> Params;
+}
+impl WithOmega for Params {
+    fn clone_omega(&self, omega: f64) -> Params {
+        Params { omega, ..*self }
+    }
+}
+
+/// Fig. 9's claims along a few rows: above mu_o ~ 0.1 no stick-slip (lift-off goes
+/// straight to pure stick), below it a stick-slip band; Eq. (28) lies below the true lower
+/// boundary of contact.
+#[test]
+fn fig9_claims() {
+    let s = BackwardSettings::default();
+    let omegas = axis(0.1, 2.0, 39);
+    let row = |mu: f64| -> Vec<BackwardRegion> {
+        omegas
+            .iter()
+            .map(|&w| backward_cycle(&fig7(0.01, mu).clone_omega(w), &s).region)
+            .collect()
+    };
+    let count = |r: &[BackwardRegion]| {
+        r.iter()
+            .filter(|x| **x == BackwardRegion::StickSlip)
+            .count()
+    };
+    for mu in [0.15, 0.25] {
+        let r = row(mu);
+        // The paper: no stick-slip above mu_o ~ 0.1. Found: at most a sliver one cell
+        // (0.05 in Omega) wide at the lift-off boundary.
+        assert!(count(&r) <= 1, "mu_o {mu}: {r:?}");
+        let first = r
+            .iter()
+            .position(|x| *x != BackwardRegion::LiftOff)
+            .unwrap();
+        assert!(
+            r[first + 1..]
+                .iter()
+                .all(|x| *x == BackwardRegion::PureStick),
+            "{r:?}"
+        );
+        // Eq. (28) underestimates the lower boundary.
+        let bound = omega_stick(0.1, 10.0, 0.9, BarthaMass::Rotor, mu);
+        assert!(
+            omegas[first] > bound,
+            "mu_o {mu}: {} vs {bound}",
+            omegas[first]
+        );
+    }
+    let r = row(0.05);
+    assert!(
+        count(&r) >= 10,
+        "a wide stick-slip band at mu_o = 0.05: {r:?}"
+    );
+    let first = r
+        .iter()
+        .position(|x| *x != BackwardRegion::LiftOff)
+        .unwrap();
+    let bound = omega_stick(0.1, 10.0, 0.9, BarthaMass::Rotor, 0.05);
+    assert!(omegas[first] > bound, "{} vs {bound}", omegas[first]);
+}
