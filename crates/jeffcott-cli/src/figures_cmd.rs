@@ -23,6 +23,9 @@ pub struct FiguresArgs {
     /// Do not write REPRODUCTION.md
     #[arg(long = "no-report")]
     pub no_report: bool,
+    /// Overwrite an existing output directory
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// One subcommand run of a figure: its folder under the figure's folder and its arguments.
@@ -89,7 +92,9 @@ fn recipes(quick: bool) -> Vec<Recipe> {
                 run("free-whirl", &format!("simulate --omega 2 --mu-o 0.6 --state=-0.6553,-0.0873,0,0.1746,-1.3106,0 {t4}")),
                 run(
                     "forward-whirl-departure",
-                    &format!("simulate --omega 2 --mu-o 0.6 --state=-0.2354,-0.9722,-0.0351,1.9444,-0.4708,0 {t4f}"),
+                    &format!(
+                        "simulate --omega 2 --mu-o 0.6 --delta-f 1e8 --state=-0.2354,-0.9722,-0.0351,1.9444,-0.4708,0 {t4f}"
+                    ),
                 ),
             ],
         },
@@ -159,11 +164,6 @@ pub fn run_figures(
     a: &FiguresArgs,
     dispatch: &dyn Fn(&[String]) -> Result<(), String>,
 ) -> Result<(), String> {
-    ensure_dir(&a.out)?;
-    let selected: Vec<Recipe> = recipes(a.quick)
-        .into_iter()
-        .filter(|r| a.only.as_ref().is_none_or(|o| o.contains(&r.fig)))
-        .collect();
     if let Some(o) = &a.only {
         let known: Vec<u32> = recipes(a.quick).iter().map(|r| r.fig).collect();
         if let Some(bad) = o.iter().find(|f| !known.contains(f)) {
@@ -177,6 +177,12 @@ pub fn run_figures(
             ));
         }
     }
+    crate::sweep::check_out_dir(&a.out, a.force)?;
+    ensure_dir(&a.out)?;
+    let selected: Vec<Recipe> = recipes(a.quick)
+        .into_iter()
+        .filter(|r| a.only.as_ref().is_none_or(|o| o.contains(&r.fig)))
+        .collect();
     let mut timings = serde_json::Map::new();
     let total = Instant::now();
     for r in &selected {
@@ -184,6 +190,11 @@ pub fn run_figures(
         for run in &r.runs {
             let dir = a.out.join(format!("fig{}", r.fig)).join(run.dir);
             let mut args = run.args.clone();
+            // `figures` was allowed to write into DIR: so are its runs (`friction` always
+            // overwrites).
+            if a.force && args[0] != "friction" {
+                args.push("--force".into());
+            }
             args.push("--out".into());
             args.push(dir.display().to_string());
             eprintln!(

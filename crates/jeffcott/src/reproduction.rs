@@ -284,16 +284,16 @@ fn lattice_counts(b: &MapBase, lc: bool) -> (usize, usize, usize) {
         for j in 0..8 {
             let w = 0.9 + 3.0 * i as f64 / 7.0;
             let mu = 0.05 + 0.9 * j as f64 / 7.0;
-            match torsion_cell(b, w, mu, &opt).region {
-                TorsionRegion::HopfLiftOff => {
+            match torsion_cell(b, w, mu, &opt).map(|c| c.region) {
+                Ok(TorsionRegion::HopfLiftOff) => {
                     hopf += 1;
                     yellow += 1
                 }
-                TorsionRegion::HopfCycle => {
+                Ok(TorsionRegion::HopfCycle) => {
                     hopf += 1;
                     green += 1
                 }
-                TorsionRegion::Hopf => hopf += 1,
+                Ok(TorsionRegion::Hopf) => hopf += 1,
                 _ => {}
             }
         }

@@ -339,6 +339,7 @@ pub fn eigenvalue_hopf_omega(base: &MapBase, mu_o: f64, lo: f64, hi: f64, tol: f
     };
     let f = |w: f64| {
         torsion_cell(base, w, mu_o, &opt)
+            .ok()?
             .primary_root()
             .filter(|r| r.whirl.f_n > 0.0)
             .map(|r| r.eig.max_re())
