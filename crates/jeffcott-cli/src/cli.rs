@@ -1,7 +1,9 @@
 //! The command line's top level: the subcommands and their dispatch (a library module, so
 //! that tests can parse argument lists in-process).
 
-use crate::{figures_cmd, friction_cmd, map_cmd, merge_cmd, simulate_cmd};
+use crate::{
+    bifurcation_cmd, cycle_cmd, figures_cmd, friction_cmd, map_cmd, merge_cmd, simulate_cmd,
+};
 use clap::{Parser, Subcommand};
 
 /// `jeffcott`.
@@ -30,6 +32,10 @@ pub enum Command {
     Friction(friction_cmd::FrictionArgs),
     /// Every figure of the paper, with its data, and docs/REPRODUCTION.md's report
     Figures(figures_cmd::FiguresArgs),
+    /// One-parameter bifurcation diagram by direct integration, Poincare sections (Fig. 7)
+    Bifurcation(bifurcation_cmd::BifurcationArgs),
+    /// The steady limit cycle of the rigid model at one point (Fig. 10)
+    Cycle(cycle_cmd::CycleArgs),
 }
 
 /// Run a parsed command.
@@ -40,6 +46,8 @@ pub fn run(cli: &Cli) -> Result<(), String> {
         Command::Merge(a) => merge_cmd::run(a),
         Command::Friction(a) => friction_cmd::run(a),
         Command::Figures(a) => figures_cmd::run_figures(a, &dispatch),
+        Command::Bifurcation(a) => bifurcation_cmd::run(a),
+        Command::Cycle(a) => cycle_cmd::run(a),
     }
 }
 
@@ -58,6 +66,10 @@ pub fn check(args: &[String]) -> Result<(), String> {
     match &cli.command {
         Command::Simulate(a) => simulate_cmd::spec_from_args(a).map(|_| ()),
         Command::Map(a) => map_cmd::prepare(a).map(|_| ()),
-        Command::Merge(_) | Command::Friction(_) | Command::Figures(_) => Ok(()),
+        Command::Merge(_)
+        | Command::Friction(_)
+        | Command::Figures(_)
+        | Command::Bifurcation(_)
+        | Command::Cycle(_) => Ok(()),
     }
 }

@@ -1,7 +1,11 @@
 //! The command line's modules, a library so that tests can reach them: figure output,
 //! option parsing, file writers, the sweep engine and one module per subcommand.
 
+pub mod backward_map;
+pub mod bifurcation_cmd;
 pub mod cli;
+pub mod cycle_cmd;
+pub mod dynamics_args;
 pub mod figures_cmd;
 pub mod friction_cmd;
 pub mod grid_args;

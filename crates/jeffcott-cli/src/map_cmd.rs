@@ -31,6 +31,9 @@ pub enum MapKind {
     ForwardWhirlTorsion,
     /// Bartha's pure-stick backward-whirl bound, Eq. (28) (Fig. 5).
     BackwardWhirlBound,
+    /// Backward whirl with torsion by integration to the steady cycle (Fig. 9; not yet on
+    /// the sweep engine: no --shard / --resume).
+    BackwardWhirl,
 }
 
 impl MapKind {
@@ -40,6 +43,7 @@ impl MapKind {
             MapKind::ForwardWhirl => "forward-whirl",
             MapKind::ForwardWhirlTorsion => "forward-whirl-torsion",
             MapKind::BackwardWhirlBound => "backward-whirl-bound",
+            MapKind::BackwardWhirl => "backward-whirl",
         }
     }
 }
@@ -104,6 +108,11 @@ pub struct MapArgs {
     /// Overwrite an existing output directory
     #[arg(long)]
     pub force: bool,
+    /// backward-whirl: |v_rel| below which contact counts as stick [default 1e-4]
+    #[arg(long = "stick-tol")]
+    pub stick_tol: Option<f64>,
+    #[command(flatten)]
+    pub steady: crate::dynamics_args::SteadyArgs,
     #[command(flatten)]
     pub grid: GridParamArgs,
 }
@@ -113,6 +122,7 @@ fn default_grid(kind: MapKind) -> (&'static str, &'static str) {
         MapKind::ForwardWhirl => ("0.5:4:351", "0:1:201"),
         MapKind::ForwardWhirlTorsion => ("0.5:4:141", "0:1:101"),
         MapKind::BackwardWhirlBound => ("0:1:201", "0.005:1:200"),
+        MapKind::BackwardWhirl => ("0.1:10:100", "0.01:0.3:30"),
     }
 }
 
@@ -259,6 +269,9 @@ pub fn map_sweep<'a>(
 pub fn run(a: &MapArgs) -> Result<(), String> {
     let t0 = Instant::now();
     let (spec, shard) = prepare(a)?;
+    if spec.kind == MapKind::BackwardWhirl {
+        return run_backward_whirl(a, &spec, shard.is_some());
+    }
     let sw = map_sweep(&spec, shard, &a.out, OutMode::from_flags(a.force, a.resume))?;
     let outcome = sweep::run(
         &sw,
@@ -302,4 +315,40 @@ pub fn run(a: &MapArgs) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// `map backward-whirl`: its own parallel sweep (`crate::backward_map`), not yet on the sweep
+/// engine.
+fn run_backward_whirl(a: &MapArgs, spec: &MapSpec, sharded: bool) -> Result<(), String> {
+    if sharded || a.resume {
+        return Err("map backward-whirl does not support --shard or --resume yet".into());
+    }
+    crate::output::ensure_dir(&a.out)?;
+    let mut base = spec.base;
+    // The dynamics frames integrate the regularised law (exact stick-slip not wired in).
+    base.params = jeffcott::dynamics::frame::regularised(base.params);
+    let mut pj = crate::params_args::params_json(&base.params);
+    if let Some(m) = pj.as_object_mut() {
+        m.remove("omega");
+        m.remove("mu_o");
+        m.remove("mu_m");
+    }
+    let summary = json!({
+        "kind": "backward-whirl",
+        "parameters": pj,
+        "friction_family": base.family,
+        "grid": {"omega": spec.grid.omega, "mu_o": spec.grid.mu_o, "cells": spec.grid.len(),
+                 "order": "row-major, omega fastest"},
+        "threads": rayon::current_num_threads(),
+    });
+    let s = crate::cycle_cmd::backward_settings(&a.steady, a.stick_tol, None)?;
+    crate::backward_map::run(
+        &spec.grid,
+        &base,
+        &s,
+        a.mass_ratio,
+        &a.out,
+        a.no_plots,
+        summary,
+    )
 }

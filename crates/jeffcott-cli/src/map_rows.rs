@@ -77,6 +77,7 @@ pub fn columns(kind: MapKind) -> &'static [&'static str] {
         MapKind::ForwardWhirl => SYNC_COLUMNS,
         MapKind::ForwardWhirlTorsion => TORSION_COLUMNS,
         MapKind::BackwardWhirlBound => BACKWARD_COLUMNS,
+        MapKind::BackwardWhirl => crate::backward_map::COLUMNS,
     }
 }
 
@@ -107,6 +108,8 @@ pub fn cell_row(spec: &MapSpec, k: usize) -> Result<Vec<String>, String> {
         MapKind::ForwardWhirl => sync_row(spec, w, m),
         MapKind::ForwardWhirlTorsion => torsion_row(spec, w, m),
         MapKind::BackwardWhirlBound => Ok(backward_row(spec, w, m)),
+        // Runs on its own sweep (map_cmd::run_backward_whirl), not through the engine.
+        MapKind::BackwardWhirl => Err("map backward-whirl is not on the sweep engine yet".into()),
     }
 }
 
