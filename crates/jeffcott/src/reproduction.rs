@@ -204,13 +204,13 @@ pub fn fig4() -> Vec<Claim> {
     pe.friction.sign = crate::SignModel::Exact;
     let mut free = SimulationSpec::new(
         ModelKind::Full,
-        p,
+        pe,
         vec![-0.6553, -0.0873, 0.0, 0.1746, -1.3106, 0.0],
     );
     free.t_end = 100.0;
     free.transient = 50.0;
     let mut backward =
-        SimulationSpec::new(ModelKind::Full, p, vec![1.001, 0.0, 0.0, 0.0, -20.0, 0.0]);
+        SimulationSpec::new(ModelKind::Full, pe, vec![1.001, 0.0, 0.0, 0.0, -20.0, 0.0]);
     backward.t_end = 20.0;
     backward.transient = 10.0;
     let name = |s: &SimulationSpec| simulate(s).map(|r| r.motion).ok();
