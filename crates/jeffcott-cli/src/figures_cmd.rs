@@ -64,6 +64,12 @@ fn recipes(quick: bool) -> Vec<Recipe> {
     } else {
         "--omega 0.5:4:400 --mu-o 0:1:400"
     };
+    let n7 = if quick { 36 } else { 200 };
+    let g9 = if quick {
+        "--omega 0.1:2:10 --mu-o 0.01:0.3:6"
+    } else {
+        "--omega 0.1:10:200 --mu-o 0.005:0.3:100"
+    };
     let t4 = if quick {
         "--t-end 20 --transient 0"
     } else {
@@ -107,10 +113,31 @@ fn recipes(quick: bool) -> Vec<Recipe> {
             ],
         },
         Recipe {
+            fig: 7,
+            runs: vec![
+                run(
+                    "a-zeta-t-0-mu-0.35",
+                    &format!("bifurcation --zeta-t 0 --mu-o 0.35 --param omega --range 1:3:{n7} --direction down"),
+                ),
+                run(
+                    "b-zeta-t-0.01-mu-0.10",
+                    &format!("bifurcation --zeta-t 0.01 --mu-o 0.1 --param omega --range 1.5:3:{n7} --direction up"),
+                ),
+            ],
+        },
+        Recipe {
             fig: 8,
             runs: vec![
                 run("zeta-t-0.01", &format!("map forward-whirl-torsion --friction cubic --v-m 1 --zeta-t 0.01 {g6}")),
                 run("zeta-t-0.1", &format!("map forward-whirl-torsion --friction cubic --v-m 1 --zeta-t 0.1 {g6}")),
+            ],
+        },
+        Recipe { fig: 9, runs: vec![run("backward-whirl", &format!("map backward-whirl {g9}"))] },
+        Recipe {
+            fig: 10,
+            runs: vec![
+                run("stick-slip", "cycle --omega 0.66 --mu-o 0.054"),
+                run("pure-stick", "cycle --omega 7.98 --mu-o 0.05"),
             ],
         },
     ]

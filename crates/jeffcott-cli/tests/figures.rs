@@ -53,6 +53,13 @@ fn quick_figures_write_every_file() {
         "fig6/b-zeta-t-0.01/map",
         "fig8/zeta-t-0.01/map",
         "fig8/zeta-t-0.1/map",
+        "fig7/a-zeta-t-0-mu-0.35/bifurcation",
+        "fig7/b-zeta-t-0.01-mu-0.10/bifurcation",
+        "fig9/backward-whirl/map",
+        "fig10/stick-slip/phase",
+        "fig10/stick-slip/v_rel",
+        "fig10/pure-stick/phase",
+        "fig10/pure-stick/v_rel",
     ];
     for stem in expect {
         for ext in ["png", "svg"] {
@@ -65,7 +72,7 @@ fn quick_figures_write_every_file() {
             );
         }
         let dir = out.join(stem).parent().unwrap().to_path_buf();
-        let data = ["map.csv", "friction.csv", "trajectory.csv"]
+        let data = ["map.csv", "friction.csv", "trajectory.csv", "bifurcation.csv", "cycle.csv"]
             .iter()
             .map(|f| dir.join(f))
             .find(|p| p.exists());

@@ -6,6 +6,11 @@
 //! points, so the report is the same whether the figures were drawn at full or quick
 //! resolution, and a test can check the committed copy is current.
 
+use crate::dynamics::backward::{backward_cycle, BackwardRegion, BackwardSettings};
+use crate::dynamics::bifurcation::{
+    bifurcation, eigenvalue_hopf_omega, transitions, BifurcationSpec, Transition, TransitionPoint,
+};
+use crate::dynamics::SteadySettings;
 use crate::forward_whirl::{
     compliant_stability, compliant_whirl, existence_argument, forward_whirl_states, rigid_stability,
 };
@@ -351,12 +356,194 @@ pub fn fig6_8() -> Vec<Claim> {
     ]
 }
 
+fn axis(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|k| a + (b - a) * k as f64 / (n - 1) as f64)
+        .collect()
+}
+
+fn sweep_transitions(zeta_t: f64, mu_o: f64, values: Vec<f64>) -> Vec<TransitionPoint> {
+    let base = Params {
+        zeta_t,
+        ..Params::default()
+    }
+    .with_mu_o(mu_o);
+    let spec = BifurcationSpec {
+        model: ModelKind::Rigid,
+        base,
+        param: "omega".into(),
+        values,
+        initial: None,
+        steady: SteadySettings::default(),
+        perturbation: 1e-4,
+    };
+    bifurcation(&spec)
+        .map(|b| transitions(&b))
+        .unwrap_or_default()
+}
+
+fn describe(t: &[TransitionPoint]) -> String {
+    t.iter()
+        .map(|t| {
+            format!(
+                "{} between Omega = {:.2} and {:.2}",
+                t.kind.name(),
+                t.from,
+                t.to
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Fig. 7: one-parameter diagrams in Omega (rigid model with torsion, Coulomb), swept at a
+/// fixed step of 0.02 whatever the figure's resolution, against the eigenvalue crossing.
+pub fn fig7() -> Vec<Claim> {
+    let mut out = Vec::new();
+    let base_a = MapBase::new(
+        Params {
+            zeta_t: 0.0,
+            ..Params::default()
+        }
+        .with_mu_o(0.35),
+    );
+    let hopf_a = eigenvalue_hopf_omega(&base_a, 0.35, 2.0, 3.0, 1e-10);
+    let ta = sweep_transitions(0.0, 0.35, axis(2.7, 1.3, 71));
+    let kinds: Vec<Transition> = ta.iter().map(|t| t.kind).collect();
+    let bracket = |t: &[TransitionPoint], h: Option<f64>| {
+        t.iter()
+            .find(|t| t.kind == Transition::Hopf)
+            .zip(h)
+            .is_some_and(|(t, h)| t.from.min(t.to) <= h && h <= t.from.max(t.to))
+    };
+    out.push(claim(
+        7,
+        "(a) zeta_t = 0, mu_o = 0.35: a supercritical Hopf bifurcation as Omega decreases, the cycle grows, then lifts off",
+        format!(
+            "sweeping down: {}; eigenvalue crossing at Omega = {}",
+            describe(&ta),
+            hopf_a.map(|h| format!("{h:.6}")).unwrap_or("-".into())
+        ),
+        kinds.first() == Some(&Transition::Hopf)
+            && kinds.contains(&Transition::LiftOff)
+            && bracket(&ta, hopf_a),
+        Some("the sweep does not show Hopf then lift-off at the eigenvalue crossing"),
+    ));
+    let base_b = MapBase::new(
+        Params {
+            zeta_t: 0.01,
+            ..Params::default()
+        }
+        .with_mu_o(0.1),
+    );
+    let hopf_b = eigenvalue_hopf_omega(&base_b, 0.1, 1.5, 3.0, 1e-10);
+    let tb = sweep_transitions(0.01, 0.1, axis(1.9, 3.1, 61));
+    let kinds: Vec<Transition> = tb.iter().map(|t| t.kind).collect();
+    let order = |k: Transition| kinds.iter().position(|x| *x == k);
+    let (h, pd, lo) = (
+        order(Transition::Hopf),
+        order(Transition::PeriodDoubling),
+        order(Transition::LiftOff),
+    );
+    out.push(claim(
+        7,
+        "(b) zeta_t = 0.01, mu_o = 0.10: a supercritical Hopf bifurcation, then period doubling as Omega increases, then lift-off",
+        format!(
+            "sweeping up: {}; eigenvalue crossing at Omega = {}",
+            describe(&tb),
+            hopf_b.map(|h| format!("{h:.6}")).unwrap_or("-".into())
+        ),
+        matches!((h, pd, lo), (Some(a), Some(b), Some(c)) if a < b && b < c) && bracket(&tb, hopf_b),
+        Some("the sweep does not show Hopf, period doubling and lift-off in that order"),
+    ));
+    out
+}
+
+fn backward_region(omega: f64, mu_o: f64) -> BackwardRegion {
+    let mut p = Params::default().with_mu_o(mu_o);
+    p.omega = omega;
+    backward_cycle(&p, &BackwardSettings::default()).region
+}
+
+/// Fig. 9: backward whirl with torsion, on fixed Omega scans (step 0.05).
+pub fn fig9() -> Vec<Claim> {
+    let p = Params::default();
+    let mut rows = Vec::new();
+    let mut underestimates = true;
+    let mut stick_slip_above = Vec::new();
+    for mu in [0.05, 0.15, 0.25] {
+        let regions: Vec<(f64, BackwardRegion)> = axis(0.1, 1.5, 29)
+            .into_iter()
+            .map(|w| (w, backward_region(w, mu)))
+            .collect();
+        let first = regions
+            .iter()
+            .find(|(_, r)| *r != BackwardRegion::LiftOff)
+            .map(|(w, _)| *w);
+        let bound = omega_stick(p.zeta_b, p.r_over_delta, 0.9, BarthaMass::Rotor, mu);
+        if first.is_none_or(|w| w <= bound) {
+            underestimates = false;
+        }
+        let n_ss = regions
+            .iter()
+            .filter(|(_, r)| *r == BackwardRegion::StickSlip)
+            .count();
+        if mu > 0.1 && n_ss > 0 {
+            stick_slip_above.push(mu);
+        }
+        rows.push(format!(
+            "mu_o = {mu}: contact from Omega = {} (Eq. 28: {bound:.3}), {n_ss} stick-slip points",
+            first.map(|w| format!("{w:.2}")).unwrap_or("-".into())
+        ));
+    }
+    vec![
+        claim(
+            9,
+            "Eq. (28) underestimates the true lower boundary (minimum drive speed) of backward whirl",
+            rows.join("; "),
+            underestimates,
+            Some("the simulated boundary is not above Eq. (28)"),
+        ),
+        claim(
+            9,
+            "The stick-slip region vanishes for mu_o > 0.1: above it lift-off occurs directly from pure stick",
+            format!(
+                "stick-slip found above mu_o = 0.1 at mu_o = {}",
+                if stick_slip_above.is_empty() {
+                    "none".to_string()
+                } else {
+                    stick_slip_above.iter().map(|m| m.to_string()).collect::<Vec<_>>().join(", ")
+                }
+            ),
+            stick_slip_above.is_empty(),
+            Some("a narrow band of stick-slip persists at the lift-off boundary above mu_o = 0.1 (one scan step wide): it narrows but does not vanish"),
+        ),
+    ]
+}
+
+/// Fig. 10: the two limit cycles.
+pub fn fig10() -> Vec<Claim> {
+    let (a, b) = (backward_region(0.66, 0.054), backward_region(7.98, 0.05));
+    vec![claim(
+        10,
+        "Stick-slip limit cycle at Omega ~ 0.66, mu ~ 0.054; pure stick at Omega ~ 7.98, mu ~ 0.05",
+        format!("(0.66, 0.054): {}; (7.98, 0.05): {}", a.name(), b.name()),
+        a == BackwardRegion::StickSlip && b == BackwardRegion::PureStick,
+        Some("the cycles classify otherwise"),
+    )]
+}
+
 /// Every claim, in figure order.
 pub fn claims() -> Vec<Claim> {
     let mut v = fig2();
     v.extend(fig3());
     v.extend(fig4());
     v.extend(fig5());
-    v.extend(fig6_8());
+    let f68 = fig6_8();
+    v.extend(f68.iter().filter(|c| c.figure == 6).cloned());
+    v.extend(fig7());
+    v.extend(f68.into_iter().filter(|c| c.figure == 8));
+    v.extend(fig9());
+    v.extend(fig10());
     v
 }
