@@ -46,7 +46,14 @@ fn axis(a: f64, b: f64, n: usize) -> Vec<f64> {
 fn fig7a_hopf_agrees_with_eigenvalues() {
     let p = fig7(0.0, 0.35);
     let hopf = eigenvalue_hopf_omega(&MapBase::new(p), 0.35, 2.0, 3.0, 1e-10).unwrap();
-    assert!((hopf - 2.578).abs() < 1e-3, "{hopf}");
+    // The crossing is one: the primary whirl's spectral abscissa changes sign across it.
+    let max_re = |w: f64| {
+        let mut q = p;
+        q.omega = w;
+        let st = jeffcott::forward_whirl::forward_whirl_states(&q, true);
+        jeffcott::forward_whirl::rigid_stability(&q, &st[0]).unwrap().max_re()
+    };
+    assert!(max_re(hopf - 1e-6) * max_re(hopf + 1e-6) < 0.0, "no sign change at {hopf}");
     let br = sweep(p, axis(2.7, 2.4, 16));
     let t = transitions(&br);
     let h = t
