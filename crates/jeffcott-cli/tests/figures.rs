@@ -72,10 +72,16 @@ fn quick_figures_write_every_file() {
             );
         }
         let dir = out.join(stem).parent().unwrap().to_path_buf();
-        let data = ["map.csv", "friction.csv", "trajectory.csv", "bifurcation.csv", "cycle.csv"]
-            .iter()
-            .map(|f| dir.join(f))
-            .find(|p| p.exists());
+        let data = [
+            "map.csv",
+            "friction.csv",
+            "trajectory.csv",
+            "bifurcation.csv",
+            "cycle.csv",
+        ]
+        .iter()
+        .map(|f| dir.join(f))
+        .find(|p| p.exists());
         let data = data.unwrap_or_else(|| panic!("no CSV beside {stem}"));
         assert!(
             std::fs::read_to_string(&data).unwrap().lines().count() > 10,

@@ -51,9 +51,14 @@ fn fig7a_hopf_agrees_with_eigenvalues() {
         let mut q = p;
         q.omega = w;
         let st = jeffcott::forward_whirl::forward_whirl_states(&q, true);
-        jeffcott::forward_whirl::rigid_stability(&q, &st[0]).unwrap().max_re()
+        jeffcott::forward_whirl::rigid_stability(&q, &st[0])
+            .unwrap()
+            .max_re()
     };
-    assert!(max_re(hopf - 1e-6) * max_re(hopf + 1e-6) < 0.0, "no sign change at {hopf}");
+    assert!(
+        max_re(hopf - 1e-6) * max_re(hopf + 1e-6) < 0.0,
+        "no sign change at {hopf}"
+    );
     let br = sweep(p, axis(2.7, 2.4, 16));
     let t = transitions(&br);
     let h = t

@@ -11,6 +11,7 @@
 
 pub mod dop853;
 mod driver;
+mod lu;
 pub mod radau;
 pub mod rosenbrock;
 

@@ -121,6 +121,7 @@
 //! values and the frozen Jacobian leave the friction law's linear region), so the cost is
 //! of the same order as Rodas5P's; both are ~60 times slower than the BDF on this workload.
 
+use super::lu;
 use super::{OdeSystem, Options, SolverError, Stats, Stepper};
 
 /// Constants of radau5.f (`RADCOR`), with all of its digits.
@@ -189,66 +190,6 @@ mod coef {
             -0.59603920482822492497,
         ],
     ];
-}
-
-/// Dense LU decomposition with partial pivoting (the same as in `rosenbrock.rs`).
-mod lu {
-    /// Factor the row-major `n x n` matrix `a` in place as `P a = L U`; `false` if a pivot
-    /// is zero or not finite.
-    pub(super) fn factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> bool {
-        for k in 0..n {
-            let mut p = k;
-            let mut max = a[k * n + k].abs();
-            for i in k + 1..n {
-                let v = a[i * n + k].abs();
-                if v > max {
-                    max = v;
-                    p = i;
-                }
-            }
-            piv[k] = p;
-            if max == 0.0 || !max.is_finite() {
-                return false;
-            }
-            if p != k {
-                for j in 0..n {
-                    a.swap(k * n + j, p * n + j);
-                }
-            }
-            let inv = 1.0 / a[k * n + k];
-            for i in k + 1..n {
-                let l = a[i * n + k] * inv;
-                a[i * n + k] = l;
-                if l != 0.0 {
-                    for j in k + 1..n {
-                        a[i * n + j] -= l * a[k * n + j];
-                    }
-                }
-            }
-        }
-        true
-    }
-
-    /// Solve `a x = b` in place with the factors from [`factor`].
-    pub(super) fn solve(a: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
-        for (k, &p) in piv.iter().enumerate().take(n) {
-            b.swap(k, p);
-        }
-        for i in 1..n {
-            let mut s = b[i];
-            for j in 0..i {
-                s -= a[i * n + j] * b[j];
-            }
-            b[i] = s;
-        }
-        for i in (0..n).rev() {
-            let mut s = b[i];
-            for j in i + 1..n {
-                s -= a[i * n + j] * b[j];
-            }
-            b[i] = s / a[i * n + i];
-        }
-    }
 }
 
 /// Safety factor of the step-size controller.
