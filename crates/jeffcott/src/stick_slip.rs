@@ -944,8 +944,9 @@ fn push_interval(modes: &mut Vec<ModeInterval>, t0: f64, t1: f64, mode: Mode) {
     });
 }
 
-/// The normal force in `mode` at the full state `y`.
-fn normal_force<M: StickSlipModel + ?Sized>(model: &M, mode: Mode, t: f64, y: &[f64]) -> f64 {
+/// The normal force `F_n` at `(t, y)` in `mode` (in stick: the constraint force with the
+/// friction the constraint needs).
+pub fn normal_force<M: StickSlipModel + ?Sized>(model: &M, mode: Mode, t: f64, y: &[f64]) -> f64 {
     let n = model.dim();
     let mut dy = [0.0; MAX_DIM];
     match mode {

@@ -244,3 +244,56 @@ fn fig9_claims() {
     let bound = omega_stick(0.1, 10.0, 0.9, BarthaMass::Rotor, 0.05);
     assert!(omegas[first] > bound, "{} vs {bound}", omegas[first]);
 }
+
+fn with_sign(p: Params, sign: jeffcott::SignModel) -> Params {
+    let mut p = p;
+    p.friction.sign = sign;
+    p
+}
+
+const REG: jeffcott::SignModel = jeffcott::SignModel::Regularised { delta_f: 1e8 };
+
+/// Fig. 10 with exact set-valued friction (event-driven stick-slip, direct iteration of the
+/// section map) against the regularised law: same regions, stick fractions within 0.02,
+/// and v_rel exactly 0 in pure stick.
+#[test]
+fn fig10_exact_matches_regularised() {
+    let s = BackwardSettings::default();
+    let p = fig7(0.01, 0.054).clone_omega(0.66);
+    let ex = backward_cycle(&with_sign(p, jeffcott::SignModel::Exact), &s);
+    let rg = backward_cycle(&with_sign(p, REG), &s);
+    assert_eq!(ex.friction_mode, "exact");
+    assert_eq!(rg.friction_mode, "regularised");
+    assert_eq!(ex.region, BackwardRegion::StickSlip, "{:?}", ex.error);
+    assert_eq!(rg.region, BackwardRegion::StickSlip);
+    let (a, b) = (ex.stats.unwrap(), rg.stats.unwrap());
+    assert!(
+        (a.stick_fraction - b.stick_fraction).abs() < 0.02,
+        "{} {}",
+        a.stick_fraction,
+        b.stick_fraction
+    );
+    assert!((a.period - b.period).abs() < 1e-3 * b.period, "{} {}", a.period, b.period);
+    let p = fig7(0.01, 0.05).clone_omega(7.98);
+    let ex = backward_cycle(&with_sign(p, jeffcott::SignModel::Exact), &s);
+    assert_eq!(ex.region, BackwardRegion::PureStick, "{:?}", ex.error);
+    let a = ex.stats.unwrap();
+    assert_eq!(a.v_rel_max, 0.0);
+    assert_eq!(a.stick_fraction, 1.0);
+    assert!(ex.samples.iter().all(|q| q.v_rel == 0.0));
+    assert!((a.whirl_ratio + 10.0).abs() < 1e-4);
+    let b = backward_cycle(&with_sign(p, REG), &s).stats.unwrap();
+    assert!((a.theta_mean - b.theta_mean).abs() < 1e-5, "{} {}", a.theta_mean, b.theta_mean);
+}
+
+/// A handful of Fig. 9 cells: the same region with exact and regularised friction.
+#[test]
+fn fig9_cells_exact_matches_regularised() {
+    let s = BackwardSettings::default();
+    for (w, mu) in [(0.3, 0.05), (0.66, 0.054), (1.2, 0.03), (1.5, 0.25), (4.0, 0.1), (0.2, 0.2)] {
+        let p = fig7(0.01, mu).clone_omega(w);
+        let ex = backward_cycle(&with_sign(p, jeffcott::SignModel::Exact), &s);
+        let rg = backward_cycle(&with_sign(p, REG), &s);
+        assert_eq!(ex.region, rg.region, "Omega {w} mu_o {mu}: {:?}", ex.error);
+    }
+}

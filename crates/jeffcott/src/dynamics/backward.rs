@@ -14,13 +14,26 @@
 //! - `stick-slip`: intervals of both;
 //! - `slip`: `|v_rel| >= stick_tol` throughout;
 //! - `unconverged`: no steady state by the time cap; `error`: the integration failed.
+//!
+//! Friction: with the exact set-valued sign ([`SignModel::Exact`], the CLI default) the
+//! cycle is computed by the event-driven stick-slip integrator ([`crate::stick_slip`],
+//! DOP853 per mode segment, whatever `steady.method`): the section map is iterated directly
+//! (no Newton shooting across the non-smooth return map) until the last `p` section states
+//! repeat to `steady.tol`; stick is the integrator's stick mode (`v_rel = 0` exactly, the
+//! stick fraction the time in stick over the period, `stick_tol` unused). With the
+//! regularised sign the flow of [`PsiFrame`] goes through [`find_steady`] (Rodas, Newton
+//! shooting) and stick is `|v_rel| < stick_tol`.
 
 use super::cycle::{cycle_stats, sample_cycle, CycleSample, CycleStats};
 use super::frame::PsiFrame;
 use super::section::PoincareSection;
 use super::steady::{find_steady, Steady, SteadyKind, SteadySettings};
-use crate::ode::Method;
+use super::stepper::{exact_section_return, ExactHit};
+use crate::model::{ContactModel, RigidContactModel};
+use crate::ode::{Method, Options, OutputTimes, Stats};
 use crate::params::Params;
+use crate::stick_slip::{self, ExactOptions, Mode, StickSlipModel};
+use crate::SignModel;
 use serde::Serialize;
 
 /// The regions of the backward-whirl map (Fig. 9).
@@ -98,6 +111,8 @@ impl Default for BackwardSettings {
 /// The steady backward whirl at one point.
 #[derive(Clone, Debug, Serialize)]
 pub struct BackwardCycle {
+    /// The friction law integrated: `exact` (event-driven stick-slip) or `regularised`.
+    pub friction_mode: &'static str,
     /// Region.
     pub region: BackwardRegion,
     /// The steady state found.
@@ -126,6 +141,7 @@ pub fn backward_cycle(p: &Params, s: &BackwardSettings) -> BackwardCycle {
 /// at `p` and classify it.
 pub fn cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> BackwardCycle {
     let fail = |msg: String| BackwardCycle {
+        friction_mode: friction_mode(p),
         region: BackwardRegion::Error,
         steady: Steady {
             kind: SteadyKind::Unconverged,
@@ -144,6 +160,9 @@ pub fn cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> BackwardCycle
         samples: vec![],
         error: Some(msg),
     };
+    if p.friction.sign == SignModel::Exact {
+        return exact_cycle_from(p, z0, s).unwrap_or_else(fail);
+    }
     let flow = match PsiFrame::new(*p) {
         Ok(f) => f,
         Err(e) => return fail(e.to_string()),
@@ -161,6 +180,7 @@ pub fn cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> BackwardCycle
     };
     if steady.kind != SteadyKind::Cycle {
         return BackwardCycle {
+            friction_mode: "regularised",
             region,
             steady,
             stats: None,
@@ -192,10 +212,206 @@ pub fn cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> BackwardCycle
         BackwardRegion::Slip
     };
     BackwardCycle {
+        friction_mode: "regularised",
         region,
         steady,
         stats: Some(st),
         samples,
         error: None,
     }
+}
+
+/// The name of the friction law the cycle computation integrates at `p`.
+pub fn friction_mode(p: &Params) -> &'static str {
+    match p.friction.sign {
+        SignModel::Exact => "exact",
+        SignModel::Regularised { .. } => "regularised",
+    }
+}
+
+/// `max_i |a_i - b_i| / (1 + |a_i|)` over `theta, gamma', theta'` (section states: `psi`
+/// is on the section).
+fn section_dist(a: &[f64; 4], b: &[f64; 4]) -> f64 {
+    (1..4)
+        .map(|i| (a[i] - b[i]).abs() / (1.0 + a[i].abs()))
+        .fold(0.0, f64::max)
+}
+
+/// The backward-whirl cycle with exact friction: direct iteration of the drive-phase
+/// section map ([`exact_section_return`]), then one period sampled with the mode history.
+fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<BackwardCycle, String> {
+    let st = &s.steady;
+    let model = RigidContactModel::new(*p).map_err(|e| e.to_string())?;
+    let opts = ExactOptions {
+        ode: Options {
+            rtol: st.rtol,
+            atol: st.atol,
+            max_steps: st.max_steps,
+            ..Options::default()
+        },
+        method: Method::Dop853,
+        ..ExactOptions::default()
+    };
+    if z0.len() != 4 {
+        return Err(format!("the rigid model needs 4 values, got {}", z0.len()));
+    }
+    let mut z = [z0[0], z0[1], z0[2], z0[3]];
+    let mut t = 0.0;
+    let mut stats = Stats::default();
+    let mut returns = 0usize;
+    // Section states and return times since the last window without a crossing.
+    let mut hist: Vec<[f64; 4]> = Vec::new();
+    let mut dts: Vec<f64> = Vec::new();
+    let steady_of = |kind: SteadyKind, period: usize, points: Vec<f64>, z: &[f64; 4], cycle_time: f64,
+                     t: f64, returns: usize, residual: f64, stats: Stats| Steady {
+        kind,
+        period,
+        points,
+        z: z.to_vec(),
+        cycle_time,
+        t_end: t,
+        returns,
+        residual,
+        newton: false,
+        stability: f64::NAN,
+        stats,
+    };
+    let done = |region: BackwardRegion, steady: Steady| BackwardCycle {
+        friction_mode: "exact",
+        region,
+        steady,
+        stats: None,
+        samples: vec![],
+        error: None,
+    };
+    let (period, cycle_time) = loop {
+        if t >= st.t_max {
+            let pts = hist.iter().rev().take(st.max_period).rev().map(|w| w[1]).collect();
+            let sd = steady_of(SteadyKind::Unconverged, 0, pts, &z, 0.0, t, returns, f64::NAN, stats);
+            return Ok(done(BackwardRegion::Unconverged, sd));
+        }
+        let window = st.window.min(st.t_max - t).max(1e-9);
+        let r = exact_section_return(&model, &z, window, &opts).map_err(|e| e.to_string())?;
+        t += r.dt;
+        stats += r.stats;
+        returns += 1;
+        z = r.z;
+        match r.hit {
+            ExactHit::LiftOff => {
+                let sd = steady_of(SteadyKind::LiftOff, 0, vec![z[1]], &z, 0.0, t, returns, f64::NAN, stats);
+                return Ok(done(BackwardRegion::LiftOff, sd));
+            }
+            ExactHit::Window => {
+                hist.clear();
+                dts.clear();
+                continue;
+            }
+            ExactHit::Section => {}
+        }
+        hist.push(z);
+        dts.push(r.dt);
+        if t < st.transient {
+            continue;
+        }
+        let n = hist.len();
+        let found = (1..=st.max_period).find(|&q| {
+            n >= 2 * q && (0..q).all(|i| section_dist(&hist[n - 1 - i], &hist[n - 1 - i - q]) <= st.tol)
+        });
+        if let Some(q) = found {
+            break (q, dts[n - q..].iter().sum::<f64>());
+        }
+    };
+    let n_hist = hist.len();
+    let residual = section_dist(&hist[n_hist - 1], &hist[n_hist - 1 - period]);
+    let points = hist[n_hist - period..].iter().map(|w| w[1]).collect();
+    let mut steady = steady_of(SteadyKind::Cycle, period, points, &z, cycle_time, t, returns, residual, stats);
+
+    // One period sampled from the section state, with the mode history.
+    let omega = p.omega;
+    let y0 = [z[1] - z[0], z[1], z[2], z[3]];
+    let m = (s.samples_per_point * period + 1).max(2);
+    let times: Vec<f64> = (0..m)
+        .map(|k| (cycle_time * k as f64 / (m - 1) as f64).min(cycle_time))
+        .collect();
+    let sol = stick_slip::integrate(
+        &model,
+        0.0,
+        &y0,
+        cycle_time,
+        &opts,
+        &OutputTimes::Times(times),
+        &[],
+    )
+    .map_err(|e| e.to_string())?;
+    steady.stats += sol.stats;
+    let mode_at = |tau: f64| {
+        sol.modes
+            .iter()
+            .find(|iv| tau <= iv.t_end)
+            .or(sol.modes.last())
+            .map_or(Mode::SlipPositive, |iv| iv.mode)
+    };
+    let samples: Vec<CycleSample> = sol
+        .t
+        .iter()
+        .zip(&sol.y)
+        .map(|(&tau, y)| {
+            let mode = mode_at(tau);
+            let mut y = y.clone();
+            if mode == Mode::Stick {
+                y[model.stick_index()] = model.rolling_velocity(&y);
+            }
+            CycleSample {
+                tau,
+                theta: y[1],
+                dtheta: y[3],
+                gamma_dot: y[2],
+                psi: omega * tau - y[0] + y[1],
+                v_rel: if mode == Mode::Stick { 0.0 } else { model.v_rel(&y) },
+                f_n: stick_slip::normal_force(&model, mode, tau, &y),
+                rho: 1.0,
+            }
+        })
+        .collect();
+    let mut cs = cycle_stats(&samples, omega, s.stick_tol);
+    // Stick from the mode history: time in stick over the period, intervals counted on
+    // the periodic sequence (a stick interval across the section point counts once).
+    let stick: Vec<_> = sol
+        .modes
+        .iter()
+        .filter(|iv| iv.mode == Mode::Stick && iv.t_end > iv.t_start)
+        .collect();
+    let all_stick = !sol.modes.is_empty() && sol.modes.iter().all(|iv| iv.mode == Mode::Stick);
+    let stick_time: f64 = stick.iter().map(|iv| iv.t_end - iv.t_start).sum();
+    cs.stick_fraction = if all_stick {
+        1.0
+    } else {
+        (stick_time / cycle_time).min(1.0)
+    };
+    let mut intervals = stick.len();
+    if !all_stick && intervals > 1 {
+        let first = sol.modes.first().map(|iv| iv.mode);
+        let last = sol.modes.last().map(|iv| iv.mode);
+        if first == Some(Mode::Stick) && last == Some(Mode::Stick) {
+            intervals -= 1;
+        }
+    }
+    cs.stick_intervals = if all_stick { 1 } else { intervals };
+    let region = if cs.f_n_min < 0.0 {
+        BackwardRegion::LiftOff
+    } else if all_stick {
+        BackwardRegion::PureStick
+    } else if stick_time > 0.0 {
+        BackwardRegion::StickSlip
+    } else {
+        BackwardRegion::Slip
+    };
+    Ok(BackwardCycle {
+        friction_mode: "exact",
+        region,
+        steady,
+        stats: Some(cs),
+        samples,
+        error: None,
+    })
 }

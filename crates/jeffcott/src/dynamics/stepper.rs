@@ -1,10 +1,17 @@
 //! A method chosen at run time: one type for DOP853 and Rodas so that the analyses need not
-//! be generic over the stepper.
+//! be generic over the stepper; and [`exact_section_return`], the section-to-section step
+//! of the rigid model with exact set-valued friction.
 
 use crate::ode::dop853::Dop853;
 use crate::ode::radau::Radau5;
 use crate::ode::rosenbrock::Rodas;
-use crate::ode::{Method, OdeSystem, Options, SolverError, Stats, Stepper};
+use crate::model::RigidContactModel;
+use crate::ode::{
+    Direction, Event, EventAction, Method, OdeSystem, Options, OutputTimes, SolverError, Stats,
+    Stepper,
+};
+use crate::stick_slip::{self, End, ExactOptions, StickSlipError};
+use crate::ContactModel;
 
 /// DOP853 or Rodas, chosen at run time.
 pub enum AnyStepper {
@@ -81,4 +88,79 @@ impl Stepper for AnyStepper {
     fn set_dense_output(&mut self, needed: bool) {
         delegate!(self, s => s.set_dense_output(needed))
     }
+}
+
+/// How one exact-friction return ([`exact_section_return`]) ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExactHit {
+    /// Reached the drive-phase section `psi = 2 pi k` (rising).
+    Section,
+    /// The constraint force `F_n` fell to 0.
+    LiftOff,
+    /// `window` time without a section crossing.
+    Window,
+}
+
+/// One return of the rigid model with exact friction.
+#[derive(Clone, Debug)]
+pub struct ExactReturn {
+    /// How it ended.
+    pub hit: ExactHit,
+    /// Time integrated.
+    pub dt: f64,
+    /// End state in the frame `[psi, theta, gamma', theta']`, `psi` reduced by the `2 pi k`
+    /// crossed (about 0 on the section).
+    pub z: [f64; 4],
+    /// Solver work.
+    pub stats: Stats,
+}
+
+/// Advance the rigid model with exact set-valued friction (`crate::stick_slip`, DOP853 per
+/// mode segment) from `z` (frame `[psi, theta, gamma', theta']`) to the next drive-phase
+/// section crossing `psi = Omega tau - gamma + theta = 2 pi k` (rising), lift-off, or
+/// `window` time. The model depends on `tau` and `gamma` only through `psi`, so the inertial
+/// state is started at `tau = 0` with `gamma = theta - psi`, and `psi` is read back as
+/// `Omega tau - gamma + theta`; the section is a `Stop` user event of the stick-slip driver.
+pub fn exact_section_return(
+    model: &RigidContactModel,
+    z: &[f64; 4],
+    window: f64,
+    opts: &ExactOptions,
+) -> Result<ExactReturn, StickSlipError> {
+    use std::f64::consts::TAU;
+    let omega = model.params().omega;
+    let psi0 = z[0];
+    let target = TAU * ((psi0 / TAU + 1e-6).floor() + 1.0);
+    let y0 = [z[1] - psi0, z[1], z[2], z[3]];
+    let section = Event::new("drive-phase", Direction::Rising, move |t, y: &[f64]| {
+        omega * t - y[0] + y[1] - target
+    })
+    .with_action(EventAction::Stop);
+    let sol = stick_slip::integrate(
+        model,
+        0.0,
+        &y0,
+        window,
+        opts,
+        &OutputTimes::None,
+        &[section],
+    )?;
+    let y = &sol.y_final;
+    let psi = omega * sol.t_final - y[0] + y[1];
+    let hit = match sol.end {
+        End::Event(_) => ExactHit::Section,
+        End::LiftOff => ExactHit::LiftOff,
+        End::Completed => ExactHit::Window,
+    };
+    let psi = if hit == ExactHit::Section {
+        psi - target
+    } else {
+        psi.rem_euclid(TAU)
+    };
+    Ok(ExactReturn {
+        hit,
+        dt: sol.t_final,
+        z: [psi, y[1], y[2], y[3]],
+        stats: sol.stats,
+    })
 }
