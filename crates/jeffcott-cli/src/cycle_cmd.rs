@@ -69,6 +69,7 @@ pub fn backward_settings(
 /// The summary of a cycle as JSON.
 pub fn cycle_json(c: &BackwardCycle) -> serde_json::Value {
     json!({
+        "friction_mode": c.friction_mode,
         "classification": c.region.name(),
         "steady": c.steady.kind.name(),
         "section_points": c.steady.period,
@@ -101,7 +102,9 @@ pub fn run(a: &CycleArgs) -> Result<(), String> {
         Some(p) => read_config(p)?,
         None => ParamConfig::default(),
     };
-    let p = jeffcott::dynamics::frame::regularised(build_params(&a.params, Some(&cfg))?);
+    // Exact set-valued friction (the default) runs the event-driven stick-slip integrator;
+    // `--friction-mode regularised` the regularised law (Rodas, Newton shooting).
+    let p = build_params(&a.params, Some(&cfg))?;
     let s = backward_settings(&a.steady, a.stick_tol, a.samples)?;
     let c = match &a.state {
         None => backward_cycle(&p, &s),

@@ -324,9 +324,10 @@ fn run_backward_whirl(a: &MapArgs, spec: &MapSpec, sharded: bool) -> Result<(), 
         return Err("map backward-whirl does not support --shard or --resume yet".into());
     }
     crate::output::ensure_dir(&a.out)?;
-    let mut base = spec.base;
-    // The dynamics frames integrate the regularised law (exact stick-slip not wired in).
-    base.params = jeffcott::dynamics::frame::regularised(base.params);
+    // Each cell integrates the friction law of the parameters: exact set-valued friction
+    // (event-driven stick-slip, the default) or the regularised law; `parameters` records
+    // which.
+    let base = spec.base;
     let mut pj = crate::params_args::params_json(&base.params);
     if let Some(m) = pj.as_object_mut() {
         m.remove("omega");

@@ -94,10 +94,35 @@ fn cycle_and_backward_map_files() {
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("cycle.json")).unwrap()).unwrap();
     assert_eq!(j["classification"], "stick-slip");
-    assert_eq!(j["parameters"]["friction_mode"], "regularised");
+    assert_eq!(j["parameters"]["friction_mode"], "exact");
+    assert_eq!(j["friction_mode"], "exact");
+    let ss_exact = j["stick_fraction"].as_f64().unwrap();
     for f in ["phase.png", "phase.svg", "v_rel.png", "v_rel.svg"] {
         assert!(out.join(f).exists(), "{f}");
     }
+    // The regularised law stays available and is recorded.
+    let reg = dir.path().join("c-reg");
+    let o = run(&[
+        "cycle",
+        "--omega",
+        "0.66",
+        "--mu-o",
+        "0.054",
+        "--friction-mode",
+        "regularised",
+        "--delta-f",
+        "1e8",
+        "--out",
+        reg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(reg.join("cycle.json")).unwrap()).unwrap();
+    assert_eq!(j["classification"], "stick-slip");
+    assert_eq!(j["parameters"]["friction_mode"], "regularised");
+    assert_eq!(j["friction_mode"], "regularised");
+    let ss_reg = j["stick_fraction"].as_f64().unwrap();
+    assert!((ss_exact - ss_reg).abs() < 0.02, "{ss_exact} {ss_reg}");
     let m = dir.path().join("m");
     let o = run(&[
         "map",
