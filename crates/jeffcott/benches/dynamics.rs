@@ -4,7 +4,8 @@
 //! 10 x 5 cells) with the parallel sweep and criterion reports cells per second; the full
 //! map's time is 20,000 cells over that rate. A second bench times the slowest cell of a
 //! 100 x 40 map (Omega = 10, mu_o = 0.0277: stick-slip at the top speed), and a third the
-//! Fig. 7(b) sweep (151 values of Omega).
+//! Fig. 7(b) sweep (151 values of Omega). The `_exact` groups time the same cells with exact
+//! set-valued friction (event-driven stick-slip, DOP853, direct iteration of the section map).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use jeffcott::dynamics::backward::{backward_cycle, BackwardSettings};
@@ -47,6 +48,30 @@ fn fig9(c: &mut Criterion) {
                 || {},
             ))
         })
+    });
+    g.finish();
+    // The same cells with exact set-valued friction (event-driven stick-slip, DOP853,
+    // direct iteration of the section map).
+    let mut pe = base();
+    pe.friction.sign = jeffcott::SignModel::Exact;
+    let mbe = MapBase::new(pe);
+    let mut g = c.benchmark_group("fig9_200x100_subset_exact");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(grid.len() as u64));
+    g.bench_function("cells", |b| {
+        b.iter(|| {
+            black_box(sweep(
+                &grid,
+                |w, m| backward_cycle(&mbe.at(w, m), &s).region,
+                || {},
+            ))
+        })
+    });
+    g.finish();
+    let mut g = c.benchmark_group("fig9_slowest_cell_exact");
+    g.sample_size(10);
+    g.bench_function("omega10_mu0.0277", |b| {
+        b.iter(|| black_box(backward_cycle(&mbe.at(10.0, 0.0277), &s).region))
     });
     g.finish();
     let mut g = c.benchmark_group("fig9_slowest_cell");

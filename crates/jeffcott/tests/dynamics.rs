@@ -273,7 +273,12 @@ fn fig10_exact_matches_regularised() {
         a.stick_fraction,
         b.stick_fraction
     );
-    assert!((a.period - b.period).abs() < 1e-3 * b.period, "{} {}", a.period, b.period);
+    assert!(
+        (a.period - b.period).abs() < 1e-3 * b.period,
+        "{} {}",
+        a.period,
+        b.period
+    );
     let p = fig7(0.01, 0.05).clone_omega(7.98);
     let ex = backward_cycle(&with_sign(p, jeffcott::SignModel::Exact), &s);
     assert_eq!(ex.region, BackwardRegion::PureStick, "{:?}", ex.error);
@@ -283,17 +288,60 @@ fn fig10_exact_matches_regularised() {
     assert!(ex.samples.iter().all(|q| q.v_rel == 0.0));
     assert!((a.whirl_ratio + 10.0).abs() < 1e-4);
     let b = backward_cycle(&with_sign(p, REG), &s).stats.unwrap();
-    assert!((a.theta_mean - b.theta_mean).abs() < 1e-5, "{} {}", a.theta_mean, b.theta_mean);
+    assert!(
+        (a.theta_mean - b.theta_mean).abs() < 1e-5,
+        "{} {}",
+        a.theta_mean,
+        b.theta_mean
+    );
 }
 
 /// A handful of Fig. 9 cells: the same region with exact and regularised friction.
 #[test]
 fn fig9_cells_exact_matches_regularised() {
     let s = BackwardSettings::default();
-    for (w, mu) in [(0.3, 0.05), (0.66, 0.054), (1.2, 0.03), (1.5, 0.25), (4.0, 0.1), (0.2, 0.2)] {
+    for (w, mu) in [
+        (0.3, 0.05),
+        (0.66, 0.054),
+        (1.2, 0.03),
+        (1.5, 0.25),
+        (4.0, 0.1),
+        (0.2, 0.2),
+    ] {
         let p = fig7(0.01, mu).clone_omega(w);
         let ex = backward_cycle(&with_sign(p, jeffcott::SignModel::Exact), &s);
         let rg = backward_cycle(&with_sign(p, REG), &s);
         assert_eq!(ex.region, rg.region, "Omega {w} mu_o {mu}: {:?}", ex.error);
     }
+}
+
+/// The Fig. 9 bench subset (10 x 5 cells of 200 x 100) in both modes: regions and times
+/// (`--ignored --nocapture`).
+#[test]
+#[ignore]
+fn fig9_subset_exact_vs_regularised_report() {
+    let s = BackwardSettings::default();
+    let (mut same, mut n) = (0, 0);
+    for j in 0..5 {
+        for i in 0..10 {
+            let w = 0.1 + 9.9 * (20 * i) as f64 / 199.0;
+            let mu = 0.005 + 0.295 * (20 * j) as f64 / 99.0;
+            let p = fig7(0.01, mu).clone_omega(w);
+            let t0 = std::time::Instant::now();
+            let ex = backward_cycle(&with_sign(p, jeffcott::SignModel::Exact), &s);
+            let te = t0.elapsed().as_secs_f64();
+            let t0 = std::time::Instant::now();
+            let rg = backward_cycle(&with_sign(p, REG), &s);
+            let tr = t0.elapsed().as_secs_f64();
+            n += 1;
+            same += (ex.region == rg.region) as usize;
+            println!(
+                "{w:.3} {mu:.4} exact {} ({te:.3} s, {} returns) regularised {} ({tr:.3} s)",
+                ex.region.name(),
+                ex.steady.returns,
+                rg.region.name()
+            );
+        }
+    }
+    println!("same region: {same}/{n}");
 }

@@ -262,8 +262,15 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
     // Section states and return times since the last window without a crossing.
     let mut hist: Vec<[f64; 4]> = Vec::new();
     let mut dts: Vec<f64> = Vec::new();
-    let steady_of = |kind: SteadyKind, period: usize, points: Vec<f64>, z: &[f64; 4], cycle_time: f64,
-                     t: f64, returns: usize, residual: f64, stats: Stats| Steady {
+    let steady_of = |kind: SteadyKind,
+                     period: usize,
+                     points: Vec<f64>,
+                     z: &[f64; 4],
+                     cycle_time: f64,
+                     t: f64,
+                     returns: usize,
+                     residual: f64,
+                     stats: Stats| Steady {
         kind,
         period,
         points,
@@ -286,8 +293,24 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
     };
     let (period, cycle_time) = loop {
         if t >= st.t_max {
-            let pts = hist.iter().rev().take(st.max_period).rev().map(|w| w[1]).collect();
-            let sd = steady_of(SteadyKind::Unconverged, 0, pts, &z, 0.0, t, returns, f64::NAN, stats);
+            let pts = hist
+                .iter()
+                .rev()
+                .take(st.max_period)
+                .rev()
+                .map(|w| w[1])
+                .collect();
+            let sd = steady_of(
+                SteadyKind::Unconverged,
+                0,
+                pts,
+                &z,
+                0.0,
+                t,
+                returns,
+                f64::NAN,
+                stats,
+            );
             return Ok(done(BackwardRegion::Unconverged, sd));
         }
         let window = st.window.min(st.t_max - t).max(1e-9);
@@ -298,7 +321,17 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
         z = r.z;
         match r.hit {
             ExactHit::LiftOff => {
-                let sd = steady_of(SteadyKind::LiftOff, 0, vec![z[1]], &z, 0.0, t, returns, f64::NAN, stats);
+                let sd = steady_of(
+                    SteadyKind::LiftOff,
+                    0,
+                    vec![z[1]],
+                    &z,
+                    0.0,
+                    t,
+                    returns,
+                    f64::NAN,
+                    stats,
+                );
                 return Ok(done(BackwardRegion::LiftOff, sd));
             }
             ExactHit::Window => {
@@ -315,7 +348,8 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
         }
         let n = hist.len();
         let found = (1..=st.max_period).find(|&q| {
-            n >= 2 * q && (0..q).all(|i| section_dist(&hist[n - 1 - i], &hist[n - 1 - i - q]) <= st.tol)
+            n >= 2 * q
+                && (0..q).all(|i| section_dist(&hist[n - 1 - i], &hist[n - 1 - i - q]) <= st.tol)
         });
         if let Some(q) = found {
             break (q, dts[n - q..].iter().sum::<f64>());
@@ -324,7 +358,17 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
     let n_hist = hist.len();
     let residual = section_dist(&hist[n_hist - 1], &hist[n_hist - 1 - period]);
     let points = hist[n_hist - period..].iter().map(|w| w[1]).collect();
-    let mut steady = steady_of(SteadyKind::Cycle, period, points, &z, cycle_time, t, returns, residual, stats);
+    let mut steady = steady_of(
+        SteadyKind::Cycle,
+        period,
+        points,
+        &z,
+        cycle_time,
+        t,
+        returns,
+        residual,
+        stats,
+    );
 
     // One period sampled from the section state, with the mode history.
     let omega = p.omega;
@@ -367,7 +411,11 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
                 dtheta: y[3],
                 gamma_dot: y[2],
                 psi: omega * tau - y[0] + y[1],
-                v_rel: if mode == Mode::Stick { 0.0 } else { model.v_rel(&y) },
+                v_rel: if mode == Mode::Stick {
+                    0.0
+                } else {
+                    model.v_rel(&y)
+                },
                 f_n: stick_slip::normal_force(&model, mode, tau, &y),
                 rho: 1.0,
             }

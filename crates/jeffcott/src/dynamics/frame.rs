@@ -14,8 +14,10 @@
 //!
 //! Friction is the parameters' law with the regularised sign (Eq. 20); parameters asking
 //! for the exact set-valued sign ([`SignModel::Exact`]) are given the paper's regularisation
-//! `delta_f = 1e8` ([`regularised`]): the event-driven stick-slip integrator
-//! (`crate::stick_slip`) is not yet wired into these frames.
+//! `delta_f = 1e8` ([`regularised`]). The backward-whirl cycle with the exact sign does
+//! not use these frames: it steps the rigid model with the event-driven stick-slip
+//! integrator (`crate::stick_slip`) from section to section
+//! (`super::backward`, `super::stepper::exact_section_return`).
 
 use crate::forward_whirl::rotating_rhs;
 use crate::model::{ContactModel, FullModel, Regularised, RigidContactModel};

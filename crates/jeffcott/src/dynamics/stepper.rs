@@ -2,10 +2,10 @@
 //! be generic over the stepper; and [`exact_section_return`], the section-to-section step
 //! of the rigid model with exact set-valued friction.
 
+use crate::model::RigidContactModel;
 use crate::ode::dop853::Dop853;
 use crate::ode::radau::Radau5;
 use crate::ode::rosenbrock::Rodas;
-use crate::model::RigidContactModel;
 use crate::ode::{
     Direction, Event, EventAction, Method, OdeSystem, Options, OutputTimes, SolverError, Stats,
     Stepper,
