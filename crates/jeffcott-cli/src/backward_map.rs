@@ -1,22 +1,19 @@
 //! `jeffcott map backward-whirl`: the (Omega, mu_o) map of the self-excited backward whirl
 //! with torsion (Fig. 9): each cell integrates the rigid model from rolling backward whirl to
-//! its steady cycle (`jeffcott::dynamics::backward`) and classifies it. Same files as the
-//! other maps: `map.csv`, `curves.csv` (Eq. 28 and the boundaries found), `map.json`,
-//! `map.png/svg`.
+//! its steady cycle (`jeffcott::dynamics::backward`) and classifies it. It runs on the sweep
+//! engine like the other maps ([`crate::sweep`]: `--shard`, `--resume`, `jeffcott merge`,
+//! error rows): [`cell_row`] is the row of a cell, and [`outputs`] rebuilds `curves.csv`,
+//! the summary and the picture from the rows alone (called by [`crate::map_outputs`]).
 
-use crate::output::write_atomic;
-use crate::plot::{save_region_map, RegionMap, Series};
-use indicatif::{ProgressBar, ProgressStyle};
+use crate::map_cmd::MapSpec;
+use crate::plot::{RegionMap, Series};
 use jeffcott::dynamics::backward::{
     backward_cycle, BackwardCycle, BackwardRegion, BackwardSettings,
 };
 use jeffcott::maps::backward_whirl::{omega_stick, BarthaMass};
-use jeffcott::maps::{sweep, Grid, MapBase};
-use serde_json::json;
+use jeffcott::maps::{Grid, MapBase};
+use serde_json::{json, Value};
 use std::collections::BTreeMap;
-use std::io::IsTerminal;
-use std::path::Path;
-use std::time::Instant;
 
 /// Columns of map.csv for backward-whirl.
 pub const COLUMNS: &[&str] = &[
@@ -38,10 +35,15 @@ pub const COLUMNS: &[&str] = &[
     "steps",
     "newton",
     "status",
+    "error",
 ];
 
 fn f(v: f64) -> String {
     format!("{v:e}")
+}
+
+fn num(s: &str) -> f64 {
+    s.parse().unwrap_or(f64::NAN)
 }
 
 /// One cell: the parameters of `base` at `(omega, mu_o)`.
@@ -52,65 +54,94 @@ pub fn cell(base: &MapBase, omega: f64, mu_o: f64, s: &BackwardSettings) -> Back
     c
 }
 
-/// map.csv bytes.
-pub fn csv(grid: &Grid, cells: &[BackwardCycle]) -> Result<Vec<u8>, String> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(COLUMNS).map_err(|e| e.to_string())?;
-    let nan = f64::NAN;
-    for (k, c) in cells.iter().enumerate() {
-        let (om, mu) = grid.cell(k);
-        let st = c.stats;
-        let g = |h: fn(&jeffcott::dynamics::cycle::CycleStats) -> f64| st.as_ref().map_or(nan, h);
-        w.write_record([
-            f(om),
-            f(mu),
-            c.region.name().into(),
-            c.steady.period.to_string(),
-            f(g(|s| s.period)),
-            f(g(|s| s.period_drive)),
-            f(g(|s| s.stick_fraction)),
-            st.map_or(0, |s| s.stick_intervals).to_string(),
-            f(g(|s| s.f_n_min)),
-            f(g(|s| s.v_rel_max)),
-            f(g(|s| s.theta_mean)),
-            f(g(|s| s.theta_amplitude)),
-            f(g(|s| s.whirl_ratio)),
-            f(c.steady.t_end),
-            c.steady.returns.to_string(),
-            c.steady.stats.steps.to_string(),
-            (c.steady.newton as u8).to_string(),
-            if c.region == BackwardRegion::Error {
-                "error".into()
-            } else {
-                c.steady.kind.name().into()
-            },
-        ])
-        .map_err(|e| e.to_string())?;
+/// The row of cell `k` of the map, or why it failed (a failed integration is an error
+/// row with the solver's message).
+pub fn cell_row(spec: &MapSpec, k: usize) -> Result<Vec<String>, String> {
+    let b = spec
+        .backward
+        .as_ref()
+        .ok_or("internal: backward-whirl map without its options")?;
+    let s = b.settings()?;
+    let (om, mu) = spec.grid.cell(k);
+    spec.base
+        .at(om, mu)
+        .validate()
+        .map_err(|e| format!("parameters: {e}"))?;
+    let c = cell(&spec.base, om, mu, &s);
+    if c.region == BackwardRegion::Error {
+        return Err(c
+            .error
+            .unwrap_or_else(|| "integration failed".to_string()));
     }
-    w.into_inner().map_err(|e| e.to_string())
+    Ok(row(om, mu, &c))
+}
+
+/// The row of a computed cell.
+pub fn row(om: f64, mu: f64, c: &BackwardCycle) -> Vec<String> {
+    let nan = f64::NAN;
+    let st = c.stats;
+    let g = |h: fn(&jeffcott::dynamics::cycle::CycleStats) -> f64| st.as_ref().map_or(nan, h);
+    vec![
+        f(om),
+        f(mu),
+        c.region.name().into(),
+        c.steady.period.to_string(),
+        f(g(|s| s.period)),
+        f(g(|s| s.period_drive)),
+        f(g(|s| s.stick_fraction)),
+        st.map_or(0, |s| s.stick_intervals).to_string(),
+        f(g(|s| s.f_n_min)),
+        f(g(|s| s.v_rel_max)),
+        f(g(|s| s.theta_mean)),
+        f(g(|s| s.theta_amplitude)),
+        f(g(|s| s.whirl_ratio)),
+        f(c.steady.t_end),
+        c.steady.returns.to_string(),
+        c.steady.stats.steps.to_string(),
+        (c.steady.newton as u8).to_string(),
+        c.steady.kind.name().into(),
+        String::new(),
+    ]
+}
+
+/// The regions and their colours, in [`BackwardRegion::ALL`] order without `error`.
+pub fn regions() -> Vec<(String, (u8, u8, u8))> {
+    BackwardRegion::ALL
+        .iter()
+        .filter(|r| **r != BackwardRegion::Error)
+        .map(|r| {
+            let col = match r {
+                BackwardRegion::PureStick => (150, 190, 230),
+                BackwardRegion::StickSlip => (110, 200, 120),
+                BackwardRegion::Slip => (240, 228, 66),
+                BackwardRegion::LiftOff => (215, 215, 215),
+                BackwardRegion::Unconverged => (230, 159, 0),
+                BackwardRegion::Error => (200, 60, 60),
+            };
+            (r.name().to_string(), col)
+        })
+        .collect()
 }
 
 /// Points `(Omega, mu_o)` of a boundary curve.
 pub type Curve = Vec<(f64, f64)>;
 
-/// Per `mu_o` row: the smallest `Omega` whose cell is in contact (not lift-off), and the
-/// smallest `Omega` from which every larger cell is pure stick.
-pub fn boundaries(grid: &Grid, cells: &[BackwardCycle]) -> (Curve, Curve) {
+/// Per `mu_o` row: the smallest `Omega` whose cell is in contact (not lift-off, not
+/// failed), and the smallest `Omega` from which every larger cell is pure stick. `region`
+/// is the region name of each cell (cell order).
+pub fn boundaries(grid: &Grid, region: &[&str]) -> (Curve, Curve) {
     let (nx, ny) = (grid.omega.n, grid.mu_o.n);
     let mut contact = Vec::new();
     let mut stick = Vec::new();
     for j in 0..ny {
-        let row = &cells[j * nx..(j + 1) * nx];
+        let row = &region[j * nx..(j + 1) * nx];
         let mu = grid.mu_o.value(j);
-        if let Some(i) = row
-            .iter()
-            .position(|c| !matches!(c.region, BackwardRegion::LiftOff | BackwardRegion::Error))
-        {
+        if let Some(i) = row.iter().position(|c| *c != "lift-off" && *c != "error") {
             contact.push((grid.omega.value(i), mu));
         }
         let mut i0 = None;
         for i in (0..nx).rev() {
-            if row[i].region == BackwardRegion::PureStick {
+            if row[i] == "pure-stick" {
                 i0 = Some(i);
             } else {
                 break;
@@ -123,32 +154,21 @@ pub fn boundaries(grid: &Grid, cells: &[BackwardCycle]) -> (Curve, Curve) {
     (contact, stick)
 }
 
-/// Run the map; `summary` is the common part of map.json.
-pub fn run(
-    grid: &Grid,
-    base: &MapBase,
-    s: &BackwardSettings,
-    mass_ratio: f64,
-    out: &Path,
-    no_plots: bool,
-    mut summary: serde_json::Value,
-) -> Result<(), String> {
-    let t0 = Instant::now();
-    let pb = if std::io::stderr().is_terminal() {
-        let pb = ProgressBar::new(grid.len() as u64);
-        if let Ok(style) = ProgressStyle::with_template(
-            "backward-whirl [{bar:40}] {pos}/{len} cells, {per_sec}, eta {eta}",
-        ) {
-            pb.set_style(style.progress_chars("=> "));
-        }
-        pb
-    } else {
-        ProgressBar::hidden()
-    };
-    let cells = sweep(grid, |w, m| cell(base, w, m, s), || pb.inc(1));
-    pb.finish_and_clear();
-    write_atomic(&out.join("map.csv"), &csv(grid, &cells)?)?;
-    let p = base.params;
+/// The curves (name, points), the summary keys and the picture's title and curves, from
+/// the rows (cell order, [`COLUMNS`]).
+pub fn outputs(
+    spec: &MapSpec,
+    rows: &[Vec<String>],
+    obj: &mut serde_json::Map<String, Value>,
+    map: &mut RegionMap,
+) -> Result<Vec<(String, Curve)>, String> {
+    let col = |name: &str| COLUMNS.iter().position(|c| *c == name).expect("column");
+    let (i_region, i_status, i_steps, i_returns) =
+        (col("region"), col("status"), col("steps"), col("returns"));
+    let grid = &spec.grid;
+    let p = spec.base.params;
+    let mass_ratio = spec.mass_ratio;
+    let region: Vec<&str> = rows.iter().map(|r| r[i_region].as_str()).collect();
     let mus = grid.mu_o.values();
     let bartha = |m: BarthaMass| -> Vec<(f64, f64)> {
         mus.iter()
@@ -157,55 +177,40 @@ pub fn run(
             .collect()
     };
     let (cr, ct) = (bartha(BarthaMass::Rotor), bartha(BarthaMass::Total));
-    let (contact, stick) = boundaries(grid, &cells);
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(["curve", "omega", "mu_o"])
-        .map_err(|e| e.to_string())?;
-    for (name, pts) in [
-        ("bartha-rotor-mass", &cr),
-        ("bartha-total-mass", &ct),
-        ("contact-lower-boundary", &contact),
-        ("pure-stick-lower-boundary", &stick),
-    ] {
-        for &(x, y) in pts.iter() {
-            w.write_record([name.to_string(), f(x), f(y)])
-                .map_err(|e| e.to_string())?;
+    let (contact, stick) = boundaries(grid, &region);
+    let mut status: BTreeMap<&str, u64> = BTreeMap::new();
+    for r in rows {
+        if r[i_region] != "error" {
+            *status.entry(r[i_status].as_str()).or_default() += 1;
         }
     }
-    write_atomic(
-        &out.join("curves.csv"),
-        &w.into_inner().map_err(|e| e.to_string())?,
-    )?;
-    let mut counts: BTreeMap<&str, u64> = BTreeMap::new();
-    let mut status: BTreeMap<&str, u64> = BTreeMap::new();
-    for c in &cells {
-        *counts.entry(c.region.name()).or_default() += 1;
-        *status.entry(c.steady.kind.name()).or_default() += 1;
-    }
-    let max_stick_slip_mu = cells
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| c.region == BackwardRegion::StickSlip)
-        .map(|(k, _)| grid.cell(k).1)
+    let max_stick_slip_mu = (0..rows.len())
+        .filter(|&k| region[k] == "stick-slip")
+        .map(|k| grid.cell(k).1)
         .fold(f64::NAN, f64::max);
     // Where Eq. (28) lies relative to the true lower boundary of contact.
-    let under: Vec<serde_json::Value> = contact
+    let under: Vec<Value> = contact
         .iter()
         .map(|&(w, mu)| {
             json!({"mu_o": mu, "omega_contact": w,
                    "omega_eq28_rotor": omega_stick(p.zeta_b, p.r_over_delta, mass_ratio, BarthaMass::Rotor, mu)})
         })
         .collect();
-    let slowest = cells
-        .iter()
-        .enumerate()
-        .max_by_key(|(_, c)| c.steady.stats.steps)
-        .map(|(k, c)| json!({"omega": grid.cell(k).0, "mu_o": grid.cell(k).1, "steps": c.steady.stats.steps, "returns": c.steady.returns}));
-    let o = summary.as_object_mut().expect("object");
-    o.insert("counts".into(), json!(counts));
-    o.insert("steady_status".into(), json!(status));
-    o.insert("settings".into(), json!(s));
-    o.insert(
+    let slowest = (0..rows.len())
+        .filter(|&k| region[k] != "error")
+        .max_by_key(|&k| rows[k][i_steps].parse::<u64>().unwrap_or(0))
+        .map(|k| {
+            json!({"omega": grid.cell(k).0, "mu_o": grid.cell(k).1,
+                   "steps": num(&rows[k][i_steps]), "returns": num(&rows[k][i_returns])})
+        });
+    let settings = spec
+        .backward
+        .as_ref()
+        .map(|b| b.settings())
+        .transpose()?;
+    obj.insert("steady_status".into(), json!(status));
+    obj.insert("settings".into(), json!(settings));
+    obj.insert(
         "curves".into(),
         json!({
             "mass_ratio": mass_ratio,
@@ -213,63 +218,22 @@ pub fn run(
             "contact_lower_boundary_vs_eq28": under,
         }),
     );
-    o.insert("slowest_cell".into(), json!(slowest));
-    o.insert(
-        "cells_per_second".into(),
-        json!(grid.len() as f64 / t0.elapsed().as_secs_f64()),
+    obj.insert("slowest_cell".into(), json!(slowest));
+    let unz = |v: &Vec<(f64, f64)>| -> (Vec<f64>, Vec<f64>) { v.iter().copied().unzip() };
+    let (rx, ry) = unz(&cr);
+    let (tx, ty) = unz(&ct);
+    map.title = format!(
+        "Backward whirl with torsion (Fig. 9), zeta_t = {}",
+        spec.base.params.zeta_t
     );
-    if !no_plots {
-        let unz = |v: &Vec<(f64, f64)>| -> (Vec<f64>, Vec<f64>) { v.iter().copied().unzip() };
-        let (rx, ry) = unz(&cr);
-        let (tx, ty) = unz(&ct);
-        let map = RegionMap {
-            title: format!(
-                "Backward whirl with torsion (Fig. 9), zeta_t = {}",
-                base.params.zeta_t
-            ),
-            x_label: "Omega".into(),
-            y_label: "mu_o".into(),
-            x: grid.omega.values(),
-            y: mus.clone(),
-            cells: cells
-                .iter()
-                .map(|c| {
-                    BackwardRegion::ALL
-                        .iter()
-                        .position(|r| *r == c.region)
-                        .unwrap_or(5)
-                })
-                .collect(),
-            regions: BackwardRegion::ALL
-                .iter()
-                .map(|r| {
-                    let col = match r {
-                        BackwardRegion::PureStick => (150, 190, 230),
-                        BackwardRegion::StickSlip => (110, 200, 120),
-                        BackwardRegion::Slip => (240, 228, 66),
-                        BackwardRegion::LiftOff => (215, 215, 215),
-                        BackwardRegion::Unconverged => (230, 159, 0),
-                        BackwardRegion::Error => (200, 60, 60),
-                    };
-                    (r.name().to_string(), col)
-                })
-                .collect(),
-            curves: vec![
-                Series::dashed("Eq. (28), mass M (paper)", rx, ry).color((0, 0, 0)),
-                Series::dashed("Eq. (28), mass M + m", tx, ty).color((0, 114, 178)),
-            ],
-            size: (1300, 800),
-        };
-        save_region_map(&map, &out.join("map")).map_err(|e| e.to_string())?;
-    }
-    o.insert("wall_time_s".into(), json!(t0.elapsed().as_secs_f64()));
-    let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
-    write_atomic(&out.join("map.json"), text.as_bytes())?;
-    eprintln!(
-        "jeffcott map backward-whirl: {} cells in {:.2} s -> {}",
-        grid.len(),
-        t0.elapsed().as_secs_f64(),
-        out.display()
-    );
-    Ok(())
+    map.curves = vec![
+        Series::dashed("Eq. (28), mass M (paper)", rx, ry).color((0, 0, 0)),
+        Series::dashed("Eq. (28), mass M + m", tx, ty).color((0, 114, 178)),
+    ];
+    Ok(vec![
+        ("bartha-rotor-mass".into(), cr),
+        ("bartha-total-mass".into(), ct),
+        ("contact-lower-boundary".into(), contact),
+        ("pure-stick-lower-boundary".into(), stick),
+    ])
 }

@@ -7,7 +7,8 @@ use jeffcott::dynamics::{PoincareSection, SteadySettings};
 use jeffcott::ode::Method;
 
 /// Section names on the command line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum SectionArg {
     /// Maxima of gamma_hat = gamma - Omega tau - gamma_o (Fig. 7)
     GammaHatMax,
@@ -29,7 +30,7 @@ impl SectionArg {
 }
 
 /// Steady-state detection options.
-#[derive(Args, Clone, Debug, Default)]
+#[derive(Args, Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SteadyArgs {
     /// Poincare section [default: gamma-hat-max for bifurcation, drive-phase otherwise]
     #[arg(long, value_enum)]

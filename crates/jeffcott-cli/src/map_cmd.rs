@@ -31,8 +31,7 @@ pub enum MapKind {
     ForwardWhirlTorsion,
     /// Bartha's pure-stick backward-whirl bound, Eq. (28) (Fig. 5).
     BackwardWhirlBound,
-    /// Backward whirl with torsion by integration to the steady cycle (Fig. 9; not yet on
-    /// the sweep engine: no --shard / --resume).
+    /// Backward whirl with torsion by integration to the steady cycle (Fig. 9).
     BackwardWhirl,
 }
 
@@ -157,6 +156,26 @@ pub struct MapSpec {
     pub bartha_mass: BarthaMass,
     /// M/(M+m).
     pub mass_ratio: f64,
+    /// Options of backward-whirl (`None` for the other kinds).
+    #[serde(default)]
+    pub backward: Option<BackwardSpec>,
+}
+
+/// The options of `map backward-whirl` that determine its rows: the steady-state options
+/// as given and `--stick-tol` (resolved by [`BackwardSpec::settings`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BackwardSpec {
+    /// Steady-state detection options.
+    pub steady: crate::dynamics_args::SteadyArgs,
+    /// `--stick-tol`.
+    pub stick_tol: Option<f64>,
+}
+
+impl BackwardSpec {
+    /// The library's settings.
+    pub fn settings(&self) -> Result<jeffcott::dynamics::backward::BackwardSettings, String> {
+        crate::cycle_cmd::backward_settings(&self.steady, self.stick_tol, None)
+    }
 }
 
 /// Parse and validate every option (no files touched): the spec, and the shard if any.
@@ -233,6 +252,19 @@ pub fn prepare(a: &MapArgs) -> Result<(MapSpec, Option<Shard>), String> {
         opt.cycle.max_steps = v;
     }
     let backward = a.kind == MapKind::BackwardWhirlBound;
+    let whirl = a.kind == MapKind::BackwardWhirl;
+    let backward_spec = if whirl {
+        // The dynamics frames integrate the regularised law (exact stick-slip not wired in).
+        base.params = jeffcott::dynamics::frame::regularised(base.params);
+        let b = BackwardSpec {
+            steady: a.steady.clone(),
+            stick_tol: a.stick_tol,
+        };
+        b.settings()?;
+        Some(b)
+    } else {
+        None
+    };
     let spec = MapSpec {
         kind: a.kind,
         base,
@@ -242,7 +274,8 @@ pub fn prepare(a: &MapArgs) -> Result<(MapSpec, Option<Shard>), String> {
             Some(BarthaMassArg::Total) if backward => BarthaMass::Total,
             _ => BarthaMass::Rotor,
         },
-        mass_ratio: if backward { a.mass_ratio } else { 0.9 },
+        mass_ratio: if backward || whirl { a.mass_ratio } else { 0.9 },
+        backward: backward_spec,
     };
     Ok((spec, shard))
 }
@@ -269,9 +302,6 @@ pub fn map_sweep<'a>(
 pub fn run(a: &MapArgs) -> Result<(), String> {
     let t0 = Instant::now();
     let (spec, shard) = prepare(a)?;
-    if spec.kind == MapKind::BackwardWhirl {
-        return run_backward_whirl(a, &spec, shard.is_some());
-    }
     let sw = map_sweep(&spec, shard, &a.out, OutMode::from_flags(a.force, a.resume))?;
     let outcome = sweep::run(
         &sw,
@@ -315,40 +345,4 @@ pub fn run(a: &MapArgs) -> Result<(), String> {
         }
     }
     Ok(())
-}
-
-/// `map backward-whirl`: its own parallel sweep (`crate::backward_map`), not yet on the sweep
-/// engine.
-fn run_backward_whirl(a: &MapArgs, spec: &MapSpec, sharded: bool) -> Result<(), String> {
-    if sharded || a.resume {
-        return Err("map backward-whirl does not support --shard or --resume yet".into());
-    }
-    crate::output::ensure_dir(&a.out)?;
-    let mut base = spec.base;
-    // The dynamics frames integrate the regularised law (exact stick-slip not wired in).
-    base.params = jeffcott::dynamics::frame::regularised(base.params);
-    let mut pj = crate::params_args::params_json(&base.params);
-    if let Some(m) = pj.as_object_mut() {
-        m.remove("omega");
-        m.remove("mu_o");
-        m.remove("mu_m");
-    }
-    let summary = json!({
-        "kind": "backward-whirl",
-        "parameters": pj,
-        "friction_family": base.family,
-        "grid": {"omega": spec.grid.omega, "mu_o": spec.grid.mu_o, "cells": spec.grid.len(),
-                 "order": "row-major, omega fastest"},
-        "threads": rayon::current_num_threads(),
-    });
-    let s = crate::cycle_cmd::backward_settings(&a.steady, a.stick_tol, None)?;
-    crate::backward_map::run(
-        &spec.grid,
-        &base,
-        &s,
-        a.mass_ratio,
-        &a.out,
-        a.no_plots,
-        summary,
-    )
 }

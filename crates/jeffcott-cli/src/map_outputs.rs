@@ -84,8 +84,7 @@ fn regions(kind: MapKind) -> Vec<(String, (u8, u8, u8))> {
             ("no-stick".into(), (240, 175, 165)),
             ("stick".into(), (160, 200, 235)),
         ],
-        // Drawn by crate::backward_map (not on the sweep engine yet).
-        MapKind::BackwardWhirl => vec![],
+        MapKind::BackwardWhirl => crate::backward_map::regions(),
     };
     v.push(("error".into(), (40, 40, 40)));
     v
@@ -184,9 +183,10 @@ pub fn write_outputs(
         }
         MapKind::ForwardWhirlTorsion => torsion_outputs(spec, &r, obj, &mut map),
         MapKind::BackwardWhirlBound => backward_outputs(spec, obj, &mut map),
-        MapKind::BackwardWhirl => {
-            return Err("map backward-whirl writes its outputs in crate::backward_map".into())
-        }
+        MapKind::BackwardWhirl => crate::backward_map::outputs(spec, rows, obj, &mut map)?
+            .into_iter()
+            .map(|(name, pts)| Curve { name, pts })
+            .collect(),
     };
     write_atomic(&out.join("curves.csv"), &curves_csv(&curves)?)?;
     if !no_plots {

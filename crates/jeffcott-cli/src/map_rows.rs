@@ -108,8 +108,7 @@ pub fn cell_row(spec: &MapSpec, k: usize) -> Result<Vec<String>, String> {
         MapKind::ForwardWhirl => sync_row(spec, w, m),
         MapKind::ForwardWhirlTorsion => torsion_row(spec, w, m),
         MapKind::BackwardWhirlBound => Ok(backward_row(spec, w, m)),
-        // Runs on its own sweep (map_cmd::run_backward_whirl), not through the engine.
-        MapKind::BackwardWhirl => Err("map backward-whirl is not on the sweep engine yet".into()),
+        MapKind::BackwardWhirl => crate::backward_map::cell_row(spec, k),
     }
 }
 

@@ -21,7 +21,7 @@ pub enum ModelArg {
 }
 
 /// Integrator names on the command line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MethodArg {
     /// Rodas for stiff regularised friction, DOP853 otherwise.
