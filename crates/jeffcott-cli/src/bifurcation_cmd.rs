@@ -1,18 +1,32 @@
 //! `jeffcott bifurcation`: a one-parameter diagram by direct integration (Fig. 7):
 //! `bifurcation.csv` (one row per Poincare point), `bifurcation.json` (transitions),
 //! `bifurcation.png/svg`.
+//!
+//! Surviving long runs: each finished parameter value is appended (one `write`) to
+//! `bifurcation.partial.csv` with its Poincare points and the model state of the attractor
+//! it ended on; `--resume` replays that file and goes on from the last finished value's
+//! state, and the outputs are built from these records alone, so a resumed run writes the
+//! same `bifurcation.csv` as an uninterrupted one. The continuation runs value by value
+//! (`jeffcott::dynamics::bifurcation` on one value, started from the previous attractor's
+//! model state; a stable equilibrium is perturbed in model coordinates). A failed value is
+//! a row with its error (`steady` = `error`) and the sweep goes on from the last good
+//! attractor. `--shard` is refused: a continuation is sequential, also for `--direction
+//! both` (the way down starts from where the way up ended).
 
 use crate::dynamics_args::SteadyArgs;
-use crate::output::{ensure_dir, write_atomic};
+use crate::output::write_atomic;
+use crate::sweep::{
+    check_out_dir, complete, csv_line, resume_state, start_fresh, OutMode, Resumed, Sweep,
+};
+use std::io::Write;
 use crate::params_args::{build_params, params_json, read_config, ParamArgs, ParamConfig};
 use crate::plot::{save_figure, Figure, Panel, Series};
 use crate::simulate_cmd::ModelArg;
 use clap::{Args, ValueEnum};
 use jeffcott::dynamics::bifurcation::{
-    bifurcation, eigenvalue_hopf_omega, set_param, transitions, BifurcationSpec, BranchPoint,
-    SWEEPABLE,
+    bifurcation, eigenvalue_hopf_omega, set_param, BifurcationSpec, BranchPoint, SWEEPABLE,
 };
-use jeffcott::dynamics::{SteadyKind, SteadySettings};
+use jeffcott::dynamics::SteadySettings;
 use jeffcott::maps::{GridAxis, MapBase};
 use jeffcott::simulate::ModelKind;
 use serde_json::json;
@@ -62,6 +76,20 @@ pub struct BifurcationArgs {
     /// Skip the pictures
     #[arg(long = "no-plots")]
     pub no_plots: bool,
+    /// Step limit of one integrator call [default 5000000]; a value that reaches it is a
+    /// row with its error, and the sweep goes on from the last good attractor
+    #[arg(long = "max-steps")]
+    pub max_steps: Option<u64>,
+    /// Continue the interrupted sweep in --out (same command and parameters)
+    #[arg(long, conflicts_with = "force")]
+    pub resume: bool,
+    /// Overwrite an existing output directory
+    #[arg(long)]
+    pub force: bool,
+    /// Not supported: a continuation is sequential (each value starts from the previous
+    /// attractor; with --direction both the way down starts from the way up's end)
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
     #[command(flatten)]
     pub steady: SteadyArgs,
     #[command(flatten)]
@@ -72,9 +100,155 @@ fn f(v: f64) -> String {
     format!("{v:e}")
 }
 
+/// Columns of the checkpoint `bifurcation.partial.csv` (after `index`, the step number in
+/// sweep order): one row per finished parameter value.
+pub const PARTIAL_COLUMNS: &[&str] = &[
+    "direction",
+    "value",
+    "steady",
+    "period",
+    "t_end",
+    "returns",
+    "points",
+    "state",
+    "error",
+];
+
+/// One finished parameter value (a checkpoint row).
+#[derive(Clone, Debug, PartialEq)]
+struct Rec {
+    dir: String,
+    value: f64,
+    /// Steady kind name, or `error`.
+    steady: String,
+    period: usize,
+    t_end: f64,
+    returns: usize,
+    points: Vec<f64>,
+    /// The model state of the attractor it ended on (empty for an error).
+    state: Vec<f64>,
+    error: String,
+}
+
+fn join(v: &[f64]) -> String {
+    v.iter().map(|x| f(*x)).collect::<Vec<_>>().join(";")
+}
+
+fn split(s: &str) -> Result<Vec<f64>, String> {
+    if s.is_empty() {
+        return Ok(vec![]);
+    }
+    s.split(';')
+        .map(|t| {
+            t.parse::<f64>()
+                .map_err(|_| format!("bad number '{t}' in the checkpoint"))
+        })
+        .collect()
+}
+
+impl Rec {
+    fn fields(&self) -> Vec<String> {
+        vec![
+            self.dir.clone(),
+            f(self.value),
+            self.steady.clone(),
+            self.period.to_string(),
+            f(self.t_end),
+            self.returns.to_string(),
+            join(&self.points),
+            join(&self.state),
+            self.error.clone(),
+        ]
+    }
+
+    fn parse(r: &[String]) -> Result<Rec, String> {
+        let bad = |what: &str| format!("checkpoint: bad {what} '{}'", r.join(","));
+        Ok(Rec {
+            dir: r[0].clone(),
+            value: r[1].parse().map_err(|_| bad("value"))?,
+            steady: r[2].clone(),
+            period: r[3].parse().map_err(|_| bad("period"))?,
+            t_end: r[4].parse().map_err(|_| bad("t_end"))?,
+            returns: r[5].parse().map_err(|_| bad("returns"))?,
+            points: split(&r[6])?,
+            state: split(&r[7])?,
+            error: r[8].clone(),
+        })
+    }
+
+    fn settled(&self) -> bool {
+        self.steady == "equilibrium" || self.steady == "cycle"
+    }
+
+    fn ends(&self) -> bool {
+        self.steady == "lift-off" || self.steady == "contact-loss"
+    }
+}
+
+/// The transition labelled on each record of one direction (same rules as
+/// `jeffcott::dynamics::bifurcation`: against the last settled value; errors skipped).
+fn events(recs: &[&Rec]) -> Vec<Option<&'static str>> {
+    let mut out = Vec::new();
+    let mut last: Option<usize> = None;
+    for r in recs {
+        let ev = match r.steady.as_str() {
+            "lift-off" => Some("lift-off"),
+            "contact-loss" => Some("contact-loss"),
+            _ if !r.settled() => None,
+            _ => last.and_then(|a| {
+                let b = r.period;
+                if (a == 0) != (b == 0) {
+                    Some("hopf")
+                } else if a > 0 && (b == 2 * a || a == 2 * b) {
+                    Some("period-doubling")
+                } else {
+                    None
+                }
+            }),
+        };
+        if r.settled() {
+            last = Some(r.period);
+        }
+        out.push(ev);
+    }
+    out
+}
+
+/// Transitions `(kind, from, to)`: from the last settled value before to the first past.
+fn transition_list(recs: &[&Rec], ev: &[Option<&'static str>]) -> Vec<(&'static str, f64, f64)> {
+    let mut out = Vec::new();
+    let mut last: Option<f64> = None;
+    for (r, e) in recs.iter().zip(ev) {
+        if let (Some(kind), Some(from)) = (e, last) {
+            out.push((*kind, from, r.value));
+        }
+        if r.settled() {
+            last = Some(r.value);
+        }
+    }
+    out
+}
+
+fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        format!("panic: {s}")
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        format!("panic: {s}")
+    } else {
+        "panic".into()
+    }
+}
+
 /// Run `jeffcott bifurcation`.
 pub fn run(a: &BifurcationArgs) -> Result<(), String> {
     let t0 = Instant::now();
+    if a.shard.is_some() {
+        return Err("bifurcation does not support --shard: a continuation is sequential \
+                    (each parameter value starts from the previous value's attractor, and \
+                    with --direction both the way down starts from where the way up ended); \
+                    use --resume to survive interruptions"
+            .into());
+    }
     let axis = GridAxis::parse(&a.range).map_err(|e| format!("invalid --range: {e}"))?;
     let param = a.param.replace('-', "_");
     if !SWEEPABLE.contains(&param.as_str()) {
@@ -113,85 +287,267 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
             ));
         }
     }
-    let steady = a.steady.apply(SteadySettings::default())?;
-    ensure_dir(&a.out)?;
+    let mut steady = a.steady.apply(SteadySettings::default())?;
+    if let Some(n) = a.max_steps {
+        if n == 0 {
+            return Err("invalid --max-steps 0: must be >= 1".into());
+        }
+        steady.max_steps = n;
+    }
     let up: Vec<f64> = axis.values();
     let down: Vec<f64> = up.iter().rev().copied().collect();
-    let mut spec = BifurcationSpec {
-        model,
-        base,
-        param: param.clone(),
-        values: vec![],
-        initial: a.state.clone(),
-        steady,
-        perturbation: a.perturbation,
+    let dirs: Vec<(&str, Vec<f64>)> = match a.direction {
+        DirectionArg::Up => vec![("up", up.clone())],
+        DirectionArg::Down => vec![("down", down)],
+        DirectionArg::Both => vec![("up", up.clone()), ("down", down)],
     };
-    let mut branches: Vec<(&str, Vec<BranchPoint>)> = Vec::new();
-    match a.direction {
-        DirectionArg::Up | DirectionArg::Down => {
-            spec.values = if a.direction == DirectionArg::Up {
-                up
-            } else {
-                down
-            };
-            let name = if a.direction == DirectionArg::Up {
-                "up"
-            } else {
-                "down"
-            };
-            branches.push((name, bifurcation(&spec)?));
+    let direction_name = match a.direction {
+        DirectionArg::Up => "up",
+        DirectionArg::Down => "down",
+        DirectionArg::Both => "both",
+    };
+    let model_name = match model {
+        ModelKind::Rigid => "rigid",
+        ModelKind::Full => "full",
+    };
+    let parameters = json!({
+        "param": param, "range": axis, "direction": direction_name, "model": model_name,
+        "state": a.state, "perturbation": a.perturbation,
+        "parameters": params_json(&base), "settings": steady,
+    });
+    let sw = Sweep {
+        name: "bifurcation",
+        columns: PARTIAL_COLUMNS.iter().map(|c| c.to_string()).collect(),
+        n_cells: dirs.iter().map(|d| d.1.len()).sum(),
+        parameters,
+        shard: None,
+        out: &a.out,
+        mode: OutMode::from_flags(a.force, a.resume),
+    };
+    let final_files = ["bifurcation.csv", "bifurcation.json"];
+    let mut recs: Vec<Rec> = match sw.mode {
+        OutMode::Fresh | OutMode::Force => {
+            check_out_dir(&a.out, sw.mode == OutMode::Force)?;
+            start_fresh(&sw)?;
+            vec![]
         }
-        DirectionArg::Both => {
-            spec.values = up.clone();
-            let b_up = bifurcation(&spec)?;
-            // Back down from the last attractor when the branch survived to the end;
-            // otherwise from the default start at the upper end.
-            let survived = b_up.len() == up.len()
-                && !matches!(
-                    b_up.last().map(|b| b.steady.kind),
-                    Some(SteadyKind::LiftOff | SteadyKind::ContactLoss)
+        OutMode::Resume => match resume_state(&sw, &final_files)? {
+            Resumed::Done => {
+                eprintln!(
+                    "jeffcott bifurcation: the sweep in {} is already complete",
+                    a.out.display()
                 );
-            spec.values = down;
-            if survived {
-                let last = b_up.last().expect("non-empty");
-                spec.initial = Some(model_state(model, &spec, last)?);
+                return Ok(());
             }
-            let b_down = bifurcation(&spec)?;
-            branches.push(("up", b_up));
-            branches.push(("down", b_down));
+            Resumed::Fresh => {
+                check_out_dir(&a.out, false)?;
+                start_fresh(&sw)?;
+                vec![]
+            }
+            Resumed::Partial(rows) => {
+                // Steps are written in order: keep the leading run 0, 1, 2, ...
+                let mut v = Vec::new();
+                for (k, r) in rows {
+                    if k != v.len() {
+                        return Err(format!(
+                            "--resume: the checkpoint of {} misses step {} (corrupt file)",
+                            a.out.display(),
+                            v.len()
+                        ));
+                    }
+                    v.push(Rec::parse(&r)?);
+                }
+                v
+            }
+        },
+    };
+    let resumed = recs.len();
+    let partial_path = a.out.join("bifurcation.partial.csv");
+    let mut partial = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&partial_path)
+        .map_err(|e| format!("cannot open {}: {e}", partial_path.display()))?;
+    // Replay the checkpoint, then go on: value by value, each from the last good attractor.
+    let mut step = 0usize;
+    let mut prev_dir_end: Option<(bool, Option<Vec<f64>>)> = None;
+    for (dir, values) in &dirs {
+        // Start of this direction: the way down of `both` starts from the way up's last
+        // attractor when the way up survived to its end.
+        let mut state: Option<Vec<f64>> = match &prev_dir_end {
+            Some((true, Some(s))) => Some(s.clone()),
+            _ => a.state.clone(),
+        };
+        let mut perturb_next = false;
+        let mut survived = true;
+        for &v in values {
+            let r = if step < recs.len() {
+                recs[step].clone()
+            } else {
+                let mut spec = BifurcationSpec {
+                    model,
+                    base,
+                    param: param.clone(),
+                    values: vec![v],
+                    initial: state.clone(),
+                    steady,
+                    perturbation: a.perturbation,
+                };
+                if perturb_next {
+                    if let Some(y) = spec.initial.as_mut() {
+                        perturb_model(y, model, a.perturbation);
+                    }
+                }
+                let got = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    bifurcation(&spec).and_then(|br| {
+                        let b = br
+                            .into_iter()
+                            .next()
+                            .ok_or_else(|| "no result".to_string())?;
+                        let st = model_state(model, &spec, &b)?;
+                        Ok((b, st))
+                    })
+                }))
+                .unwrap_or_else(|p| Err(panic_message(p)));
+                let rec = match got {
+                    Ok((b, st)) => Rec {
+                        dir: dir.to_string(),
+                        value: v,
+                        steady: b.steady.kind.name().to_string(),
+                        period: b.steady.period,
+                        t_end: b.steady.t_end,
+                        returns: b.steady.returns,
+                        points: b.steady.points.clone(),
+                        state: st,
+                        error: String::new(),
+                    },
+                    Err(msg) => Rec {
+                        dir: dir.to_string(),
+                        value: v,
+                        steady: "error".into(),
+                        period: 0,
+                        t_end: f64::NAN,
+                        returns: 0,
+                        points: vec![],
+                        state: vec![],
+                        error: msg.replace(['\n', '\r'], " "),
+                    },
+                };
+                let mut fields = vec![step.to_string()];
+                fields.extend(rec.fields());
+                partial
+                    .write_all(&csv_line(&fields)?)
+                    .map_err(|e| format!("cannot append to {}: {e}", partial_path.display()))?;
+                recs.push(rec.clone());
+                rec
+            };
+            step += 1;
+            if r.steady != "error" {
+                perturb_next = r.steady == "equilibrium";
+                state = Some(r.state.clone());
+            }
+            if r.ends() {
+                survived = false;
+                break;
+            }
+        }
+        let last_good = recs
+            .iter()
+            .filter(|r| r.dir == *dir && r.steady != "error")
+            .last()
+            .map(|r| r.state.clone());
+        prev_dir_end = Some((survived && last_good.is_some(), last_good));
+    }
+    drop(partial);
+    write_final(a, &recs, &param, &axis, base, model, steady, direction_name, resumed, t0)?;
+    complete(&a.out, "bifurcation")?;
+    let failed = recs.iter().filter(|r| r.steady == "error").count();
+    eprintln!(
+        "jeffcott bifurcation: {} values ({resumed} from the checkpoint, {failed} failed) in {:.2} s -> {}",
+        recs.len(),
+        t0.elapsed().as_secs_f64(),
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// Perturb a stable equilibrium's model state before the next value (in `theta`, and the
+/// radial displacement for the full model).
+fn perturb_model(y: &mut [f64], model: ModelKind, eps: f64) {
+    match model {
+        ModelKind::Rigid => y[1] += eps,
+        ModelKind::Full => {
+            y[0] *= 1.0 + eps;
+            y[2] += eps;
         }
     }
+}
+
+/// The outputs, from the records alone (fresh and resumed runs write the same files).
+#[allow(clippy::too_many_arguments)]
+fn write_final(
+    a: &BifurcationArgs,
+    recs: &[Rec],
+    param: &str,
+    axis: &GridAxis,
+    base: jeffcott::Params,
+    model: ModelKind,
+    steady: SteadySettings,
+    direction_name: &str,
+    resumed: usize,
+    t0: Instant,
+) -> Result<(), String> {
     let both = a.direction == DirectionArg::Both;
-    // CSV: one row per Poincare point.
+    let mut dir_names: Vec<&str> = Vec::new();
+    for r in recs {
+        if !dir_names.contains(&r.dir.as_str()) {
+            dir_names.push(&r.dir);
+        }
+    }
+    let branches: Vec<(&str, Vec<&Rec>, Vec<Option<&'static str>>)> = dir_names
+        .iter()
+        .map(|d| {
+            let br: Vec<&Rec> = recs.iter().filter(|r| r.dir == *d).collect();
+            let ev = events(&br);
+            (*d, br, ev)
+        })
+        .collect();
+    // CSV: one row per Poincare point; a failed value is one row with its error.
     let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header = vec![param.as_str(), "section", "period", "event"];
+    let mut header = vec![param, "section", "period", "event"];
     if both {
         header.push("direction");
     }
-    header.extend(["steady", "t_end", "returns"]);
+    header.extend(["steady", "t_end", "returns", "error"]);
     w.write_record(&header).map_err(|e| e.to_string())?;
-    for (dir, br) in &branches {
-        for b in br {
-            let ev = b.event.map_or("", |e| e.name());
-            let pts: Vec<f64> = match b.steady.kind {
-                SteadyKind::Equilibrium | SteadyKind::Cycle => b.steady.points.clone(),
-                _ => vec![f64::NAN],
+    for (dir, br, ev) in &branches {
+        for (b, e) in br.iter().zip(ev) {
+            let failed = b.steady == "error";
+            let pts: Vec<f64> = if b.settled() {
+                b.points.clone()
+            } else {
+                vec![f64::NAN]
             };
             for v in pts {
                 let mut r = vec![
                     f(b.value),
-                    f(v),
-                    b.steady.period.to_string(),
-                    ev.to_string(),
+                    if failed { String::new() } else { f(v) },
+                    if failed {
+                        String::new()
+                    } else {
+                        b.period.to_string()
+                    },
+                    e.unwrap_or("").to_string(),
                 ];
                 if both {
                     r.push(dir.to_string());
                 }
-                r.extend([
-                    b.steady.kind.name().to_string(),
-                    f(b.steady.t_end),
-                    b.steady.returns.to_string(),
-                ]);
+                r.push(b.steady.clone());
+                if failed {
+                    r.extend([String::new(), String::new()]);
+                } else {
+                    r.extend([f(b.t_end), b.returns.to_string()]);
+                }
+                r.push(b.error.clone());
                 w.write_record(&r).map_err(|e| e.to_string())?;
             }
         }
@@ -200,12 +556,14 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
     write_atomic(&a.out.join("bifurcation.csv"), &csv)?;
     // JSON: transitions and the eigenvalue Hopf for comparison.
     let mut trans = Vec::new();
-    for (dir, br) in &branches {
-        for t in transitions(br) {
+    let mut lines = Vec::new();
+    for (dir, br, ev) in &branches {
+        for (kind, from, to) in transition_list(br, ev) {
+            let estimate = 0.5 * (from + to);
             trans.push(json!({
-                "direction": dir, "kind": t.kind.name(), "from": t.from, "to": t.to,
-                "estimate": t.estimate,
+                "direction": dir, "kind": kind, "from": from, "to": to, "estimate": estimate,
             }));
+            lines.push((*dir, kind, estimate));
         }
     }
     let eig_hopf = if param == "omega" && model == ModelKind::Rigid {
@@ -221,30 +579,35 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
     };
     let counts: serde_json::Value = branches
         .iter()
-        .map(|(d, br)| {
+        .map(|(d, br, _)| {
             let mut m = serde_json::Map::new();
             for b in br {
-                let k = b.steady.kind.name();
-                let c = m.get(k).and_then(|v| v.as_u64()).unwrap_or(0) + 1;
-                m.insert(k.into(), c.into());
+                let c = m.get(&b.steady).and_then(|v| v.as_u64()).unwrap_or(0) + 1;
+                m.insert(b.steady.clone(), c.into());
             }
             (d.to_string(), serde_json::Value::Object(m))
         })
         .collect::<serde_json::Map<_, _>>()
         .into();
+    let failures: Vec<serde_json::Value> = recs
+        .iter()
+        .filter(|r| r.steady == "error")
+        .map(|r| json!({"direction": r.dir, "value": r.value, "error": r.error}))
+        .collect();
     let mut pj = params_json(&base);
     if let Some(o) = pj.as_object_mut() {
-        o.remove(&param);
+        o.remove(param);
     }
     let summary = json!({
-        "param": param, "range": axis, "direction": match a.direction {
-            DirectionArg::Up => "up", DirectionArg::Down => "down", DirectionArg::Both => "both" },
+        "param": param, "range": axis, "direction": direction_name,
         "model": match model { ModelKind::Rigid => "rigid", ModelKind::Full => "full" },
         "parameters": pj, "settings": steady, "perturbation": a.perturbation,
         "transitions": trans,
         "eigenvalue_hopf": eig_hopf,
         "steady_counts": counts,
-        "returns": branches.iter().flat_map(|(_, b)| b.iter().map(|p| p.steady.returns)).sum::<usize>(),
+        "failures": {"count": failures.len(), "first": failures.iter().take(20).collect::<Vec<_>>()},
+        "returns": recs.iter().map(|r| r.returns).sum::<usize>(),
+        "sweep": {"resumed_values": resumed, "computed_values": recs.len() - resumed},
         "wall_time_s": t0.elapsed().as_secs_f64(),
     });
     let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
@@ -253,18 +616,16 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
         let sec = steady.section.quantity();
         let mut panel = Panel::new(
             format!("Poincare section: {} ({})", steady.section.name(), sec),
-            param.clone(),
+            param.to_string(),
             format!("{sec} on the section"),
         );
         let colours = [(0, 114, 178), (213, 94, 0)];
-        for (k, (dir, br)) in branches.iter().enumerate() {
+        for (k, (dir, br, _)) in branches.iter().enumerate() {
             let (mut x, mut y) = (vec![], vec![]);
-            for b in br {
-                if matches!(b.steady.kind, SteadyKind::Equilibrium | SteadyKind::Cycle) {
-                    for v in &b.steady.points {
-                        x.push(b.value);
-                        y.push(*v);
-                    }
+            for b in br.iter().filter(|b| b.settled()) {
+                for v in &b.points {
+                    x.push(b.value);
+                    y.push(*v);
                 }
             }
             let label = if both {
@@ -276,15 +637,13 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
                 .series
                 .push(Series::points(label, x, y).color(colours[k % 2]));
         }
-        for (dir, br) in &branches {
-            for t in transitions(br) {
-                let label = if both {
-                    format!("{} ({dir}) {:.4}", t.kind.name(), t.estimate)
-                } else {
-                    format!("{} {:.4}", t.kind.name(), t.estimate)
-                };
-                panel.vlines.push((t.estimate, label));
-            }
+        for (dir, kind, estimate) in lines {
+            let label = if both {
+                format!("{kind} ({dir}) {estimate:.4}")
+            } else {
+                format!("{kind} {estimate:.4}")
+            };
+            panel.vlines.push((estimate, label));
         }
         if let Some(h) = eig_hopf {
             panel
@@ -307,12 +666,6 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
         };
         save_figure(&fig, &a.out.join("bifurcation")).map_err(|e| e.to_string())?;
     }
-    eprintln!(
-        "jeffcott bifurcation: {} values in {:.2} s -> {}",
-        branches.iter().map(|(_, b)| b.len()).sum::<usize>(),
-        t0.elapsed().as_secs_f64(),
-        a.out.display()
-    );
     Ok(())
 }
 

@@ -326,7 +326,7 @@ pub fn read_rows(
 }
 
 /// One CSV line (with its newline) from fields.
-fn csv_line(fields: &[String]) -> Result<Vec<u8>, String> {
+pub fn csv_line(fields: &[String]) -> Result<Vec<u8>, String> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(fields).map_err(|e| e.to_string())?;
     w.into_inner().map_err(|e| e.to_string())
@@ -367,7 +367,8 @@ pub fn check_out_dir(dir: &Path, force: bool) -> Result<(), String> {
         .map_err(|e| format!("cannot create output directory {}: {e}", dir.display()))
 }
 
-fn remove_if_exists(p: &Path) -> Result<(), String> {
+/// Remove a file if it exists.
+pub fn remove_if_exists(p: &Path) -> Result<(), String> {
     match std::fs::remove_file(p) {
         Ok(()) => Ok(()),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
@@ -392,7 +393,7 @@ fn progress(n: usize, done: usize, label: &str) -> ProgressBar {
 }
 
 /// Start a fresh checkpoint: record, then the partial file's header.
-fn start_fresh(s: &Sweep) -> Result<(), String> {
+pub fn start_fresh(s: &Sweep) -> Result<(), String> {
     for suffix in ["partial.csv", "shard.csv", "sweep.json"] {
         remove_if_exists(&s.file(suffix))?;
     }
@@ -402,13 +403,17 @@ fn start_fresh(s: &Sweep) -> Result<(), String> {
 }
 
 /// How a resumed sweep stands.
-enum Resumed {
+pub enum Resumed {
+    /// Nothing to resume: start afresh.
     Fresh,
+    /// Finished already.
     Done,
+    /// The checkpoint's rows.
     Partial(BTreeMap<usize, Vec<String>>),
 }
 
-fn resume_state(s: &Sweep, final_files: &[&str]) -> Result<Resumed, String> {
+/// Check the recorded sweep against `s` and read its checkpoint (see the module doc).
+pub fn resume_state(s: &Sweep, final_files: &[&str]) -> Result<Resumed, String> {
     let rec_path = s.file("sweep.json");
     if !rec_path.exists() {
         if !s.out.exists() || is_empty_dir(s.out) {
