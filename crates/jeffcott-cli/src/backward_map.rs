@@ -69,9 +69,7 @@ pub fn cell_row(spec: &MapSpec, k: usize) -> Result<Vec<String>, String> {
         .map_err(|e| format!("parameters: {e}"))?;
     let c = cell(&spec.base, om, mu, &s);
     if c.region == BackwardRegion::Error {
-        return Err(c
-            .error
-            .unwrap_or_else(|| "integration failed".to_string()));
+        return Err(c.error.unwrap_or_else(|| "integration failed".to_string()));
     }
     Ok(row(om, mu, &c))
 }
@@ -203,11 +201,7 @@ pub fn outputs(
             json!({"omega": grid.cell(k).0, "mu_o": grid.cell(k).1,
                    "steps": num(&rows[k][i_steps]), "returns": num(&rows[k][i_returns])})
         });
-    let settings = spec
-        .backward
-        .as_ref()
-        .map(|b| b.settings())
-        .transpose()?;
+    let settings = spec.backward.as_ref().map(|b| b.settings()).transpose()?;
     obj.insert("steady_status".into(), json!(status));
     obj.insert("settings".into(), json!(settings));
     obj.insert(

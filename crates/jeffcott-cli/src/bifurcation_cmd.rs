@@ -15,13 +15,12 @@
 
 use crate::dynamics_args::SteadyArgs;
 use crate::output::write_atomic;
-use crate::sweep::{
-    check_out_dir, complete, csv_line, resume_state, start_fresh, OutMode, Resumed, Sweep,
-};
-use std::io::Write;
 use crate::params_args::{build_params, params_json, read_config, ParamArgs, ParamConfig};
 use crate::plot::{save_figure, Figure, Panel, Series};
 use crate::simulate_cmd::ModelArg;
+use crate::sweep::{
+    check_out_dir, complete, csv_line, resume_state, start_fresh, OutMode, Resumed, Sweep,
+};
 use clap::{Args, ValueEnum};
 use jeffcott::dynamics::bifurcation::{
     bifurcation, eigenvalue_hopf_omega, set_param, BifurcationSpec, BranchPoint, SWEEPABLE,
@@ -30,6 +29,7 @@ use jeffcott::dynamics::SteadySettings;
 use jeffcott::maps::{GridAxis, MapBase};
 use jeffcott::simulate::ModelKind;
 use serde_json::json;
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -243,11 +243,13 @@ fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
 pub fn run(a: &BifurcationArgs) -> Result<(), String> {
     let t0 = Instant::now();
     if a.shard.is_some() {
-        return Err("bifurcation does not support --shard: a continuation is sequential \
+        return Err(
+            "bifurcation does not support --shard: a continuation is sequential \
                     (each parameter value starts from the previous value's attractor, and \
                     with --direction both the way down starts from where the way up ended); \
                     use --resume to survive interruptions"
-            .into());
+                .into(),
+        );
     }
     let axis = GridAxis::parse(&a.range).map_err(|e| format!("invalid --range: {e}"))?;
     let param = a.param.replace('-', "_");
@@ -458,7 +460,18 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
         prev_dir_end = Some((survived && last_good.is_some(), last_good));
     }
     drop(partial);
-    write_final(a, &recs, &param, &axis, base, model, steady, direction_name, resumed, t0)?;
+    write_final(
+        a,
+        &recs,
+        &param,
+        &axis,
+        base,
+        model,
+        steady,
+        direction_name,
+        resumed,
+        t0,
+    )?;
     complete(&a.out, "bifurcation")?;
     let failed = recs.iter().filter(|r| r.steady == "error").count();
     eprintln!(

@@ -54,11 +54,23 @@ fn partial_lines(p: &Path) -> usize {
 
 /// Start the sweep, wait until its checkpoint holds at least `rows` rows, SIGKILL it.
 fn start_and_kill(dir: &Path, args: &[&str], out: &str, threads: &str, rows: usize) {
+    start_and_kill_named(dir, args, out, threads, rows, "map");
+}
+
+/// [`start_and_kill`] for the sweep `name` (`map`, `bifurcation`).
+fn start_and_kill_named(
+    dir: &Path,
+    args: &[&str],
+    out: &str,
+    threads: &str,
+    rows: usize,
+    name: &str,
+) {
     let mut child = cmd(dir, args, threads)
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    let partial: PathBuf = dir.join(out).join("map.partial.csv");
+    let partial: PathBuf = dir.join(out).join(format!("{name}.partial.csv"));
     let t0 = Instant::now();
     while partial_lines(&partial) < rows + 1 {
         assert!(t0.elapsed() < Duration::from_secs(120), "no progress");
@@ -66,11 +78,11 @@ fn start_and_kill(dir: &Path, args: &[&str], out: &str, threads: &str, rows: usi
             child.try_wait().unwrap().is_none(),
             "finished before the kill"
         );
-        std::thread::sleep(Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(2));
     }
     child.kill().unwrap(); // SIGKILL on Unix
     child.wait().unwrap();
-    assert!(!dir.join(out).join("map.csv").exists());
+    assert!(!dir.join(out).join(format!("{name}.csv")).exists());
 }
 
 /// The exact commands: three shards and a merge, and a run killed and resumed
@@ -376,4 +388,212 @@ fn failing_cells_are_error_rows_and_counted() {
     assert_eq!(json["counts"]["error"], errors.len());
     assert_eq!(json["failures"]["count"], errors.len());
     assert!(d.join("f/map.png").exists());
+}
+
+const BACKWARD: &[&str] = &[
+    "map",
+    "backward-whirl",
+    "--omega",
+    "0.2:2:6",
+    "--mu-o",
+    "0.05:0.2:4",
+    "--no-plots",
+];
+
+const BACKWARD_SLOW: &[&str] = &[
+    "map",
+    "backward-whirl",
+    "--omega",
+    "0.1:10:20",
+    "--mu-o",
+    "0.005:0.3:6",
+    "--no-plots",
+];
+
+/// map backward-whirl on the engine: shards 1/2 + 2/2 merged give the unsharded run's
+/// files; a run killed (1 thread) and resumed (2 threads) gives the same map.csv.
+#[test]
+fn backward_whirl_shards_merge_and_kill_resume_are_byte_identical() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    ok(&run(d, &refs(&with(BACKWARD, &["--out", "full"])), "2"));
+    let full = std::fs::read(d.join("full/map.csv")).unwrap();
+    assert_eq!(String::from_utf8_lossy(&full).lines().count(), 1 + 24);
+    for k in ["1/2", "2/2"] {
+        let out = format!("s{}", &k[..1]);
+        ok(&run(
+            d,
+            &refs(&with(BACKWARD, &["--shard", k, "--out", &out])),
+            "1",
+        ));
+        assert!(d.join(&out).join("map.shard.csv").exists());
+    }
+    ok(&run(
+        d,
+        &["merge", "s1", "s2", "--out", "merged", "--no-plots"],
+        "2",
+    ));
+    for f in ["map.csv", "curves.csv"] {
+        assert_eq!(
+            std::fs::read(d.join("merged").join(f)).unwrap(),
+            std::fs::read(d.join("full").join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("merged/map.json")).unwrap()).unwrap();
+    assert_eq!(json["kind"], "backward-whirl");
+    assert_eq!(json["failures"]["count"], 0);
+    // A differing steady-state option is a different sweep.
+    ok(&run(
+        d,
+        &refs(&with(
+            BACKWARD,
+            &["--shard", "2/2", "--stick-tol", "1e-3", "--out", "t2"],
+        )),
+        "2",
+    ));
+    let o = run(d, &["merge", "s1", "t2", "--out", "bad"], "2");
+    fails_with(&o, "stick_tol");
+
+    ok(&run(d, &refs(&with(BACKWARD_SLOW, &["--out", "ref"])), "2"));
+    start_and_kill(
+        d,
+        &refs(&with(BACKWARD_SLOW, &["--out", "cut"])),
+        "cut",
+        "1",
+        20,
+    );
+    let o = run(
+        d,
+        &refs(&with(BACKWARD_SLOW, &["--out", "cut", "--resume"])),
+        "2",
+    );
+    ok(&o);
+    assert!(!String::from_utf8_lossy(&o.stderr).contains(" 0 from the checkpoint"));
+    for f in ["map.csv", "curves.csv"] {
+        assert_eq!(
+            std::fs::read(d.join("cut").join(f)).unwrap(),
+            std::fs::read(d.join("ref").join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    // --force replaces a finished sweep.
+    ok(&run(
+        d,
+        &refs(&with(BACKWARD, &["--out", "full", "--force"])),
+        "2",
+    ));
+    assert_eq!(std::fs::read(d.join("full/map.csv")).unwrap(), full);
+}
+
+const BIF: &[&str] = &[
+    "bifurcation",
+    "--zeta-t",
+    "0.01",
+    "--mu-o",
+    "0.1",
+    "--range",
+    "1:4:40",
+    "--no-plots",
+];
+
+/// bifurcation: killed and resumed from the checkpoint, the same bifurcation.csv as an
+/// uninterrupted run; a finished sweep resumes to nothing; --shard is refused.
+#[test]
+fn bifurcation_kill_and_resume_is_byte_identical() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    ok(&run(d, &refs(&with(BIF, &["--out", "ref"])), "1"));
+    let full = std::fs::read(d.join("ref/bifurcation.csv")).unwrap();
+    assert!(String::from_utf8_lossy(&full).contains(",hopf,"));
+    assert!(!d.join("ref/bifurcation.partial.csv").exists());
+    start_and_kill_named(
+        d,
+        &refs(&with(BIF, &["--out", "cut"])),
+        "cut",
+        "1",
+        4,
+        "bifurcation",
+    );
+    // A torn last line, as a kill in the middle of a write would leave.
+    let partial = d.join("cut/bifurcation.partial.csv");
+    let n_before = partial_lines(&partial) - 1;
+    let mut bytes = std::fs::read(&partial).unwrap();
+    bytes.extend_from_slice(b"39,up,2.5e0,cyc");
+    std::fs::write(&partial, bytes).unwrap();
+    let o = run(d, &refs(&with(BIF, &["--out", "cut", "--resume"])), "1");
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("dropped a torn last line"), "{err}");
+    assert!(
+        err.contains(&format!("{n_before} from the checkpoint")),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(d.join("cut/bifurcation.csv")).unwrap(), full);
+    assert!(!partial.exists());
+    let o = run(d, &refs(&with(BIF, &["--out", "cut", "--resume"])), "1");
+    ok(&o);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("already complete"));
+    // Parameters differing from the recorded sweep: refused, naming the key.
+    let o = run(
+        d,
+        &[
+            "bifurcation",
+            "--zeta-t",
+            "0.02",
+            "--mu-o",
+            "0.1",
+            "--range",
+            "1:4:40",
+            "--out",
+            "cut",
+            "--resume",
+        ],
+        "1",
+    );
+    fails_with(&o, "zeta_t");
+    let o = run(d, &refs(&with(BIF, &["--out", "ref"])), "1");
+    fails_with(&o, "--force");
+    let o = run(
+        d,
+        &refs(&with(BIF, &["--out", "sh", "--shard", "1/2"])),
+        "1",
+    );
+    fails_with(&o, "continuation is sequential");
+}
+
+/// A parameter value whose integration fails is a row with its error; the sweep goes on
+/// from the last good attractor and bifurcation.json counts the failures.
+#[test]
+fn bifurcation_failed_values_are_error_rows() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    ok(&run(
+        d,
+        &refs(&with(BIF, &["--max-steps", "50", "--out", "f"])),
+        "1",
+    ));
+    let mut rdr = csv::Reader::from_path(d.join("f/bifurcation.csv")).unwrap();
+    let head = rdr.headers().unwrap().clone();
+    let si = head.iter().position(|h| h == "steady").unwrap();
+    let ei = head.iter().position(|h| h == "error").unwrap();
+    let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
+    let first_err = rows
+        .iter()
+        .position(|r| &r[si] == "error")
+        .expect("no failed value");
+    let errors: Vec<&csv::StringRecord> = rows.iter().filter(|r| &r[si] == "error").collect();
+    for r in &errors {
+        assert!(r[ei].contains("step limit of 50 steps"), "{:?}", &r[ei]);
+    }
+    assert!(
+        rows[first_err..].iter().any(|r| &r[si] == "cycle"),
+        "the sweep did not go on after the failure"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("f/bifurcation.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["failures"]["count"], errors.len());
+    assert_eq!(json["steady_counts"]["up"]["error"], errors.len());
 }
