@@ -1,5 +1,6 @@
 //! The sweep engine: long parameter sweeps that survive being killed, split across a
-//! cluster, and bad cells. Used by every `map` kind (and meant for `bifurcation`).
+//! cluster, and bad cells. Used by every `map` kind; `bifurcation` (a sequential
+//! continuation) reuses its record and checkpoint files without shards.
 //!
 //! # Plugging a sweep in
 //!
