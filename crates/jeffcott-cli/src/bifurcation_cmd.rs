@@ -454,8 +454,7 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
         }
         let last_good = recs
             .iter()
-            .filter(|r| r.dir == *dir && r.steady != "error")
-            .last()
+            .rfind(|r| r.dir == *dir && r.steady != "error")
             .map(|r| r.state.clone());
         prev_dir_end = Some((survived && last_good.is_some(), last_good));
     }
@@ -495,6 +494,9 @@ fn perturb_model(y: &mut [f64], model: ModelKind, eps: f64) {
     }
 }
 
+/// One direction's records and the transition labelled on each.
+type Branch<'a> = (&'a str, Vec<&'a Rec>, Vec<Option<&'static str>>);
+
 /// The outputs, from the records alone (fresh and resumed runs write the same files).
 #[allow(clippy::too_many_arguments)]
 fn write_final(
@@ -516,7 +518,7 @@ fn write_final(
             dir_names.push(&r.dir);
         }
     }
-    let branches: Vec<(&str, Vec<&Rec>, Vec<Option<&'static str>>)> = dir_names
+    let branches: Vec<Branch> = dir_names
         .iter()
         .map(|d| {
             let br: Vec<&Rec> = recs.iter().filter(|r| r.dir == *d).collect();
