@@ -631,7 +631,7 @@ fn write_final(
         let sec = steady.section.quantity();
         let mut panel = Panel::new(
             format!("Poincare section: {} ({})", steady.section.name(), sec),
-            param.to_string(),
+            symbol(param),
             format!("{sec} on the section"),
         );
         let colours = [(0, 114, 178), (213, 94, 0)];
@@ -701,4 +701,16 @@ fn model_state(
             vec![z[0], z[1], z[2], z[3] - w * z[1], z[4] + w * z[0], z[5]]
         }
     })
+}
+
+/// The paper's symbol for a swept parameter's name, for axis labels.
+fn symbol(param: &str) -> String {
+    match param {
+        "omega" => "Ω".into(),
+        "mu_o" => "μ₀".into(),
+        "zeta_t" => "ζ_t".into(),
+        "zeta_b" => "ζ_b".into(),
+        "kappa" => "κ".into(),
+        other => other.into(),
+    }
 }

@@ -155,8 +155,8 @@ pub fn write_outputs(
     let mut map = RegionMap {
         x: grid.omega.values(),
         y: grid.mu_o.values(),
-        x_label: "Omega".into(),
-        y_label: "mu_o".into(),
+        x_label: "Ω (drive speed, units of ω_b)".into(),
+        y_label: "μ₀".into(),
         size: (1300, 800),
         cells: r
             .iter("region")
