@@ -84,6 +84,28 @@ pub fn forward_difference(
     n as u64
 }
 
+/// Check a state handed to a stepper: finite time, length `n`, finite components.
+pub(crate) fn check_state(n: usize, t: f64, y: &[f64]) -> Result<(), SolverError> {
+    if !t.is_finite() {
+        return Err(SolverError::InvalidInput(format!(
+            "time must be finite, got {t}"
+        )));
+    }
+    if y.len() != n {
+        return Err(SolverError::InvalidInput(format!(
+            "state has length {}, the system has dimension {n}",
+            y.len()
+        )));
+    }
+    if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+        return Err(SolverError::InvalidInput(format!(
+            "state component {i} is not finite ({})",
+            y[i]
+        )));
+    }
+    Ok(())
+}
+
 /// Tolerances and limits of an integration.
 #[derive(Clone, Debug)]
 pub struct Options {

@@ -122,7 +122,7 @@
 //! of the same order as Rodas5P's; both are ~60 times slower than the BDF on this workload.
 
 use super::lu;
-use super::{OdeSystem, Options, SolverError, Stats, Stepper};
+use super::{check_state, OdeSystem, Options, SolverError, Stats, Stepper};
 
 /// Constants of radau5.f (`RADCOR`), with all of its digits.
 #[allow(clippy::excessive_precision)]
@@ -349,28 +349,6 @@ impl Radau5 {
         }
         if opts.max_steps == 0 {
             return bad("max_steps must be at least 1".to_string());
-        }
-        Ok(())
-    }
-
-    fn check_state(&self, t: f64, y: &[f64]) -> Result<(), SolverError> {
-        if !t.is_finite() {
-            return Err(SolverError::InvalidInput(format!(
-                "time must be finite, got {t}"
-            )));
-        }
-        if y.len() != self.n {
-            return Err(SolverError::InvalidInput(format!(
-                "state has length {}, the system has dimension {}",
-                y.len(),
-                self.n
-            )));
-        }
-        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-            return Err(SolverError::InvalidInput(format!(
-                "state component {i} is not finite ({})",
-                y[i]
-            )));
         }
         Ok(())
     }
@@ -706,7 +684,7 @@ impl Stepper for Radau5 {
             )));
         }
         self.n = n;
-        self.check_state(t0, y0)?;
+        check_state(self.n, t0, y0)?;
         self.opts = opts.clone();
         // radau5.f's tolerance transformation and Newton tolerance.
         let expm = 2.0 / 3.0;
@@ -917,7 +895,7 @@ impl Stepper for Radau5 {
                 "Radau5::restart called before init".to_string(),
             ));
         }
-        self.check_state(t, y)?;
+        check_state(self.n, t, y)?;
         self.t = t;
         self.y.copy_from_slice(y);
         self.start(sys, f64::INFINITY)

@@ -90,7 +90,7 @@
 //! it to write zeros and return 0.
 
 use super::lu;
-use super::{OdeSystem, Options, SolverError, Stats, Stepper};
+use super::{check_state, OdeSystem, Options, SolverError, Stats, Stepper};
 
 /// Number of stages of Rodas5P.
 const S: usize = 8;
@@ -370,28 +370,6 @@ impl Rodas {
         Ok(())
     }
 
-    fn check_state(&self, t: f64, y: &[f64]) -> Result<(), SolverError> {
-        if !t.is_finite() {
-            return Err(SolverError::InvalidInput(format!(
-                "time must be finite, got {t}"
-            )));
-        }
-        if y.len() != self.n {
-            return Err(SolverError::InvalidInput(format!(
-                "state has length {}, the system has dimension {}",
-                y.len(),
-                self.n
-            )));
-        }
-        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-            return Err(SolverError::InvalidInput(format!(
-                "state component {i} is not finite ({})",
-                y[i]
-            )));
-        }
-        Ok(())
-    }
-
     /// Weighted RMS norm `sqrt(mean((v_i / (atol + rtol |w_i|))^2))`.
     fn norm(&self, v: &[f64], w: &[f64]) -> f64 {
         let mut s = 0.0;
@@ -629,7 +607,7 @@ impl Stepper for Rodas {
             )));
         }
         self.n = n;
-        self.check_state(t0, y0)?;
+        check_state(self.n, t0, y0)?;
         self.opts = opts.clone();
         self.t = t0;
         self.y = y0.to_vec();
@@ -768,7 +746,7 @@ impl Stepper for Rodas {
                 "Rodas::restart called before init".to_string(),
             ));
         }
-        self.check_state(t, y)?;
+        check_state(self.n, t, y)?;
         // The span is unknown here: bound the starting step by the last one's scale only
         // through the heuristic and h_max.
         self.t = t;
