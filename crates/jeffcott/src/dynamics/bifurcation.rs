@@ -18,7 +18,6 @@ use super::frame::{PsiFrame, RotatingFrame};
 use super::steady::{find_steady, Steady, SteadyKind, SteadySettings};
 use crate::forward_whirl::{compliant_whirl, forward_whirl_states, rigid_stability};
 use crate::friction::FrictionLaw;
-use crate::maps::torsion::{torsion_cell, TorsionOptions};
 use crate::maps::MapBase;
 use crate::ode::SolverError;
 use crate::params::Params;
@@ -332,32 +331,5 @@ pub fn transitions(branch: &[BranchPoint]) -> Vec<TransitionPoint> {
 /// eigenvalues of the rigid model (the spectral abscissa changes sign), by bisection in
 /// `[lo, hi]` to `tol`; `None` without a sign change with the whirl in contact at both ends.
 pub fn eigenvalue_hopf_omega(base: &MapBase, mu_o: f64, lo: f64, hi: f64, tol: f64) -> Option<f64> {
-    let opt = TorsionOptions {
-        limit_cycles: false,
-        compliant: false,
-        ..TorsionOptions::default()
-    };
-    let f = |w: f64| {
-        torsion_cell(base, w, mu_o, &opt)
-            .ok()?
-            .primary_root()
-            .filter(|r| r.whirl.f_n > 0.0)
-            .map(|r| r.eig.max_re())
-    };
-    let (mut a, mut b) = (lo, hi);
-    let (fa, fb) = (f(a)?, f(b)?);
-    if (fa < 0.0) == (fb < 0.0) {
-        return None;
-    }
-    let neg_a = fa < 0.0;
-    while b - a > tol {
-        let m = 0.5 * (a + b);
-        let fm = f(m)?;
-        if (fm < 0.0) == neg_a {
-            a = m;
-        } else {
-            b = m;
-        }
-    }
-    Some(0.5 * (a + b))
+    crate::maps::torsion::hopf_in_omega(base, mu_o, lo, hi, tol)
 }

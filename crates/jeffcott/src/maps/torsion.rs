@@ -251,21 +251,23 @@ pub fn stable_compliant(cell: &TorsionCell) -> bool {
     cell.compliant.is_some_and(|c| c.max_re < 0.0)
 }
 
-/// The Hopf boundary on one `Omega` column: the `mu_o` in `[lo, hi]` where the primary
-/// root's spectral abscissa changes sign, by bisection to `tol` (needs a sign change and the
-/// whirl in contact at both ends); `None` otherwise.
-pub fn hopf_boundary(base: &MapBase, omega: f64, lo: f64, hi: f64, tol: f64) -> Option<f64> {
+/// The primary root's spectral abscissa at `(omega, mu_o)` (eigenvalues only: no limit
+/// cycles, no compliant stator); `None` where there is no primary root in contact.
+fn primary_abscissa(base: &MapBase, omega: f64, mu_o: f64) -> Option<f64> {
     let opt = TorsionOptions {
         limit_cycles: false,
         compliant: false,
         ..TorsionOptions::default()
     };
-    let f = |mu: f64| {
-        let c = torsion_cell(base, omega, mu, &opt).ok()?;
-        c.primary_root()
-            .filter(|r| r.whirl.f_n > 0.0)
-            .map(|r| r.eig.max_re())
-    };
+    let c = torsion_cell(base, omega, mu_o, &opt).ok()?;
+    c.primary_root()
+        .filter(|r| r.whirl.f_n > 0.0)
+        .map(|r| r.eig.max_re())
+}
+
+/// Bisection for a sign change of `f` in `[lo, hi]` to `tol`; `None` without a sign change
+/// or where `f` is undefined.
+fn bisect_sign_change(f: impl Fn(f64) -> Option<f64>, lo: f64, hi: f64, tol: f64) -> Option<f64> {
     let (mut a, mut b) = (lo, hi);
     let (fa, fb) = (f(a)?, f(b)?);
     if (fa < 0.0) == (fb < 0.0) {
@@ -282,4 +284,17 @@ pub fn hopf_boundary(base: &MapBase, omega: f64, lo: f64, hi: f64, tol: f64) -> 
         }
     }
     Some(0.5 * (a + b))
+}
+
+/// The Hopf boundary on one `Omega` column: the `mu_o` in `[lo, hi]` where the primary
+/// root's spectral abscissa changes sign, by bisection to `tol` (needs a sign change and the
+/// whirl in contact at both ends); `None` otherwise.
+pub fn hopf_boundary(base: &MapBase, omega: f64, lo: f64, hi: f64, tol: f64) -> Option<f64> {
+    bisect_sign_change(|mu| primary_abscissa(base, omega, mu), lo, hi, tol)
+}
+
+/// The Hopf point on one `mu_o` row: the `Omega` in `[lo, hi]` where the primary root's
+/// spectral abscissa changes sign, by bisection to `tol`; `None` otherwise.
+pub fn hopf_in_omega(base: &MapBase, mu_o: f64, lo: f64, hi: f64, tol: f64) -> Option<f64> {
+    bisect_sign_change(|w| primary_abscissa(base, w, mu_o), lo, hi, tol)
 }
