@@ -84,6 +84,10 @@ pub struct MapArgs {
     /// Limit-cycle decision: largest time cap [default 2e4]
     #[arg(long = "lc-t-max")]
     pub lc_t_max: Option<f64>,
+    /// Limit-cycle decision: relative tolerance of the integration [default 1e-9]
+    /// (absolute: 1e-3 of it)
+    #[arg(long = "lc-rtol")]
+    pub lc_rtol: Option<f64>,
     /// backward-whirl-bound: the mass in Eq. (28) used for `region` [default rotor]
     #[arg(long = "bartha-mass", value_enum)]
     pub bartha_mass: Option<BarthaMassArg>,
@@ -244,6 +248,13 @@ pub fn prepare(a: &MapArgs) -> Result<(MapSpec, Option<Shard>), String> {
             ));
         }
         opt.cycle.t_max = v;
+    }
+    if let Some(v) = a.lc_rtol {
+        if !(1e-13..=1e-3).contains(&v) {
+            return Err(format!("invalid --lc-rtol {v}: must be in [1e-13, 1e-3]"));
+        }
+        opt.cycle.rtol = v;
+        opt.cycle.atol = 1e-3 * v;
     }
     if let Some(v) = a.max_steps {
         if v == 0 {

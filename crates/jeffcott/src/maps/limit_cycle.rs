@@ -9,14 +9,23 @@
 //! - **Poincare section**: maxima of `gamma_hat = gamma - Omega tau - gamma_o` (the paper's
 //!   Fig. 7), i.e. `gamma' - Omega` crossing zero downwards, located as events.
 //! - **Stopping rule**: stop at the lift-off event `F_n = 0` (falling); or when the section
-//!   values `m_k` have converged to a cycle of period 1, 2 or 4 maxima: for the last `2p`
-//!   maxima `|m_k - m_{k-p}| <= 0.05 (rho^p - 1) |m_k|`, `rho = exp(2 pi Re(lambda) /
-//!   Im(lambda))` the growth per period of the linearised oscillation (so the linear growth
-//!   phase never passes the test, however slow); or at the time cap
-//!   `t_cap = clamp(growth_lengths / Re(lambda), t_min, t_max)` with the default
-//!   `growth_lengths = ln(1/perturbation) + 40` (the linear growth from the perturbation to
-//!   O(1) takes `ln(1/perturbation)/Re(lambda)`). Reaching the cap without lift-off counts
-//!   as a cycle in contact, reported as not converged.
+//!   values `m_k` have converged to a cycle of period 1, 2 or 4 maxima at every chunk end
+//!   over a span of `2 / Re(lambda)` (the time scale on which the amplitude evolves), in
+//!   contact throughout. Converged: for the last `4p` maxima the lag-`p` differences
+//!   `d_k = m_k - m_{k-p}` satisfy `|d_k| <= 0.05 (rho^p - 1) |m_k|`, `rho = exp(2 pi
+//!   Re(lambda) / Im(lambda))` the growth per period of the linearised oscillation (so the
+//!   linear growth phase never passes the test, however slow), and do not grow, `|d_k| <=
+//!   |d_{k-p}|` (or `|d_k|` below `1e-3` of the bound: round-off). The span is the
+//!   verification: an oscillation whose envelope is still rising towards lift-off slows
+//!   down or turns where a few differences are small, and was taken for a cycle by a test
+//!   on the last `2p` maxima alone (Fig. 6b at `Omega = 3.576, mu_o = 0.121`: "cycle" at
+//!   `tau = 337.7`, lift-off at `tau = 338.85` for every tolerance; at `Omega = 2.338, mu_o
+//!   = 0.152`, `Re(lambda) = 0.0085`: "cycle" at `tau = 1290` after two chunks, lift-off
+//!   at `tau` 1354 to 1401 for tolerances 1e-9 to 1e-12).
+//!   Otherwise stop at the time cap `t_cap = clamp(growth_lengths / Re(lambda), t_min,
+//!   t_max)` with the default `growth_lengths = ln(1/perturbation) + 40` (the linear growth
+//!   from the perturbation to O(1) takes `ln(1/perturbation)/Re(lambda)`). Reaching the cap
+//!   without lift-off counts as a cycle in contact, reported as not converged.
 //!
 //! The integration goes in chunks of 20 oscillation periods (at least 10 time units), each
 //! a fresh call of the driver, so the convergence test can stop it.
@@ -29,6 +38,8 @@ use crate::ode::{
     Termination,
 };
 use crate::params::Params;
+use crate::stick_slip::{self, End, ExactOptions, StickSlipError};
+use crate::SignModel;
 use crate::stability::Eigen;
 use serde::{Deserialize, Serialize};
 
@@ -110,22 +121,42 @@ pub struct CycleResult {
 /// Whether the section values have converged to a cycle of `p` points (see module doc).
 fn converged(m: &[f64], rho: f64) -> Option<u8> {
     for p in [1usize, 2, 4] {
-        let need = 2 * p + p + 2;
-        if m.len() < need.max(8) {
+        let window = 4 * p;
+        if m.len() < window + 2 * p {
             continue;
         }
         let tol = 0.05 * (rho.powi(p as i32) - 1.0);
         let n = m.len();
-        if (n - 2 * p..n).all(|k| (m[k] - m[k - p]).abs() <= tol * m[k].abs()) {
+        let d = |k: usize| (m[k] - m[k - p]).abs();
+        if (n - window..n).all(|k| {
+            let bound = tol * m[k].abs();
+            d(k) <= bound && (d(k) <= d(k - p) || d(k) <= 1e-3 * bound)
+        }) {
             return Some(p as u8);
         }
     }
     None
 }
 
+/// One chunk of the integration: the section points `(t, gamma)` found, where it ended,
+/// whether it ended by lift-off, its steps, and the smallest `F_n` at its step ends.
+struct Chunk {
+    section: Vec<(f64, f64)>,
+    t_final: f64,
+    y_final: Vec<f64>,
+    lift_off: bool,
+    steps: u64,
+    f_n_min: f64,
+}
+
 /// Integrate the rigid-contact model from the perturbed forward whirl `w` whose
 /// linearisation has leading eigenvalues `eig` (real part > 0, complex pair), and decide
 /// lift-off versus a limit cycle in contact.
+///
+/// The friction is that of `p`: with [`SignModel::Exact`] the chunks are integrated with
+/// exact set-valued friction ([`crate::stick_slip`]: stick phases of the oscillation are
+/// held as a constraint, lift-off is the constraint force reaching 0); with
+/// [`SignModel::Regularised`] by DOP853 on the regularised law, with lift-off as an event.
 pub fn hopf_outcome(
     p: &Params,
     w: &ForwardWhirl,
@@ -133,7 +164,6 @@ pub fn hopf_outcome(
     s: &CycleSettings,
 ) -> Result<CycleResult, SolverError> {
     let model = RigidContactModel::new(*p).map_err(|e| SolverError::InvalidInput(e.to_string()))?;
-    let sys = Regularised::new(&model);
     let (re, im) = (eig.max_re(), eig.leading_im());
     if !(re > 0.0 && im > 0.0) {
         return Err(SolverError::InvalidInput(format!(
@@ -145,22 +175,94 @@ pub fn hopf_outcome(
     let chunk = (20.0 * std::f64::consts::TAU / im).max(10.0);
     let omega = p.omega;
     let gamma_o = w.gamma_o;
-    let f_n = |t: f64, y: &[f64]| {
-        let mut dy = [0.0; 4];
-        let mu = model.params().mu_at(model.v_rel(y));
-        model.rhs_mu(t, y, mu, &mut dy)
-    };
-    let events = [
-        Event::new("lift-off", Direction::Falling, f_n).with_action(EventAction::Stop),
-        Event::new("section", Direction::Falling, move |_, y: &[f64]| {
-            y[2] - omega
-        }),
-    ];
     let opts = Options {
         rtol: s.rtol,
         atol: s.atol,
         max_steps: s.max_steps,
         ..Options::default()
+    };
+    let section = || {
+        Event::new("section", Direction::Falling, move |_, y: &[f64]| {
+            y[2] - omega
+        })
+    };
+    let exact = p.friction.sign == SignModel::Exact;
+    let exact_opts = ExactOptions {
+        ode: opts.clone(),
+        ..ExactOptions::default()
+    };
+    let sys = Regularised::new(&model);
+    let mut stepper = Dop853::new();
+    let mut run_chunk = |t0: f64, y0: &[f64], t1: f64| -> Result<Chunk, SolverError> {
+        let mut f_n_min = f64::INFINITY;
+        if exact {
+            let mut observer = |smp: Sample<'_>| {
+                if smp.event.is_none() {
+                    f_n_min = f_n_min.min(stick_slip::observables(&model, smp.t, smp.y).f_n);
+                }
+            };
+            let sol = stick_slip::integrate_observed(
+                &model,
+                t0,
+                y0,
+                t1,
+                &exact_opts,
+                &OutputTimes::Steps,
+                &[section()],
+                &mut observer,
+            )
+            .map_err(|e| match e {
+                StickSlipError::Solver(e) => e,
+                e => SolverError::InvalidInput(e.to_string()),
+            })?;
+            Ok(Chunk {
+                section: sol.events.iter().map(|e| (e.t, e.y[0])).collect(),
+                t_final: sol.t_final,
+                lift_off: sol.end == End::LiftOff,
+                y_final: sol.y_final,
+                steps: sol.stats.steps,
+                f_n_min,
+            })
+        } else {
+            let f_n = |t: f64, y: &[f64]| {
+                let mut dy = [0.0; 4];
+                let mu = model.params().mu_at(model.v_rel(y));
+                model.rhs_mu(t, y, mu, &mut dy)
+            };
+            let events = [
+                Event::new("lift-off", Direction::Falling, f_n).with_action(EventAction::Stop),
+                section(),
+            ];
+            let mut observer = |smp: Sample<'_>| {
+                if smp.event.is_none() {
+                    f_n_min = f_n_min.min(f_n(smp.t, smp.y));
+                }
+            };
+            let sol = integrate_observed(
+                &mut stepper,
+                &sys,
+                t0,
+                y0,
+                t1,
+                &opts,
+                &OutputTimes::Steps,
+                &events,
+                &mut observer,
+            )?;
+            Ok(Chunk {
+                section: sol
+                    .events
+                    .iter()
+                    .filter(|e| e.index == 1)
+                    .map(|e| (e.t, e.y[0]))
+                    .collect(),
+                t_final: sol.t_final,
+                lift_off: matches!(sol.termination, Termination::Event(0)),
+                y_final: sol.y_final,
+                steps: sol.stats.steps,
+                f_n_min,
+            })
+        }
     };
     let mut y = w.state(p).to_vec();
     y[0] += s.perturbation;
@@ -168,55 +270,45 @@ pub fn hopf_outcome(
     let mut t = 0.0;
     let mut maxima: Vec<f64> = Vec::new();
     let mut steps = 0;
-    let mut stepper = Dop853::new();
+    // The first of the chunk ends in a row at which the section had converged; the cycle is
+    // accepted once they span `verify`.
+    let mut first_pass: Option<f64> = None;
+    let verify = 2.0 / re;
     loop {
         let t_next = (t + chunk).min(t_cap);
-        let mut f_n_min = f64::INFINITY;
-        let mut observer = |smp: Sample<'_>| {
-            if smp.event.is_none() {
-                f_n_min = f_n_min.min(f_n(smp.t, smp.y));
-            }
-        };
-        let sol = integrate_observed(
-            &mut stepper,
-            &sys,
-            t,
-            &y,
-            t_next,
-            &opts,
-            &OutputTimes::Steps,
-            &events,
-            &mut observer,
-        )?;
-        steps += sol.stats.steps;
+        let c = run_chunk(t, &y, t_next)?;
+        steps += c.steps;
         let first_new = maxima.len();
-        for e in sol.events.iter().filter(|e| e.index == 1) {
-            maxima.push(e.y[0] - omega * e.t - gamma_o);
-        }
+        maxima.extend(c.section.iter().map(|&(te, g)| g - omega * te - gamma_o));
         let amplitude = maxima[first_new..]
             .iter()
             .fold(0.0f64, |a, v| a.max(v.abs()));
         let done = |outcome, converged, period| CycleResult {
             outcome,
-            t_end: sol.t_final,
+            t_end: c.t_final,
             converged,
             period,
-            f_n_min,
+            f_n_min: c.f_n_min,
             amplitude,
             maxima: maxima.len(),
             steps,
         };
-        if let Termination::Event(0) = sol.termination {
+        if c.lift_off {
             return Ok(done(CycleOutcome::LiftOff, false, 0));
         }
-        if let Some(per) = converged(&maxima, rho) {
-            return Ok(done(CycleOutcome::Cycle, true, per));
+        match (converged(&maxima, rho), first_pass) {
+            (Some(per), Some(t1)) if c.t_final - t1 >= verify => {
+                return Ok(done(CycleOutcome::Cycle, true, per))
+            }
+            (Some(_), None) => first_pass = Some(c.t_final),
+            (Some(_), Some(_)) => {}
+            (None, _) => first_pass = None,
         }
-        if sol.t_final >= t_cap {
+        if c.t_final >= t_cap {
             return Ok(done(CycleOutcome::Cycle, false, 0));
         }
-        t = sol.t_final;
-        y = sol.y_final;
+        t = c.t_final;
+        y = c.y_final;
     }
 }
 
