@@ -11,7 +11,8 @@ use jeffcott::maps::torsion::{torsion_cell, TorsionOptions, TorsionRegion};
 use jeffcott::maps::{LawFamily, MapBase, MuM};
 use jeffcott::model::{Regularised, RigidContactModel};
 use jeffcott::ode::{dop853::Dop853, integrate, Options, OutputTimes};
-use jeffcott::Params;
+use jeffcott::stick_slip::{self, End, ExactOptions};
+use jeffcott::{Params, SignModel};
 
 fn base(zeta_t: f64, family: LawFamily) -> MapBase {
     let p = Params {
@@ -274,6 +275,99 @@ fn hopf_unstable_points_drift_away_and_the_decision_is_robust() {
             assert!(a.converged && c.converged, "{a:?} {c:?}");
             assert!((a.amplitude - c.amplitude).abs() < 0.01 * a.amplitude);
             assert!(a.f_n_min > 0.0);
+        }
+    }
+}
+
+/// The primary forward whirl of `(zeta_t, Omega, mu_o)` with Coulomb friction of the given
+/// sign model, its parameters and eigenvalues.
+fn primary_whirl(
+    zeta_t: f64,
+    w: f64,
+    mu: f64,
+    sign: SignModel,
+) -> (Params, jeffcott::forward_whirl::ForwardWhirl, jeffcott::stability::Eigen) {
+    let mut b = base(zeta_t, LawFamily::Coulomb);
+    b.params.friction.sign = sign;
+    let p = b.at(w, mu);
+    let root = forward_whirl_states(&p, true)
+        .into_iter()
+        .find(|r| r.branch == 0)
+        .unwrap();
+    let eig = rigid_stability(&p, &root).unwrap();
+    (p, root, eig)
+}
+
+#[test]
+fn exact_and_regularised_friction_decide_alike() {
+    // The decision integrates the friction law of the parameters: exact set-valued
+    // (event-driven stick-slip) or regularised (DOP853 on Eq. 20). Two independent
+    // integrations of the same physics: same outcome, same cycle amplitude (1 %).
+    let cases = [
+        (0.0, 2.0, 0.35, CycleOutcome::Cycle),
+        (0.0, 1.0, 0.35, CycleOutcome::LiftOff),
+        (0.01, 3.9, 0.1, CycleOutcome::LiftOff),
+        (0.01, 2.2, 0.1, CycleOutcome::Cycle),
+    ];
+    let s = CycleSettings::default();
+    for &(zeta_t, w, mu, want) in &cases {
+        let (pr, rr, er) = primary_whirl(zeta_t, w, mu, SignModel::Regularised { delta_f: 1e8 });
+        let (pe, re, ee) = primary_whirl(zeta_t, w, mu, SignModel::Exact);
+        let a = hopf_outcome(&pr, &rr, &er, &s).unwrap();
+        let b = hopf_outcome(&pe, &re, &ee, &s).unwrap();
+        assert_eq!(a.outcome, want, "regularised {zeta_t} {w} {mu}: {a:?}");
+        assert_eq!(b.outcome, want, "exact {zeta_t} {w} {mu}: {b:?}");
+        if want == CycleOutcome::Cycle {
+            assert!(a.converged && b.converged, "{a:?} {b:?}");
+            assert!((a.amplitude - b.amplitude).abs() < 0.01 * a.amplitude, "{a:?} {b:?}");
+        }
+    }
+}
+
+#[test]
+fn a_stick_slip_cycle_is_decided_with_exact_friction() {
+    // Fig. 6b at (1.4545, 0.3939): the oscillation after the Hopf instability sticks (the
+    // regularised law made DOP853 hit its step limit here). With exact friction the cycle
+    // is decided in contact, and a single integration over the same span, with no chunks
+    // and no convergence rule, switches modes hundreds of times and never lifts off.
+    let (p, w, eig) = primary_whirl(0.01, 1.4545454545454546, 0.3939393939393939, SignModel::Exact);
+    let r = hopf_outcome(&p, &w, &eig, &CycleSettings::default()).unwrap();
+    assert_eq!(r.outcome, CycleOutcome::Cycle, "{r:?}");
+    let m = RigidContactModel::new(p).unwrap();
+    let mut y = w.state(&p).to_vec();
+    y[0] += 1e-4;
+    y[1] += 1e-4;
+    let o = ExactOptions {
+        ode: Options { rtol: 1e-10, atol: 1e-13, max_steps: 10_000_000, ..Options::default() },
+        ..ExactOptions::default()
+    };
+    let sol = stick_slip::integrate(&m, 0.0, &y, r.t_end, &o, &OutputTimes::None, &[]).unwrap();
+    assert_eq!(sol.end, End::Completed);
+    assert!(sol.switches > 100, "{} switches", sol.switches);
+}
+
+#[test]
+fn an_envelope_turning_point_is_not_a_cycle() {
+    // Two Fig. 6b cells where the oscillation's amplitude slows down (or turns) just before
+    // lift-off, so that a few section maxima agree: the decision must be lift-off, as a
+    // single long integration without chunks or convergence rule finds at tolerances
+    // 1e-10 and 1e-12.
+    for &(w, mu) in &[(3.5757575757575757, 0.12121212121212122), (2.3383838383838387, 0.15151515151515152)] {
+        let (p, wh, eig) = primary_whirl(0.01, w, mu, SignModel::Exact);
+        let r = hopf_outcome(&p, &wh, &eig, &CycleSettings::default()).unwrap();
+        assert_eq!(r.outcome, CycleOutcome::LiftOff, "{w} {mu}: {r:?}");
+        let m = RigidContactModel::new(p).unwrap();
+        let mut y = wh.state(&p).to_vec();
+        y[0] += 1e-4;
+        y[1] += 1e-4;
+        for rtol in [1e-10, 1e-12] {
+            let o = ExactOptions {
+                ode: Options { rtol, atol: 1e-3 * rtol, max_steps: 10_000_000, ..Options::default() },
+                ..ExactOptions::default()
+            };
+            let sol = stick_slip::integrate(&m, 0.0, &y, 3000.0, &o, &OutputTimes::None, &[]).unwrap();
+            assert_eq!(sol.end, End::LiftOff, "{w} {mu} rtol {rtol}");
+            assert!((sol.t_final - r.t_end).abs() < 0.05 * r.t_end, "{} vs {}", sol.t_final, r.t_end);
         }
     }
 }
