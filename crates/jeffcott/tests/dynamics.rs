@@ -308,6 +308,51 @@ fn fig10_exact_matches_regularised() {
     );
 }
 
+/// Pure stick with exact friction: the Newton fixed point of the stick return map against
+/// direct iteration of the section map alone (two independent ways to the same cycle).
+/// Same region and cycle statistics to 1e-6; Newton's cycle is attracting (multiplier
+/// modulus < 1) and of period 1, needs at least 10 times fewer returns; and where direct
+/// iteration reports a period of several returns (a slowly decaying torsional transient
+/// that nearly repeats after them), the cycle time is that period's multiple of Newton's.
+#[test]
+fn pure_stick_newton_matches_direct_iteration() {
+    let s = BackwardSettings::default();
+    let direct_s = BackwardSettings {
+        steady: SteadySettings {
+            shooting: false,
+            ..s.steady
+        },
+        ..s
+    };
+    let mut several = 0;
+    for (w, mu) in [(7.98, 0.05), (10.0, 0.2), (0.8615384615384616, 0.0826), (1.3692307692307693, 0.0516), (3.0, 0.12)] {
+        let p = with_sign(fig7(0.01, mu).clone_omega(w), jeffcott::SignModel::Exact);
+        let nw = backward_cycle(&p, &s);
+        let dr = backward_cycle(&p, &direct_s);
+        assert_eq!(nw.region, BackwardRegion::PureStick, "{w} {mu}: {:?}", nw.error);
+        assert_eq!(dr.region, BackwardRegion::PureStick, "{w} {mu}");
+        assert!(nw.steady.newton && !dr.steady.newton);
+        assert!(nw.steady.stability < 1.0, "{}", nw.steady.stability);
+        assert_eq!(nw.steady.period, 1);
+        assert!(10 * nw.steady.returns <= dr.steady.returns, "{} vs {}", nw.steady.returns, dr.steady.returns);
+        let (a, b) = (nw.stats.unwrap(), dr.stats.unwrap());
+        for (x, y) in [
+            (a.theta_mean, b.theta_mean),
+            (a.theta_amplitude, b.theta_amplitude),
+            (a.f_n_min, b.f_n_min),
+            (a.whirl_ratio, b.whirl_ratio),
+        ] {
+            assert!((x - y).abs() <= 1e-6 * (1.0 + x.abs()), "{w} {mu}: {x} vs {y}");
+        }
+        let q = dr.steady.period as f64;
+        assert!((dr.steady.cycle_time - q * nw.steady.cycle_time).abs() < 1e-6 * dr.steady.cycle_time);
+        if dr.steady.period > 1 {
+            several += 1;
+        }
+    }
+    assert!(several > 0, "no case shows the near-repeating transient");
+}
+
 /// A handful of Fig. 9 cells: the same region with exact and regularised friction.
 #[test]
 fn fig9_cells_exact_matches_regularised() {

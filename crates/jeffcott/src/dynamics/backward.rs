@@ -20,7 +20,16 @@
 //! DOP853 per mode segment, whatever `steady.method`): the section map is iterated directly
 //! (no Newton shooting across the non-smooth return map) until the last `p` section states
 //! repeat to `steady.tol`; stick is the integrator's stick mode (`v_rel = 0` exactly, the
-//! stick fraction the time in stick over the period, `stick_tol` unused). With the
+//! stick fraction the time in stick over the period, `stick_tol` unused). Pure stick is
+//! smooth: once three returns in a row were wholly in stick (after `steady.transient`), and
+//! with `steady.shooting`, the period-1 fixed point of the stick return map is solved by
+//! Newton in `(theta, theta')` on the section (`gamma'` is the rolling velocity; Jacobian by
+//! forward differences, each a stick return), accepted only if every return stayed in
+//! stick and its two multipliers lie inside the unit circle (recorded as `stability`).
+//! The iteration then goes on from the fixed point, so the cycle passes the same
+//! repetition test as without Newton; the rolling transient decays at the damping rate,
+//! and direct iteration needed about 3000 returns per pure-stick cell where Newton needs
+//! about ten. With the
 //! regularised sign the flow of [`PsiFrame`] goes through [`find_steady`] (Rodas, Newton
 //! shooting) and stick is `|v_rel| < stick_tol`.
 
@@ -237,6 +246,70 @@ fn section_dist(a: &[f64; 4], b: &[f64; 4]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Newton for the period-1 pure-stick cycle from section state `z` (see module doc):
+/// `Some((fixed point, largest multiplier modulus, work))`, or `None` where a return leaves
+/// stick, Newton does not converge to `tol`, or the cycle is not attracting.
+fn stick_newton(
+    model: &RigidContactModel,
+    z: &[f64; 4],
+    window: f64,
+    opts: &ExactOptions,
+    tol: f64,
+) -> Option<([f64; 4], f64, Stats, usize)> {
+    let on_section = |u: [f64; 2]| {
+        let mut y = [0.0, u[0], 0.0, u[1]];
+        y[2] = model.rolling_velocity(&[0.0, u[0], 0.0, u[1]]);
+        y
+    };
+    let mut stats = Stats::default();
+    let mut returns = 0usize;
+    let ret = |u: [f64; 2], stats: &mut Stats, returns: &mut usize| -> Option<[f64; 2]> {
+        let r = exact_section_return(model, &on_section(u), window, opts).ok()?;
+        *stats += r.stats;
+        *returns += 1;
+        (r.hit == ExactHit::Section && r.all_stick).then_some([r.z[1], r.z[3]])
+    };
+    let mut u = [z[1], z[3]];
+    for _ in 0..8 {
+        let pu = ret(u, &mut stats, &mut returns)?;
+        let g = [pu[0] - u[0], pu[1] - u[1]];
+        // Forward-difference Jacobian of the return map.
+        let mut dp = [[0.0; 2]; 2];
+        for j in 0..2 {
+            let h = 1e-6 * (1.0 + u[j].abs());
+            let mut uj = u;
+            uj[j] += h;
+            let pj = ret(uj, &mut stats, &mut returns)?;
+            for i in 0..2 {
+                dp[i][j] = (pj[i] - pu[i]) / h;
+            }
+        }
+        // Multipliers: eigenvalues of dp.
+        let (tr, det) = (dp[0][0] + dp[1][1], dp[0][0] * dp[1][1] - dp[0][1] * dp[1][0]);
+        let disc = tr * tr - 4.0 * det;
+        let rho = if disc >= 0.0 {
+            0.5 * (tr.abs() + disc.sqrt())
+        } else {
+            det.abs().sqrt()
+        };
+        let a = [[dp[0][0] - 1.0, dp[0][1]], [dp[1][0], dp[1][1] - 1.0]];
+        let d = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+        if !(d.abs() > 1e-14 && rho.is_finite()) {
+            return None;
+        }
+        let du = [
+            (a[1][1] * g[0] - a[0][1] * g[1]) / d,
+            (a[0][0] * g[1] - a[1][0] * g[0]) / d,
+        ];
+        u = [u[0] - du[0], u[1] - du[1]];
+        let size = |i: usize| du[i].abs() / (1.0 + u[i].abs());
+        if size(0).max(size(1)) <= 0.1 * tol {
+            return (rho < 1.0).then(|| (on_section(u), rho, stats, returns));
+        }
+    }
+    None
+}
+
 /// The backward-whirl cycle with exact friction: direct iteration of the drive-phase
 /// section map ([`exact_section_return`]), then one period sampled with the mode history.
 fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<BackwardCycle, String> {
@@ -262,6 +335,10 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
     // Section states and return times since the last window without a crossing.
     let mut hist: Vec<[f64; 4]> = Vec::new();
     let mut dts: Vec<f64> = Vec::new();
+    // Returns in a row wholly in stick; whether Newton was tried, and its multiplier.
+    let mut stick_run = 0usize;
+    let mut newton_tried = !st.shooting;
+    let mut multiplier = f64::NAN;
     let steady_of = |kind: SteadyKind,
                      period: usize,
                      points: Vec<f64>,
@@ -346,6 +423,19 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
         if t < st.transient {
             continue;
         }
+        stick_run = if r.all_stick { stick_run + 1 } else { 0 };
+        if stick_run >= 3 && !newton_tried {
+            newton_tried = true;
+            if let Some((zf, rho, work, k)) = stick_newton(&model, &z, st.window, &opts, st.tol) {
+                stats += work;
+                returns += k;
+                multiplier = rho;
+                z = zf;
+                hist.clear();
+                dts.clear();
+                continue;
+            }
+        }
         let n = hist.len();
         let found = (1..=st.max_period).find(|&q| {
             n >= 2 * q
@@ -369,6 +459,8 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
         residual,
         stats,
     );
+    steady.newton = multiplier.is_finite();
+    steady.stability = multiplier;
 
     // One period sampled from the section state, with the mode history.
     let omega = p.omega;

@@ -113,6 +113,8 @@ pub struct ExactReturn {
     pub z: [f64; 4],
     /// Solver work.
     pub stats: Stats,
+    /// Whether the whole return was in stick (no mode switch).
+    pub all_stick: bool,
 }
 
 /// Advance the rigid model with exact set-valued friction (`crate::stick_slip`, DOP853 per
@@ -162,5 +164,7 @@ pub fn exact_section_return(
         dt: sol.t_final,
         z: [psi, y[1], y[2], y[3]],
         stats: sol.stats,
+        all_stick: !sol.modes.is_empty()
+            && sol.modes.iter().all(|iv| iv.mode == stick_slip::Mode::Stick),
     })
 }
