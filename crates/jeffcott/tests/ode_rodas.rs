@@ -788,3 +788,21 @@ fn tiny_max_steps_gives_max_steps() {
         other => panic!("{:?}", other.map(|r| r.stats())),
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Starting step at a large time.
+
+/// `y' = 1e4` from `y = 0` at `t0 = 1e12`: the starting-step heuristic gives `100 h0 = 1e-4`,
+/// below the spacing of doubles at `t0` (1.2e-4), so without a floor the first step would
+/// not advance `t`. With the floor (1e3 ulps of `t`, as in Radau5) the integration reaches
+/// `t0 + 10` and the linear solution is exact to round-off.
+#[test]
+fn a_start_at_large_time_advances() {
+    let sys = FnSys::new(1, |_, _, d| d[0] = 1e4)
+        .jac(|_, _, j| j[0] = 0.0)
+        .autonomous();
+    let t0 = 1e12;
+    let r = run(&sys, t0, &[0.0], t0 + 10.0, &opts(1e-9, 1e-12));
+    assert_eq!(r.t(), t0 + 10.0);
+    assert!((r.y()[0] - 1e5).abs() < 1e-9 * 1e5 + 1e4 * 2.0 * f64::EPSILON * t0, "{}", r.y()[0]);
+}

@@ -450,7 +450,9 @@ impl Rodas {
         } else {
             (0.01 / der12).powf(EXPO)
         };
-        (100.0 * h0).min(h1)
+        // Floored at 1e3 ulps of t, as in Radau5: at a large t (or a restart on a zero of the
+        // state with a large f) the heuristic can return a step that t does not resolve.
+        (100.0 * h0).min(h1).max(1e3 * f64::EPSILON * self.t.abs())
     }
 
     /// One trial step of size `h` from `(t, y)` to `t_new` with the current Jacobian.
