@@ -873,3 +873,26 @@ fn agrees_with_differential_equations_dop853() {
     );
     assert!(diff < 1e-8, "Van der Pol: crates differ by {diff:e}");
 }
+
+/// `y' = 1e4` from `y = 0` at `t0 = 1e12`: the starting step `100 h0 = 1e-4` of `hinit` is
+/// below the spacing of doubles at `t0` (1.2e-4); floored at 1e3 ulps of `t` (as Rodas5P
+/// and Radau5) the integration reaches `t0 + 10` with the linear solution.
+#[test]
+fn a_start_at_large_time_advances() {
+    let s = sys(1, |_, _, d: &mut [f64]| d[0] = 1e4);
+    let t0 = 1e12;
+    let sol = integrate(
+        &mut Dop853::new(),
+        &s,
+        t0,
+        &[0.0],
+        t0 + 10.0,
+        &opts(1e-9, 1e-12),
+        &OutputTimes::None,
+        &[],
+    )
+    .unwrap();
+    assert_eq!(sol.t_final, t0 + 10.0);
+    let y = sol.y_final[0];
+    assert!((y - 1e5).abs() < 1e-9 * 1e5 + 1e4 * 2.0 * f64::EPSILON * t0, "{y}");
+}

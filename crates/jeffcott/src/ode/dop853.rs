@@ -578,7 +578,12 @@ impl Dop853 {
         } else {
             (0.01 / der12).powf(1.0 / 8.0)
         };
-        (100.0 * h.abs()).min(h1).min(h_max)
+        // Floored at 1e3 ulps of t (as Rodas5P and Radau5): at a large t the heuristic can
+        // return a step that t does not resolve.
+        (100.0 * h.abs())
+            .min(h1)
+            .max(1e3 * f64::EPSILON * self.t.abs())
+            .min(h_max)
     }
 
     /// `y1 = y + h * sum_j a_j k_j` for one stage row.
