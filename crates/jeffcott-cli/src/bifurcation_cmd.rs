@@ -23,9 +23,10 @@ use crate::sweep::{
 };
 use clap::{Args, ValueEnum};
 use jeffcott::dynamics::bifurcation::{
-    bifurcation, eigenvalue_hopf_omega, set_param, BifurcationSpec, BranchPoint, SWEEPABLE,
+    bifurcation, eigenvalue_hopf_omega, set_param, transition_brackets, BifurcationSpec,
+    BranchPoint, Standing, SWEEPABLE,
 };
-use jeffcott::dynamics::SteadySettings;
+use jeffcott::dynamics::{PoincareSection, SteadySettings};
 use jeffcott::maps::{GridAxis, MapBase};
 use jeffcott::simulate::ModelKind;
 use serde_json::json;
@@ -214,19 +215,23 @@ fn events(recs: &[&Rec]) -> Vec<Option<&'static str>> {
     out
 }
 
-/// Transitions `(kind, from, to)`: from the last settled value before to the first past.
+/// Transitions `(kind, from, to)` ([`transition_brackets`]).
 fn transition_list(recs: &[&Rec], ev: &[Option<&'static str>]) -> Vec<(&'static str, f64, f64)> {
-    let mut out = Vec::new();
-    let mut last: Option<f64> = None;
-    for (r, e) in recs.iter().zip(ev) {
-        if let (Some(kind), Some(from)) = (e, last) {
-            out.push((*kind, from, r.value));
-        }
-        if r.settled() {
-            last = Some(r.value);
-        }
-    }
-    out
+    let marks: Vec<(f64, Option<&'static str>, Standing)> = recs
+        .iter()
+        .zip(ev)
+        .map(|(r, e)| {
+            let st = if r.settled() {
+                Standing::Settled
+            } else if r.steady == "unconverged" {
+                Standing::InContact
+            } else {
+                Standing::Other
+            };
+            (r.value, *e, st)
+        })
+        .collect();
+    transition_brackets(&marks, |k| k == "lift-off" || k == "contact-loss")
 }
 
 fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
@@ -537,11 +542,12 @@ fn write_final(
     for (dir, br, ev) in &branches {
         for (b, e) in br.iter().zip(ev) {
             let failed = b.steady == "error";
-            let pts: Vec<f64> = if b.settled() {
-                b.points.clone()
-            } else {
-                vec![f64::NAN]
-            };
+            let pts: Vec<f64> =
+                if b.settled() || (b.steady == "unconverged" && !b.points.is_empty()) {
+                    b.points.clone()
+                } else {
+                    vec![f64::NAN]
+                };
             for v in pts {
                 let mut r = vec![
                     f(b.value),
@@ -628,9 +634,13 @@ fn write_final(
     let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
     write_atomic(&a.out.join("bifurcation.json"), text.as_bytes())?;
     if !a.no_plots {
-        let sec = steady.section.quantity();
+        let (section_text, sec) = match steady.section {
+            PoincareSection::GammaHatMax => ("maxima of γ − Ωτ − γ₀", "γ − Ωτ − γ₀"),
+            PoincareSection::ThetaMax => ("maxima of θ", "θ"),
+            PoincareSection::DrivePhase => ("drive phase ψ = 0 mod 2π", "θ"),
+        };
         let mut panel = Panel::new(
-            format!("Poincare section: {} ({})", steady.section.name(), sec),
+            format!("Poincaré section: {section_text}"),
             symbol(param),
             format!("{sec} on the section"),
         );
@@ -651,6 +661,25 @@ fn write_final(
             panel
                 .series
                 .push(Series::points(label, x, y).color(colours[k % 2]));
+            // Values without a steady state by the time cap (in contact): their last
+            // section points, as a cloud.
+            let (mut x, mut y) = (vec![], vec![]);
+            for b in br.iter().filter(|b| b.steady == "unconverged") {
+                for v in &b.points {
+                    x.push(b.value);
+                    y.push(*v);
+                }
+            }
+            if !x.is_empty() {
+                let label = if both {
+                    format!("not settled by the cap, last section points ({dir})")
+                } else {
+                    "not settled by the cap: last section points".to_string()
+                };
+                panel
+                    .series
+                    .push(Series::points(label, x, y).color((150, 150, 150)));
+            }
         }
         for (dir, kind, estimate) in lines {
             let label = if both {
@@ -667,7 +696,8 @@ fn write_final(
         }
         let fig = Figure {
             title: format!(
-                "Bifurcation diagram in {param}: {} model, mu_o = {}, zeta_t = {}",
+                "Bifurcation diagram in {}: {} model, μ₀ = {}, ζ_t = {}",
+                symbol(param),
                 match model {
                     ModelKind::Rigid => "rigid",
                     ModelKind::Full => "full",

@@ -10,7 +10,7 @@ use crate::dynamics::backward::{backward_cycle, BackwardRegion, BackwardSettings
 use crate::dynamics::bifurcation::{
     bifurcation, eigenvalue_hopf_omega, transitions, BifurcationSpec, Transition, TransitionPoint,
 };
-use crate::dynamics::SteadySettings;
+use crate::dynamics::{SteadyKind, SteadySettings};
 use crate::forward_whirl::{
     compliant_stability, compliant_whirl, existence_argument, forward_whirl_states, rigid_stability,
 };
@@ -362,7 +362,13 @@ fn axis(a: f64, b: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-fn sweep_transitions(zeta_t: f64, mu_o: f64, values: Vec<f64>) -> Vec<TransitionPoint> {
+/// The transitions of the sweep, and where the last run of values without a steady state
+/// by the time cap (still in contact) starts.
+fn sweep_transitions(
+    zeta_t: f64,
+    mu_o: f64,
+    values: Vec<f64>,
+) -> (Vec<TransitionPoint>, Option<f64>) {
     let base = Params {
         zeta_t,
         ..Params::default()
@@ -378,7 +384,18 @@ fn sweep_transitions(zeta_t: f64, mu_o: f64, values: Vec<f64>) -> Vec<Transition
         perturbation: 1e-4,
     };
     bifurcation(&spec)
-        .map(|b| transitions(&b))
+        .map(|b| {
+            // The start of the last run of unsettled values (before the end of contact).
+            let mut unsettled = None;
+            for p in &b {
+                match p.steady.kind {
+                    SteadyKind::Unconverged => unsettled = unsettled.or(Some(p.value)),
+                    SteadyKind::Equilibrium | SteadyKind::Cycle => unsettled = None,
+                    _ => {}
+                }
+            }
+            (transitions(&b), unsettled)
+        })
         .unwrap_or_default()
 }
 
@@ -408,7 +425,7 @@ pub fn fig7() -> Vec<Claim> {
         .with_mu_o(0.35),
     );
     let hopf_a = eigenvalue_hopf_omega(&base_a, 0.35, 2.0, 3.0, 1e-10);
-    let ta = sweep_transitions(0.0, 0.35, axis(2.7, 1.3, 71));
+    let (ta, _) = sweep_transitions(0.0, 0.35, axis(2.7, 1.3, 71));
     let kinds: Vec<Transition> = ta.iter().map(|t| t.kind).collect();
     let bracket = |t: &[TransitionPoint], h: Option<f64>| {
         t.iter()
@@ -437,7 +454,7 @@ pub fn fig7() -> Vec<Claim> {
         .with_mu_o(0.1),
     );
     let hopf_b = eigenvalue_hopf_omega(&base_b, 0.1, 1.5, 3.0, 1e-10);
-    let tb = sweep_transitions(0.01, 0.1, axis(1.9, 3.1, 61));
+    let (tb, unsettled_b) = sweep_transitions(0.01, 0.1, axis(1.9, 3.1, 61));
     let kinds: Vec<Transition> = tb.iter().map(|t| t.kind).collect();
     let order = |k: Transition| kinds.iter().position(|x| *x == k);
     let (h, pd, lo) = (
@@ -449,8 +466,11 @@ pub fn fig7() -> Vec<Claim> {
         7,
         "(b) zeta_t = 0.01, mu_o = 0.10: a supercritical Hopf bifurcation, then period doubling as Omega increases, then lift-off",
         format!(
-            "sweeping up: {}; eigenvalue crossing at Omega = {}",
+            "sweeping up: {}{}; eigenvalue crossing at Omega = {}",
             describe(&tb),
+            unsettled_b
+                .map(|w| format!(" (no steady state by the time cap, in contact, from Omega = {w:.2})"))
+                .unwrap_or_default(),
             hopf_b.map(|h| format!("{h:.6}")).unwrap_or("-".into())
         ),
         matches!((h, pd, lo), (Some(a), Some(b), Some(c)) if a < b && b < c) && bracket(&tb, hopf_b),

@@ -325,16 +325,32 @@ fn pure_stick_newton_matches_direct_iteration() {
         ..s
     };
     let mut several = 0;
-    for (w, mu) in [(7.98, 0.05), (10.0, 0.2), (0.8615384615384616, 0.0826), (1.3692307692307693, 0.0516), (3.0, 0.12)] {
+    for (w, mu) in [
+        (7.98, 0.05),
+        (10.0, 0.2),
+        (0.8615384615384616, 0.0826),
+        (1.3692307692307693, 0.0516),
+        (3.0, 0.12),
+    ] {
         let p = with_sign(fig7(0.01, mu).clone_omega(w), jeffcott::SignModel::Exact);
         let nw = backward_cycle(&p, &s);
         let dr = backward_cycle(&p, &direct_s);
-        assert_eq!(nw.region, BackwardRegion::PureStick, "{w} {mu}: {:?}", nw.error);
+        assert_eq!(
+            nw.region,
+            BackwardRegion::PureStick,
+            "{w} {mu}: {:?}",
+            nw.error
+        );
         assert_eq!(dr.region, BackwardRegion::PureStick, "{w} {mu}");
         assert!(nw.steady.newton && !dr.steady.newton);
         assert!(nw.steady.stability < 1.0, "{}", nw.steady.stability);
         assert_eq!(nw.steady.period, 1);
-        assert!(10 * nw.steady.returns <= dr.steady.returns, "{} vs {}", nw.steady.returns, dr.steady.returns);
+        assert!(
+            10 * nw.steady.returns <= dr.steady.returns,
+            "{} vs {}",
+            nw.steady.returns,
+            dr.steady.returns
+        );
         let (a, b) = (nw.stats.unwrap(), dr.stats.unwrap());
         for (x, y) in [
             (a.theta_mean, b.theta_mean),
@@ -342,10 +358,15 @@ fn pure_stick_newton_matches_direct_iteration() {
             (a.f_n_min, b.f_n_min),
             (a.whirl_ratio, b.whirl_ratio),
         ] {
-            assert!((x - y).abs() <= 1e-6 * (1.0 + x.abs()), "{w} {mu}: {x} vs {y}");
+            assert!(
+                (x - y).abs() <= 1e-6 * (1.0 + x.abs()),
+                "{w} {mu}: {x} vs {y}"
+            );
         }
         let q = dr.steady.period as f64;
-        assert!((dr.steady.cycle_time - q * nw.steady.cycle_time).abs() < 1e-6 * dr.steady.cycle_time);
+        assert!(
+            (dr.steady.cycle_time - q * nw.steady.cycle_time).abs() < 1e-6 * dr.steady.cycle_time
+        );
         if dr.steady.period > 1 {
             several += 1;
         }

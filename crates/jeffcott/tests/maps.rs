@@ -286,7 +286,11 @@ fn primary_whirl(
     w: f64,
     mu: f64,
     sign: SignModel,
-) -> (Params, jeffcott::forward_whirl::ForwardWhirl, jeffcott::stability::Eigen) {
+) -> (
+    Params,
+    jeffcott::forward_whirl::ForwardWhirl,
+    jeffcott::stability::Eigen,
+) {
     let mut b = base(zeta_t, LawFamily::Coulomb);
     b.params.friction.sign = sign;
     let p = b.at(w, mu);
@@ -319,7 +323,10 @@ fn exact_and_regularised_friction_decide_alike() {
         assert_eq!(b.outcome, want, "exact {zeta_t} {w} {mu}: {b:?}");
         if want == CycleOutcome::Cycle {
             assert!(a.converged && b.converged, "{a:?} {b:?}");
-            assert!((a.amplitude - b.amplitude).abs() < 0.01 * a.amplitude, "{a:?} {b:?}");
+            assert!(
+                (a.amplitude - b.amplitude).abs() < 0.01 * a.amplitude,
+                "{a:?} {b:?}"
+            );
         }
     }
 }
@@ -330,7 +337,12 @@ fn a_stick_slip_cycle_is_decided_with_exact_friction() {
     // regularised law made DOP853 hit its step limit here). With exact friction the cycle
     // is decided in contact, and a single integration over the same span, with no chunks
     // and no convergence rule, switches modes hundreds of times and never lifts off.
-    let (p, w, eig) = primary_whirl(0.01, 1.4545454545454546, 0.3939393939393939, SignModel::Exact);
+    let (p, w, eig) = primary_whirl(
+        0.01,
+        1.4545454545454546,
+        0.3939393939393939,
+        SignModel::Exact,
+    );
     let r = hopf_outcome(&p, &w, &eig, &CycleSettings::default()).unwrap();
     assert_eq!(r.outcome, CycleOutcome::Cycle, "{r:?}");
     let m = RigidContactModel::new(p).unwrap();
@@ -338,7 +350,12 @@ fn a_stick_slip_cycle_is_decided_with_exact_friction() {
     y[0] += 1e-4;
     y[1] += 1e-4;
     let o = ExactOptions {
-        ode: Options { rtol: 1e-10, atol: 1e-13, max_steps: 10_000_000, ..Options::default() },
+        ode: Options {
+            rtol: 1e-10,
+            atol: 1e-13,
+            max_steps: 10_000_000,
+            ..Options::default()
+        },
         ..ExactOptions::default()
     };
     let sol = stick_slip::integrate(&m, 0.0, &y, r.t_end, &o, &OutputTimes::None, &[]).unwrap();
@@ -352,7 +369,10 @@ fn an_envelope_turning_point_is_not_a_cycle() {
     // lift-off, so that a few section maxima agree: the decision must be lift-off, as a
     // single long integration without chunks or convergence rule finds at tolerances
     // 1e-10 and 1e-12.
-    for &(w, mu) in &[(3.5757575757575757, 0.12121212121212122), (2.3383838383838387, 0.15151515151515152)] {
+    for &(w, mu) in &[
+        (3.5757575757575757, 0.12121212121212122),
+        (2.3383838383838387, 0.15151515151515152),
+    ] {
         let (p, wh, eig) = primary_whirl(0.01, w, mu, SignModel::Exact);
         let r = hopf_outcome(&p, &wh, &eig, &CycleSettings::default()).unwrap();
         assert_eq!(r.outcome, CycleOutcome::LiftOff, "{w} {mu}: {r:?}");
@@ -362,12 +382,23 @@ fn an_envelope_turning_point_is_not_a_cycle() {
         y[1] += 1e-4;
         for rtol in [1e-10, 1e-12] {
             let o = ExactOptions {
-                ode: Options { rtol, atol: 1e-3 * rtol, max_steps: 10_000_000, ..Options::default() },
+                ode: Options {
+                    rtol,
+                    atol: 1e-3 * rtol,
+                    max_steps: 10_000_000,
+                    ..Options::default()
+                },
                 ..ExactOptions::default()
             };
-            let sol = stick_slip::integrate(&m, 0.0, &y, 3000.0, &o, &OutputTimes::None, &[]).unwrap();
+            let sol =
+                stick_slip::integrate(&m, 0.0, &y, 3000.0, &o, &OutputTimes::None, &[]).unwrap();
             assert_eq!(sol.end, End::LiftOff, "{w} {mu} rtol {rtol}");
-            assert!((sol.t_final - r.t_end).abs() < 0.05 * r.t_end, "{} vs {}", sol.t_final, r.t_end);
+            assert!(
+                (sol.t_final - r.t_end).abs() < 0.05 * r.t_end,
+                "{} vs {}",
+                sol.t_final,
+                r.t_end
+            );
         }
     }
 }

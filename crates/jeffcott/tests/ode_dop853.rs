@@ -894,5 +894,8 @@ fn a_start_at_large_time_advances() {
     .unwrap();
     assert_eq!(sol.t_final, t0 + 10.0);
     let y = sol.y_final[0];
-    assert!((y - 1e5).abs() < 1e-9 * 1e5 + 1e4 * 2.0 * f64::EPSILON * t0, "{y}");
+    assert!(
+        (y - 1e5).abs() < 1e-9 * 1e5 + 1e4 * 2.0 * f64::EPSILON * t0,
+        "{y}"
+    );
 }

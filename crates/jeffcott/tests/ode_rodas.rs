@@ -804,5 +804,9 @@ fn a_start_at_large_time_advances() {
     let t0 = 1e12;
     let r = run(&sys, t0, &[0.0], t0 + 10.0, &opts(1e-9, 1e-12));
     assert_eq!(r.t(), t0 + 10.0);
-    assert!((r.y()[0] - 1e5).abs() < 1e-9 * 1e5 + 1e4 * 2.0 * f64::EPSILON * t0, "{}", r.y()[0]);
+    assert!(
+        (r.y()[0] - 1e5).abs() < 1e-9 * 1e5 + 1e4 * 2.0 * f64::EPSILON * t0,
+        "{}",
+        r.y()[0]
+    );
 }

@@ -285,7 +285,10 @@ fn stick_newton(
             }
         }
         // Multipliers: eigenvalues of dp.
-        let (tr, det) = (dp[0][0] + dp[1][1], dp[0][0] * dp[1][1] - dp[0][1] * dp[1][0]);
+        let (tr, det) = (
+            dp[0][0] + dp[1][1],
+            dp[0][0] * dp[1][1] - dp[0][1] * dp[1][0],
+        );
         let disc = tr * tr - 4.0 * det;
         let rho = if disc >= 0.0 {
             0.5 * (tr.abs() + disc.sqrt())

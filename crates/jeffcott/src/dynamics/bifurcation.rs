@@ -309,19 +309,74 @@ pub fn bifurcation(spec: &BifurcationSpec) -> Result<Vec<BranchPoint>, String> {
 /// The transitions of a branch, each between the last value that settled before it
 /// (unconverged values skipped) and the first value past it.
 pub fn transitions(branch: &[BranchPoint]) -> Vec<TransitionPoint> {
+    let marks: Vec<(f64, Option<Transition>, Standing)> = branch
+        .iter()
+        .map(|b| {
+            let st = if settled(b.steady.kind) {
+                Standing::Settled
+            } else if b.steady.kind == SteadyKind::Unconverged {
+                Standing::InContact
+            } else {
+                Standing::Other
+            };
+            (b.value, b.event, st)
+        })
+        .collect();
+    transition_brackets(&marks, |k| {
+        matches!(k, Transition::LiftOff | Transition::ContactLoss)
+    })
+    .into_iter()
+    .map(|(kind, from, to)| TransitionPoint {
+        kind,
+        from,
+        to,
+        estimate: 0.5 * (from + to),
+    })
+    .collect()
+}
+
+/// What a value of a branch reached, for [`transition_brackets`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Standing {
+    /// A steady state (equilibrium or cycle).
+    Settled,
+    /// No steady state by the time cap, still in contact (e.g. a chaotic motion).
+    InContact,
+    /// Anything else (the end of contact, a failure).
+    Other,
+}
+
+/// The bracket `(kind, from, to)` of each transition of a branch given as `(value, event,
+/// standing)` in sweep order: `to` is the first value past the transition; `from` is the
+/// last value before it with a steady state, except for a transition that ends the
+/// contact (`ends_contact`: lift-off, loss of contact), whose `from` is the last value
+/// before it still in contact, settled or not. (Fig. 7b: the cycle of the last settled
+/// value, 2.72, is followed by unconverged motion in contact up to 2.82, and lift-off comes
+/// at 2.83, not halfway between 2.72 and 2.83.)
+pub fn transition_brackets<K: Copy>(
+    marks: &[(f64, Option<K>, Standing)],
+    ends_contact: impl Fn(K) -> bool,
+) -> Vec<(K, f64, f64)> {
     let mut out = Vec::new();
-    let mut last: Option<f64> = None;
-    for b in branch {
-        if let (Some(kind), Some(from)) = (b.event, last) {
-            out.push(TransitionPoint {
-                kind,
-                from,
-                to: b.value,
-                estimate: 0.5 * (from + b.value),
-            });
+    let (mut settled_at, mut contact_at): (Option<f64>, Option<f64>) = (None, None);
+    for &(value, event, standing) in marks {
+        if let Some(kind) = event {
+            let from = if ends_contact(kind) {
+                contact_at
+            } else {
+                settled_at
+            };
+            if let Some(from) = from {
+                out.push((kind, from, value));
+            }
         }
-        if settled(b.steady.kind) {
-            last = Some(b.value);
+        match standing {
+            Standing::Settled => {
+                settled_at = Some(value);
+                contact_at = Some(value);
+            }
+            Standing::InContact => contact_at = Some(value),
+            Standing::Other => {}
         }
     }
     out

@@ -46,6 +46,10 @@ pub const MIN_CYCLE_AMPLITUDE: f64 = 1e-6;
 /// are rejected.
 pub const SMALL_CYCLE: f64 = 1e-2;
 
+/// Section values kept of a motion that has not settled by the time cap (a bifurcation
+/// diagram draws them as a cloud).
+pub const UNSETTLED_POINTS: usize = 64;
+
 /// Settings of the steady-state detection.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct SteadySettings {
@@ -134,7 +138,8 @@ pub struct Steady {
     /// Distinct section points of the cycle (0 for an equilibrium and for no result).
     pub period: usize,
     /// The recorded section values: the `period` points of the cycle, the equilibrium's
-    /// value, or the last values seen (unconverged, lift-off).
+    /// value, or the last values seen (unconverged: [`UNSETTLED_POINTS`], or `max_period`
+    /// if larger; lift-off: `max_period`).
     pub points: Vec<f64>,
     /// A state on the attractor (on the section for a cycle) or where it ended.
     pub z: Vec<f64>,
@@ -553,7 +558,7 @@ pub fn find_steady<F: Flow>(
                 &run,
                 SteadyKind::Unconverged,
                 0,
-                last(&vals, s.max_period),
+                last(&vals, UNSETTLED_POINTS.max(s.max_period)),
                 z,
                 0.0,
                 t,

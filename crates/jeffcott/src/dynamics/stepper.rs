@@ -165,6 +165,9 @@ pub fn exact_section_return(
         z: [psi, y[1], y[2], y[3]],
         stats: sol.stats,
         all_stick: !sol.modes.is_empty()
-            && sol.modes.iter().all(|iv| iv.mode == stick_slip::Mode::Stick),
+            && sol
+                .modes
+                .iter()
+                .all(|iv| iv.mode == stick_slip::Mode::Stick),
     })
 }

@@ -38,9 +38,9 @@ use crate::ode::{
     Termination,
 };
 use crate::params::Params;
+use crate::stability::Eigen;
 use crate::stick_slip::{self, End, ExactOptions, StickSlipError};
 use crate::SignModel;
-use crate::stability::Eigen;
 use serde::{Deserialize, Serialize};
 
 /// Settings of the limit-cycle decision.
