@@ -198,6 +198,9 @@ pub struct Panel {
     pub y_range: Option<(f64, f64)>,
     /// Dashed vertical lines at `x`, with legend labels (empty: no legend entry).
     pub vlines: Vec<(f64, String)>,
+    /// Put the legend in a box to the right of the axes (as region maps do) rather than in
+    /// the corner inside them that hides the least data: for many or long entries.
+    pub legend_outside: bool,
 }
 
 impl Panel {
@@ -1046,6 +1049,24 @@ fn draw_panel<DB: DrawingBackend>(
     let mut xr = explicit(panel.x_range).unwrap_or_else(|| ex.to_range(0.04));
     let mut yr = explicit(panel.y_range).unwrap_or_else(|| ey.to_range(0.06));
 
+    // A legend outside the axes takes its width off the right of the panel.
+    let entry_labels = panel
+        .circles
+        .iter()
+        .map(|c| c.label.as_str())
+        .chain(panel.series.iter().map(|s| s.label.as_str()))
+        .chain(panel.vlines.iter().map(|v| v.1.as_str()))
+        .filter(|l| !l.is_empty());
+    let outside = panel.legend_outside && entry_labels.clone().next().is_some();
+    let (area, legend_area, legend_w) = if outside {
+        let w = side_legend_width(&area, entry_labels, m)?;
+        let (aw, _) = area.dim_in_pixel();
+        let (a, l) = area.split_horizontally(aw.saturating_sub(w));
+        (a, Some(l), w)
+    } else {
+        (area, None, 0)
+    };
+
     let labels = (panel.x_label.as_str(), panel.y_label.as_str());
     let mut chart = build_chart(&area, xr, yr, m, labels)?;
     if panel.equal_aspect {
@@ -1069,7 +1090,10 @@ fn draw_panel<DB: DrawingBackend>(
     };
     let mut occ = Occupancy::new(pw, ph);
     let mut next_color = 0;
-    let mut legend: Vec<&str> = Vec::new();
+    // Legend entries; drawn by plotters inside the axes, or by hand beside them.
+    let mut legend: Vec<(&str, Mark, RGBColor)> = Vec::new();
+    // Labels for plotters' own legend (none when the legend is outside).
+    let inside = |l: &str| !outside && !l.is_empty();
 
     for c in &panel.circles {
         let (cx, cy) = circle_points(c);
@@ -1085,10 +1109,10 @@ fn draw_panel<DB: DrawingBackend>(
             &cy,
             mark,
             CIRCLE_COLOR,
-            &c.label,
+            if inside(&c.label) { &c.label } else { "" },
             m,
         )?;
-        legend.push(&c.label);
+        legend.push((&c.label, mark, CIRCLE_COLOR));
     }
     for s in &panel.series {
         let color = s.color.map(rgb).unwrap_or_else(|| {
@@ -1100,10 +1124,11 @@ fn draw_panel<DB: DrawingBackend>(
             SeriesStyle::Dashed => Mark::Dashed,
             SeriesStyle::Points => Mark::Dot,
         };
+        let label = if inside(&s.label) { &s.label } else { "" };
         draw_series(
-            &mut chart, &view, &mut occ, &s.x, &s.y, mark, color, &s.label, m,
+            &mut chart, &view, &mut occ, &s.x, &s.y, mark, color, label, m,
         )?;
-        legend.push(&s.label);
+        legend.push((&s.label, mark, color));
     }
     for (x, label) in &panel.vlines {
         if !(x.is_finite() && *x >= xr.0 && *x <= xr.1) {
@@ -1123,16 +1148,25 @@ fn draw_panel<DB: DrawingBackend>(
             &[yr.0, yr.1],
             Mark::Dashed,
             color,
-            label,
+            if inside(label) { label } else { "" },
             m,
         )?;
-        legend.push(label);
+        legend.push((label, Mark::Dashed, color));
     }
     draw_frame(&chart)?;
 
-    legend.retain(|l| !l.is_empty());
-    if !legend.is_empty() {
-        let pos = legend_position(&area, &legend, &occ, pw, ph, m)?;
+    legend.retain(|l| !l.0.is_empty());
+    if let Some(legend_area) = legend_area.filter(|_| !legend.is_empty()) {
+        // Aligned with the top of the plotting area.
+        let top = chart.plotting_area().get_base_pixel().1 - legend_area.get_base_pixel().1;
+        let entries: Vec<(&str, LegendKey)> = legend
+            .iter()
+            .map(|&(l, mark, color)| (l, LegendKey::Mark(mark, color)))
+            .collect();
+        draw_side_legend(&legend_area, top, legend_w, &entries, m)?;
+    } else if !legend.is_empty() {
+        let labels: Vec<&str> = legend.iter().map(|l| l.0).collect();
+        let pos = legend_position(&area, &labels, &occ, pw, ph, m)?;
         chart
             .configure_series_labels()
             .position(pos)
@@ -1254,20 +1288,13 @@ fn draw_region_map<DB: DrawingBackend>(
         present[c] = true;
     }
     let regions: Vec<usize> = (0..map.regions.len()).filter(|&r| present[r]).collect();
-    let font = text(m.legend());
-    let swatch = m.px(30.0);
-    let gap = m.px(8.0);
-    let mut tw = 0u32;
-    for name in regions
+    let names = regions
         .iter()
         .map(|&r| map.regions[r].0.as_str())
-        .chain(map.curves.iter().map(|c| c.label.as_str()))
-    {
-        tw = tw.max(body.estimate_text_size(name, &font)?.0);
-    }
+        .chain(map.curves.iter().map(|c| c.label.as_str()));
     let has_legend = !regions.is_empty() || map.curves.iter().any(|c| !c.label.is_empty());
     let legend_w = if has_legend {
-        (f64::from(tw) + swatch + 3.0 * gap + m.px(12.0)) as u32
+        side_legend_width(&body, names, m)?
     } else {
         0
     };
@@ -1327,60 +1354,109 @@ fn draw_region_map<DB: DrawingBackend>(
     draw_frame(&chart)?;
 
     if has_legend {
-        // Align the legend with the top of the plotting area.
+        // Aligned with the top of the plotting area.
         let top = chart.plotting_area().get_base_pixel().1 - legend_area.get_base_pixel().1;
-        let row_h = (m.legend() * 1.6).round() as i32;
-        let x0 = m.px(12.0) as i32;
-        let (sw, gp) = (swatch as i32, gap as i32);
-        let n = (regions.len() + curve_marks.len()) as i32;
-        let box_w = legend_w as i32 - x0;
-        let box_h = n * row_h + 2 * gp;
-        legend_area.draw(&Rectangle::new(
-            [(x0, top), (x0 + box_w - 1, top + box_h)],
-            RGBColor(150, 150, 150).stroke_width(1),
-        ))?;
-        let label_style = font.pos(plotters::style::text_anchor::Pos::new(
-            plotters::style::text_anchor::HPos::Left,
-            plotters::style::text_anchor::VPos::Center,
-        ));
-        let mut y = top + gp + row_h / 2;
-        let sx = x0 + gp;
-        for &r in &regions {
-            let (name, c) = &map.regions[r];
-            let half = row_h * 3 / 10;
-            legend_area.draw(&Rectangle::new(
-                [(sx, y - half), (sx + sw, y + half)],
-                rgb(*c).filled(),
-            ))?;
-            legend_area.draw(&Rectangle::new(
-                [(sx, y - half), (sx + sw, y + half)],
-                RGBColor(90, 90, 90).stroke_width(1),
-            ))?;
-            legend_area.draw_text(name, &label_style, (sx + sw + gp, y))?;
-            y += row_h;
-        }
-        let (dash, dgap) = m.dash();
-        for (label, mark, color) in curve_marks {
-            let style = color.stroke_width(m.line_width());
-            match mark {
-                Mark::Line => {
-                    legend_area.draw(&PathElement::new(vec![(sx, y), (sx + sw, y)], style))?
-                }
-                Mark::Dashed => legend_area.draw(&DashedPathElement::new(
-                    vec![(sx, y), (sx + sw, y)],
-                    dash,
-                    dgap,
-                    style,
-                ))?,
-                Mark::Dot => legend_area.draw(&plotters::element::Circle::new(
-                    (sx + sw / 2, y),
-                    m.px(3.5) as i32,
-                    color.filled(),
-                ))?,
+        let entries: Vec<(&str, LegendKey)> = regions
+            .iter()
+            .map(|&r| {
+                let (name, c) = &map.regions[r];
+                (name.as_str(), LegendKey::Swatch(rgb(*c)))
+            })
+            .chain(
+                curve_marks
+                    .into_iter()
+                    .map(|(label, mark, color)| (label, LegendKey::Mark(mark, color))),
+            )
+            .collect();
+        draw_side_legend(&legend_area, top, legend_w, &entries, m)?;
+    }
+    Ok(())
+}
+
+/// What a legend entry shows before its label: a region's fill or a series' mark.
+#[derive(Clone, Copy)]
+enum LegendKey {
+    Swatch(RGBColor),
+    Mark(Mark, RGBColor),
+}
+
+/// Width of a legend box beside the axes (see [`draw_side_legend`]) holding `labels`.
+fn side_legend_width<'l, DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    labels: impl Iterator<Item = &'l str>,
+    m: Metrics,
+) -> Result<u32, DrawingAreaErrorKind<DB::ErrorType>> {
+    let font = text(m.legend());
+    let mut tw = 0u32;
+    for l in labels {
+        tw = tw.max(area.estimate_text_size(l, &font)?.0);
+    }
+    Ok((f64::from(tw) + m.px(30.0) + 3.0 * m.px(8.0) + m.px(12.0)) as u32)
+}
+
+/// Draws a framed legend, one row per entry, at the left of `area` (which is `legend_w`
+/// wide, from [`side_legend_width`]), its top `top` pixels below the top of `area`.
+fn draw_side_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    top: i32,
+    legend_w: u32,
+    entries: &[(&str, LegendKey)],
+    m: Metrics,
+) -> DrawResult<DB> {
+    let font = text(m.legend());
+    let (swatch, gap) = (m.px(30.0), m.px(8.0));
+    let row_h = (m.legend() * 1.6).round() as i32;
+    let x0 = m.px(12.0) as i32;
+    let (sw, gp) = (swatch as i32, gap as i32);
+    let n = entries.len() as i32;
+    let box_w = legend_w as i32 - x0;
+    let box_h = n * row_h + 2 * gp;
+    area.draw(&Rectangle::new(
+        [(x0, top), (x0 + box_w - 1, top + box_h)],
+        RGBColor(150, 150, 150).stroke_width(1),
+    ))?;
+    let label_style = font.pos(plotters::style::text_anchor::Pos::new(
+        plotters::style::text_anchor::HPos::Left,
+        plotters::style::text_anchor::VPos::Center,
+    ));
+    let mut y = top + gp + row_h / 2;
+    let sx = x0 + gp;
+    let (dash, dgap) = m.dash();
+    for &(label, key) in entries {
+        match key {
+            LegendKey::Swatch(c) => {
+                let half = row_h * 3 / 10;
+                area.draw(&Rectangle::new(
+                    [(sx, y - half), (sx + sw, y + half)],
+                    c.filled(),
+                ))?;
+                area.draw(&Rectangle::new(
+                    [(sx, y - half), (sx + sw, y + half)],
+                    RGBColor(90, 90, 90).stroke_width(1),
+                ))?;
             }
-            legend_area.draw_text(label, &label_style, (sx + sw + gp, y))?;
-            y += row_h;
+            LegendKey::Mark(mark, color) => {
+                let style = color.stroke_width(m.line_width());
+                match mark {
+                    Mark::Line => {
+                        area.draw(&PathElement::new(vec![(sx, y), (sx + sw, y)], style))?
+                    }
+                    Mark::Dashed => area.draw(&DashedPathElement::new(
+                        vec![(sx, y), (sx + sw, y)],
+                        dash,
+                        dgap,
+                        style,
+                    ))?,
+                    Mark::Dot => area.draw(&plotters::element::Circle::new(
+                        (sx + sw / 2, y),
+                        m.px(3.5) as i32,
+                        color.filled(),
+                    ))?,
+                }
+            }
         }
+        area.draw_text(label, &label_style, (sx + sw + gp, y))?;
+        y += row_h;
     }
     Ok(())
 }

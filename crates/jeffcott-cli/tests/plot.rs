@@ -348,3 +348,68 @@ fn large_series_are_thinned_and_fast() {
     // Generous: debug builds on a loaded 2-core machine.
     assert!(elapsed.as_secs_f64() < 20.0, "took {elapsed:?}");
 }
+
+/// The `x` attribute of the first SVG `<text>` element whose content is `t`.
+fn svg_text_x(svg: &str, t: &str) -> Option<f64> {
+    svg.split("<text").skip(1).find_map(|e| {
+        let (attrs, rest) = e.split_once('>')?;
+        if rest[..rest.find("</text>")?].trim() != t {
+            return None;
+        }
+        let x = attrs.split("x=\"").nth(1)?;
+        x[..x.find('"')?].parse().ok()
+    })
+}
+
+#[test]
+fn panel_legend_outside_sits_right_of_the_axes() {
+    let (_tmp, dir) = out_dir("panel_legend_outside_sits_right_of_the_axes");
+    let x = linspace(0.0, 10.0, 200);
+    let mut panel = Panel::new("Legend beside the axes", "Ω", "μ₀");
+    panel.x_range = Some((0.0, 10.0));
+    panel.series.push(Series::line(
+        "a long legend entry: solid",
+        x.clone(),
+        x.iter().map(|v| v * v).collect(),
+    ));
+    panel
+        .series
+        .push(Series::dashed("dashed", x.clone(), x.clone()));
+    panel
+        .series
+        .push(Series::points("points", x.clone(), x.clone()));
+    panel.vlines.push((5.0, "vertical line".into()));
+    let fig = |outside: bool| {
+        let mut p = panel.clone();
+        p.legend_outside = outside;
+        Figure {
+            panels: vec![p],
+            size: (1000, 600),
+            ..Figure::default()
+        }
+    };
+    let mut lefts = Vec::new();
+    for outside in [false, true] {
+        let stem = dir.join(format!("legend-outside-{outside}"));
+        let written = save_figure(&fig(outside), &stem).unwrap();
+        let svg = std::fs::read_to_string(&written[1]).unwrap();
+        let right_tick = svg_text_x(&svg, "10").expect("tick 10");
+        for l in [
+            "a long legend entry: solid",
+            "dashed",
+            "points",
+            "vertical line",
+        ] {
+            let lx = svg_text_x(&svg, l).unwrap_or_else(|| panic!("SVG lacks {l:?}"));
+            // Outside: every label right of the right end of the x axis; inside: left of it.
+            assert_eq!(
+                lx > right_tick,
+                outside,
+                "{l:?} at x = {lx}, tick 10 at {right_tick}"
+            );
+        }
+        lefts.push(right_tick);
+    }
+    // The axes give up the legend's width.
+    assert!(lefts[1] < lefts[0] - 100.0, "{lefts:?}");
+}
