@@ -34,11 +34,17 @@ struct Run {
     args: Vec<String>,
 }
 
-/// A figure: its number and the runs that make it.
+/// A figure: its number, the runs that make it, and what is built from the runs' files
+/// once they are all written (in the figure's folder, given the runs' folder names).
 struct Recipe {
     fig: u32,
     runs: Vec<Run>,
+    compose: Option<Compose>,
 }
+
+/// Builds a figure's composite from its runs' outputs: `(figure folder, run folders)`,
+/// returns the files written.
+type Compose = fn(&Path, &[&str]) -> Result<Vec<PathBuf>, String>;
 
 fn run(dir: &'static str, args: &str) -> Run {
     Run {
@@ -81,9 +87,10 @@ fn recipes(quick: bool) -> Vec<Recipe> {
         "--t-end 60 --transient 0"
     };
     vec![
-        Recipe { fig: 2, runs: vec![run("friction", "friction")] },
+        Recipe { fig: 2, compose: None, runs: vec![run("friction", "friction")] },
         Recipe {
             fig: 3,
+            compose: Some(crate::fig3_composite::write_fig3_composite),
             runs: vec![
                 run("coulomb", &format!("map forward-whirl --friction coulomb {g3}")),
                 run("cubic-vm-0.5", &format!("map forward-whirl --friction cubic --v-m 0.5 {g3}")),
@@ -93,6 +100,7 @@ fn recipes(quick: bool) -> Vec<Recipe> {
         },
         Recipe {
             fig: 4,
+            compose: None,
             runs: vec![
                 run("backward-whirl", &format!("simulate --omega 2 --mu-o 0.6 --state 1.001,0,0,0,-20,0 {t4}")),
                 run("free-whirl", &format!("simulate --omega 2 --mu-o 0.6 --state=-0.6553,-0.0873,0,0.1746,-1.3106,0 {t4}")),
@@ -104,9 +112,10 @@ fn recipes(quick: bool) -> Vec<Recipe> {
                 ),
             ],
         },
-        Recipe { fig: 5, runs: vec![run("bartha", &format!("map backward-whirl-bound {g5}"))] },
+        Recipe { fig: 5, compose: None, runs: vec![run("bartha", &format!("map backward-whirl-bound {g5}"))] },
         Recipe {
             fig: 6,
+            compose: None,
             runs: vec![
                 run("a-zeta-t-0", &format!("map forward-whirl-torsion --friction coulomb --zeta-t 0 {g6}")),
                 run("b-zeta-t-0.01", &format!("map forward-whirl-torsion --friction coulomb --zeta-t 0.01 {g6}")),
@@ -114,6 +123,7 @@ fn recipes(quick: bool) -> Vec<Recipe> {
         },
         Recipe {
             fig: 7,
+            compose: None,
             runs: vec![
                 run(
                     "a-zeta-t-0-mu-0.35",
@@ -127,14 +137,16 @@ fn recipes(quick: bool) -> Vec<Recipe> {
         },
         Recipe {
             fig: 8,
+            compose: None,
             runs: vec![
                 run("zeta-t-0.01", &format!("map forward-whirl-torsion --friction cubic --v-m 1 --zeta-t 0.01 {g6}")),
                 run("zeta-t-0.1", &format!("map forward-whirl-torsion --friction cubic --v-m 1 --zeta-t 0.1 {g6}")),
             ],
         },
-        Recipe { fig: 9, runs: vec![run("backward-whirl", &format!("map backward-whirl {g9}"))] },
+        Recipe { fig: 9, compose: None, runs: vec![run("backward-whirl", &format!("map backward-whirl {g9}"))] },
         Recipe {
             fig: 10,
+            compose: None,
             runs: vec![
                 run("stick-slip", "cycle --omega 0.66 --mu-o 0.054"),
                 run("pure-stick", "cycle --omega 7.98 --mu-o 0.05"),
@@ -230,6 +242,21 @@ pub fn run_figures(
                 args.join(" ")
             );
             dispatch(&args).map_err(|e| format!("Fig. {} ({}): {e}", r.fig, run.dir))?;
+        }
+        if let Some(compose) = r.compose {
+            let dirs: Vec<&str> = r.runs.iter().map(|run| run.dir).collect();
+            let fig_dir = a.out.join(format!("fig{}", r.fig));
+            let written = compose(&fig_dir, &dirs).map_err(|e| format!("Fig. {}: {e}", r.fig))?;
+            eprintln!(
+                "jeffcott figures: Fig. {}: composite of {} -> {}",
+                r.fig,
+                dirs.join(", "),
+                written
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
         }
         timings.insert(
             format!("fig{}", r.fig),

@@ -6,6 +6,7 @@ pub mod bifurcation_cmd;
 pub mod cli;
 pub mod cycle_cmd;
 pub mod dynamics_args;
+pub mod fig3_composite;
 pub mod figures_cmd;
 pub mod friction_cmd;
 pub mod grid_args;

@@ -409,7 +409,7 @@ fn text(size: f64) -> TextStyle<'static> {
 }
 
 /// Default curve colours over region maps: black first, then dark palette colours.
-const CURVE_PALETTE: [(u8, u8, u8); 5] = [
+pub const CURVE_PALETTE: [(u8, u8, u8); 5] = [
     (0, 0, 0),
     (0, 114, 178),
     (213, 94, 0),

@@ -1,4 +1,5 @@
-//! `jeffcott figures`: the committed report is current, and `--quick` writes every figure.
+//! `jeffcott figures`: the committed report is current, `--quick` writes every figure, and
+//! Fig. 3's composite holds the four laws' curves.
 
 use jeffcott::reproduction::{claims, Verdict};
 use jeffcott_cli::figures_cmd::{committed_report, reproduction_markdown};
@@ -45,6 +46,7 @@ fn quick_figures_write_every_file() {
         "fig3/cubic-vm-0.5/map",
         "fig3/cubic-vm-0.25/map",
         "fig3/cubic-vm-0.1/map",
+        "fig3/fig3",
         "fig4/backward-whirl/orbit",
         "fig4/free-whirl/orbit",
         "fig4/forward-whirl-departure/displacements",
@@ -74,6 +76,7 @@ fn quick_figures_write_every_file() {
         let dir = out.join(stem).parent().unwrap().to_path_buf();
         let data = [
             "map.csv",
+            "fig3_curves.csv",
             "friction.csv",
             "trajectory.csv",
             "bifurcation.csv",
@@ -100,4 +103,62 @@ fn quick_figures_write_every_file() {
         .unwrap();
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("figure 1 is not produced"));
+}
+
+#[test]
+fn fig3_composite_holds_the_four_laws() {
+    let out = std::env::temp_dir().join(format!("jeffcott-fig3-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = Command::new(env!("CARGO_BIN_EXE_jeffcott"))
+        .args(["figures", "--quick", "--only", "3", "--no-report", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fig = out.join("fig3");
+    let png = std::fs::read(fig.join("fig3.png")).unwrap();
+    assert!(
+        png.starts_with(b"\x89PNG") && png.len() > 50_000,
+        "{} bytes",
+        png.len()
+    );
+
+    // The CSV is the four runs' curves.csv, verbatim, each row led by its law.
+    let csv = std::fs::read_to_string(fig.join("fig3_curves.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("law,curve,omega,mu_o"));
+    let rows: Vec<&str> = lines.collect();
+    let laws = ["coulomb", "cubic-vm-0.5", "cubic-vm-0.25", "cubic-vm-0.1"];
+    let mut expected = Vec::new();
+    for law in laws {
+        let own = std::fs::read_to_string(fig.join(law).join("curves.csv")).unwrap();
+        let own: Vec<String> = own.lines().skip(1).map(|l| format!("{law},{l}")).collect();
+        assert!(own.len() > 100, "{law}: {} rows", own.len());
+        for curve in ["fold", "fold-lower", "lift-off-stable-root"] {
+            let lead = format!("{law},{curve},");
+            assert!(rows.iter().any(|r| r.starts_with(&lead)), "no {lead} rows");
+        }
+        expected.extend(own);
+    }
+    assert_eq!(rows, expected);
+
+    // Every law in the legend, the ordinates and parameters in the titles.
+    let svg = std::fs::read_to_string(fig.join("fig3.svg")).unwrap();
+    assert!(svg.len() > 20_000, "{} bytes", svg.len());
+    for t in [
+        "Coulomb: fold |A| = 1",
+        "cubic, v_m = 0.5: fold |A| = 1",
+        "cubic, v_m = 0.25: fold |A| = 1",
+        "cubic, v_m = 0.1: fold |A| = 1",
+        "cubic, v_m = 0.5: fold, ordinate μ_m",
+        "cubic, v_m = 0.25: fold, ordinate μ_m",
+        "cubic, v_m = 0.1: fold, ordinate μ_m",
+        "all laws: F_n = 0, stable root (0.8337)",
+        "ζ_b = 0.1, m_b = 0.5",
+        "ordinate μ₀; dashed: the cubic folds against μ_m = μ₀/1.5",
+        "Ω (drive speed, units of ω_b)",
+    ] {
+        assert!(svg.contains(t), "SVG lacks {t:?}");
+    }
+    let _ = std::fs::remove_dir_all(&out);
 }
