@@ -1,6 +1,9 @@
 //! `jeffcott figures`: every figure of the paper from one command, each as the same
 //! subcommand a user would run (so a figure's data and picture are exactly what
 //! `jeffcott map ...`, `jeffcott simulate ...` write), plus `REPRODUCTION.md` and timings.
+//! A figure the paper draws as one picture of several runs is then composed from the files
+//! those runs wrote: Fig. 3's four laws in `fig3/fig3.png`, `.svg` and `fig3_curves.csv`
+//! (columns `law, curve, omega, mu_o`; see [`crate::fig3_composite`]).
 
 use crate::output::{ensure_dir, write_atomic};
 use clap::Args;
