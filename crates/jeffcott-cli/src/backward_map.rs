@@ -8,7 +8,7 @@
 use crate::map_cmd::MapSpec;
 use crate::plot::{RegionMap, Series};
 use jeffcott::dynamics::backward::{
-    backward_cycle, BackwardCycle, BackwardRegion, BackwardSettings,
+    backward_cycle, friction_mode, BackwardCycle, BackwardRegion, BackwardSettings,
 };
 use jeffcott::maps::backward_whirl::{omega_stick, BarthaMass};
 use jeffcott::maps::{Grid, MapBase};
@@ -217,8 +217,11 @@ pub fn outputs(
     let (rx, ry) = unz(&cr);
     let (tx, ty) = unz(&ct);
     map.title = format!(
-        "Backward whirl with torsion (Fig. 9), zeta_t = {}",
-        spec.base.params.zeta_t
+        "Backward whirl with torsion (Fig. 9)\n{} friction; ζ_t = {}, ζ_b = {}, r = {}",
+        friction_mode(&spec.base.params),
+        crate::map_outputs::short(spec.base.params.zeta_t),
+        crate::map_outputs::short(spec.base.params.zeta_b),
+        crate::map_outputs::short(spec.base.params.r)
     );
     map.curves = vec![
         Series::dashed("Eq. (28), mass M (paper)", rx, ry).color((0, 0, 0)),

@@ -145,10 +145,12 @@ pub fn run(a: &CycleArgs) -> Result<(), String> {
     write_atomic(&a.out.join("cycle.json"), text.as_bytes())?;
     if !a.no_plots && !c.samples.is_empty() {
         let title = format!(
-            "{} cycle, Omega = {}, mu_o = {}",
+            "{} cycle, rigid model, {} friction: Ω = {}, μ₀ = {}, ζ_t = {}",
             c.region.name(),
+            c.friction_mode,
             p.omega,
-            p.mu_o()
+            p.mu_o(),
+            p.zeta_t
         );
         let th: Vec<f64> = c.samples.iter().map(|q| q.theta).collect();
         let dth: Vec<f64> = c.samples.iter().map(|q| q.dtheta).collect();

@@ -100,13 +100,13 @@ pub fn run(a: &FrictionArgs) -> Result<(), String> {
         let mut panel = Panel::new(
             "Friction coefficient (Fig. 2)",
             "relative speed v (m/s)",
-            "mu",
+            "μ",
         );
         for ((name, law), c) in laws.iter().zip(&cols) {
             let label = match law {
-                FrictionLaw::Coulomb { mu_o } => format!("{name}, mu_o = {mu_o}"),
+                FrictionLaw::Coulomb { mu_o } => format!("{name}, μ₀ = {mu_o}"),
                 FrictionLaw::Cubic { mu_o, mu_m, v_m } => {
-                    format!("{name}, mu_o = {mu_o}, v_m = {v_m}, mu_m = {mu_m}")
+                    format!("{name}, μ₀ = {mu_o}, v_m = {v_m}, μ_m = {mu_m}")
                 }
             };
             panel.series.push(Series::line(label, v.clone(), c.clone()));

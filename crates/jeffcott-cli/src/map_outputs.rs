@@ -176,8 +176,10 @@ pub fn write_outputs(
             obj.insert("curves".into(), s);
             map.curves = series;
             map.title = format!(
-                "Forward synchronous whirl without torsion (Fig. 3), {}",
-                law_label(base)
+                "Forward synchronous whirl without torsion (Fig. 3)\n{}; ζ_b = {}, m_b = {}",
+                law_label(base),
+                base.params.zeta_b,
+                base.params.m_b
             );
             c
         }
@@ -254,7 +256,7 @@ fn torsion_outputs(
     if !cx.is_empty() {
         series.push(
             Series::points(
-                format!("compliant stable, kappa {:e}", base.params.kappa),
+                format!("compliant stator stable, κ = {:e}", base.params.kappa),
                 cx,
                 cy,
             )
@@ -289,9 +291,11 @@ fn torsion_outputs(
     );
     map.curves = series;
     map.title = format!(
-        "Forward whirl with torsion (Figs. 6, 8), {}, zeta_t = {}",
+        "Forward whirl with torsion (Figs. 6, 8)\n{}; ζ_t = {}, ζ_b = {}, r = {}",
         law_label(base),
-        base.params.zeta_t
+        short(base.params.zeta_t),
+        short(base.params.zeta_b),
+        short(base.params.r)
     );
     c
 }
@@ -337,7 +341,10 @@ fn backward_outputs(
         "omega_stick_at_mu_o_1": {"rotor": at(BarthaMass::Rotor, 1.0), "total": at(BarthaMass::Total, 1.0)},
         "omega_stick_limit_large_mu_o": {"rotor": 1.0 / (ratio.sqrt() * p.r_over_delta), "total": 1.0 / p.r_over_delta},
     }));
-    map.title = "Pure-stick backward whirl, Bartha's bound Eq. (28) (Fig. 5)".into();
+    map.title = format!(
+        "Pure-stick backward whirl, Bartha's bound Eq. (28) (Fig. 5)\nζ_b = {}, R/δ = {}, M/(M+m) = {ratio}",
+        p.zeta_b, p.r_over_delta
+    );
     vec![
         Curve {
             name: "bartha-rotor-mass".into(),
@@ -463,7 +470,7 @@ fn whirl_curves(base: &MapBase, grid: &Grid) -> (Vec<Curve>, serde_json::Value, 
         as_mu_m = Some(r);
         series.push(
             Series::dashed(
-                "fold, ordinate mu_m".to_string(),
+                "fold, ordinate μ_m".to_string(),
                 sx_u.clone(),
                 clip(sy_u.iter().map(|m| m / r).collect()),
             )
@@ -522,12 +529,17 @@ fn counts<'a>(names: impl Iterator<Item = &'a str>) -> BTreeMap<&'a str, u64> {
     m
 }
 
+/// A parameter value for a title: rounded to 4 decimals (`r = sqrt(10)` reads 3.1623).
+pub fn short(v: f64) -> String {
+    format!("{}", (v * 1e4).round() / 1e4)
+}
+
 fn law_label(base: &MapBase) -> String {
     match base.family {
         LawFamily::Coulomb => "Coulomb".into(),
         LawFamily::Cubic { v_m, mu_m } => match mu_m {
-            MuM::Ratio(r) => format!("cubic, v_m = {v_m}, mu_m = mu_o/{r}"),
-            MuM::Fixed(m) => format!("cubic, v_m = {v_m}, mu_m = {m}"),
+            MuM::Ratio(r) => format!("cubic, v_m = {v_m}, μ_m = μ₀/{r}"),
+            MuM::Fixed(m) => format!("cubic, v_m = {v_m}, μ_m = {m}"),
         },
     }
 }

@@ -248,7 +248,8 @@ impl Default for Figure {
 /// response type over (Ω, μ₀).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RegionMap {
-    /// Title over the map (may be empty).
+    /// Title over the map (may be empty); each line is a caption of its own, the lines
+    /// after the first smaller (for the parameter values).
     pub title: String,
     /// Label of the horizontal axis.
     pub x_label: String,
@@ -1269,12 +1270,22 @@ fn draw_region_map<DB: DrawingBackend>(
     root.fill(&WHITE)?;
     let (w, h) = root.dim_in_pixel();
     let m = Metrics::for_cell(w, h, raster);
-    let body = if map.title.trim().is_empty() {
+    // One caption per line of the title: the first at 20 px, the others (the parameter
+    // values) at 16 px.
+    let mut body = if map.title.trim().is_empty() {
         root.clone()
     } else {
         root.margin(m.px(6.0) as i32, 0, 0, 0)
-            .titled(&map.title, text(m.px(20.0)))?
     };
+    for (i, line) in map
+        .title
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .enumerate()
+    {
+        let size = if i == 0 { 20.0 } else { 16.0 };
+        body = body.titled(line, text(m.px(size)))?;
+    }
     let body = body.margin(
         m.px(6.0) as i32,
         m.px(6.0) as i32,

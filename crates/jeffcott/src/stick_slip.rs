@@ -247,13 +247,7 @@ impl StickSlipModel for RigidContactModel {
     fn stick_friction(&self, t: f64, y: &[f64]) -> (f64, f64) {
         let p = self.params();
         let rd = p.r_over_delta;
-        let (g, th, dg, dth) = (y[0], y[1], y[2], y[3]);
-        let psi = p.omega * t - g + th;
-        let (s, c) = psi.sin_cos();
-        let bd = p.omega + dth;
-        let pp = p.m_b * bd * bd * c + dg * dg - 1.0;
-        let q = -2.0 * p.zeta_b * dg + p.m_b * bd * bd * s;
-        let ss = -2.0 * p.zeta_t * dth - p.r * p.r * th - p.m_t * dg * dg * s;
+        let crate::model::RigidTerms { s, c, pp, q, ss } = self.terms(t, y);
         let d = 1.0 - p.m_t * rd * c + p.m_f * (rd - p.m_b * c);
         let thdd = (ss - p.m_f * q) / d;
         let f_t = q + (rd - p.m_b * c) * thdd;

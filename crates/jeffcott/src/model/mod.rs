@@ -12,6 +12,7 @@ mod rigid;
 pub use full::FullModel;
 pub use regularised::Regularised;
 pub use rigid::RigidContactModel;
+pub(crate) use rigid::RigidTerms;
 
 use crate::params::Params;
 use serde::Serialize;

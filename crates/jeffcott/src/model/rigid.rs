@@ -40,13 +40,7 @@ impl RigidContactModel {
     #[inline]
     pub fn solve(&self, t: f64, y: &[f64], mu: f64) -> (f64, f64, f64) {
         let p = &self.p;
-        let (g, th, dg, dth) = (y[0], y[1], y[2], y[3]);
-        let psi = p.omega * t - g + th;
-        let (s, c) = psi.sin_cos();
-        let bd = p.omega + dth;
-        let pp = p.m_b * bd * bd * c + dg * dg - 1.0;
-        let q = -2.0 * p.zeta_b * dg + p.m_b * bd * bd * s;
-        let ss = -2.0 * p.zeta_t * dth - p.r * p.r * th - p.m_t * dg * dg * s;
+        let RigidTerms { s, c, pp, q, ss } = self.terms(t, y);
         let d = 1.0 - p.m_b * p.m_t * c * (c + mu * s) + mu * p.m_b * p.m_f * s;
         let thdd = if d.abs() > 1e-12 {
             (ss - p.m_t * c * (q - mu * pp) - p.m_f * mu * pp) / d
@@ -56,6 +50,37 @@ impl RigidContactModel {
         let gdd = q - mu * pp - p.m_b * (c + mu * s) * thdd;
         let f_n = pp + p.m_b * s * thdd;
         (f_n, gdd, thdd)
+    }
+}
+
+/// The acceleration-free parts of Eqs. (12)-(14) at a state: `sin psi`, `cos psi`, and
+/// `P`, `Q`, `S` (see [`RigidContactModel`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RigidTerms {
+    pub s: f64,
+    pub c: f64,
+    pub pp: f64,
+    pub q: f64,
+    pub ss: f64,
+}
+
+impl RigidContactModel {
+    /// `sin psi`, `cos psi`, `P`, `Q`, `S` at `(t, y)`: shared by [`RigidContactModel::solve`]
+    /// (slip, given `mu`) and the stick constraint (`crate::stick_slip`).
+    #[inline]
+    pub(crate) fn terms(&self, t: f64, y: &[f64]) -> RigidTerms {
+        let p = &self.p;
+        let (g, th, dg, dth) = (y[0], y[1], y[2], y[3]);
+        let psi = p.omega * t - g + th;
+        let (s, c) = psi.sin_cos();
+        let bd = p.omega + dth;
+        RigidTerms {
+            s,
+            c,
+            pp: p.m_b * bd * bd * c + dg * dg - 1.0,
+            q: -2.0 * p.zeta_b * dg + p.m_b * bd * bd * s,
+            ss: -2.0 * p.zeta_t * dth - p.r * p.r * th - p.m_t * dg * dg * s,
+        }
     }
 }
 
