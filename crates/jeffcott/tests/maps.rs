@@ -240,24 +240,20 @@ fn a_long_simulation_settles_on_the_stable_equilibrium() {
     }
 }
 
+/// Hopf-unstable points `(zeta_t, Omega, mu_o)` of Fig. 6 and what follows the instability.
+const HOPF_CASES: [(f64, f64, f64, CycleOutcome); 4] = [
+    (0.0, 2.0, 0.35, CycleOutcome::Cycle),
+    (0.0, 1.0, 0.35, CycleOutcome::LiftOff),
+    (0.01, 3.9, 0.1, CycleOutcome::LiftOff),
+    (0.01, 2.2, 0.1, CycleOutcome::Cycle),
+];
+
 #[test]
 fn hopf_unstable_points_drift_away_and_the_decision_is_robust() {
-    // (zeta_t, Omega, mu_o, expected): the decision with the default settings equals that
-    // with a 100x smaller perturbation and a cap twice as long.
-    let cases = [
-        (0.0, 2.0, 0.35, CycleOutcome::Cycle),
-        (0.0, 1.0, 0.35, CycleOutcome::LiftOff),
-        (0.01, 3.9, 0.1, CycleOutcome::LiftOff),
-        (0.01, 2.2, 0.1, CycleOutcome::Cycle),
-    ];
-    for &(zeta_t, w, mu, want) in &cases {
-        let b = base(zeta_t, LawFamily::Coulomb);
-        let p = b.at(w, mu);
-        let root = forward_whirl_states(&p, true)
-            .into_iter()
-            .find(|r| r.branch == 0)
-            .unwrap();
-        let eig = rigid_stability(&p, &root).unwrap();
+    // The decision with the default settings equals that with a 100x smaller perturbation
+    // and a cap twice as long.
+    for &(zeta_t, w, mu, want) in &HOPF_CASES {
+        let (p, root, eig) = primary_whirl(zeta_t, w, mu, Params::default().friction.sign);
         assert!(eig.max_re() > 0.0 && eig.leading_im() > 0.0);
         let s = CycleSettings::default();
         let a = hopf_outcome(&p, &root, &eig, &s).unwrap();
@@ -307,14 +303,8 @@ fn exact_and_regularised_friction_decide_alike() {
     // The decision integrates the friction law of the parameters: exact set-valued
     // (event-driven stick-slip) or regularised (DOP853 on Eq. 20). Two independent
     // integrations of the same physics: same outcome, same cycle amplitude (1 %).
-    let cases = [
-        (0.0, 2.0, 0.35, CycleOutcome::Cycle),
-        (0.0, 1.0, 0.35, CycleOutcome::LiftOff),
-        (0.01, 3.9, 0.1, CycleOutcome::LiftOff),
-        (0.01, 2.2, 0.1, CycleOutcome::Cycle),
-    ];
     let s = CycleSettings::default();
-    for &(zeta_t, w, mu, want) in &cases {
+    for &(zeta_t, w, mu, want) in &HOPF_CASES {
         let (pr, rr, er) = primary_whirl(zeta_t, w, mu, SignModel::Regularised { delta_f: 1e8 });
         let (pe, re, ee) = primary_whirl(zeta_t, w, mu, SignModel::Exact);
         let a = hopf_outcome(&pr, &rr, &er, &s).unwrap();
