@@ -4,6 +4,9 @@
 //! A figure the paper draws as one picture of several runs is then composed from the files
 //! those runs wrote: Fig. 3's four laws in `fig3/fig3.png`, `.svg` and `fig3_curves.csv`
 //! (columns `law, curve, omega, mu_o`; see [`crate::fig3_composite`]).
+//!
+//! `--resume` continues an interrupted run: the maps and bifurcation sweeps (all the time
+//! at full resolution) go on from their checkpoints, so no finished cell is computed again.
 
 use crate::output::{ensure_dir, write_atomic};
 use clap::Args;
@@ -29,6 +32,11 @@ pub struct FiguresArgs {
     /// Overwrite an existing output directory
     #[arg(long)]
     pub force: bool,
+    /// Continue an interrupted `jeffcott figures` in --out (same options): every map and
+    /// bifurcation sweep goes on from its checkpoint (a finished one is kept as it is), the
+    /// other runs (seconds each) are redone
+    #[arg(long, conflicts_with = "force")]
+    pub resume: bool,
 }
 
 /// One subcommand run of a figure: its folder under the figure's folder and its arguments.
@@ -219,7 +227,9 @@ pub fn run_figures(
             ));
         }
     }
-    crate::sweep::check_out_dir(&a.out, a.force)?;
+    if !a.resume {
+        crate::sweep::check_out_dir(&a.out, a.force)?;
+    }
     ensure_dir(&a.out)?;
     let selected: Vec<Recipe> = recipes(a.quick)
         .into_iter()
@@ -233,8 +243,13 @@ pub fn run_figures(
             let dir = a.out.join(format!("fig{}", r.fig)).join(run.dir);
             let mut args = run.args.clone();
             // `figures` was allowed to write into DIR: so are its runs (`friction` always
-            // overwrites).
-            if a.force && args[0] != "friction" {
+            // overwrites). Resuming: a sweep (it has its record, `NAME.sweep.json`) goes on
+            // from its checkpoint, or stays as it is if finished; any other run started
+            // before is redone.
+            let started = dir.exists() && !crate::sweep::is_empty_dir(&dir);
+            if a.resume && started && crate::sweep::sweep_name_in(&dir).is_ok() {
+                args.push("--resume".into());
+            } else if (a.force || (a.resume && started)) && args[0] != "friction" {
                 args.push("--force".into());
             }
             args.push("--out".into());
@@ -273,7 +288,8 @@ pub fn run_figures(
         timings.insert("report".into(), start.elapsed().as_secs_f64().into());
     }
     timings.insert("total".into(), total.elapsed().as_secs_f64().into());
-    let summary = serde_json::json!({ "quick": a.quick, "wall_time_s": timings });
+    let summary =
+        serde_json::json!({ "quick": a.quick, "resumed": a.resume, "wall_time_s": timings });
     write_atomic(
         &a.out.join("figures.json"),
         serde_json::to_string_pretty(&summary)

@@ -346,7 +346,8 @@ pub fn csv_file<'a>(
     w.into_inner().map_err(|e| e.to_string())
 }
 
-fn is_empty_dir(dir: &Path) -> bool {
+/// Whether `dir` is missing or has no entries.
+pub fn is_empty_dir(dir: &Path) -> bool {
     std::fs::read_dir(dir).map_or(true, |mut d| d.next().is_none())
 }
 

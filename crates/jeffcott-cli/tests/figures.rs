@@ -162,3 +162,76 @@ fn fig3_composite_holds_the_four_laws() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Rows in a checkpoint file (0 if missing).
+fn lines(p: &Path) -> usize {
+    std::fs::read_to_string(p).map_or(0, |s| s.lines().count())
+}
+
+/// `figures --resume` after a kill in the middle of Fig. 6's first map: the maps go on
+/// from their checkpoints (cells already computed are not computed again) and end with the
+/// same `map.csv` as an uninterrupted run; the other runs are redone. Without `--resume`
+/// the started directory is refused.
+#[test]
+fn an_interrupted_figures_run_resumes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (full, cut) = (tmp.path().join("full"), tmp.path().join("cut"));
+    let args = [
+        "figures",
+        "--quick",
+        "--only",
+        "4,6",
+        "--no-report",
+        "--out",
+    ];
+    let run = |out: &Path, extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_jeffcott"))
+            .args(args)
+            .arg(out)
+            .args(extra)
+            .env("RAYON_NUM_THREADS", "1")
+            .output()
+            .unwrap()
+    };
+    let o = run(&full, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Kill during Fig. 6a (one thread: about 15 ms per cell).
+    let mut child = Command::new(env!("CARGO_BIN_EXE_jeffcott"))
+        .args(args)
+        .arg(&cut)
+        .env("RAYON_NUM_THREADS", "1")
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let partial = cut.join("fig6/a-zeta-t-0/map.partial.csv");
+    let t0 = std::time::Instant::now();
+    while lines(&partial) < 12 {
+        assert!(t0.elapsed().as_secs() < 120, "no progress");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "finished before the kill"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!cut.join("fig6/a-zeta-t-0/map.csv").exists());
+    let o = run(&cut, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
+    let o = run(&cut, &["--resume"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for case in ["a-zeta-t-0", "b-zeta-t-0.01"] {
+        let f = |d: &Path| std::fs::read(d.join("fig6").join(case).join("map.csv")).unwrap();
+        assert_eq!(f(&cut), f(&full), "{case}");
+    }
+    let j: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(cut.join("fig6/a-zeta-t-0/map.json")).unwrap())
+            .unwrap();
+    let resumed = j["sweep"]["resumed_cells"].as_u64().unwrap_or(0);
+    assert!(resumed >= 11, "{}", j["sweep"]);
+    assert!(cut.join("fig4/backward-whirl/orbit.png").exists());
+    let fj: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(cut.join("figures.json")).unwrap()).unwrap();
+    assert_eq!(fj["resumed"], true);
+}
