@@ -46,6 +46,22 @@ fn fig6(c: &mut Criterion) {
             })
         });
     }
+    // The decision as `jeffcott map` / `figures` make it: exact set-valued friction.
+    let mut pe = base.params;
+    pe.friction.sign = jeffcott::SignModel::Exact;
+    let base_exact = MapBase::new(pe);
+    let grid = subset(33);
+    let opt = TorsionOptions::default();
+    g.throughput(Throughput::Elements(grid.len() as u64));
+    g.bench_function("limit_cycles_exact", |b| {
+        b.iter(|| {
+            black_box(sweep(
+                &grid,
+                |w, m| torsion_cell(&base_exact, w, m, &opt).ok(),
+                || {},
+            ))
+        })
+    });
     g.finish();
 }
 
