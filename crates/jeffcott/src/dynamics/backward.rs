@@ -28,8 +28,8 @@
 //! stick and its two multipliers lie inside the unit circle (recorded as `stability`).
 //! The iteration then goes on from the fixed point, so the cycle passes the same
 //! repetition test as without Newton; the rolling transient decays at the damping rate,
-//! and direct iteration needed about 3000 returns per pure-stick cell where Newton needs
-//! about ten. With the
+//! and direct iteration needed 350 to 3150 returns per pure-stick cell where Newton and the
+//! test need 15 to 20. With the
 //! regularised sign the flow of [`PsiFrame`] goes through [`find_steady`] (Rodas, Newton
 //! shooting) and stick is `|v_rel| < stick_tol`.
 
@@ -247,8 +247,9 @@ fn section_dist(a: &[f64; 4], b: &[f64; 4]) -> f64 {
 }
 
 /// Newton for the period-1 pure-stick cycle from section state `z` (see module doc):
-/// `Some((fixed point, largest multiplier modulus, work))`, or `None` where a return leaves
-/// stick, Newton does not converge to `tol`, or the cycle is not attracting.
+/// `Some((fixed point, largest multiplier modulus, work, returns integrated))`, or `None`
+/// where a return leaves stick, Newton does not converge to `tol`, or the cycle is not
+/// attracting.
 fn stick_newton(
     model: &RigidContactModel,
     z: &[f64; 4],
@@ -258,7 +259,7 @@ fn stick_newton(
 ) -> Option<([f64; 4], f64, Stats, usize)> {
     let on_section = |u: [f64; 2]| {
         let mut y = [0.0, u[0], 0.0, u[1]];
-        y[2] = model.rolling_velocity(&[0.0, u[0], 0.0, u[1]]);
+        y[2] = model.rolling_velocity(&y);
         y
     };
     let mut stats = Stats::default();

@@ -34,8 +34,7 @@ use crate::forward_whirl::ForwardWhirl;
 use crate::model::{ContactModel, Regularised, RigidContactModel};
 use crate::ode::dop853::Dop853;
 use crate::ode::{
-    integrate_observed, Direction, Event, EventAction, Options, OutputTimes, Sample, SolverError,
-    Termination,
+    integrate_observed, Direction, Event, EventAction, Options, OutputTimes, Sample, Termination,
 };
 use crate::params::Params;
 use crate::stability::Eigen;
@@ -162,11 +161,12 @@ pub fn hopf_outcome(
     w: &ForwardWhirl,
     eig: &Eigen,
     s: &CycleSettings,
-) -> Result<CycleResult, SolverError> {
-    let model = RigidContactModel::new(*p).map_err(|e| SolverError::InvalidInput(e.to_string()))?;
+) -> Result<CycleResult, StickSlipError> {
+    let model =
+        RigidContactModel::new(*p).map_err(|e| StickSlipError::InvalidInput(e.to_string()))?;
     let (re, im) = (eig.max_re(), eig.leading_im());
     if !(re > 0.0 && im > 0.0) {
-        return Err(SolverError::InvalidInput(format!(
+        return Err(StickSlipError::InvalidInput(format!(
             "the leading eigenvalue {re} + {im} i is not an unstable complex pair"
         )));
     }
@@ -193,7 +193,7 @@ pub fn hopf_outcome(
     };
     let sys = Regularised::new(&model);
     let mut stepper = Dop853::new();
-    let mut run_chunk = |t0: f64, y0: &[f64], t1: f64| -> Result<Chunk, SolverError> {
+    let mut run_chunk = |t0: f64, y0: &[f64], t1: f64| -> Result<Chunk, StickSlipError> {
         let mut f_n_min = f64::INFINITY;
         if exact {
             let mut observer = |smp: Sample<'_>| {
@@ -210,11 +210,7 @@ pub fn hopf_outcome(
                 &OutputTimes::Steps,
                 &[section()],
                 &mut observer,
-            )
-            .map_err(|e| match e {
-                StickSlipError::Solver(e) => e,
-                e => SolverError::InvalidInput(e.to_string()),
-            })?;
+            )?;
             Ok(Chunk {
                 section: sol.events.iter().map(|e| (e.t, e.y[0])).collect(),
                 t_final: sol.t_final,
