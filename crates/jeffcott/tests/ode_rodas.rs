@@ -3,85 +3,12 @@
 //! The stepper is driven by a small loop of its own (`init`, then `step` until `t_end`),
 //! independent of the shared driver.
 
+mod common;
+
+use common::{opts, FnSys};
 use jeffcott::ode::rosenbrock::Rodas;
-use jeffcott::ode::{forward_difference_jacobian, OdeSystem, Options, SolverError, Stepper};
+use jeffcott::ode::{OdeSystem, Options, SolverError, Stepper};
 use std::f64::consts::PI;
-
-type F<'a> = Box<dyn Fn(f64, &[f64], &mut [f64]) + 'a>;
-
-/// A system from closures; the Jacobian and `df/dt` are analytic when given.
-struct FnSys<'a> {
-    n: usize,
-    f: F<'a>,
-    jac: Option<F<'a>>,
-    ft: Option<F<'a>>,
-}
-
-impl<'a> FnSys<'a> {
-    fn new(n: usize, f: impl Fn(f64, &[f64], &mut [f64]) + 'a) -> Self {
-        FnSys {
-            n,
-            f: Box::new(f),
-            jac: None,
-            ft: None,
-        }
-    }
-    fn jac(mut self, j: impl Fn(f64, &[f64], &mut [f64]) + 'a) -> Self {
-        self.jac = Some(Box::new(j));
-        self
-    }
-    fn ft(mut self, j: impl Fn(f64, &[f64], &mut [f64]) + 'a) -> Self {
-        self.ft = Some(Box::new(j));
-        self
-    }
-    /// Autonomous: `df/dt = 0` at no cost.
-    fn autonomous(self) -> Self {
-        self.ft(|_, _, d| d.iter_mut().for_each(|v| *v = 0.0))
-    }
-}
-
-impl OdeSystem for FnSys<'_> {
-    fn dim(&self) -> usize {
-        self.n
-    }
-    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
-        (self.f)(t, y, dydt)
-    }
-    fn jacobian(&self, t: f64, y: &[f64], f: &[f64], jac: &mut [f64]) -> u64 {
-        match &self.jac {
-            Some(j) => {
-                j(t, y, jac);
-                0
-            }
-            None => forward_difference_jacobian(self, t, y, f, jac),
-        }
-    }
-    fn time_derivative(&self, t: f64, y: &[f64], f: &[f64], dfdt: &mut [f64]) -> u64 {
-        match &self.ft {
-            Some(g) => {
-                g(t, y, dfdt);
-                0
-            }
-            None => {
-                let h = f64::EPSILON.sqrt() * t.abs().max(1.0);
-                let mut f1 = vec![0.0; self.n];
-                self.rhs(t + h, y, &mut f1);
-                for i in 0..self.n {
-                    dfdt[i] = (f1[i] - f[i]) / h;
-                }
-                1
-            }
-        }
-    }
-}
-
-fn opts(rtol: f64, atol: f64) -> Options {
-    Options {
-        rtol,
-        atol,
-        ..Options::default()
-    }
-}
 
 /// Options for fixed steps of size `h`: huge tolerances, so nothing is ever rejected.
 fn fixed(h: f64) -> Options {
