@@ -479,9 +479,12 @@ pub fn fig7() -> Vec<Claim> {
     out
 }
 
+/// The backward-whirl region at `(Omega, mu_o)` with exact set-valued friction, as the
+/// figures compute Figs. 9 and 10 (`jeffcott map backward-whirl`, `jeffcott cycle`).
 fn backward_region(omega: f64, mu_o: f64) -> BackwardRegion {
     let mut p = Params::default().with_mu_o(mu_o);
     p.omega = omega;
+    p.friction.sign = crate::SignModel::Exact;
     backward_cycle(&p, &BackwardSettings::default()).region
 }
 
