@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{opts, FnSys};
+use common::{belt, opts, orders, robertson, sci, stiff_cos, vdpol, FnSys, ROBERTSON_40};
 use jeffcott::ode::radau::Radau5;
 use jeffcott::ode::rosenbrock::Rodas;
 use jeffcott::ode::{
@@ -70,15 +70,6 @@ fn run_fixed<S: OdeSystem>(sys: &S, y0: &[f64], t_end: f64, n: u64) -> Radau5 {
     r
 }
 
-fn sci(v: &[f64]) -> String {
-    let s: Vec<String> = v.iter().map(|x| format!("{x:.3e}")).collect();
-    format!("[{}]", s.join(", "))
-}
-
-fn orders(errs: &[f64]) -> Vec<f64> {
-    errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect()
-}
-
 // ---------------------------------------------------------------------------------------
 // Convergence order with fixed steps.
 
@@ -116,13 +107,6 @@ fn fixed_step_order_is_five_on_a_nonautonomous_rotation() {
 
 // ---------------------------------------------------------------------------------------
 // Stiff linear scalar problem, exact solution cos t.
-
-fn stiff_cos(lambda: f64) -> FnSys<'static> {
-    FnSys::new(1, move |t, y, d| {
-        d[0] = -lambda * (y[0] - t.cos()) - t.sin()
-    })
-    .jac(move |_, _, j| j[0] = -lambda)
-}
 
 #[test]
 fn stiff_linear_scalar_is_accurate_in_few_steps_with_few_jacobians() {
@@ -235,20 +219,6 @@ fn dense_output_matches_the_closed_form() {
 // ---------------------------------------------------------------------------------------
 // Van der Pol, stiff (Test Set for IVP Solvers, VDPOL).
 
-fn vdpol() -> FnSys<'static> {
-    let eps = 1e-6;
-    FnSys::new(2, move |_, y, d| {
-        d[0] = y[1];
-        d[1] = ((1.0 - y[0] * y[0]) * y[1] - y[0]) / eps;
-    })
-    .jac(move |_, y, j| {
-        j[0] = 0.0;
-        j[1] = 1.0;
-        j[2] = (-2.0 * y[0] * y[1] - 1.0) / eps;
-        j[3] = (1.0 - y[0] * y[0]) / eps;
-    })
-}
-
 #[test]
 fn van_der_pol_matches_the_published_reference() {
     // Test Set for IVP Solvers, VDPOL, y(2) computed with RADAU at rtol = atol = 1.1e-18.
@@ -269,29 +239,6 @@ fn van_der_pol_matches_the_published_reference() {
 
 // ---------------------------------------------------------------------------------------
 // Robertson.
-
-fn robertson() -> FnSys<'static> {
-    FnSys::new(3, |_, y, d| {
-        d[0] = -0.04 * y[0] + 1e4 * y[1] * y[2];
-        d[2] = 3e7 * y[1] * y[1];
-        d[1] = -d[0] - d[2];
-    })
-    .jac(|_, y, j| {
-        j[0] = -0.04;
-        j[1] = 1e4 * y[2];
-        j[2] = 1e4 * y[1];
-        j[6] = 0.0;
-        j[7] = 6e7 * y[1];
-        j[8] = 0.0;
-        j[3] = -j[0] - j[6];
-        j[4] = -j[1] - j[7];
-        j[5] = -j[2] - j[8];
-    })
-}
-
-/// Robertson at t = 40 (Hairer & Wanner, Solving ODEs II, Sec. IV.1); as in
-/// `tests/ode_rodas.rs`.
-const ROBERTSON_40: [f64; 3] = [0.7158270687194, 9.185534764558e-6, 0.2841637457458];
 
 #[test]
 fn robertson_matches_the_reference_and_conserves_mass() {
@@ -476,20 +423,6 @@ fn restart_event_continues_accurately() {
 
 // ---------------------------------------------------------------------------------------
 // Stick-slip on a moving belt with regularised Coulomb friction, against Rodas.
-
-fn belt(mu_o: f64, v_belt: f64, delta_f: f64) -> FnSys<'static> {
-    FnSys::new(2, move |_, y, d| {
-        d[0] = y[1];
-        d[1] = -y[0] - mu_o * (2.0 / PI) * (delta_f * (y[1] - v_belt)).atan();
-    })
-    .jac(move |_, y, j| {
-        let s = delta_f * (y[1] - v_belt);
-        j[0] = 0.0;
-        j[1] = 1.0;
-        j[2] = -1.0;
-        j[3] = -mu_o * (2.0 / PI) * delta_f / (1.0 + s * s);
-    })
-}
 
 fn rodas<S: OdeSystem>(sys: &S, y0: &[f64], t_end: f64, o: &Options) -> Rodas {
     let mut r = Rodas::new();

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{opts, FnSys};
+use common::{belt, opts, orders, robertson, sci, stiff_cos, vdpol, FnSys, ROBERTSON_40};
 use jeffcott::ode::rosenbrock::Rodas;
 use jeffcott::ode::{OdeSystem, Options, SolverError, Stepper};
 use std::f64::consts::PI;
@@ -45,27 +45,8 @@ fn run<S: OdeSystem>(sys: &S, t0: f64, y0: &[f64], t_end: f64, o: &Options) -> R
     run_with(sys, t0, y0, t_end, o, |_| {}).unwrap()
 }
 
-/// Numbers in scientific notation.
-fn sci(v: &[f64]) -> String {
-    let s: Vec<String> = v.iter().map(|x| format!("{x:.3e}")).collect();
-    format!("[{}]", s.join(", "))
-}
-
-/// Observed orders `log2(e(h) / e(h/2))` of a sequence of errors at halving steps.
-fn orders(errs: &[f64]) -> Vec<f64> {
-    errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect()
-}
-
 // ---------------------------------------------------------------------------------------
 // Stiff linear scalar problem, exact solution cos t.
-
-fn stiff_cos(lambda: f64) -> FnSys<'static> {
-    FnSys::new(1, move |t, y, d| {
-        d[0] = -lambda * (y[0] - t.cos()) - t.sin()
-    })
-    .jac(move |_, _, j| j[0] = -lambda)
-    .ft(move |t, _, d| d[0] = -lambda * t.sin() - t.cos())
-}
 
 #[test]
 fn stiff_linear_scalar_is_accurate_in_few_steps() {
@@ -263,24 +244,6 @@ fn dense_output_matches_the_closed_form_inside_steps() {
 // ---------------------------------------------------------------------------------------
 // Van der Pol, stiff.
 
-/// Van der Pol in the scaling of the Test Set for IVP Solvers (Mazzia et al., problem
-/// VDPOL): y1' = y2, y2' = ((1 - y1^2) y2 - y1) / eps, eps = 1e-6, on [0, 2]; equivalent
-/// to mu = 1000 on [0, 2000].
-fn vdpol() -> FnSys<'static> {
-    let eps = 1e-6;
-    FnSys::new(2, move |_, y, d| {
-        d[0] = y[1];
-        d[1] = ((1.0 - y[0] * y[0]) * y[1] - y[0]) / eps;
-    })
-    .jac(move |_, y, j| {
-        j[0] = 0.0;
-        j[1] = 1.0;
-        j[2] = (-2.0 * y[0] * y[1] - 1.0) / eps;
-        j[3] = (1.0 - y[0] * y[0]) / eps;
-    })
-    .autonomous()
-}
-
 #[test]
 fn van_der_pol_matches_the_published_reference() {
     // Test Set for IVP Solvers, VDPOL, y(2) computed with RADAU at rtol = atol = 1.1e-18.
@@ -340,31 +303,6 @@ fn van_der_pol_dense_output_matches_a_tight_run_at_many_times() {
 // ---------------------------------------------------------------------------------------
 // Robertson.
 
-fn robertson() -> FnSys<'static> {
-    FnSys::new(3, |_, y, d| {
-        d[0] = -0.04 * y[0] + 1e4 * y[1] * y[2];
-        d[2] = 3e7 * y[1] * y[1];
-        d[1] = -d[0] - d[2];
-    })
-    .jac(|_, y, j| {
-        j[0] = -0.04;
-        j[1] = 1e4 * y[2];
-        j[2] = 1e4 * y[1];
-        j[6] = 0.0;
-        j[7] = 6e7 * y[1];
-        j[8] = 0.0;
-        j[3] = -j[0] - j[6];
-        j[4] = -j[1] - j[7];
-        j[5] = -j[2] - j[8];
-    })
-    .autonomous()
-}
-
-/// Robertson at t = 40 (Hairer & Wanner, Solving ODEs II, Sec. IV.1; the same digits are
-/// reproduced by several independent high-accuracy runs). The brief's y3 =
-/// 0.2841637457393201 is off by 6.5e-12: with it, y1 + y2 + y3 = 1 - 6.5e-12.
-const ROBERTSON_40: [f64; 3] = [0.7158270687194, 9.185534764558e-6, 0.2841637457458];
-
 #[test]
 fn robertson_matches_the_reference_and_conserves_mass() {
     let sys = robertson();
@@ -415,22 +353,6 @@ fn robertson_long_span_stays_positive_and_conservative() {
 
 // ---------------------------------------------------------------------------------------
 // Stick-slip on a moving belt with regularised Coulomb friction.
-
-/// x'' = -x - mu_o (2/pi) atan(delta_f (x' - v_belt)), state (x, v).
-fn belt(mu_o: f64, v_belt: f64, delta_f: f64) -> FnSys<'static> {
-    FnSys::new(2, move |_, y, d| {
-        d[0] = y[1];
-        d[1] = -y[0] - mu_o * (2.0 / PI) * (delta_f * (y[1] - v_belt)).atan();
-    })
-    .jac(move |_, y, j| {
-        let s = delta_f * (y[1] - v_belt);
-        j[0] = 0.0;
-        j[1] = 1.0;
-        j[2] = -1.0;
-        j[3] = -mu_o * (2.0 / PI) * delta_f / (1.0 + s * s);
-    })
-    .autonomous()
-}
 
 /// Root of `g` on `[a, b]` by bisection on the dense output of the last step.
 fn bisect(r: &Rodas, g: impl Fn(&[f64]) -> f64, mut a: f64, mut b: f64) -> f64 {
