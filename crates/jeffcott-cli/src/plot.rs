@@ -943,6 +943,16 @@ enum Mark {
     Dot,
 }
 
+impl From<SeriesStyle> for Mark {
+    fn from(style: SeriesStyle) -> Self {
+        match style {
+            SeriesStyle::Line => Mark::Line,
+            SeriesStyle::Dashed => Mark::Dashed,
+            SeriesStyle::Points => Mark::Dot,
+        }
+    }
+}
+
 /// Draws one line, dashed line or point series and returns the data points
 /// that were drawn (for legend placement).
 #[allow(clippy::too_many_arguments)]
@@ -1120,11 +1130,7 @@ fn draw_panel<DB: DrawingBackend>(
             next_color += 1;
             rgb(PALETTE[(next_color - 1) % PALETTE.len()])
         });
-        let mark = match s.style {
-            SeriesStyle::Line => Mark::Line,
-            SeriesStyle::Dashed => Mark::Dashed,
-            SeriesStyle::Points => Mark::Dot,
-        };
+        let mark = Mark::from(s.style);
         let label = if inside(&s.label) { &s.label } else { "" };
         draw_series(
             &mut chart, &view, &mut occ, &s.x, &s.y, mark, color, label, m,
@@ -1352,11 +1358,7 @@ fn draw_region_map<DB: DrawingBackend>(
             // Black first: curves sit on coloured cells.
             rgb(CURVE_PALETTE[(next_color - 1) % CURVE_PALETTE.len()])
         });
-        let mark = match s.style {
-            SeriesStyle::Line => Mark::Line,
-            SeriesStyle::Dashed => Mark::Dashed,
-            SeriesStyle::Points => Mark::Dot,
-        };
+        let mark = Mark::from(s.style);
         draw_series(&mut chart, &view, &mut occ, &s.x, &s.y, mark, color, "", m)?;
         if !s.label.is_empty() {
             curve_marks.push((s.label.as_str(), mark, color));
