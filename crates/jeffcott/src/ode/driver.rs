@@ -69,31 +69,10 @@ pub fn integrate<M: Stepper, S: OdeSystem>(
             ys.push(s.y.to_vec());
         }
     };
-    let mut sol = run(method, sys, t0, y0, t_end, opts, output, events, &mut store)?;
+    let mut sol = integrate_observed(method, sys, t0, y0, t_end, opts, output, events, &mut store)?;
     sol.t = ts;
     sol.y = ys;
     Ok(sol)
-}
-
-/// As [`integrate`], but output samples go to `observer` instead of being stored
-/// (the returned [`Solution`] has empty `t` and `y`; events are still recorded).
-///
-/// The observer also receives every located event as a sample with `event: Some(index)`,
-/// in time order with the regular samples (a regular sample at exactly the event time
-/// comes first).
-#[allow(clippy::too_many_arguments)]
-pub fn integrate_observed<M: Stepper, S: OdeSystem>(
-    method: &mut M,
-    sys: &S,
-    t0: f64,
-    y0: &[f64],
-    t_end: f64,
-    opts: &Options,
-    output: &OutputTimes,
-    events: &[Event<'_>],
-    observer: &mut Observer<'_>,
-) -> Result<Solution, SolverError> {
-    run(method, sys, t0, y0, t_end, opts, output, events, observer)
 }
 
 /// Sign with NaN and zero both 0.
@@ -272,8 +251,14 @@ impl Output<'_> {
     }
 }
 
+/// As [`integrate`], but output samples go to `observer` instead of being stored
+/// (the returned [`Solution`] has empty `t` and `y`; events are still recorded).
+///
+/// The observer also receives every located event as a sample with `event: Some(index)`,
+/// in time order with the regular samples (a regular sample at exactly the event time
+/// comes first).
 #[allow(clippy::too_many_arguments)]
-fn run<M: Stepper, S: OdeSystem>(
+pub fn integrate_observed<M: Stepper, S: OdeSystem>(
     method: &mut M,
     sys: &S,
     t0: f64,
