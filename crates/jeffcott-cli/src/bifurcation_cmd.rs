@@ -6,13 +6,13 @@
 //! `bifurcation.partial.csv` with its Poincare points and the model state of the attractor
 //! it ended on; `--resume` replays that file and goes on from the last finished value's
 //! state, and the outputs are built from these records alone, so a resumed run writes the
-//! same `bifurcation.csv` as an uninterrupted one. The continuation runs value by value
-//! (`jeffcott::dynamics::bifurcation` on one value, started from the previous attractor's
-//! model state carried over with the rotor's inertial velocities kept,
-//! `jeffcott::dynamics::bifurcation::carry_over`; a stable equilibrium is perturbed in
-//! model coordinates). A failed value is a row with its error (`steady` = `error`) and the
-//! sweep goes on from the last good attractor. A continuation is sequential (no `--shard`),
-//! also for `--direction both` (the way down starts from where the way up ended).
+//! same `bifurcation.csv` as an uninterrupted one. The sweep is the library's
+//! (`jeffcott::dynamics::diagram::BifurcationSweep`: value by value, each from the previous
+//! attractor's model state, the stop rules, the transitions); this command persists its
+//! records, replays them on `--resume`, and writes the files. A failed value is a row with
+//! its error (`steady` = `error`) and the sweep goes on from the last good attractor. A
+//! continuation is sequential (no `--shard`), also for `--direction both` (the way down
+//! starts from where the way up ended).
 //!
 //! Friction: `--friction-mode` is honoured. Exact (the default) integrates the rigid
 //! model's returns with the event-driven stick-slip integrator; the full model has no exact
@@ -32,11 +32,12 @@ use crate::sweep::{
 };
 use clap::{Args, ValueEnum};
 use jeffcott::dynamics::bifurcation::{
-    bifurcation, carry_over, eigenvalue_hopf_omega, set_param, transition_brackets,
-    BifurcationSpec, BranchPoint, Standing, SWEEPABLE,
+    eigenvalue_hopf_omega, set_param, BifurcationSpec, Transition, SWEEPABLE,
 };
-use jeffcott::dynamics::{PoincareSection, SteadySettings};
-use jeffcott::map::panic_message;
+use jeffcott::dynamics::diagram::{
+    BifurcationSweep, Diagram, Direction, Pass, PassDiagram, Reached, StepRecord,
+};
+use jeffcott::dynamics::{PoincareSection, SteadyKind, SteadySettings};
 use jeffcott::maps::{GridAxis, MapBase};
 use jeffcott::simulate::ModelKind;
 use serde_json::json;
@@ -132,20 +133,40 @@ pub const PARTIAL_COLUMNS: &[&str] = &[
     "error",
 ];
 
-/// One finished parameter value (a checkpoint row).
-#[derive(Clone, Debug, PartialEq)]
-struct Rec {
-    dir: String,
-    value: f64,
-    /// Steady kind name, or `error`.
-    steady: String,
-    period: usize,
-    t_end: f64,
-    returns: usize,
-    points: Vec<f64>,
-    /// The model state of the attractor it ended on (empty for an error).
-    state: Vec<f64>,
-    error: String,
+/// A record's checkpoint row (after its step number): [`PARTIAL_COLUMNS`]. A failed value
+/// is `error` with period 0, `t_end` NaN, no points and no state.
+fn fields(r: &StepRecord) -> Vec<String> {
+    let (steady, period, t_end, returns, points, state, error) = match &r.outcome {
+        Ok(x) => (
+            x.kind.name().to_string(),
+            x.period,
+            x.t_end,
+            x.returns,
+            join(&x.points),
+            join(&x.state),
+            String::new(),
+        ),
+        Err(e) => (
+            "error".into(),
+            0,
+            f64::NAN,
+            0,
+            String::new(),
+            String::new(),
+            e.clone(),
+        ),
+    };
+    vec![
+        r.pass.name().to_string(),
+        f(r.value),
+        steady,
+        period.to_string(),
+        f(t_end),
+        returns.to_string(),
+        points,
+        state,
+        error,
+    ]
 }
 
 fn join(v: &[f64]) -> String {
@@ -164,91 +185,45 @@ fn split(s: &str) -> Result<Vec<f64>, String> {
         .collect()
 }
 
-impl Rec {
-    fn fields(&self) -> Vec<String> {
-        vec![
-            self.dir.clone(),
-            f(self.value),
-            self.steady.clone(),
-            self.period.to_string(),
-            f(self.t_end),
-            self.returns.to_string(),
-            join(&self.points),
-            join(&self.state),
-            self.error.clone(),
-        ]
-    }
+/// The steady kinds by their names in files.
+const KINDS: [SteadyKind; 5] = [
+    SteadyKind::Equilibrium,
+    SteadyKind::Cycle,
+    SteadyKind::LiftOff,
+    SteadyKind::ContactLoss,
+    SteadyKind::Unconverged,
+];
 
-    fn parse(r: &[String]) -> Result<Rec, String> {
-        let bad = |what: &str| format!("checkpoint: bad {what} '{}'", r.join(","));
-        Ok(Rec {
-            dir: r[0].clone(),
-            value: r[1].parse().map_err(|_| bad("value"))?,
-            steady: r[2].clone(),
+/// A checkpoint row (after its step number) back into its record.
+fn parse(r: &[String]) -> Result<StepRecord, String> {
+    let bad = |what: &str| format!("checkpoint: bad {what} '{}'", r.join(","));
+    let pass = Pass::parse(&r[0]).ok_or_else(|| bad("direction"))?;
+    let value = r[1].parse().map_err(|_| bad("value"))?;
+    let outcome = if r[2] == "error" {
+        Err(r[8].clone())
+    } else {
+        Ok(Reached {
+            kind: KINDS
+                .into_iter()
+                .find(|k| k.name() == r[2])
+                .ok_or_else(|| bad("steady"))?,
             period: r[3].parse().map_err(|_| bad("period"))?,
             t_end: r[4].parse().map_err(|_| bad("t_end"))?,
             returns: r[5].parse().map_err(|_| bad("returns"))?,
             points: split(&r[6])?,
             state: split(&r[7])?,
-            error: r[8].clone(),
         })
-    }
-
-    fn settled(&self) -> bool {
-        self.steady == "equilibrium" || self.steady == "cycle"
-    }
-
-    fn ends(&self) -> bool {
-        self.steady == "lift-off" || self.steady == "contact-loss"
-    }
+    };
+    Ok(StepRecord {
+        pass,
+        value,
+        outcome,
+    })
 }
 
-/// The transition labelled on each record of one direction (same rules as
-/// `jeffcott::dynamics::bifurcation`: against the last settled value; errors skipped).
-fn events(recs: &[&Rec]) -> Vec<Option<&'static str>> {
-    let mut out = Vec::new();
-    let mut last: Option<usize> = None;
-    for r in recs {
-        let ev = match r.steady.as_str() {
-            "lift-off" => Some("lift-off"),
-            "contact-loss" => Some("contact-loss"),
-            _ if !r.settled() => None,
-            _ => last.and_then(|a| {
-                let b = r.period;
-                if (a == 0) != (b == 0) {
-                    Some("hopf")
-                } else if a > 0 && (b == 2 * a || a == 2 * b) {
-                    Some("period-doubling")
-                } else {
-                    None
-                }
-            }),
-        };
-        if r.settled() {
-            last = Some(r.period);
-        }
-        out.push(ev);
-    }
-    out
-}
-
-/// Transitions `(kind, from, to)` ([`transition_brackets`]).
-fn transition_list(recs: &[&Rec], ev: &[Option<&'static str>]) -> Vec<(&'static str, f64, f64)> {
-    let marks: Vec<(f64, Option<&'static str>, Standing)> = recs
-        .iter()
-        .zip(ev)
-        .map(|(r, e)| {
-            let st = if r.settled() {
-                Standing::Settled
-            } else if r.steady == "unconverged" {
-                Standing::InContact
-            } else {
-                Standing::Other
-            };
-            (r.value, *e, st)
-        })
-        .collect();
-    transition_brackets(&marks, |k| k == "lift-off" || k == "contact-loss")
+/// A record's name of what it reached in files (`error` for a failed value).
+fn steady_name(r: &StepRecord) -> &'static str {
+    r.kind().map_or("error", |k| k.name())
 }
 
 /// Run `jeffcott bifurcation`.
@@ -325,18 +300,12 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
                 .into(),
         );
     }
-    let up: Vec<f64> = axis.values();
-    let down: Vec<f64> = up.iter().rev().copied().collect();
-    let dirs: Vec<(&str, Vec<f64>)> = match a.direction {
-        DirectionArg::Up => vec![("up", up.clone())],
-        DirectionArg::Down => vec![("down", down)],
-        DirectionArg::Both => vec![("up", up.clone()), ("down", down)],
+    let direction = match a.direction {
+        DirectionArg::Up => Direction::Up,
+        DirectionArg::Down => Direction::Down,
+        DirectionArg::Both => Direction::Both,
     };
-    let direction_name = match a.direction {
-        DirectionArg::Up => "up",
-        DirectionArg::Down => "down",
-        DirectionArg::Both => "both",
-    };
+    let direction_name = direction.name();
     let model_name = match model {
         ModelKind::Rigid => "rigid",
         ModelKind::Full => "full",
@@ -346,21 +315,30 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
         "state": a.state, "perturbation": a.perturbation,
         "parameters": params_json(&base), "settings": steady,
     });
+    let spec = BifurcationSpec {
+        model,
+        base,
+        param: param.clone(),
+        values: axis.values(),
+        initial: a.state.clone(),
+        steady,
+        perturbation: a.perturbation,
+    };
+    let mut sweep = BifurcationSweep::new(spec, direction);
     let sw = Sweep {
         name: "bifurcation",
         columns: PARTIAL_COLUMNS.iter().map(|c| c.to_string()).collect(),
-        n_cells: dirs.iter().map(|d| d.1.len()).sum(),
+        n_cells: sweep.planned(),
         parameters,
         shard: None,
         out: &a.out,
         mode: OutMode::from_flags(a.force, a.resume),
     };
     let final_files = ["bifurcation.csv", "bifurcation.json"];
-    let mut recs: Vec<Rec> = match sw.mode {
+    match sw.mode {
         OutMode::Fresh | OutMode::Force => {
             check_out_dir(&a.out, sw.mode == OutMode::Force)?;
             start_fresh(&sw)?;
-            vec![]
         }
         OutMode::Resume => match resume_state(&sw, &final_files)? {
             Resumed::Done => {
@@ -373,7 +351,6 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
             Resumed::Fresh => {
                 check_out_dir(&a.out, false)?;
                 start_fresh(&sw)?;
-                vec![]
             }
             Resumed::Partial(rows) => {
                 // Steps are written in order: keep the leading run 0, 1, 2, ...
@@ -386,125 +363,36 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
                             v.len()
                         ));
                     }
-                    v.push(Rec::parse(&r)?);
+                    v.push(parse(&r)?);
                 }
-                v
+                sweep
+                    .replay(v)
+                    .map_err(|e| format!("--resume: {}: {e}", a.out.display()))?;
             }
         },
     };
-    let resumed = recs.len();
+    let resumed = sweep.records().len();
     let partial_path = a.out.join("bifurcation.partial.csv");
     let mut partial = std::fs::OpenOptions::new()
         .append(true)
         .open(&partial_path)
         .map_err(|e| format!("cannot open {}: {e}", partial_path.display()))?;
-    // Replay the checkpoint, then go on: value by value, each from the last good attractor.
-    let mut step = 0usize;
-    // The omega at a value of the swept parameter.
-    let omega_at = |v: f64| -> Result<f64, String> {
-        let mut p = base;
-        set_param(&mut p, &param, v)?;
-        Ok(p.omega)
-    };
-    // Whether the last direction survived to its end, and its last good attractor.
-    let mut prev_dir_end: Option<(bool, Option<Attractor>)> = None;
-    for (dir, values) in &dirs {
-        // Start of this direction: the way down of `both` starts from the way up's last
-        // attractor when the way up survived to its end. `state` is the model state of the
-        // last good attractor and the value it was found at (none for `--state`, given at
-        // the first value).
-        let mut state: Option<(Vec<f64>, Option<f64>)> = match &prev_dir_end {
-            Some((true, Some((s, at)))) => Some((s.clone(), Some(*at))),
-            _ => a.state.clone().map(|s| (s, None)),
-        };
-        let mut perturb_next = false;
-        let mut survived = true;
-        for &v in values {
-            let r = if step < recs.len() {
-                recs[step].clone()
-            } else {
-                let initial = match &state {
-                    Some((y, Some(at))) => Some(carry_over(model, y, omega_at(*at)?, omega_at(v)?)),
-                    Some((y, None)) => Some(y.clone()),
-                    None => None,
-                };
-                let mut spec = BifurcationSpec {
-                    model,
-                    base,
-                    param: param.clone(),
-                    values: vec![v],
-                    initial,
-                    steady,
-                    perturbation: a.perturbation,
-                };
-                if perturb_next {
-                    if let Some(y) = spec.initial.as_mut() {
-                        perturb_model(y, model, a.perturbation);
-                    }
-                }
-                let got = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    bifurcation(&spec).and_then(|br| {
-                        let b = br
-                            .into_iter()
-                            .next()
-                            .ok_or_else(|| "no result".to_string())?;
-                        let st = model_state(model, &spec, &b)?;
-                        Ok((b, st))
-                    })
-                }))
-                .unwrap_or_else(|p| Err(panic_message(p)));
-                let rec = match got {
-                    Ok((b, st)) => Rec {
-                        dir: dir.to_string(),
-                        value: v,
-                        steady: b.steady.kind.name().to_string(),
-                        period: b.steady.period,
-                        t_end: b.steady.t_end,
-                        returns: b.steady.returns,
-                        points: b.steady.points.clone(),
-                        state: st,
-                        error: String::new(),
-                    },
-                    Err(msg) => Rec {
-                        dir: dir.to_string(),
-                        value: v,
-                        steady: "error".into(),
-                        period: 0,
-                        t_end: f64::NAN,
-                        returns: 0,
-                        points: vec![],
-                        state: vec![],
-                        error: msg.replace(['\n', '\r'], " "),
-                    },
-                };
-                let mut fields = vec![step.to_string()];
-                fields.extend(rec.fields());
-                partial
-                    .write_all(&csv_line(&fields)?)
-                    .map_err(|e| format!("cannot append to {}: {e}", partial_path.display()))?;
-                recs.push(rec.clone());
-                rec
-            };
-            step += 1;
-            if r.steady != "error" {
-                perturb_next = r.steady == "equilibrium";
-                state = Some((r.state.clone(), Some(r.value)));
-            }
-            if r.ends() {
-                survived = false;
-                break;
-            }
-        }
-        let last_good = recs
-            .iter()
-            .rfind(|r| r.dir == *dir && r.steady != "error")
-            .map(|r| (r.state.clone(), r.value));
-        prev_dir_end = Some((survived && last_good.is_some(), last_good));
+    // The library's sweep goes on from the checkpoint; each finished value is appended.
+    let mut step = resumed;
+    while let Some(rec) = sweep.advance() {
+        let mut row = vec![step.to_string()];
+        row.extend(fields(rec));
+        step += 1;
+        partial
+            .write_all(&csv_line(&row)?)
+            .map_err(|e| format!("cannot append to {}: {e}", partial_path.display()))?;
     }
     drop(partial);
+    let diagram = sweep.diagram();
+    let recs = sweep.records();
     write_final(
         a,
-        &recs,
+        &diagram,
         &param,
         &axis,
         base,
@@ -515,19 +403,21 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
         t0,
     )?;
     complete(&a.out, "bifurcation")?;
-    let failed = recs.iter().filter(|r| r.steady == "error").count();
-    let planned: usize = dirs.iter().map(|d| d.1.len()).sum();
-    let stops: String = stops(&recs, up.len())
+    let failed = recs.iter().filter(|r| r.outcome.is_err()).count();
+    let planned = sweep.planned();
+    let n = axis.values().len();
+    let stops: String = diagram
+        .passes
         .iter()
-        .map(|s| {
+        .filter_map(|d| d.stop.as_ref().map(|s| (d.pass, s)))
+        .map(|(pass, s)| {
             format!(
-                "; {} stopped at {} at {param} = {} ({} of its {} values not run: the contact \
+                "; {} stopped at {} at {param} = {} ({} of its {n} values not run: the contact \
                  branch ends there)",
-                s.direction,
-                s.kind,
+                pass.name(),
+                s.kind.name(),
                 s.value,
                 s.not_run,
-                up.len()
             )
         })
         .collect();
@@ -540,63 +430,55 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// A model state and the value of the swept parameter it was the attractor at.
-type Attractor = (Vec<f64>, f64);
-
-/// Where a direction of the sweep stopped before its last value.
-struct Stop {
-    direction: String,
-    /// `lift-off` or `contact-loss`.
-    kind: String,
-    /// The value where it happened.
-    value: f64,
-    /// Values of that direction not run.
-    not_run: usize,
-}
-
-/// The directions that stopped at the end of contact (`n` values per direction).
-fn stops(recs: &[Rec], n: usize) -> Vec<Stop> {
-    let mut out = Vec::new();
-    let mut dirs: Vec<&str> = Vec::new();
-    for r in recs {
-        if !dirs.contains(&r.dir.as_str()) {
-            dirs.push(&r.dir);
+/// A record's section points in the files: a settled value's, and an unconverged value's
+/// last ones (if any); a value without points has one row with NaN.
+fn rows_of(r: &StepRecord) -> Vec<f64> {
+    match &r.outcome {
+        Ok(x) if r.settled() || (x.kind == SteadyKind::Unconverged && !x.points.is_empty()) => {
+            x.points.clone()
         }
-    }
-    for d in dirs {
-        let br: Vec<&Rec> = recs.iter().filter(|r| r.dir == d).collect();
-        if let Some(end) = br.iter().find(|r| r.ends()) {
-            out.push(Stop {
-                direction: d.to_string(),
-                kind: end.steady.clone(),
-                value: end.value,
-                not_run: n.saturating_sub(br.len()),
-            });
-        }
-    }
-    out
-}
-
-/// Perturb a stable equilibrium's model state before the next value (in `theta`, and the
-/// radial displacement for the full model).
-fn perturb_model(y: &mut [f64], model: ModelKind, eps: f64) {
-    match model {
-        ModelKind::Rigid => y[1] += eps,
-        ModelKind::Full => {
-            y[0] *= 1.0 + eps;
-            y[2] += eps;
-        }
+        _ => vec![f64::NAN],
     }
 }
 
-/// One direction's records and the transition labelled on each.
-type Branch<'a> = (&'a str, Vec<&'a Rec>, Vec<Option<&'static str>>);
+/// bifurcation.csv: one row per Poincare point; a failed value is one row with its error.
+fn csv_bytes(d: &Diagram, param: &str, both: bool) -> Result<Vec<u8>, String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec![param, "section", "period", "event"];
+    if both {
+        header.push("direction");
+    }
+    header.extend(["steady", "t_end", "returns", "error"]);
+    w.write_record(&header).map_err(|e| e.to_string())?;
+    for pd in &d.passes {
+        for (b, e) in pd.steps.iter().zip(&pd.events) {
+            for v in rows_of(b) {
+                let mut r = vec![f(b.value)];
+                match &b.outcome {
+                    Ok(x) => r.extend([f(v), x.period.to_string()]),
+                    Err(_) => r.extend([String::new(), String::new()]),
+                }
+                r.push(e.map_or("", |e| e.name()).to_string());
+                if both {
+                    r.push(pd.pass.name().to_string());
+                }
+                r.push(steady_name(b).to_string());
+                match &b.outcome {
+                    Ok(x) => r.extend([f(x.t_end), x.returns.to_string(), String::new()]),
+                    Err(msg) => r.extend([String::new(), String::new(), msg.clone()]),
+                }
+                w.write_record(&r).map_err(|e| e.to_string())?;
+            }
+        }
+    }
+    w.into_inner().map_err(|e| e.to_string())
+}
 
 /// The outputs, from the records alone (fresh and resumed runs write the same files).
 #[allow(clippy::too_many_arguments)]
 fn write_final(
     a: &BifurcationArgs,
-    recs: &[Rec],
+    diagram: &Diagram,
     param: &str,
     axis: &GridAxis,
     base: jeffcott::Params,
@@ -607,74 +489,23 @@ fn write_final(
     t0: Instant,
 ) -> Result<(), String> {
     let both = a.direction == DirectionArg::Both;
-    let mut dir_names: Vec<&str> = Vec::new();
-    for r in recs {
-        if !dir_names.contains(&r.dir.as_str()) {
-            dir_names.push(&r.dir);
-        }
-    }
-    let branches: Vec<Branch> = dir_names
-        .iter()
-        .map(|d| {
-            let br: Vec<&Rec> = recs.iter().filter(|r| r.dir == *d).collect();
-            let ev = events(&br);
-            (*d, br, ev)
-        })
-        .collect();
-    // CSV: one row per Poincare point; a failed value is one row with its error.
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header = vec![param, "section", "period", "event"];
-    if both {
-        header.push("direction");
-    }
-    header.extend(["steady", "t_end", "returns", "error"]);
-    w.write_record(&header).map_err(|e| e.to_string())?;
-    for (dir, br, ev) in &branches {
-        for (b, e) in br.iter().zip(ev) {
-            let failed = b.steady == "error";
-            let pts: Vec<f64> =
-                if b.settled() || (b.steady == "unconverged" && !b.points.is_empty()) {
-                    b.points.clone()
-                } else {
-                    vec![f64::NAN]
-                };
-            for v in pts {
-                let mut r = vec![
-                    f(b.value),
-                    if failed { String::new() } else { f(v) },
-                    if failed {
-                        String::new()
-                    } else {
-                        b.period.to_string()
-                    },
-                    e.unwrap_or("").to_string(),
-                ];
-                if both {
-                    r.push(dir.to_string());
-                }
-                r.push(b.steady.clone());
-                if failed {
-                    r.extend([String::new(), String::new()]);
-                } else {
-                    r.extend([f(b.t_end), b.returns.to_string()]);
-                }
-                r.push(b.error.clone());
-                w.write_record(&r).map_err(|e| e.to_string())?;
-            }
-        }
-    }
-    let csv = w.into_inner().map_err(|e| e.to_string())?;
-    write_atomic(&a.out.join("bifurcation.csv"), &csv)?;
+    let branches: &[PassDiagram] = &diagram.passes;
+    let recs: Vec<&StepRecord> = branches.iter().flat_map(|p| &p.steps).collect();
+    write_atomic(
+        &a.out.join("bifurcation.csv"),
+        &csv_bytes(diagram, param, both)?,
+    )?;
     // JSON: transitions and the eigenvalue Hopf for comparison.
     let mut trans = Vec::new();
-    let mut lines = Vec::new();
-    for (dir, br, ev) in &branches {
-        for (kind, from, to) in transition_list(br, ev) {
-            let estimate = 0.5 * (from + to);
+    let mut lines: Vec<(&str, Transition, f64)> = Vec::new();
+    for pd in branches {
+        let dir = pd.pass.name();
+        for t in &pd.transitions {
             trans.push(json!({
-                "direction": dir, "kind": kind, "from": from, "to": to, "estimate": estimate,
+                "direction": dir, "kind": t.kind.name(), "from": t.from, "to": t.to,
+                "estimate": t.estimate,
             }));
-            lines.push((*dir, kind, estimate));
+            lines.push((dir, t.kind, t.estimate));
         }
     }
     let eig_hopf = if param == "omega" && model == ModelKind::Rigid {
@@ -690,20 +521,25 @@ fn write_final(
     };
     let counts: serde_json::Value = branches
         .iter()
-        .map(|(d, br, _)| {
+        .map(|pd| {
             let mut m = serde_json::Map::new();
-            for b in br {
-                let c = m.get(&b.steady).and_then(|v| v.as_u64()).unwrap_or(0) + 1;
-                m.insert(b.steady.clone(), c.into());
+            for b in &pd.steps {
+                let name = steady_name(b);
+                let c = m.get(name).and_then(|v| v.as_u64()).unwrap_or(0) + 1;
+                m.insert(name.to_string(), c.into());
             }
-            (d.to_string(), serde_json::Value::Object(m))
+            (pd.pass.name().to_string(), serde_json::Value::Object(m))
         })
         .collect::<serde_json::Map<_, _>>()
         .into();
     let failures: Vec<serde_json::Value> = recs
         .iter()
-        .filter(|r| r.steady == "error")
-        .map(|r| json!({"direction": r.dir, "value": r.value, "error": r.error}))
+        .filter_map(|r| {
+            r.outcome
+                .as_ref()
+                .err()
+                .map(|e| json!({"direction": r.pass.name(), "value": r.value, "error": e}))
+        })
         .collect();
     let mut pj = params_json(&base);
     if let Some(o) = pj.as_object_mut() {
@@ -717,12 +553,12 @@ fn write_final(
         "eigenvalue_hopf": eig_hopf,
         "steady_counts": counts,
         "failures": {"count": failures.len(), "first": failures.iter().take(20).collect::<Vec<_>>()},
-        "returns": recs.iter().map(|r| r.returns).sum::<usize>(),
+        "returns": recs.iter().map(|r| r.outcome.as_ref().map_or(0, |x| x.returns)).sum::<usize>(),
         "sweep": {"resumed_values": resumed, "computed_values": recs.len() - resumed},
-        "stopped": stops(recs, axis.values().len()).iter().map(|s| json!({
-            "direction": s.direction, "kind": s.kind, "value": s.value,
+        "stopped": branches.iter().filter_map(|pd| pd.stop.as_ref().map(|s| json!({
+            "direction": pd.pass.name(), "kind": s.kind.name(), "value": s.value,
             "values_not_run": s.not_run,
-        })).collect::<Vec<_>>(),
+        }))).collect::<Vec<_>>(),
         "wall_time_s": t0.elapsed().as_secs_f64(),
     });
     let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
@@ -749,10 +585,11 @@ fn write_final(
         };
         let d = decimals_for(half);
         let colours = [(0, 114, 178), (213, 94, 0)];
-        for (k, (dir, br, _)) in branches.iter().enumerate() {
+        for (k, pd) in branches.iter().enumerate() {
+            let dir = pd.pass.name();
             let (mut x, mut y) = (vec![], vec![]);
-            for b in br.iter().filter(|b| b.settled()) {
-                for v in &b.points {
+            for b in pd.steps.iter().filter(|b| b.settled()) {
+                for v in b.outcome.iter().flat_map(|o| &o.points) {
                     x.push(b.value);
                     y.push(*v);
                 }
@@ -768,8 +605,12 @@ fn write_final(
             // Values without a steady state by the time cap (in contact): their last
             // section points, as a cloud.
             let (mut x, mut y) = (vec![], vec![]);
-            for b in br.iter().filter(|b| b.steady == "unconverged") {
-                for v in &b.points {
+            for b in pd.steps.iter() {
+                let Ok(o) = &b.outcome else { continue };
+                if o.kind != SteadyKind::Unconverged {
+                    continue;
+                }
+                for v in &o.points {
                     x.push(b.value);
                     y.push(*v);
                 }
@@ -786,6 +627,7 @@ fn write_final(
             }
         }
         for (dir, kind, estimate) in lines {
+            let kind = kind.name();
             let label = if both {
                 format!("{kind} ({dir}) {estimate:.d$} ± {half:.d$}")
             } else {
@@ -828,25 +670,6 @@ fn write_final(
         save_figure(&fig, &a.out.join("bifurcation")).map_err(|e| e.to_string())?;
     }
     Ok(())
-}
-
-/// The model state (at `tau = 0`) of the attractor of a branch point.
-fn model_state(
-    model: ModelKind,
-    spec: &BifurcationSpec,
-    b: &BranchPoint,
-) -> Result<Vec<f64>, String> {
-    let z = &b.steady.z;
-    Ok(match model {
-        // psi frame: gamma = theta - psi at tau = 0.
-        ModelKind::Rigid => vec![z[1] - z[0], z[1], z[2], z[3]],
-        ModelKind::Full => {
-            let mut p = spec.base;
-            set_param(&mut p, &spec.param, b.value)?;
-            let w = p.omega;
-            vec![z[0], z[1], z[2], z[3] - w * z[1], z[4] + w * z[0], z[5]]
-        }
-    })
 }
 
 /// Decimals that print a value known to within `half` (a half step) without false digits:

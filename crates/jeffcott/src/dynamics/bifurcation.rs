@@ -194,22 +194,6 @@ pub fn carry_over(model: ModelKind, y: &[f64], omega_from: f64, omega_to: f64) -
     out
 }
 
-/// [`carry_over`] in the frames' coordinates: the rigid frame `[psi, theta, gamma', theta']`
-/// keeps `psi`, `theta`, `gamma'`; the full model's frame `[u, v, theta, u', v', theta']`
-/// rotates with the drive, so its `(u', v') = R(-Omega tau) (x', y') + Omega (v, -u)` moves
-/// with `Omega` to keep the inertial velocity.
-fn carry_frame(model: ModelKind, z: &mut [f64], omega_from: f64, omega_to: f64) {
-    let dw = omega_to - omega_from;
-    match model {
-        ModelKind::Rigid => z[3] -= dw,
-        ModelKind::Full => {
-            z[3] += dw * z[1];
-            z[4] -= dw * z[0];
-            z[5] -= dw;
-        }
-    }
-}
-
 /// The primary forward whirl (positive determinant of the rigid Jacobian) at `p`.
 pub(crate) fn primary_whirl(p: &Params) -> Option<crate::forward_whirl::ForwardWhirl> {
     let roots = forward_whirl_states(p, true);
@@ -245,139 +229,146 @@ fn perturb(z: &mut [f64], model: ModelKind, eps: f64) {
     }
 }
 
-fn settled(k: SteadyKind) -> bool {
+pub(crate) fn settled(k: SteadyKind) -> bool {
     matches!(k, SteadyKind::Equilibrium | SteadyKind::Cycle)
 }
 
-/// Sweep the branch (module doc). Stops after a lift-off or loss of contact.
+/// Sweep the branch (module doc): the values of `spec` in their order, each from the
+/// previous attractor ([`super::diagram::BifurcationSweep`], the one sweep every front end
+/// runs, here as one pass). Stops after a lift-off or loss of contact; the first value
+/// that fails is the error.
 pub fn bifurcation(spec: &BifurcationSpec) -> Result<Vec<BranchPoint>, String> {
-    let mut out: Vec<BranchPoint> = Vec::new();
-    // The previous attractor's frame state and its drive speed.
-    let mut z: Option<(Vec<f64>, f64)> = None;
-    for &v in &spec.values {
-        let mut p = spec.base;
-        set_param(&mut p, &spec.param, v)?;
-        p.validate().map_err(|e| e.to_string())?;
-        let whirl = primary_whirl(&p);
-        let gamma_o = match spec.model {
-            ModelKind::Rigid => whirl.map_or(0.0, |w| w.gamma_o),
-            ModelKind::Full => whirl
-                .and_then(|w| {
-                    compliant_whirl(&p, &w)
-                        .map(|c| c.gamma_o)
-                        .or(Some(w.gamma_o))
-                })
-                .unwrap_or(0.0),
-        };
-        let exact = p.friction.sign == SignModel::Exact;
-        let flow = match spec.model {
-            ModelKind::Rigid if exact => {
-                AnyFlow::Rigid(PsiFrame::exact(p).map_err(|e| e.to_string())?)
-            }
-            ModelKind::Full if exact => {
-                return Err("exact friction: the full model's sweep has no stick-slip \
-                            integration; use the regularised law (Eq. 20) or the rigid model"
-                    .into())
-            }
-            ModelKind::Rigid => AnyFlow::Rigid(PsiFrame::new(p).map_err(|e| e.to_string())?),
-            ModelKind::Full => AnyFlow::Full(RotatingFrame::new(p).map_err(|e| e.to_string())?),
-        };
-        let z0 = match z.take() {
-            Some((mut z, omega_from)) => {
-                carry_frame(spec.model, &mut z, omega_from, p.omega);
-                z
-            }
-            None => {
-                let mut z0 = match (&flow, &spec.initial) {
-                    (AnyFlow::Rigid(f), Some(y)) => f.from_model(0.0, y).to_vec(),
-                    (AnyFlow::Full(f), Some(y)) => f.from_model(0.0, y).to_vec(),
-                    (AnyFlow::Rigid(f), None) => {
-                        let w = whirl.ok_or_else(|| {
-                            format!(
-                                "no forward whirl at {} = {v}: give an initial state",
-                                spec.param
-                            )
-                        })?;
-                        f.from_model(0.0, &w.state(&p)).to_vec()
-                    }
-                    (AnyFlow::Full(f), None) => {
-                        let c = whirl.and_then(|w| compliant_whirl(&p, &w)).ok_or_else(|| {
-                            format!(
-                                "no compliant forward whirl at {} = {v}: give an initial state",
-                                spec.param
-                            )
-                        })?;
-                        f.from_model(0.0, &c.state(&p)).to_vec()
-                    }
-                };
-                if spec.initial.is_none() {
-                    perturb(&mut z0, spec.model, spec.perturbation);
-                }
-                z0
-            }
-        };
-        let mut s = spec.steady;
-        s.gamma_o = gamma_o;
-        let run = |f: &dyn Fn() -> Result<Steady, SolverError>| f();
-        let steady = match &flow {
-            AnyFlow::Rigid(f) => run(&|| find_steady(f, &z0, &s)),
-            AnyFlow::Full(f) => run(&|| find_steady(f, &z0, &s)),
-        }
-        .map_err(|e| format!("{} = {v}: integration failed: {e}", spec.param))?;
-        let event = match steady.kind {
-            SteadyKind::LiftOff => Some(Transition::LiftOff),
-            SteadyKind::ContactLoss => Some(Transition::ContactLoss),
-            // Compared with the last value that settled (unconverged values are skipped).
-            _ => out
-                .iter()
-                .rev()
-                .find(|b| settled(b.steady.kind))
-                .and_then(|prev| {
-                    let (a, b) = (prev.steady.period, steady.period);
-                    if !settled(steady.kind) {
-                        None
-                    } else if (a == 0) != (b == 0) {
-                        Some(Transition::Hopf)
-                    } else if a > 0 && (b == 2 * a || a == 2 * b) {
-                        Some(Transition::PeriodDoubling)
-                    } else {
-                        None
-                    }
-                }),
-        };
-        let ends = matches!(steady.kind, SteadyKind::LiftOff | SteadyKind::ContactLoss);
-        let mut next = steady.z.clone();
-        if steady.kind == SteadyKind::Equilibrium {
-            perturb(&mut next, spec.model, spec.perturbation);
-        }
-        z = Some((next, p.omega));
-        out.push(BranchPoint {
-            value: v,
-            steady,
-            event,
-            gamma_o,
-        });
-        if ends {
-            break;
-        }
+    let mut sweep = super::diagram::BifurcationSweep::one_pass(spec.clone());
+    let mut out = Vec::new();
+    while let Some(b) = sweep.advance_point() {
+        out.push(b?);
     }
     Ok(out)
+}
+
+/// One value of the sweep: the steady state at `value` of the swept parameter, started
+/// from the model state `initial` (at `tau = 0`) or, without one, from the primary forward
+/// whirl (the compliant whirl for the full model) perturbed by `spec.perturbation`. The
+/// point's `event` is not set (it depends on the branch). `spec.values` is not read.
+pub(crate) fn solve_value(
+    spec: &BifurcationSpec,
+    v: f64,
+    initial: Option<&[f64]>,
+) -> Result<BranchPoint, String> {
+    let mut p = spec.base;
+    set_param(&mut p, &spec.param, v)?;
+    p.validate().map_err(|e| e.to_string())?;
+    let whirl = primary_whirl(&p);
+    let gamma_o = match spec.model {
+        ModelKind::Rigid => whirl.map_or(0.0, |w| w.gamma_o),
+        ModelKind::Full => whirl
+            .and_then(|w| {
+                compliant_whirl(&p, &w)
+                    .map(|c| c.gamma_o)
+                    .or(Some(w.gamma_o))
+            })
+            .unwrap_or(0.0),
+    };
+    let exact = p.friction.sign == SignModel::Exact;
+    let flow = match spec.model {
+        ModelKind::Rigid if exact => AnyFlow::Rigid(PsiFrame::exact(p).map_err(|e| e.to_string())?),
+        ModelKind::Full if exact => {
+            return Err("exact friction: the full model's sweep has no stick-slip \
+                        integration; use the regularised law (Eq. 20) or the rigid model"
+                .into())
+        }
+        ModelKind::Rigid => AnyFlow::Rigid(PsiFrame::new(p).map_err(|e| e.to_string())?),
+        ModelKind::Full => AnyFlow::Full(RotatingFrame::new(p).map_err(|e| e.to_string())?),
+    };
+    let mut z0 = match (&flow, initial) {
+        (AnyFlow::Rigid(f), Some(y)) => f.from_model(0.0, y).to_vec(),
+        (AnyFlow::Full(f), Some(y)) => f.from_model(0.0, y).to_vec(),
+        (AnyFlow::Rigid(f), None) => {
+            let w = whirl.ok_or_else(|| {
+                format!(
+                    "no forward whirl at {} = {v}: give an initial state",
+                    spec.param
+                )
+            })?;
+            f.from_model(0.0, &w.state(&p)).to_vec()
+        }
+        (AnyFlow::Full(f), None) => {
+            let c = whirl.and_then(|w| compliant_whirl(&p, &w)).ok_or_else(|| {
+                format!(
+                    "no compliant forward whirl at {} = {v}: give an initial state",
+                    spec.param
+                )
+            })?;
+            f.from_model(0.0, &c.state(&p)).to_vec()
+        }
+    };
+    if initial.is_none() {
+        perturb(&mut z0, spec.model, spec.perturbation);
+    }
+    let mut s = spec.steady;
+    s.gamma_o = gamma_o;
+    let run = |f: &dyn Fn() -> Result<Steady, SolverError>| f();
+    let steady = match &flow {
+        AnyFlow::Rigid(f) => run(&|| find_steady(f, &z0, &s)),
+        AnyFlow::Full(f) => run(&|| find_steady(f, &z0, &s)),
+    }
+    .map_err(|e| format!("{} = {v}: integration failed: {e}", spec.param))?;
+    Ok(BranchPoint {
+        value: v,
+        steady,
+        event: None,
+        gamma_o,
+    })
+}
+
+/// The transition on a value of a branch that reached `kind` with `period` section points,
+/// against the period of the last value that settled before it (`None`: none did).
+pub(crate) fn label(
+    last_settled: Option<usize>,
+    kind: SteadyKind,
+    period: usize,
+) -> Option<Transition> {
+    match kind {
+        SteadyKind::LiftOff => Some(Transition::LiftOff),
+        SteadyKind::ContactLoss => Some(Transition::ContactLoss),
+        _ if !settled(kind) => None,
+        // Compared with the last value that settled (unconverged values are skipped).
+        _ => last_settled.and_then(|a| {
+            let b = period;
+            if (a == 0) != (b == 0) {
+                Some(Transition::Hopf)
+            } else if a > 0 && (b == 2 * a || a == 2 * b) {
+                Some(Transition::PeriodDoubling)
+            } else {
+                None
+            }
+        }),
+    }
 }
 
 /// The transitions of a branch, each between the last value that settled before it
 /// (unconverged values skipped) and the first value past it.
 pub fn transitions(branch: &[BranchPoint]) -> Vec<TransitionPoint> {
-    let marks: Vec<(f64, Option<Transition>, Standing)> = branch
-        .iter()
-        .map(|b| {
-            let st = if settled(b.steady.kind) {
-                Standing::Settled
-            } else if b.steady.kind == SteadyKind::Unconverged {
-                Standing::InContact
-            } else {
-                Standing::Other
+    located(
+        branch
+            .iter()
+            .map(|b| (b.value, Some(b.steady.kind), b.event)),
+    )
+}
+
+/// The transitions of a branch given as `(value, steady kind or None for a failed value,
+/// event)` in sweep order ([`transitions`]).
+pub(crate) fn located(
+    marks: impl Iterator<Item = (f64, Option<SteadyKind>, Option<Transition>)>,
+) -> Vec<TransitionPoint> {
+    let marks: Vec<(f64, Option<Transition>, Standing)> = marks
+        .map(|(value, kind, event)| {
+            let st = match kind {
+                Some(k) if settled(k) => Standing::Settled,
+                Some(SteadyKind::Unconverged) => Standing::InContact,
+                _ => Standing::Other,
             };
-            (b.value, b.event, st)
+            (value, event, st)
         })
         .collect();
     transition_brackets(&marks, |k| {
@@ -450,6 +441,23 @@ pub fn eigenvalue_hopf_omega(base: &MapBase, mu_o: f64, lo: f64, hi: f64, tol: f
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`carry_over`] in the frames' coordinates: the rigid frame `[psi, theta, gamma', theta']`
+    /// keeps `psi`, `theta`, `gamma'`; the full model's frame `[u, v, theta, u', v', theta']`
+    /// rotates with the drive, so its `(u', v') = R(-Omega tau) (x', y') + Omega (v, -u)` moves
+    /// with `Omega` to keep the inertial velocity.
+    fn carry_frame(model: ModelKind, z: &mut [f64], omega_from: f64, omega_to: f64) {
+        let dw = omega_to - omega_from;
+        match model {
+            ModelKind::Rigid => z[3] -= dw,
+            ModelKind::Full => {
+                z[3] += dw * z[1];
+                z[4] -= dw * z[0];
+                z[5] -= dw;
+            }
+        }
+    }
+
     use crate::model::{ContactModel, FullModel, RigidContactModel};
 
     fn at(omega: f64) -> Params {

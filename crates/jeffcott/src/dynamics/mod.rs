@@ -13,12 +13,15 @@
 //! - [`basins`]: basins of attraction, which motion each initial state of a plane reaches
 //!   and when it settles (early termination by settling rules);
 //! - [`bifurcation`]: parameter sweeps continuing the attractor, with Hopf, period-doubling,
-//!   lift-off and loss-of-contact transitions.
+//!   lift-off and loss-of-contact transitions;
+//! - [`diagram`]: that sweep resumable, one typed record per value, restartable from the
+//!   records of the completed values (the command line's checkpoint).
 
 pub mod backward;
 pub mod basins;
 pub mod bifurcation;
 pub mod cycle;
+pub mod diagram;
 pub mod frame;
 pub mod section;
 pub mod steady;
