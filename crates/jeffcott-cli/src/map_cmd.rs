@@ -19,7 +19,7 @@ use jeffcott::map::{MapCell, MapRequest};
 use jeffcott::maps::backward_whirl::BarthaMass;
 use jeffcott::maps::torsion::TorsionOptions;
 use jeffcott::maps::torsion_continuation::LcMethod;
-use jeffcott::maps::{Grid, GridAxis, LawFamily, MapBase, MuM};
+use jeffcott::maps::{Grid, GridAxis, MapBase};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use std::path::PathBuf;
@@ -256,15 +256,8 @@ pub fn prepare(a: &MapArgs) -> Result<(MapSpec, Option<Shard>), String> {
     pa.omega = Some(grid.omega.start);
     pa.mu_o = Some(grid.mu_o.stop.max(grid.mu_o.start));
     let params = build_params(&pa, Some(&cfg))?;
-    let mut base = MapBase::new(params);
-    // mu_m given explicitly: the same in every cell; otherwise mu_o/1.5.
-    if let LawFamily::Cubic { v_m, .. } = base.family {
-        let fixed = a.grid.params.mu_m.or(cfg.mu_m);
-        base.family = LawFamily::Cubic {
-            v_m,
-            mu_m: fixed.map_or(MuM::Ratio(1.5), MuM::Fixed),
-        };
-    }
+    // mu_m given explicitly: the same in every cell; otherwise mu_o/1.5 (the library's rule).
+    let base = jeffcott::map::map_base(params, a.grid.params.mu_m.or(cfg.mu_m));
     if a.kind != MapKind::BackwardWhirlBound {
         base.validate(&grid).map_err(|e| e.to_string())?;
     }

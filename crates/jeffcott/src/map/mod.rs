@@ -38,12 +38,14 @@
 pub mod cells;
 pub mod curves;
 pub mod digest;
+pub mod options;
 
 pub use cells::{
     BackwardRow, BoundRow, ErrorRow, Field, LcStatus, MapCell, MapKind, SyncRow, TorsionRow,
 };
 pub use curves::{Curve, MapCurves};
 pub use digest::MapDigest;
+pub use options::{map_base, LcOptions};
 
 use crate::dynamics::backward::{backward_cycle, BackwardRegion, BackwardSettings};
 use crate::maps::backward_whirl::{backward_cell, BarthaMass};
