@@ -53,8 +53,9 @@ def main():
                     str(HERE / "rust" / "Cargo.toml")], check=True,
                    env={**os.environ, "CARGO_TARGET_DIR": target})
     exe = pathlib.Path(target) / "release" / "jeffcott-py-bench"
-    print(f"| workload | Rust best / median (s) | Python best / median (s) | Python / Rust (best) |")
-    print("|---|---|---|---|")
+    print(f"| workload | Rust best / median (s) | Python best / median (s) | "
+          "Python / Rust (median) | Python / Rust (best) |")
+    print("|---|---|---|---|---|")
     for what, label in [("w1", "W1 exact (simulate, defaults)"),
                         ("map-fw", "forward-whirl map 100 x 100"),
                         ("map-fwt", "forward-whirl-torsion map 100 x 100, no limit cycles")]:
@@ -63,7 +64,8 @@ def main():
             r += rust_times(exe, what, reps)
             p += py_times(what, reps)
         print(f"| {label} | {min(r):.4f} / {statistics.median(r):.4f} | "
-              f"{min(p):.4f} / {statistics.median(p):.4f} | {min(p) / min(r):.3f} |")
+              f"{min(p):.4f} / {statistics.median(p):.4f} | "
+              f"{statistics.median(p) / statistics.median(r):.3f} | {min(p) / min(r):.3f} |")
 
 
 if __name__ == "__main__":

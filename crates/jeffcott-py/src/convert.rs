@@ -2,7 +2,9 @@
 
 use jeffcott::continuation::equilibria::EqParam;
 use jeffcott::dynamics::PoincareSection;
+use jeffcott::maps::torsion_continuation::LcMethod;
 use jeffcott::options::{FrictionKind, FrictionMode, ParamOptions};
+use jeffcott::params::Dimensional;
 use jeffcott::{MethodChoice, ModelKind};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -71,6 +73,56 @@ pub fn section(option: &str, v: &str) -> PyResult<PoincareSection> {
     )
 }
 
+pub fn lc_method(option: &str, v: &str) -> PyResult<LcMethod> {
+    choose(
+        option,
+        v,
+        &[
+            ("continuation", LcMethod::Continuation),
+            ("simulate", LcMethod::Simulate),
+        ],
+    )
+}
+
+/// The `[dimensional]` table of a config file (Table 1's SI set; keys as the config
+/// file's: `M, m, e, J, k_b, c_b, k, c, k_s, R, delta, Omega`), every key required.
+fn dimensional(v: &Bound<'_, PyAny>) -> PyResult<Dimensional> {
+    let d = v
+        .cast::<PyDict>()
+        .map_err(|_| value_error("invalid dimensional: expected a dict of Table 1's SI values"))?;
+    const KEYS: [&str; 12] = [
+        "M", "m", "e", "J", "k_b", "c_b", "k", "c", "k_s", "R", "delta", "Omega",
+    ];
+    for (k, _) in d.iter() {
+        let k: String = k.extract()?;
+        if !KEYS.contains(&k.as_str()) {
+            return Err(value_error(format!(
+                "invalid dimensional: unknown key '{k}' (one of {})",
+                KEYS.join(", ")
+            )));
+        }
+    }
+    let get = |k: &str| -> PyResult<f64> {
+        d.get_item(k)?
+            .ok_or_else(|| value_error(format!("invalid dimensional: missing key '{k}'")))?
+            .extract()
+    };
+    Ok(Dimensional {
+        big_m: get("M")?,
+        m: get("m")?,
+        e: get("e")?,
+        j: get("J")?,
+        k_b: get("k_b")?,
+        c_b: get("c_b")?,
+        k: get("k")?,
+        c: get("c")?,
+        k_s: get("k_s")?,
+        big_r: get("R")?,
+        delta: get("delta")?,
+        omega: get("Omega")?,
+    })
+}
+
 pub fn eq_param(v: &str) -> PyResult<EqParam> {
     choose(
         "param",
@@ -107,6 +159,7 @@ pub fn param_options(func: &str, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Par
             "r_over_delta" => o.r_over_delta = Some(f()?),
             "kappa" => o.kappa = Some(f()?),
             "v_scale" => o.v_scale = Some(f()?),
+            "dimensional" => o.dimensional = Some(dimensional(&v)?),
             "friction" => {
                 let s: String = v.extract()?;
                 o.friction = Some(choose(

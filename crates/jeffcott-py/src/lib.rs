@@ -4,6 +4,7 @@
 //! as numpy arrays and JSON text. No engine code lives here; the result classes and the
 //! pictures are the pure-Python layer (`python/jeffcott/__init__.py`).
 
+mod backward;
 mod convert;
 mod maps;
 
@@ -12,7 +13,7 @@ use jeffcott::continuation::codim2::cycles::{run_cycle_curve, CycleCurveKind};
 use jeffcott::continuation::codim2::{run_curve, CurveKind};
 use jeffcott::continuation::equilibria::{equilibrium_branch, EqModel, EqParam};
 use jeffcott::continuation::periodic::branch::{
-    continue_cycles as cycles_branch, cycle_rows, cycle_specials, start_at_hopf,
+    continue_cycles as cycles_branch, cycle_rows, cycle_specials, start_at_hopf, start_at_pd,
 };
 use jeffcott::continuation::periodic::hopf::nearest_hopf;
 use jeffcott::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
@@ -130,7 +131,7 @@ fn cycle<'py>(
     Ok((arrays(py, cycle_columns(&c))?, json(&summary)?))
 }
 
-fn check_range(option: &str, r: (f64, f64)) -> PyResult<(f64, f64)> {
+pub(crate) fn check_range(option: &str, r: (f64, f64)) -> PyResult<(f64, f64)> {
     if r.0.is_finite() && r.1.is_finite() && r.0 != r.1 {
         Ok(r)
     } else {
@@ -263,17 +264,65 @@ fn curve<'py>(
     json(&c)
 }
 
-/// A branch of periodic orbits of the rigid model from a Hopf point of the forward whirl
-/// (`jeffcott continue cycles --from-hopf`): the rows of branch.csv and the special points,
-/// as JSON.
+/// Where a cycle branch starts: the Hopf point of the forward whirl nearest a value, or a
+/// special point of an earlier branch.
+enum Origin {
+    Hopf(f64),
+    Pd { u: Vec<f64>, p: f64 },
+}
+
+/// The parameters and the first special point `at` of a cycle branch given as the text of
+/// its branch.json (`jeffcott continue cycles --from-branch D --at PD` reads D/branch.json;
+/// `where_` names it in messages).
+fn read_special(
+    text: &str,
+    where_: &str,
+    at: &str,
+) -> Result<(RigidCycles, Vec<f64>, f64), String> {
+    let v: serde_json::Value = serde_json::from_str(text)
+        .map_err(|e| format!("--from-branch: {where_} is not JSON: {e}"))?;
+    if v["kind"] != "cycles" {
+        return Err(format!("--from-branch: {where_} is not a cycle branch"));
+    }
+    let params: jeffcott::Params = serde_json::from_value(v["params_exact"].clone())
+        .map_err(|e| format!("--from-branch: bad parameters in {where_}: {e}"))?;
+    let param = match v["param"].as_str() {
+        Some("mu_o") => CycleParam::MuO,
+        _ => CycleParam::Omega,
+    };
+    let sp = v["special_points"]
+        .as_array()
+        .and_then(|a| a.iter().find(|s| s["type"] == at))
+        .ok_or_else(|| format!("--at {at}: the branch in {where_} has no {at} point"))?;
+    let u: Vec<f64> = serde_json::from_value(sp["u"].clone())
+        .map_err(|e| format!("--from-branch: bad state of {at}: {e}"))?;
+    let p = sp["p"]
+        .as_f64()
+        .ok_or("--from-branch: no parameter value at the point")?;
+    let sys = RigidCycles {
+        base: params,
+        param,
+        opts: OrbitOptions::default(),
+    };
+    Ok((sys, u, p))
+}
+
+/// A branch of periodic orbits of the rigid model (`jeffcott continue cycles`), from a
+/// Hopf point of the forward whirl (`from_hopf`) or by switching at a period doubling of
+/// an earlier branch (`from_branch`: the text of its branch.json, named `branch_name`;
+/// `at="PD"`): the rows of branch.csv and the special points, and `branch_json`, the text
+/// of its branch.json (so that it can be switched from in turn), as JSON.
 #[pyfunction]
-#[pyo3(signature = (*, range, from_hopf, param="omega", ds=None, ds_max=None,
-    max_points=None, **params))]
+#[pyo3(signature = (*, range, from_hopf=None, from_branch=None, branch_name="the branch",
+    at=None, param="omega", ds=None, ds_max=None, max_points=None, **params))]
 #[allow(clippy::too_many_arguments)]
 fn continue_cycles<'py>(
     py: Python<'py>,
     range: (f64, f64),
-    from_hopf: f64,
+    from_hopf: Option<f64>,
+    from_branch: Option<&str>,
+    branch_name: &str,
+    at: Option<&str>,
     param: &str,
     ds: Option<f64>,
     ds_max: Option<f64>,
@@ -291,45 +340,100 @@ fn continue_cycles<'py>(
     settings.p_min = range.0.min(range.1);
     settings.p_max = range.0.max(range.1);
     settings.direction = if range.1 >= range.0 { 1.0 } else { -1.0 };
-    let p = param_options("continue_cycles", params)?
-        .build()
-        .map_err(value_error)?;
-    if !from_hopf.is_finite() {
-        return Err(value_error(format!(
-            "invalid --from-hopf {from_hopf}: must be finite"
-        )));
-    }
-    let sys = RigidCycles {
-        base: p,
-        param: match convert::eq_param(param)? {
-            EqParam::Omega => CycleParam::Omega,
-            EqParam::MuO => CycleParam::MuO,
-        },
-        opts: OrbitOptions::default(),
+    let (sys, origin) = match (from_hopf, from_branch) {
+        (Some(v), None) => {
+            if at.is_some() {
+                return Err(value_error("--at applies to --from-branch only"));
+            }
+            let p = param_options("continue_cycles", params)?
+                .build()
+                .map_err(value_error)?;
+            if !v.is_finite() {
+                return Err(value_error(format!(
+                    "invalid --from-hopf {v}: must be finite"
+                )));
+            }
+            let sys = RigidCycles {
+                base: p,
+                param: match convert::eq_param(param)? {
+                    EqParam::Omega => CycleParam::Omega,
+                    EqParam::MuO => CycleParam::MuO,
+                },
+                opts: OrbitOptions::default(),
+            };
+            (sys, Origin::Hopf(v))
+        }
+        (None, Some(text)) => {
+            let at = at.ok_or_else(|| value_error("--from-branch needs --at (one of: PD)"))?;
+            if at != "PD" {
+                return Err(value_error(format!(
+                    "invalid --at {at}: branch switching is available at PD"
+                )));
+            }
+            let (sys, u, p) = read_special(text, branch_name, at).map_err(value_error)?;
+            (sys, Origin::Pd { u, p })
+        }
+        (Some(_), Some(_)) => {
+            return Err(value_error(
+                "give either --from-hopf or --from-branch, not both",
+            ))
+        }
+        (None, None) => {
+            return Err(value_error(
+                "continue cycles needs --from-hopf V or --from-branch D --at PD",
+            ))
+        }
     };
     let out = py.detach(|| -> Result<_, String> {
-        let h = nearest_hopf(&sys, from_hopf, 0.5, 0.01, 1e-12).ok_or_else(|| {
-            format!(
-                "invalid --from-hopf {from_hopf}: the forward whirl has no Hopf point in {} \
-                 within 0.5 of {from_hopf}",
-                sys.param.name()
-            )
-        })?;
-        let start = start_at_hopf(&sys, &h, 0.05)
-            .map_err(|e| format!("continue cycles: no cycle near the Hopf point {}: {e}", h.p))?;
+        let start = match &origin {
+            Origin::Hopf(v) => {
+                let h = nearest_hopf(&sys, *v, 0.5, 0.01, 1e-12).ok_or_else(|| {
+                    format!(
+                        "invalid --from-hopf {v}: the forward whirl has no Hopf point in {} \
+                         within 0.5 of {v}",
+                        sys.param.name()
+                    )
+                })?;
+                start_at_hopf(&sys, &h, 0.05).map_err(|e| {
+                    format!("continue cycles: no cycle near the Hopf point {}: {e}", h.p)
+                })?
+            }
+            Origin::Pd { u, p } => start_at_pd(&sys, u, *p, 0.02).map_err(|e| {
+                format!("continue cycles: no doubled orbit at the PD point {p}: {e}")
+            })?,
+        };
         let b = cycles_branch(&sys, &start, &settings)
             .map_err(|e| format!("continue cycles: cannot start at {}: {e}", start.p))?;
-        Ok((
-            cycle_rows(&sys, &b),
-            cycle_specials(&sys, &b),
-            b.end,
-            b.kinks,
-        ))
+        Ok(b)
     });
-    let (rows, specials, end, kinks) = out.map_err(PyRuntimeError::new_err)?;
+    let b = out.map_err(PyRuntimeError::new_err)?;
+    let rows = cycle_rows(&sys, &b);
+    let specials = cycle_specials(&sys, &b);
+    // branch.json's special points (as the command line writes them): the state `u` and
+    // parameter value `p` of each, what a switch from this branch starts from.
+    let points: Vec<serde_json::Value> = specials
+        .iter()
+        .zip(rows.iter().filter(|r| !r.kind.is_empty()))
+        .map(|(s, r)| {
+            let q = &b.points[r.pt];
+            serde_json::json!({
+                "type": s.kind, "pt": r.pt, "omega": s.omega, "mu_o": s.mu_o,
+                "period": s.period, "critical_multipliers": s.critical_multipliers,
+                "multipliers": q.info.floquet.multipliers, "p": q.p, "u": q.u,
+            })
+        })
+        .collect();
+    let branch_json = json(&serde_json::json!({
+        "kind": "cycles", "model": "rigid", "param": sys.param.name(),
+        "range": [range.0, range.1],
+        "parameters": jeffcott::records::ParamsRecord::from(&sys.base),
+        "params_exact": sys.base, "settings": settings, "end": b.end, "kinks": b.kinks,
+        "points": b.points.len(), "special_points": points,
+    }))?;
     json(&serde_json::json!({
-        "rows": rows, "specials": specials, "end": end, "kinks": kinks,
-        "parameters": jeffcott::records::ParamsRecord::from(&p), "settings": settings,
+        "rows": rows, "specials": specials, "end": b.end, "kinks": b.kinks,
+        "parameters": jeffcott::records::ParamsRecord::from(&sys.base), "settings": settings,
+        "branch_json": branch_json,
     }))
 }
 
@@ -462,5 +566,6 @@ fn _jeffcott(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(curve, m)?)?;
     m.add_function(wrap_pyfunction!(continue_cycles, m)?)?;
     maps::register(m)?;
+    backward::register(m)?;
     Ok(())
 }

@@ -1,23 +1,23 @@
 //! `jeffcott.map`: the library's whole-map entry point ([`jeffcott::map::compute_map`]) on
-//! every core, the GIL released, interruptible: the computation runs on a worker thread
+//! every core, the GIL released, interruptible: the computation runs as a job of rayon's pool
 //! while the calling (main) thread checks Python's signals every 20 ms and raises the
 //! flag that stops it (`KeyboardInterrupt` on Ctrl-C).
 
 use crate::convert::{self, param_options, pick, value_error};
-use jeffcott::map::{compute_map, Control, Field, MapError, MapKind, MapRequest, MapResult};
+use jeffcott::map::{
+    compute_map, map_base, Control, Field, LcOptions, MapError, MapKind, MapRequest, MapResult,
+};
 use jeffcott::maps::backward_whirl::BarthaMass;
-use jeffcott::maps::{LawFamily, MapBase, MuM};
 use jeffcott::options::SteadyOptions;
 use jeffcott::SignModel;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString};
-use std::collections::HashMap;
+use pyo3::types::{PyDict, PyList, PyTuple};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-/// Run `req` on a worker thread; the caller's thread polls signals (with the GIL) and
+/// Run `req` as a job of rayon's pool; the caller's thread polls signals (with the GIL) and
 /// cancels on an exception.
 fn run_interruptible(py: Python<'_>, req: &MapRequest) -> PyResult<(MapResult, f64)> {
     let cancel = AtomicBool::new(false);
@@ -25,24 +25,31 @@ fn run_interruptible(py: Python<'_>, req: &MapRequest) -> PyResult<(MapResult, f
     let (tx, rx) = std::sync::mpsc::channel();
     // A Mutex makes the receiver shareable with the GIL-free closure below.
     let rx = std::sync::Mutex::new(rx);
-    let out = std::thread::scope(|s| {
-        s.spawn(|| {
+    // The computation is a job of rayon's pool (whose threads compute the cells), not a
+    // thread of its own: no thread to start, and one hand-over at the end as when Rust calls
+    // compute_map directly. The calling thread meanwhile polls signals.
+    let out = rayon::in_place_scope(|s| {
+        s.spawn(|_| {
             let t0 = std::time::Instant::now();
-            // The continuation's row plans (as the command line's default `--lc-method
-            // continuation`), interruptible between rows like the cells.
-            let mut req = req.clone();
-            let r = if req.plan_rows_until(Some(&cancel)) {
-                compute_map(
-                    &req,
-                    &Control {
-                        progress: None,
-                        cancel: Some(&cancel),
-                    },
-                )
-            } else {
-                Err(MapError::Cancelled { done: 0 })
-            };
-            let _ = tx.send((r, t0.elapsed().as_secs_f64()));
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                // The continuation's row plans (as the command line's default
+                // `--lc-method continuation`), interruptible between rows like the cells.
+                let mut req = req.clone();
+                if req.plan_rows_until(Some(&cancel)) {
+                    compute_map(
+                        &req,
+                        &Control {
+                            progress: None,
+                            cancel: Some(&cancel),
+                        },
+                    )
+                } else {
+                    Err(MapError::Cancelled { done: 0 })
+                }
+            }));
+            if let Ok(r) = r {
+                let _ = tx.send((r, t0.elapsed().as_secs_f64()));
+            }
         });
         loop {
             // Wait for the result without the GIL, at most 20 ms between signal checks.
@@ -72,18 +79,21 @@ fn run_interruptible(py: Python<'_>, req: &MapRequest) -> PyResult<(MapResult, f
             "map cancelled after {done} cells"
         ))),
         Some((Err(e), _)) => Err(value_error(e.to_string())),
-        None => Err(PyRuntimeError::new_err("map: a worker thread panicked")),
+        None => Err(PyRuntimeError::new_err("map: the computation panicked")),
     }
 }
 
 /// A whole map (`jeffcott map KIND`) over the given `omega` and `mu_o` values: a dict of
-/// `region` (2-D str array, shape (len(mu_o), len(omega))), `columns` (map.csv's numeric
-/// columns, 2-D float), `curves` (name to (n, 2) arrays), `counts`, `failures`.
+/// `region` (cell codes into `region_labels`; the Python layer makes the 2-D str array,
+/// shape (len(mu_o), len(omega))), `columns` (map.csv's numeric columns, 2-D float),
+/// `text_columns` and `error` (codes and labels as `region`), `curves` (name to (n, 2)
+/// arrays), `counts`, `failure_count`.
 #[pyfunction]
 #[pyo3(signature = (kind, *, omega, mu_o, stick_tol=None, section=None, method=None,
     rtol=None, atol=None, cycle_tol=None, transient=None, t_max=None, max_period=None,
-    no_shooting=false, no_limit_cycles=false, no_compliant=false, bartha_mass=None,
-    mass_ratio=0.9, **params))]
+    no_shooting=false, no_limit_cycles=false, no_compliant=false, lc_method=None,
+    lc_perturbation=None, lc_growth_lengths=None, lc_t_max=None, lc_rtol=None,
+    max_steps=None, bartha_mass=None, mass_ratio=0.9, **params))]
 #[allow(clippy::too_many_arguments)]
 fn map<'py>(
     py: Python<'py>,
@@ -102,6 +112,12 @@ fn map<'py>(
     no_shooting: bool,
     no_limit_cycles: bool,
     no_compliant: bool,
+    lc_method: Option<&str>,
+    lc_perturbation: Option<f64>,
+    lc_growth_lengths: Option<f64>,
+    lc_t_max: Option<f64>,
+    lc_rtol: Option<f64>,
+    max_steps: Option<u64>,
     bartha_mass: Option<&str>,
     mass_ratio: f64,
     params: Option<&Bound<'py, PyDict>>,
@@ -124,22 +140,24 @@ fn map<'py>(
     opts.mu_o = Some(m_hi);
     let fixed_mu_m = opts.mu_m;
     let p = opts.build().map_err(value_error)?;
-    let mut base = MapBase::new(p);
-    // mu_m given explicitly: the same in every cell; otherwise mu_o/1.5 (map_cmd's rule).
-    if let LawFamily::Cubic { v_m, .. } = base.family {
-        base.family = LawFamily::Cubic {
-            v_m,
-            mu_m: fixed_mu_m.map_or(MuM::Ratio(1.5), MuM::Fixed),
-        };
-    }
+    let base = map_base(p, fixed_mu_m);
     let mut req = MapRequest::new(k, base, omega, mu_o).map_err(|e| value_error(e.to_string()))?;
     if !(mass_ratio > 0.0 && mass_ratio <= 1.0) {
         return Err(value_error(format!(
             "invalid --mass-ratio {mass_ratio}: must be in (0, 1] (M/(M+m))"
         )));
     }
-    req.torsion.limit_cycles = !no_limit_cycles;
-    req.torsion.compliant = !no_compliant;
+    let lc = LcOptions {
+        no_limit_cycles,
+        no_compliant,
+        method: pick(lc_method, "lc-method", convert::lc_method)?,
+        perturbation: lc_perturbation,
+        growth_lengths: lc_growth_lengths,
+        t_max: lc_t_max,
+        rtol: lc_rtol,
+        max_steps,
+    };
+    req.torsion = lc.torsion().map_err(value_error)?;
     req.mass_ratio = mass_ratio;
     req.bartha_mass = match bartha_mass {
         None | Some("rotor") => BarthaMass::Rotor,
@@ -168,67 +186,139 @@ fn map<'py>(
             .map_err(value_error)?;
     }
     let (m, wall) = run_interruptible(py, &req)?;
-    let d = result_dict(py, &m)?;
+    let d = result_dict(py, m)?;
     d.set_item("wall_time_s", wall)?;
     Ok(d)
 }
 
-/// A Python list of the words `v`, each distinct word one shared `str` object (a map's
-/// columns of words repeat a few region or status names over every cell).
-fn words<'py, 'a>(
-    py: Python<'py>,
-    v: impl Iterator<Item = &'a str>,
-) -> PyResult<Bound<'py, PyList>> {
-    let mut seen: HashMap<&'a str, Bound<'py, PyString>> = HashMap::new();
-    let items: Vec<Bound<'py, PyString>> = v
-        .map(|w| {
-            seen.entry(w)
-                .or_insert_with(|| PyString::new(py, w))
-                .clone()
-        })
-        .collect();
-    PyList::new(py, items)
+/// A column of words as small integer codes into the distinct words, in order of first
+/// appearance: no Python object per cell (the Python layer indexes an array of the
+/// labels with the codes).
+#[derive(Default)]
+struct Words<'a> {
+    codes: Vec<u32>,
+    labels: Vec<&'a str>,
 }
 
-fn result_dict<'py>(py: Python<'py>, m: &MapResult) -> PyResult<Bound<'py, PyDict>> {
-    let (nw, nm) = (m.omega.len(), m.mu_o.len());
+impl<'a> Words<'a> {
+    fn push(&mut self, w: &'a str) {
+        // A column has a handful of distinct words: a linear search beats hashing.
+        let c = match self.labels.iter().position(|l| *l == w) {
+            Some(c) => c,
+            None => {
+                self.labels.push(w);
+                self.labels.len() - 1
+            }
+        };
+        self.codes.push(c as u32);
+    }
+
+    fn to_py<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let codes = PyArray1::from_slice(py, &self.codes);
+        let labels = PyList::new(py, self.labels.iter().copied())?;
+        (codes, labels).into_pyobject(py)
+    }
+}
+
+/// The cells' columns, in one pass over the typed cells: the numbers straight into one
+/// contiguous `Vec<f64>` per column (NaN where a cell has no number), the words of a
+/// column that has any as [`Words`] (`None` for a column of numbers only), and whether a
+/// column has any number.
+type Gathered<'a> = (Vec<Vec<f64>>, Vec<Option<Words<'a>>>, Vec<bool>);
+
+fn gather(m: &MapResult) -> Gathered<'_> {
+    let n = m.kind.columns().len();
+    let len = m.cells.len();
+    let mut nums: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(len)).collect();
+    let mut words: Vec<Option<Words<'_>>> = (0..n).map(|_| None).collect();
+    let mut numeric = vec![false; n];
+    for (k, c) in m.cells.iter().enumerate() {
+        for (j, f) in c.fields(m.kind).into_iter().enumerate() {
+            match f {
+                Field::Num(v) => {
+                    nums[j].push(v);
+                    numeric[j] = true;
+                }
+                Field::Int(i) => {
+                    nums[j].push(i as f64);
+                    numeric[j] = true;
+                }
+                Field::Empty => nums[j].push(f64::NAN),
+                Field::Text(s) => {
+                    nums[j].push(f64::NAN);
+                    // The cells before the first word of this column had none ("").
+                    let w = words[j].get_or_insert_with(|| Words {
+                        codes: vec![0; k],
+                        labels: vec![""],
+                    });
+                    w.push(s);
+                }
+            }
+            if let Some(w) = words[j].as_mut() {
+                if w.codes.len() < k + 1 {
+                    w.push("");
+                }
+            }
+        }
+    }
+    (nums, words, numeric)
+}
+
+/// A computed map's cells, kept typed on the Rust side: its columns are built when first
+/// asked for ([`MapCells::columns`]), so that the call itself costs only the region codes,
+/// the curves and the counts beside the library's computation.
+#[pyclass(frozen, module = "jeffcott._jeffcott")]
+pub struct MapCells {
+    map: MapResult,
+}
+
+#[pymethods]
+impl MapCells {
+    /// map.csv's columns: `(columns, text_columns, error)`, the numeric columns as 2-D float
+    /// arrays (NaN where a cell has no value), the word columns and the error messages as
+    /// (codes, labels) pairs.
+    fn columns<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>, Bound<'py, PyTuple>)> {
+        let m = &self.map;
+        let (nw, nm) = (m.omega.len(), m.mu_o.len());
+        let (nums, words, numeric) = gather(m);
+        let empty = Words {
+            codes: vec![0; m.cells.len()],
+            labels: vec![""],
+        };
+        let word = |j: usize| words[j].as_ref().unwrap_or(&empty);
+        let cols = PyDict::new(py);
+        let text = PyDict::new(py);
+        let mut error = None;
+        for (j, (name, v)) in m.kind.columns().iter().zip(nums).enumerate() {
+            match *name {
+                "error" => error = Some(word(j).to_py(py)?),
+                "omega" | "mu_o" | "region" => {}
+                _ if numeric[j] => {
+                    let a = PyArray1::from_vec(py, v).reshape([nm, nw])?;
+                    cols.set_item(*name, a)?;
+                }
+                _ => text.set_item(*name, word(j).to_py(py)?)?,
+            }
+        }
+        let error = error.map_or_else(|| empty.to_py(py), Ok)?;
+        Ok((cols, text, error))
+    }
+}
+
+fn result_dict<'py>(py: Python<'py>, m: MapResult) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("omega", PyArray1::from_slice(py, &m.omega))?;
     out.set_item("mu_o", PyArray1::from_slice(py, &m.mu_o))?;
-    out.set_item(
-        "region",
-        words(py, m.cells.iter().map(|c| c.region_name()))?,
-    )?;
-    let names = m.kind.columns();
-    let fields: Vec<Vec<Field<'_>>> = m.cells.iter().map(|c| c.fields(m.kind)).collect();
-    let cols = PyDict::new(py);
-    let text = PyDict::new(py);
-    for (j, name) in names.iter().enumerate() {
-        if matches!(*name, "omega" | "mu_o" | "region" | "error") {
-            continue;
-        }
-        let numeric = fields
-            .iter()
-            .any(|f| matches!(f[j], Field::Num(_) | Field::Int(_)));
-        if numeric {
-            let v: Vec<f64> = fields.iter().map(|f| f[j].as_f64()).collect();
-            let a = PyArray1::from_vec(py, v).reshape([nm, nw])?;
-            cols.set_item(*name, a)?;
-        } else {
-            let v = fields.iter().map(|f| match f[j] {
-                Field::Text(s) => s,
-                _ => "",
-            });
-            text.set_item(*name, words(py, v)?)?;
-        }
+    // The regions now (a code per cell into the few names), the other columns on demand.
+    let mut region = Words::default();
+    region.codes.reserve(m.cells.len());
+    for c in &m.cells {
+        region.push(c.region_name());
     }
-    out.set_item("columns", cols)?;
-    out.set_item("text_columns", text)?;
-    let errors = fields.iter().map(|f| match f.last() {
-        Some(Field::Text(s)) => *s,
-        _ => "",
-    });
-    out.set_item("error", words(py, errors)?)?;
+    out.set_item("region", region.to_py(py)?)?;
     let curves = PyDict::new(py);
     for c in &m.curves.named {
         let mut key = c.name.to_string();
@@ -249,11 +339,13 @@ fn result_dict<'py>(py: Python<'py>, m: &MapResult) -> PyResult<Bound<'py, PyDic
     }
     out.set_item("counts", counts)?;
     out.set_item("failure_count", m.digest.failure_count)?;
+    out.set_item("cells", Bound::new(py, MapCells { map: m })?)?;
     Ok(out)
 }
 
 /// Register `map`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(map, m)?)?;
+    m.add_class::<MapCells>()?;
     Ok(())
 }

@@ -33,6 +33,8 @@ __all__ = [
     "grazing_curve",
     "pd_curve",
     "ns_curve",
+    "continue_backward_whirl",
+    "continue_backward_whirl_curves",
     "MAP_KINDS",
 ]
 
@@ -46,6 +48,60 @@ def _pyplot():
             "pip install matplotlib (or pip install 'jeffcott[plot]')"
         ) from e
     return plt
+
+
+# The parameter keys of a config file (the command line's ParamConfig: the parameter
+# options' names with underscores, and Table 1's SI set as a [dimensional] table).
+_PARAM_KEYS = frozenset(
+    "omega friction mu_o mu_m v_m friction_mode delta_f zeta_b zeta_t r m_b m_t m_f "
+    "r_over_delta kappa v_scale dimensional".split()
+)
+# simulate's config has its own options too (the command line's SimulateConfig).
+_SIMULATE_KEYS = frozenset("model state t_end transient dt rtol atol method stick_tol".split())
+
+
+def _read_toml(path):
+    try:
+        import tomllib as toml  # Python 3.11+
+    except ImportError:  # pragma: no cover - Python 3.9, 3.10
+        try:
+            import tomli as toml
+        except ImportError as e:
+            raise ImportError(
+                "config= on Python < 3.11 needs tomli: pip install tomli") from e
+    try:
+        with open(path, "rb") as f:
+            return toml.load(f)
+    except OSError as e:
+        raise ValueError(f"cannot read config file {path}: {e}") from None
+    except toml.TOMLDecodeError as e:
+        raise ValueError(f"config file {path}: {e}") from None
+
+
+def _with_config(config, kwargs, func):
+    """The keywords over the TOML file ``config`` (the command line's ``--config``: the
+    options override the file). The file's keys are those of the command line's config
+    file for ``func``; an unknown key is a ValueError naming it."""
+    if config is None:
+        return kwargs
+    cfg = _read_toml(config)
+    allowed = _PARAM_KEYS | (_SIMULATE_KEYS if func == "simulate" else frozenset())
+    for key in cfg:
+        if key not in allowed:
+            raise ValueError(
+                f"config file {config}: unknown field `{key}` (the keys are the options' "
+                "names with underscores, see --help)")
+    if func == "map":
+        for key in ("omega", "mu_o"):
+            if key in cfg:
+                raise ValueError(
+                    f"config file: '{key}' is a grid axis in a map; give it as "
+                    f"--{key.replace('_', '-')} A:B:N")
+    if func == "continue_backward_whirl_curves":
+        # As on the command line, where the slices (--mu-o) and the lowest Omega (--omega)
+        # replace these parameters.
+        cfg = {k: v for k, v in cfg.items() if k not in ("omega", "mu_o")}
+    return {**cfg, **kwargs}
 
 
 class _Columns:
@@ -113,7 +169,7 @@ class Simulation(_Columns):
         return fig
 
 
-def simulate(**kwargs):
+def simulate(config=None, **kwargs):
     """One simulation of the full or the rigid-contact model (``jeffcott simulate``).
 
     Keywords (all optional, defaults as the command line's): ``model`` ("full" or
@@ -123,6 +179,7 @@ def simulate(**kwargs):
     ("exact"/"regularised"), delta_f, zeta_b, zeta_t, r, m_b, m_t, m_f, r_over_delta,
     kappa, v_scale``. Returns a :class:`Simulation`.
     """
+    kwargs = _with_config(config, kwargs, "simulate")
     cols, summary = _jeffcott.simulate(**kwargs)
     return Simulation(cols, _json.loads(summary))
 
@@ -164,7 +221,7 @@ class Cycle(_Columns):
         return fig
 
 
-def cycle(**kwargs):
+def cycle(config=None, **kwargs):
     """The steady backward-whirl cycle of the rigid model at one point (``jeffcott cycle``).
 
     Keywords: ``state`` (gamma, theta, gamma', theta'), ``stick_tol``, ``samples``,
@@ -172,6 +229,7 @@ def cycle(**kwargs):
     ``max_period``, ``no_shooting``, and every parameter. Raises ``RuntimeError`` (the
     command line's exit status 1) when no cycle is found. Returns a :class:`Cycle`.
     """
+    kwargs = _with_config(config, kwargs, "cycle")
     cols, summary = _jeffcott.cycle(**kwargs)
     return Cycle(cols, _json.loads(summary))
 
@@ -246,13 +304,14 @@ class EquilibriumBranch(_Columns):
         return fig
 
 
-def continue_equilibria(**kwargs):
+def continue_equilibria(config=None, **kwargs):
     """A branch of forward-whirl equilibria (``jeffcott continue equilibria``).
 
     Keywords: ``range`` (A, B): from A towards B (required); ``param`` ("omega" or
     "mu_o"); ``model`` ("rigid", the default, or "full"); ``ds``, ``ds_max``,
     ``max_points``; every parameter. Returns an :class:`EquilibriumBranch`.
     """
+    kwargs = _with_config(config, kwargs, "continue_equilibria")
     return EquilibriumBranch(_json.loads(_jeffcott.continue_equilibria(**kwargs)))
 
 
@@ -291,7 +350,8 @@ class Curve(_Columns):
 
 
 def _curve(kind):
-    def run(**kwargs):
+    def run(config=None, **kwargs):
+        kwargs = _with_config(config, kwargs, kind)
         if "from" in kwargs:
             kwargs["from_"] = kwargs.pop("from")
         return Curve(kind, _json.loads(_jeffcott.curve(kind, **kwargs)))
@@ -301,7 +361,8 @@ def _curve(kind):
         f"The {kind} (``jeffcott continue {kind}``).\n\n"
         "Keywords: ``from_`` (Omega, mu_o) near the special point to start from (``from``\n"
         "is accepted too); ``omega`` (A, B) and ``mu_o`` (A, B), the box; ``model``;\n"
-        "``ds``, ``ds_max``, ``max_points``; every other parameter. Returns a :class:`Curve`."
+        "``ds``, ``ds_max``, ``max_points``; every other parameter; ``config`` (TOML file,\n"
+        "as ``--config``). Returns a :class:`Curve`."
     )
     return run
 
@@ -318,17 +379,24 @@ class CycleBranch(_Columns):
     """A branch of periodic orbits of the rigid model (``jeffcott continue cycles``).
 
     ``columns``: branch.csv's (``pt, omega, mu_o, type, stable, n_unstable, period,
-    f_n_min, amplitude_gamma, amplitude_theta, max_multiplier``); ``specials``; ``end``.
+    f_n_min, amplitude_gamma, amplitude_theta, max_multiplier``); ``specials``; ``end``;
+    ``branch_json``: branch.json's content (what ``continue_cycles(from_branch=...)``
+    switches from).
     """
 
+    NAMES = ["pt", "omega", "mu_o", "type", "stable", "n_unstable", "period", "f_n_min",
+             "amplitude_gamma", "amplitude_theta", "max_multiplier"]
+
     def __init__(self, raw):
-        rows = raw["rows"]
-        names = list(rows[0].keys()) if rows else ["pt", "omega", "mu_o", "type"]
-        self.columns = _table(rows, names)
+        # branch.csv's columns, in its order (the JSON rows' keys are sorted).
+        self.columns = _table(raw["rows"], self.NAMES)
         self.specials = raw["specials"]
         self.end = raw["end"]
         self.kinks = raw["kinks"]
         self.parameters = raw["parameters"]
+        # branch.json's content (what continue_cycles(from_branch=...) switches from).
+        self.branch_json = _json.loads(raw["branch_json"])
+        self._branch_text = raw["branch_json"]
 
     def __repr__(self):
         return f"CycleBranch(points={len(self.pt)})"
@@ -350,13 +418,32 @@ class CycleBranch(_Columns):
         return fig
 
 
-def continue_cycles(**kwargs):
-    """A branch of periodic orbits of the rigid model from a Hopf point of the forward
-    whirl (``jeffcott continue cycles --from-hopf``).
+def continue_cycles(config=None, from_branch=None, **kwargs):
+    """A branch of periodic orbits of the rigid model (``jeffcott continue cycles``).
 
-    Keywords: ``range`` (A, B) (required), ``from_hopf`` (required), ``param``,
-    ``ds``, ``ds_max``, ``max_points``, every parameter. Returns a :class:`CycleBranch`.
+    Keywords: ``range`` (A, B) (required); the start, either ``from_hopf`` (the Hopf
+    point of the forward whirl nearest this value) or ``from_branch`` with ``at="PD"``
+    (switch to the doubled orbit at the branch's first period doubling; ``from_branch`` is
+    a :class:`CycleBranch` returned by this function, or a directory written by
+    ``jeffcott continue cycles``, as ``--from-branch D``, whose parameters it takes);
+    ``param``; ``ds``, ``ds_max``, ``max_points``; every parameter; ``config`` (TOML
+    file, as ``--config``). Returns a :class:`CycleBranch`.
     """
+    kwargs = _with_config(config, kwargs, "continue_cycles")
+    if from_branch is not None:
+        if isinstance(from_branch, CycleBranch):
+            kwargs["from_branch"] = from_branch._branch_text
+            kwargs["branch_name"] = "the given CycleBranch"
+        else:
+            import os
+
+            path = os.path.join(os.fspath(from_branch), "branch.json")
+            try:
+                with open(path) as f:
+                    kwargs["from_branch"] = f.read()
+            except OSError as e:
+                raise ValueError(f"--from-branch: cannot read {path}: {e}") from None
+            kwargs["branch_name"] = path
     return CycleBranch(_json.loads(_jeffcott.continue_cycles(**kwargs)))
 
 
@@ -406,7 +493,7 @@ class Bifurcation(_Columns):
         return fig
 
 
-def bifurcation(**kwargs):
+def bifurcation(config=None, **kwargs):
     """A one-parameter bifurcation diagram (``jeffcott bifurcation``), one direction.
 
     Keywords: ``range`` (A, B, N) (required; N values from A to B, the command line's
@@ -415,6 +502,7 @@ def bifurcation(**kwargs):
     options ``section, method, rtol, atol, cycle_tol, transient, t_max, max_period,
     no_shooting``, every parameter. Returns a :class:`Bifurcation`.
     """
+    kwargs = _with_config(config, kwargs, "bifurcation")
     r = kwargs.get("range")
     if isinstance(r, str):
         a, b, n = r.split(":")
@@ -423,3 +511,9 @@ def bifurcation(**kwargs):
 
 
 from ._map import MAP_KINDS, Map, map  # noqa: E402  (after the helpers it uses)
+from ._backward import (  # noqa: E402
+    BackwardBranch,
+    BackwardCurves,
+    continue_backward_whirl,
+    continue_backward_whirl_curves,
+)

@@ -3,9 +3,16 @@
 import numpy as _np
 
 from . import _jeffcott
-from . import _pyplot
+from . import _pyplot, _with_config
 
 MAP_KINDS = ("forward-whirl", "forward-whirl-torsion", "backward-whirl-bound", "backward-whirl")
+
+
+def _words(coded, shape):
+    """A column of words from the native module's (codes, labels): a 2-D numpy str array,
+    built by indexing the few distinct labels with the cells' codes (no str per cell)."""
+    codes, labels = coded
+    return _np.asarray(labels if labels else [""], dtype=str)[codes].reshape(shape)
 
 
 class Map:
@@ -23,16 +30,42 @@ class Map:
         self.kind = kind
         self.omega = raw["omega"]
         self.mu_o = raw["mu_o"]
-        shape = (len(self.mu_o), len(self.omega))
-        self.region = _np.array(raw["region"], dtype=str).reshape(shape)
-        self.columns = raw["columns"]
-        self.text_columns = {
-            k: _np.array(v, dtype=str).reshape(shape) for k, v in raw["text_columns"].items()
-        }
-        self.error = _np.array(raw["error"], dtype=str).reshape(shape)
+        self._shape = (len(self.mu_o), len(self.omega))
+        self.region = _words(raw["region"], self._shape)
         self.curves = raw["curves"]
         self.counts = raw["counts"]
         self.failure_count = raw["failure_count"]
+        self.wall_time_s = raw["wall_time_s"]
+        # map.csv's other columns stay typed in Rust until first asked for (one pass over
+        # the cells builds them all): a map is often only looked at through its regions.
+        self._cells = raw["cells"]
+        self._built = None
+
+    def _build(self):
+        if self._built is None:
+            cols, text, error = self._cells.columns()
+            self._built = (
+                cols,
+                {k: _words(v, self._shape) for k, v in text.items()},
+                _words(error, self._shape),
+            )
+        return self._built
+
+    @property
+    def columns(self):
+        """map.csv's numeric columns: name to 2-D float array, shape ``(len(mu_o),
+        len(omega))`` (NaN where a cell has no value)."""
+        return self._build()[0]
+
+    @property
+    def text_columns(self):
+        """map.csv's other word columns (``lc_status``, ...): name to 2-D str array."""
+        return self._build()[1]
+
+    @property
+    def error(self):
+        """The error message of each cell (empty for a good one): 2-D str array."""
+        return self._build()[2]
 
     def __repr__(self):
         return f"Map({self.kind!r}, {self.region.shape[0]} x {self.region.shape[1]}, counts={self.counts})"
@@ -62,17 +95,21 @@ class Map:
         return fig
 
 
-def map(kind, omega, mu_o, **params):  # noqa: A001 - the issue's name
-    """A steady-state map (``jeffcott map KIND``) over the given axes.
+def map(kind, omega, mu_o, config=None, **params):  # noqa: A001 - the issue's name
+    """A steady-state map (``jeffcott map KIND``) over the given axes, in memory.
 
     ``kind``: one of :data:`MAP_KINDS`; ``omega``, ``mu_o``: 1-D sequences of floats,
-    strictly ascending. Keywords: every parameter option (``friction``, ``zeta_t``, ...),
-    and ``stick_tol``, ``section``, ``method``, ``rtol``, ``atol``, ``cycle_tol``,
-    ``transient``, ``t_max``, ``max_period``, ``no_shooting`` (backward-whirl),
-    ``no_limit_cycles``, ``no_compliant`` (forward-whirl-torsion), ``bartha_mass``,
-    ``mass_ratio`` (backward kinds). Uses every core; Ctrl-C interrupts it
-    (KeyboardInterrupt). Returns a :class:`Map`.
+    strictly ascending. Keywords: every parameter option (``friction``, ``zeta_t``, ...);
+    ``config``: a TOML file with parameter keys, as ``--config`` (keywords override it);
+    ``stick_tol``, ``section``, ``method``, ``rtol``, ``atol``, ``cycle_tol``,
+    ``transient``, ``t_max``, ``max_period``, ``no_shooting`` (backward-whirl);
+    ``no_limit_cycles``, ``no_compliant``, ``lc_method`` ("continuation", the default, or
+    "simulate"), ``lc_perturbation``, ``lc_growth_lengths``, ``lc_t_max``, ``lc_rtol``,
+    ``max_steps`` (forward-whirl-torsion); ``bartha_mass``, ``mass_ratio`` (backward
+    kinds). Uses every core; Ctrl-C interrupts it (KeyboardInterrupt). Returns a
+    :class:`Map`.
     """
+    params = _with_config(config, params, "map")
     omega = [float(v) for v in _np.asarray(omega, dtype=float).ravel()]
     mu_o = [float(v) for v in _np.asarray(mu_o, dtype=float).ravel()]
     return Map(kind, _jeffcott.map(kind, omega=omega, mu_o=mu_o, **params))

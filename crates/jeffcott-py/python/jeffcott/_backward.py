@@ -1,0 +1,138 @@
+"""The backward whirl continued: ``jeffcott continue backward-whirl`` and
+``jeffcott continue backward-whirl-curves``."""
+
+import json as _json
+
+import numpy as _np
+
+from . import _jeffcott, _pyplot, _with_config, _Columns, _table, _special_marks
+
+_BRANCH_COLUMNS = ["pt", "omega", "mu_o", "type", "motion", "stable", "period",
+                   "stick_fraction", "f_n_min", "max_multiplier"]
+
+
+class BackwardBranch(_Columns):
+    """The backward-whirl cycle of the rigid model with exact friction, continued
+    (``jeffcott continue backward-whirl``).
+
+    ``columns``: branch.csv's (``pt, omega, mu_o, type, motion, stable, period,
+    stick_fraction, f_n_min, max_multiplier``), also attributes; ``specials``: branch.json's
+    ``special_points``; ``summary``: the rest of branch.json (``param``, ``range``,
+    ``parameters``, ``settings``, ``turns``, ``end``, ``pieces``, ``sequence_changes``).
+    """
+
+    def __init__(self, raw):
+        rows = raw.pop("rows")
+        self.columns = _table(rows, _BRANCH_COLUMNS)
+        self.specials = raw.pop("special_points")
+        self.param = raw["param"]
+        self.end = raw["end"]
+        self.summary = raw
+
+    def __repr__(self):
+        return (f"BackwardBranch({self.param!r}, points={len(self.pt)}, "
+                f"specials={[s['type'] for s in self.specials]})")
+
+    def plot(self):
+        """Stick fraction, smallest F_n and largest |multiplier| along the branch (stable
+        solid, unstable dashed, special points marked): a matplotlib Figure."""
+        plt = _pyplot()
+        fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+        x = self.omega if self.param == "omega" else self.mu_o
+        st = self.stable
+        for ax, (y, label) in zip(axes, [
+                (self.stick_fraction, "stick fraction of the period (non-dimensional)"),
+                (self.f_n_min, "min F_n over the orbit (non-dimensional)"),
+                (self.max_multiplier, "largest |multiplier| (non-dimensional)")]):
+            ax.plot(_np.where(st, x, _np.nan), _np.where(st, y, _np.nan), "C0-",
+                    label="stable")
+            ax.plot(_np.where(~st, x, _np.nan), _np.where(~st, y, _np.nan), "C0--",
+                    label="unstable")
+            _special_marks(ax, x, y, self.type)
+            ax.set_ylabel(label)
+        axes[0].legend(fontsize="small")
+        axes[-1].set_xlabel("Ω (non-dimensional)" if self.param == "omega"
+                            else "μ₀ (non-dimensional)")
+        fig.suptitle("Backward whirl of the rigid model (exact friction), continued")
+        fig.tight_layout()
+        return fig
+
+
+def continue_backward_whirl(config=None, **kwargs):
+    """The backward-whirl cycle of the rigid model with exact friction continued in
+    ``param`` ("omega", the default, or "mu_o") over ``range`` (A, B), from A towards B
+    (``jeffcott continue backward-whirl``). Keywords: ``ds``, ``ds_max``, ``max_points``
+    (default 400), every parameter, ``config`` (TOML file, as ``--config``). Returns a
+    :class:`BackwardBranch`.
+    """
+    kwargs = _with_config(config, kwargs, "continue_backward_whirl")
+    return BackwardBranch(_json.loads(_jeffcott.continue_backward_whirl(**kwargs)))
+
+
+class BackwardCurves(_Columns):
+    """Fig. 9's backward-whirl boundaries in (Omega, mu_o)
+    (``jeffcott continue backward-whirl-curves``).
+
+    ``columns``: curves.csv's (``curve`` ("stick-onset" or "lift-off"), ``omega``,
+    ``mu_o``), also attributes; ``how``: how each point was found (curves.json's);
+    ``failed_slices``: the slices that gave no point, with the reason; ``summary``: the
+    rest of curves.json.
+    """
+
+    def __init__(self, raw):
+        pts = raw.pop("points")
+        self.columns = _table(pts, ["curve", "omega", "mu_o"])
+        self.how = _np.array([p["how"] for p in pts], dtype=str)
+        self.failed_slices = raw.pop("failed_slices")
+        self.summary = raw
+
+    def __repr__(self):
+        return f"BackwardCurves(points={len(self.omega)}, failed={len(self.failed_slices)})"
+
+    def plot(self):
+        """Both curves in the (Omega, mu_o) plane: a matplotlib Figure."""
+        plt = _pyplot()
+        fig, ax = plt.subplots(figsize=(7, 5.5))
+        for name, color in [("stick-onset", "C0"), ("lift-off", "C1")]:
+            m = self.curve == name
+            if m.any():
+                ax.plot(self.omega[m], self.mu_o[m], "-", color=color, label=name)
+        ax.set_xlabel("Ω (non-dimensional)")
+        ax.set_ylabel("μ₀ (non-dimensional)")
+        ax.legend(fontsize="small")
+        ax.set_title("Backward whirl: stick-onset and lift-off curves")
+        fig.tight_layout()
+        return fig
+
+
+def _slices(mu_o):
+    """``--mu-o A:B[:N]`` as the command line makes its slices (N defaults to 15), or a
+    sequence of values as given."""
+    if isinstance(mu_o, str):
+        parts = mu_o.split(":")
+        bad = ValueError(f"invalid --mu-o '{mu_o}': expected A:B or A:B:N "
+                         "(0 < A, B; N >= 2 slices)")
+        try:
+            a, b = float(parts[0]), float(parts[1])
+            n = int(parts[2]) if len(parts) == 3 else 15
+        except (ValueError, IndexError):
+            raise bad from None
+        if len(parts) not in (2, 3) or n < 2 or a == b:
+            raise bad
+        return [a + (b - a) * k / (n - 1) for k in range(n)]
+    return [float(v) for v in _np.asarray(mu_o, dtype=float).ravel()]
+
+
+def continue_backward_whirl_curves(config=None, **kwargs):
+    """Fig. 9's stick-onset and lift-off curves from one backward-whirl branch per
+    ``mu_o`` slice (``jeffcott continue backward-whirl-curves``).
+
+    Keywords: ``mu_o`` (required): "A:B" or "A:B:N" as on the command line (N slices from
+    A to B, default 15), or a sequence of values; ``omega``: the lowest Omega of every
+    branch (default 0.05); ``ds``, ``ds_max``, ``max_points`` (default 300); every other
+    parameter; ``config`` (TOML file, as ``--config``). Returns a :class:`BackwardCurves`.
+    """
+    kwargs = _with_config(config, kwargs, "continue_backward_whirl_curves")
+    if "mu_o" in kwargs:
+        kwargs["mu_o"] = _slices(kwargs["mu_o"])
+    return BackwardCurves(_json.loads(_jeffcott.continue_backward_whirl_curves(**kwargs)))

@@ -1,0 +1,161 @@
+//! The backward whirl continued (`jeffcott continue backward-whirl`,
+//! `jeffcott continue backward-whirl-curves`): keywords to the library's call
+//! ([`jeffcott::continuation::backward`]), its typed rows back as JSON.
+
+use crate::convert::{self, param_options, value_error};
+use jeffcott::continuation::backward::branch::{backward_rows, continue_backward};
+use jeffcott::continuation::backward::curves::backward_curves;
+use jeffcott::continuation::equilibria::EqParam;
+use jeffcott::continuation::periodic::CycleParam;
+use jeffcott::maps::MapBase;
+use jeffcott::options::ContinuationOptions;
+use jeffcott::records::ParamsRecord;
+use jeffcott::SignModel;
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn json<T: serde::Serialize>(v: &T) -> PyResult<String> {
+    serde_json::to_string(v).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+/// The backward-whirl branches' and curves' engine settings: `ds`, `ds_max`,
+/// `max_points` as given, else 0.02, 0.1 and `max_points` (the command line's 400 for a
+/// branch, 300 for the curves' slices); Newton tolerances 1e-9 (the library's
+/// [`ContinuationOptions::cycle_settings`], as the command line's `backward_settings`).
+fn settings(
+    ds: Option<f64>,
+    ds_max: Option<f64>,
+    max_points: Option<usize>,
+    default_points: usize,
+) -> PyResult<jeffcott::continuation::Settings> {
+    ContinuationOptions {
+        ds,
+        ds_max,
+        max_points: Some(max_points.unwrap_or(default_points)),
+    }
+    .cycle_settings()
+    .map_err(value_error)
+}
+
+/// The backward-whirl cycle of the rigid model with exact friction continued in `param`
+/// over `range` (from A towards B): branch.csv's rows and branch.json's content as JSON.
+#[pyfunction]
+#[pyo3(signature = (*, range, param="omega", ds=None, ds_max=None, max_points=None,
+    **params))]
+fn continue_backward_whirl<'py>(
+    py: Python<'py>,
+    range: (f64, f64),
+    param: &str,
+    ds: Option<f64>,
+    ds_max: Option<f64>,
+    max_points: Option<usize>,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<String> {
+    let range = crate::check_range("--range", range)?;
+    let p = param_options("continue_backward_whirl", params)?
+        .build()
+        .map_err(value_error)?;
+    if p.friction.sign != SignModel::Exact {
+        return Err(value_error(
+            "continue backward-whirl needs exact friction (--friction-mode exact, the default): \
+             the cycles' stick and slip segments are the modes of the set-valued law",
+        ));
+    }
+    let param = match convert::eq_param(param)? {
+        EqParam::Omega => CycleParam::Omega,
+        EqParam::MuO => CycleParam::MuO,
+    };
+    for v in [range.0, range.1] {
+        let (w, m) = match param {
+            CycleParam::Omega => (v, p.mu_o()),
+            CycleParam::MuO => (p.omega, v),
+        };
+        MapBase::new(p)
+            .at(w, m)
+            .validate()
+            .map_err(|e| value_error(format!("--range: {e}")))?;
+    }
+    let set = settings(ds, ds_max, max_points, 400)?;
+    let b = py
+        .detach(|| continue_backward(&p, param, range.0, range.1, &set, 40))
+        .map_err(|e| PyRuntimeError::new_err(format!("continue backward-whirl: {e}")))?;
+    let rows = backward_rows(&b);
+    let specials: Vec<serde_json::Value> = rows
+        .iter()
+        .filter(|r| !r.kind.is_empty())
+        .map(|r| {
+            let q = &b.points[r.pt];
+            serde_json::json!({
+                "type": r.kind, "pt": r.pt, "omega": r.omega, "mu_o": r.mu_o,
+                "motion": r.motion, "period": r.period, "stick_fraction": r.stick_fraction,
+                "f_n_min": r.f_n_min, "multipliers": q.info.floquet.nontrivial(),
+                "modes": q.info.modes, "p": q.p, "u": q.u, "stick_start": q.stick_start,
+            })
+        })
+        .collect();
+    json(&serde_json::json!({
+        "rows": rows, "param": param.name(), "range": [range.0, range.1],
+        "parameters": ParamsRecord::from(&p), "settings": set, "turns": b.turns,
+        "end": b.end, "pieces": b.pieces, "sequence_changes": b.sequence_changes,
+        "points": b.points.len(), "special_points": specials,
+    }))
+}
+
+/// Fig. 9's boundaries (stick-onset, lift-off) from one backward-whirl branch per `mu_o`
+/// slice: curves.csv's rows and curves.json's content as JSON. `mu_o` is the slices
+/// (the command line's `--mu-o A:B[:N]` made values by the Python layer), `omega` the
+/// lowest Omega of every branch.
+#[pyfunction]
+#[pyo3(signature = (*, mu_o, omega=0.05, ds=None, ds_max=None, max_points=None,
+    **params))]
+fn continue_backward_whirl_curves<'py>(
+    py: Python<'py>,
+    mu_o: Vec<f64>,
+    omega: f64,
+    ds: Option<f64>,
+    ds_max: Option<f64>,
+    max_points: Option<usize>,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<String> {
+    if mu_o.len() < 2 || mu_o.iter().any(|m| !(m.is_finite() && *m > 0.0)) {
+        return Err(value_error(
+            "invalid --mu-o: expected A:B or A:B:N (0 < A, B; N >= 2 slices)",
+        ));
+    }
+    if !(omega.is_finite() && omega > 0.0) {
+        return Err(value_error(format!("invalid --omega {omega}: must be > 0")));
+    }
+    let p = param_options("continue_backward_whirl_curves", params)?
+        .build()
+        .map_err(value_error)?;
+    if p.friction.sign != SignModel::Exact {
+        return Err(value_error(
+            "continue backward-whirl-curves needs exact friction (--friction-mode exact, the default)",
+        ));
+    }
+    for &m in &mu_o {
+        MapBase::new(p)
+            .at(omega, m)
+            .validate()
+            .map_err(|e| value_error(format!("--mu-o/--omega: {e}")))?;
+    }
+    let set = settings(ds, ds_max, max_points, 300)?;
+    let (pts, fails) = py.detach(|| backward_curves(&p, &mu_o, omega, &set));
+    if pts.is_empty() {
+        return Err(PyRuntimeError::new_err(
+            "continue backward-whirl-curves: no slice gave a boundary point",
+        ));
+    }
+    json(&serde_json::json!({
+        "mu_o": mu_o, "omega_lo": omega, "parameters": ParamsRecord::from(&p),
+        "settings": set, "points": pts, "failed_slices": fails,
+    }))
+}
+
+/// Register the bindings.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(continue_backward_whirl, m)?)?;
+    m.add_function(wrap_pyfunction!(continue_backward_whirl_curves, m)?)?;
+    Ok(())
+}

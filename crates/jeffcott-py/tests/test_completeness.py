@@ -1,0 +1,245 @@
+"""The rest of the command line's options and subcommands, from Python: the map's
+limit-cycle options, config files, continue cycles from a branch, the backward whirl
+continued and its curves. Each is compared with the command line's files for the same
+inputs; both front ends call the same library functions with the same settings and the
+command line writes every float in shortest round-trip form, so the comparisons are exact
+(NaN equal to NaN), not to a tolerance."""
+
+import math
+
+import numpy as np
+import pytest
+
+import jeffcott
+
+from conftest import num, read_csv, read_json
+from test_against_cli import same
+
+
+def axes_of(rows):
+    """The map's axes as the command line computed them (so the cells coincide)."""
+    return sorted({float(r[0]) for r in rows}), sorted({float(r[1]) for r in rows})
+
+
+def assert_map_is_csv(m, out):
+    """Every cell of the Map `m` equals map.csv's row in `out`: region, numbers, words."""
+    header, rows = read_csv(out / "map.csv")
+    omega, mu_o = axes_of(rows)
+    assert list(m.omega) == omega and list(m.mu_o) == mu_o
+    at = {(float(r[0]), float(r[1])): r for r in rows}
+    text = m.text_columns
+    err = m.error
+    for jm, mu in enumerate(mu_o):
+        for iw, w in enumerate(omega):
+            r = at[(w, mu)]
+            assert m.region[jm, iw] == r[2], (w, mu)
+            assert err[jm, iw] == r[header.index("error")], (w, mu)
+            for name, a in m.columns.items():
+                v = num(r[header.index(name)])
+                assert a[jm, iw] == v or (math.isnan(a[jm, iw]) and math.isnan(v)), (name, w, mu)
+            for name, a in text.items():
+                assert a[jm, iw] == r[header.index(name)], (name, w, mu)
+    # Every column of map.csv is in one of them.
+    covered = {"omega", "mu_o", "region", "error"} | set(m.columns) | set(text)
+    assert covered == set(header)
+    assert m.counts == read_json(out / "map.json")["counts"]
+
+
+# A row of Fig. 6(b) between the supercritical Hopf point (2.0653) and lift-off, where the
+# limit-cycle decision runs (the command line's own --lc-method test row).
+ROW = ["--zeta-t", "0.01", "--omega", "2:2.2:5", "--mu-o", "0.1:0.1:1"]
+
+
+@pytest.mark.parametrize(
+    "args, kw",
+    [
+        (["--lc-method", "continuation"], dict(lc_method="continuation")),
+        (["--lc-method", "simulate", "--lc-perturbation", "1e-3", "--lc-rtol", "1e-8",
+          "--lc-t-max", "5000", "--lc-growth-lengths", "30", "--max-steps", "500000"],
+         dict(lc_method="simulate", lc_perturbation=1e-3, lc_rtol=1e-8, lc_t_max=5000.0,
+              lc_growth_lengths=30.0, max_steps=500000)),
+        (["--no-limit-cycles", "--no-compliant"], dict(no_limit_cycles=True, no_compliant=True)),
+    ],
+)
+def test_torsion_map_options_are_the_command_lines(cli, tmp_path, args, kw):
+    out = tmp_path / "m"
+    cli("map", "forward-whirl-torsion", *ROW, *args, "--out", out, "--no-plots")
+    _, rows = read_csv(out / "map.csv")
+    omega, mu_o = axes_of(rows)
+    m = jeffcott.map("forward-whirl-torsion", omega=omega, mu_o=mu_o, zeta_t=0.01, **kw)
+    assert_map_is_csv(m, out)
+    if not kw.get("no_limit_cycles"):
+        # The decision ran: the row is past the Hopf point, so some cell has a status.
+        assert set(m.text_columns["lc_status"].flat) - {""}
+
+
+def test_cubic_map_mu_m_rule_and_config_are_the_command_lines(cli, tmp_path):
+    # mu_m given (--mu-m or the config file): the same in every cell; otherwise mu_o/1.5.
+    cfg = tmp_path / "cubic.toml"
+    cfg.write_text('friction = "cubic"\nmu_m = 0.05\nzeta_t = 0.01\n')
+    grid = ["--omega", "0.5:4:9", "--mu-o", "0.05:1:6"]
+    fixed, ratio, viacfg = tmp_path / "fixed", tmp_path / "ratio", tmp_path / "cfg"
+    cli("map", "forward-whirl", *grid, "--friction", "cubic", "--mu-m", "0.05",
+        "--zeta-t", "0.01", "--out", fixed, "--no-plots")
+    cli("map", "forward-whirl", *grid, "--friction", "cubic", "--zeta-t", "0.01",
+        "--out", ratio, "--no-plots")
+    cli("map", "forward-whirl", *grid, "--config", cfg, "--out", viacfg, "--no-plots")
+    _, rows = read_csv(fixed / "map.csv")
+    omega, mu_o = axes_of(rows)
+    a = jeffcott.map("forward-whirl", omega=omega, mu_o=mu_o, friction="cubic", mu_m=0.05,
+                     zeta_t=0.01)
+    b = jeffcott.map("forward-whirl", omega=omega, mu_o=mu_o, friction="cubic", zeta_t=0.01)
+    c = jeffcott.map("forward-whirl", omega=omega, mu_o=mu_o, config=cfg)
+    assert_map_is_csv(a, fixed)
+    assert_map_is_csv(b, ratio)
+    assert_map_is_csv(c, viacfg)
+    # The two rules differ (else this test could not tell them apart).
+    assert not same(a.columns["mu"], b.columns["mu"])
+    # Keywords override the config file, as options do on the command line.
+    d = jeffcott.map("forward-whirl", omega=omega, mu_o=mu_o, config=cfg, mu_m=0.05)
+    assert same(d.columns["mu"], a.columns["mu"])
+
+
+def test_config_is_the_keywords_for_simulate_and_the_command_line(cli, tmp_path):
+    cfg = tmp_path / "sim.toml"
+    cfg.write_text('model = "rigid"\nomega = 0.66\nmu_o = 0.054\nt_end = 20.0\n')
+    out = tmp_path / "s"
+    cli("simulate", "--config", cfg, "--out", out, "--no-plots")
+    header, rows = read_csv(out / "trajectory.csv")
+    a = jeffcott.simulate(config=cfg)
+    b = jeffcott.simulate(model="rigid", omega=0.66, mu_o=0.054, t_end=20.0)
+    for j, name in enumerate(header):
+        assert same(a.columns[name], [num(r[j]) for r in rows]), name
+        assert same(a.columns[name], b.columns[name]), name
+
+
+def test_config_errors(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("zeta_tt = 0.01\n")
+    with pytest.raises(ValueError, match="unknown field `zeta_tt`"):
+        jeffcott.simulate(config=bad)
+    grid = tmp_path / "grid.toml"
+    grid.write_text("omega = 2.0\n")
+    with pytest.raises(ValueError, match="'omega' is a grid axis in a map"):
+        jeffcott.map("forward-whirl", omega=[1.0], mu_o=[0.1], config=grid)
+    with pytest.raises(ValueError, match="cannot read config file"):
+        jeffcott.cycle(config=tmp_path / "missing.toml")
+
+
+@pytest.mark.parametrize(
+    "args, kw",
+    [
+        (["--lc-perturbation", "1"], dict(lc_perturbation=1.0)),
+        (["--lc-rtol", "0.01"], dict(lc_rtol=0.01)),
+        (["--lc-t-max", "10"], dict(lc_t_max=10.0)),
+        (["--lc-growth-lengths", "-1"], dict(lc_growth_lengths=-1.0)),
+        (["--mass-ratio", "1.5"], dict(mass_ratio=1.5)),
+    ],
+)
+def test_bad_map_options_are_value_errors_with_the_command_lines_message(cli, tmp_path, args, kw):
+    r = cli("map", "forward-whirl-torsion", "--omega", "2:2.2:3", "--mu-o", "0.1:0.2:2",
+            *args, "--out", tmp_path / "x", check=False)
+    assert r.returncode == 2
+    with pytest.raises(ValueError) as e:
+        jeffcott.map("forward-whirl-torsion", omega=[2.0, 2.1, 2.2], mu_o=[0.1, 0.2], **kw)
+    assert str(e.value) and str(e.value) in r.stderr
+
+
+def test_bad_lc_method_names_the_choices():
+    with pytest.raises(ValueError, match="'--lc-method': one of continuation, simulate"):
+        jeffcott.map("forward-whirl-torsion", omega=[2.0], mu_o=[0.1], lc_method="transient")
+
+
+def test_map_region_and_words_are_2d_str_arrays():
+    m = jeffcott.map("forward-whirl-torsion", omega=np.linspace(0.5, 4, 6),
+                     mu_o=[0.05, 0.5, 1.0], zeta_t=0.01, no_limit_cycles=True)
+    for a in [m.region, m.error, *m.text_columns.values()]:
+        assert isinstance(a, np.ndarray) and a.dtype.kind == "U" and a.shape == (3, 6)
+    assert set(m.region.flat) <= set(m.counts)
+    assert sum(m.counts.values()) == 18
+    assert all(v == "" for v in m.error.flat)
+
+
+def test_cycles_from_a_branch_at_pd_are_the_command_lines(cli, tmp_path):
+    d, d2 = tmp_path / "d", tmp_path / "d2"
+    cli("continue", "cycles", "--zeta-t", "0.01", "--mu-o", "0.1", "--param", "omega",
+        "--from-hopf", "2.0653", "--range", "2.0653:3", "--out", d, "--no-plots")
+    cli("continue", "cycles", "--from-branch", d, "--at", "PD", "--range", "2.2:3",
+        "--out", d2, "--no-plots")
+    header, rows = read_csv(d2 / "branch.csv")
+    first = jeffcott.continue_cycles(zeta_t=0.01, mu_o=0.1, param="omega", from_hopf=2.0653,
+                                     range=(2.0653, 3))
+    assert "PD" in [s["type"] for s in first.branch_json["special_points"]]
+    # From the directory the command line wrote, and from the object returned above.
+    for src in (d, first):
+        b = jeffcott.continue_cycles(from_branch=src, at="PD", range=(2.2, 3))
+        assert list(b.columns) == header
+        for j, name in enumerate(header):
+            col = b.columns[name]
+            if col.dtype.kind in "US":
+                assert list(col) == [r[j] for r in rows], name
+            elif col.dtype == bool:
+                assert list(col) == [r[j] == "true" for r in rows], name
+            else:
+                assert same(col, [num(r[j]) for r in rows]), name
+    with pytest.raises(ValueError, match="--from-branch needs --at"):
+        jeffcott.continue_cycles(from_branch=first, range=(2.2, 3))
+    with pytest.raises(ValueError, match="invalid --at XX"):
+        jeffcott.continue_cycles(from_branch=first, at="XX", range=(2.2, 3))
+    with pytest.raises(ValueError, match="not both"):
+        jeffcott.continue_cycles(from_branch=first, from_hopf=2.0, at="PD", range=(2.2, 3))
+    with pytest.raises(ValueError, match="cannot read"):
+        jeffcott.continue_cycles(from_branch=tmp_path / "none", at="PD", range=(2.2, 3))
+
+
+def test_backward_whirl_branch_is_the_command_lines(cli, tmp_path):
+    out = tmp_path / "bw"
+    cli("continue", "backward-whirl", "--mu-o", "0.1", "--param", "omega", "--range",
+        "2:0.2", "--max-points", "250", "--out", out, "--no-plots")
+    header, rows = read_csv(out / "branch.csv")
+    b = jeffcott.continue_backward_whirl(mu_o=0.1, param="omega", range=(2, 0.2),
+                                         max_points=250)
+    assert list(b.columns) == header
+    for j, name in enumerate(header):
+        col = b.columns[name]
+        if col.dtype.kind in "US":
+            assert list(col) == [r[j] for r in rows], name
+        elif col.dtype == bool:
+            assert list(col) == [r[j] == "true" for r in rows], name
+        else:
+            assert col.dtype == np.float64 or name == "pt"
+            assert same(col, [num(r[j]) for r in rows]), name
+    j = read_json(out / "branch.json")
+    assert [s["type"] for s in b.specials] == [s["type"] for s in j["special_points"]]
+    assert b.summary["turns"] == j["turns"] and b.end == j["end"]
+    with pytest.raises(ValueError, match="needs exact friction"):
+        jeffcott.continue_backward_whirl(mu_o=0.1, range=(2, 0.2),
+                                         friction_mode="regularised")
+
+
+def test_backward_whirl_curves_are_the_command_lines(cli, tmp_path):
+    out = tmp_path / "c"
+    cli("continue", "backward-whirl-curves", "--mu-o", "0.1:0.15:2", "--out", out,
+        "--no-plots")
+    header, rows = read_csv(out / "curves.csv")
+    c = jeffcott.continue_backward_whirl_curves(mu_o="0.1:0.15:2")
+    assert list(c.columns) == header == ["curve", "omega", "mu_o"]
+    assert list(c.curve) == [r[0] for r in rows]
+    assert same(c.omega, [float(r[1]) for r in rows])
+    assert same(c.mu_o, [float(r[2]) for r in rows])
+    assert c.failed_slices == read_json(out / "curves.json")["failed_slices"]
+    r = cli("continue", "backward-whirl-curves", "--mu-o", "0.3:0.3", "--out",
+            tmp_path / "x", check=False)
+    assert r.returncode == 2
+    with pytest.raises(ValueError, match="--mu-o"):
+        jeffcott.continue_backward_whirl_curves(mu_o="0.3:0.3")
+
+
+def test_new_results_plot(tmp_path):
+    mpl = pytest.importorskip("matplotlib")
+    mpl.use("Agg")
+    from matplotlib.figure import Figure
+
+    b = jeffcott.continue_backward_whirl(mu_o=0.1, range=(2, 1.5), max_points=40)
+    assert isinstance(b.plot(), Figure)
+    b.plot().savefig(tmp_path / "bw.png")
