@@ -3,7 +3,11 @@ the call, best and median of REPS, the two sides alternating ROUNDS times so tha
 machine slows both alike). Workloads (see rust/src/main.rs): W1 exact (`simulate()` with
 the defaults: full model, Coulomb mu_o = 0.6, Omega = 2, exact friction, tau to 200), the
 forward-whirl map and the forward-whirl-torsion map (no limit-cycle decision) on 100 x 100
-cells. The Python time includes building the result (numpy arrays, the summary dict).
+cells. The Python time includes building the result (numpy arrays, the summary dict; a
+map's columns beside `region` are built on first access, which is timed apart as
+`map-fw-columns`: the call and `m.columns`). The last column is the Python call's time
+less the library call's own time measured inside it (`wall_time_s`), per call: what the
+binding adds, apart from the machine's noise between calls.
 
     python crates/jeffcott-py/bench/bench.py [REPS] [ROUNDS]
 
@@ -25,8 +29,14 @@ HERE = pathlib.Path(__file__).resolve().parent
 
 
 def rust_times(exe, what, reps):
+    what = {"map-fw-columns": "map-fw"}.get(what, what)
     out = subprocess.run([str(exe), what, str(reps)], capture_output=True, text=True, check=True)
     return [float(v) for v in out.stdout.split()]
+
+
+def with_columns(m):
+    m.columns  # noqa: B018 - builds every column
+    return m
 
 
 def py_times(what, reps):
@@ -34,15 +44,19 @@ def py_times(what, reps):
     call = {
         "w1": lambda: jeffcott.simulate(),
         "map-fw": lambda: jeffcott.map("forward-whirl", omega=w, mu_o=m),
+        "map-fw-columns": lambda: with_columns(jeffcott.map("forward-whirl", omega=w, mu_o=m)),
         "map-fwt": lambda: jeffcott.map("forward-whirl-torsion", omega=w, mu_o=m,
                                         no_limit_cycles=True),
     }[what]
-    ts = []
+    ts, over = [], []
     for _ in range(reps):
         t0 = time.perf_counter()
-        call()
+        r = call()
         ts.append(time.perf_counter() - t0)
-    return ts
+        # The library call's own time, measured inside the Python call around it.
+        inner = r.wall_time_s if hasattr(r, "wall_time_s") else r.summary["solver"]["wall_time_s"]
+        over.append(ts[-1] - inner)
+    return ts, over
 
 
 def main():
@@ -54,18 +68,23 @@ def main():
                    env={**os.environ, "CARGO_TARGET_DIR": target})
     exe = pathlib.Path(target) / "release" / "jeffcott-py-bench"
     print(f"| workload | Rust best / median (s) | Python best / median (s) | "
-          "Python / Rust (median) | Python / Rust (best) |")
-    print("|---|---|---|---|---|")
+          "Python / Rust (median) | Python / Rust (best) | Python call - library call "
+          "inside it, median (ms) |")
+    print("|---|---|---|---|---|---|")
     for what, label in [("w1", "W1 exact (simulate, defaults)"),
                         ("map-fw", "forward-whirl map 100 x 100"),
+                        ("map-fw-columns", "forward-whirl map 100 x 100, and its columns"),
                         ("map-fwt", "forward-whirl-torsion map 100 x 100, no limit cycles")]:
-        r, p = [], []
+        r, p, o = [], [], []
         for _ in range(rounds):
             r += rust_times(exe, what, reps)
-            p += py_times(what, reps)
+            t, over = py_times(what, reps)
+            p += t
+            o += over
         print(f"| {label} | {min(r):.4f} / {statistics.median(r):.4f} | "
               f"{min(p):.4f} / {statistics.median(p):.4f} | "
-              f"{statistics.median(p) / statistics.median(r):.3f} | {min(p) / min(r):.3f} |")
+              f"{statistics.median(p) / statistics.median(r):.3f} | {min(p) / min(r):.3f} | "
+              f"{1e3 * statistics.median(o):.2f} |")
 
 
 if __name__ == "__main__":

@@ -118,10 +118,7 @@ mod tests {
         let fixed = map_base(cubic(), Some(0.07));
         for m in [0.15, 0.3, 0.9] {
             match (ratio.at(1.0, m).friction.law, fixed.at(1.0, m).friction.law) {
-                (
-                    FrictionLaw::Cubic { mu_m: a, .. },
-                    FrictionLaw::Cubic { mu_m: b, .. },
-                ) => {
+                (FrictionLaw::Cubic { mu_m: a, .. }, FrictionLaw::Cubic { mu_m: b, .. }) => {
                     assert_eq!(a, m / 1.5);
                     assert_eq!(b, 0.07);
                 }
@@ -138,14 +135,26 @@ mod tests {
         let d = LcOptions::default().torsion().unwrap();
         assert_eq!(d, TorsionOptions::default());
         let bad = |o: LcOptions| o.torsion().unwrap_err();
-        assert!(bad(LcOptions { perturbation: Some(1.0), ..Default::default() })
-            .contains("--lc-perturbation 1: must be in (0, 1)"));
-        assert!(bad(LcOptions { rtol: Some(1e-2), ..Default::default() })
-            .contains("--lc-rtol"));
-        assert!(bad(LcOptions { t_max: Some(10.0), ..Default::default() })
-            .contains("--lc-t-max 10: must be finite and >= 200"));
-        assert!(bad(LcOptions { max_steps: Some(0), ..Default::default() })
-            .contains("--max-steps 0"));
+        assert!(bad(LcOptions {
+            perturbation: Some(1.0),
+            ..Default::default()
+        })
+        .contains("--lc-perturbation 1: must be in (0, 1)"));
+        assert!(bad(LcOptions {
+            rtol: Some(1e-2),
+            ..Default::default()
+        })
+        .contains("--lc-rtol"));
+        assert!(bad(LcOptions {
+            t_max: Some(10.0),
+            ..Default::default()
+        })
+        .contains("--lc-t-max 10: must be finite and >= 200"));
+        assert!(bad(LcOptions {
+            max_steps: Some(0),
+            ..Default::default()
+        })
+        .contains("--max-steps 0"));
         let o = LcOptions {
             rtol: Some(1e-8),
             method: Some(LcMethod::Simulate),
