@@ -160,6 +160,17 @@ def test_map_region_and_words_are_2d_str_arrays():
     assert all(v == "" for v in m.error.flat)
 
 
+def test_a_map_pickles_with_its_columns():
+    import pickle
+
+    m = jeffcott.map("forward-whirl", omega=np.linspace(0.5, 4, 5), mu_o=[0.1, 0.5])
+    m2 = pickle.loads(pickle.dumps(m))
+    assert np.array_equal(m2.region, m.region)
+    assert m2.columns.keys() == m.columns.keys()
+    for k, a in m.columns.items():
+        assert same(m2.columns[k], a), k
+
+
 def test_cycles_from_a_branch_at_pd_are_the_command_lines(cli, tmp_path):
     d, d2 = tmp_path / "d", tmp_path / "d2"
     cli("continue", "cycles", "--zeta-t", "0.01", "--mu-o", "0.1", "--param", "omega",

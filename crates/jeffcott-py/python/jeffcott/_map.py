@@ -51,6 +51,11 @@ class Map:
             )
         return self._built
 
+    def __getstate__(self):
+        # Pickled with its columns built (the native cells do not pickle).
+        self._build()
+        return {**self.__dict__, "_cells": None}
+
     @property
     def columns(self):
         """map.csv's numeric columns: name to 2-D float array, shape ``(len(mu_o),
