@@ -312,3 +312,148 @@ fn grazing_curve_crosses_the_kink_and_ends_on_lift_off() {
         );
     }
 }
+
+/// The grazing curve's Jacobian (monodromy, `grad F_n Phi(t*)` at the interior minimum,
+/// four orbits for the `Omega` and `mu_o` columns) equals central differences of the
+/// whole residual (every unknown, steps `eps^(1/3) max(|x|, 1)`) at Fig. 7(a)'s GR.
+/// The differences carry the orbit integration's error (`rtol 1e-11`) divided by the step
+/// (`6e-6`): about `2e-6` relative; truncation `h^2 ~ 4e-11`. `1e-4` of each row's
+/// largest entry leaves a margin of 50.
+#[test]
+fn grazing_jacobian_equals_central_differences() {
+    use jeffcott::continuation::codim2::cycles::CycleCurveProblem;
+    use jeffcott::continuation::problem::central_jacobian;
+    use jeffcott::continuation::ContinuationProblem;
+    let b = ParamBox {
+        omega: (0.5, 4.8),
+        mu_o: (0.3, 0.4),
+    };
+    let pa = params(0.0, 0.35);
+    let (u, w) =
+        find_cycle_start(pa, CycleCurveKind::Grazing, (1.4257, 0.35), &b, &settings()).unwrap();
+    let prob = CycleCurveProblem::new(pa, CycleCurveKind::Grazing);
+    let (mut ja, mut pa_) = (vec![0.0; 36], vec![0.0; 6]);
+    prob.jacobian(&u, w, &mut ja, &mut pa_).unwrap();
+    let (mut jf, mut pf) = (vec![0.0; 36], vec![0.0; 6]);
+    central_jacobian(&prob, &u, w, &mut jf, &mut pf).unwrap();
+    for i in 0..6 {
+        let row_a: Vec<f64> = (0..6).map(|j| ja[i * 6 + j]).chain([pa_[i]]).collect();
+        let row_f: Vec<f64> = (0..6).map(|j| jf[i * 6 + j]).chain([pf[i]]).collect();
+        let scale = row_f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for j in 0..7 {
+            assert!(
+                (row_a[j] - row_f[j]).abs() <= 1e-4 * scale,
+                "row {i} col {j}: {} vs {} (scale {scale})",
+                row_a[j],
+                row_f[j]
+            );
+        }
+    }
+}
+
+/// Closure across a kink: the engine tests closure against its piece's first point only,
+/// so the curve's halves test the points of later pieces against the half's start
+/// (`returns_to_start`). On a circle of 12 equal steps in `(Omega, mu_o)` (a kink after
+/// point 5) the return is point 12; the same points heading the other way are no return.
+#[test]
+fn a_curve_returning_to_its_start_after_a_kink_is_closed() {
+    use jeffcott::continuation::arclength::Point;
+    use jeffcott::continuation::codim2::cycles::returns_to_start;
+    let (r, n) = (0.1, 12);
+    let ds = r * std::f64::consts::TAU / n as f64;
+    let circle = |sign: f64| -> Vec<Point> {
+        (0..=n + 2)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / n as f64;
+                let mut tangent = vec![0.0; 7];
+                tangent[6] = -a.sin() * sign;
+                tangent[5] = a.cos() * sign;
+                Point {
+                    u: vec![0.0, 0.0, 0.0, 0.0, 2.0, 0.5 + r * a.sin()],
+                    p: 1.5 + r * a.cos(),
+                    tangent,
+                    tests: vec![],
+                    ds: if k == 0 { 0.0 } else { ds },
+                    newton_iterations: 3,
+                }
+            })
+            .collect()
+    };
+    assert_eq!(returns_to_start(&circle(1.0), 6), Some(n));
+    let mut back = circle(1.0);
+    back[1..]
+        .iter_mut()
+        .for_each(|q| q.tangent.iter_mut().for_each(|v| *v = -*v));
+    assert_eq!(returns_to_start(&back, 6), None);
+}
+
+/// The full-box grazing curve of Fig. 7(a)'s cycles past its former upper end
+/// `(1.7221, 0.6467)`: there the slip reversal's end reaches the shooting's section
+/// `gamma' = Omega` (the phase condition folds; the orbit does not), the start moves along
+/// the orbit (a kink `section`) and the curve goes on to higher `mu_o`, to a double grazing:
+/// its last orbit, sampled at 800 times independently of the event location, has two
+/// separated local minima of `F_n` both below `1e-4` (sampling at `T/800 = 2.5e-3` misses a
+/// zero minimum by `F_n'' dt^2 / 8`, below `1e-5` for `F_n'' < 10`). The other end is `LO`.
+#[test]
+fn full_box_grazing_curve_passes_the_section_fold_to_a_double_grazing() {
+    use jeffcott::continuation::codim2::cycles::CycleCurveProblem;
+    use jeffcott::continuation::periodic::field::RigidField;
+    use jeffcott::continuation::periodic::integrate_orbit;
+    let b = ParamBox {
+        omega: (0.5, 4.8),
+        mu_o: (0.0, 1.0),
+    };
+    let c = run_cycle_curve(
+        params(0.0, 0.35),
+        CycleCurveKind::Grazing,
+        (1.4257, 0.35),
+        b,
+        &settings(),
+    )
+    .unwrap();
+    let k = c
+        .kinks
+        .iter()
+        .find(|k| k.stepped == "section")
+        .unwrap_or_else(|| panic!("no section kink: {:?}", c.kinks));
+    let q = &c.points[k.index];
+    // The start moves where |v_rel(z0)| falls below 1e-3 (1 + Omega R/delta), a little
+    // before the fold of the phase condition at (1.7221, 0.6467).
+    assert!(
+        (q.omega - 1.7221).abs() < 5e-3 && (q.mu_o - 0.6467).abs() < 5e-3,
+        "{q:?}"
+    );
+    assert!(c.points.iter().any(|q| q.mu_o > 0.7), "ends {:?}", c.ends);
+    let labels = [
+        c.points[0].label.as_str(),
+        c.points.last().unwrap().label.as_str(),
+    ];
+    assert!(labels.contains(&"LO"), "{labels:?}");
+    let (end, why) = if c.points[0].label == "LO" {
+        (c.points.last().unwrap(), &c.ends[1])
+    } else {
+        (&c.points[0], &c.ends[0])
+    };
+    assert!(why.contains("double grazing"), "{why}");
+    let prob = CycleCurveProblem::new(params(0.0, end.mu_o), CycleCurveKind::Grazing);
+    let sys = prob.at_mu(end.mu_o).unwrap();
+    let field: RigidField = sys.field(end.omega).unwrap();
+    let z0 = [end.u[0], end.u[1], end.u[2], end.u[3]];
+    let t = end.u[4];
+    let n = 800;
+    let f: Vec<f64> = (1..n)
+        .map(|i| {
+            let o =
+                integrate_orbit(&field, &z0, t * i as f64 / n as f64, false, &sys.opts).unwrap();
+            field.value(o.mode_end, &o.z).1
+        })
+        .collect();
+    let minima: Vec<usize> = (1..f.len() - 1)
+        .filter(|&i| f[i] < f[i - 1] && f[i] <= f[i + 1] && f[i] < 1e-4)
+        .collect();
+    assert!(
+        minima.len() >= 2 && minima[minima.len() - 1] - minima[0] > n / 10,
+        "minima {:?}",
+        minima.iter().map(|&i| (i, f[i])).collect::<Vec<_>>()
+    );
+}

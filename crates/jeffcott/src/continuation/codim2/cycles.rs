@@ -30,9 +30,10 @@
 //! (`continue_half`), as a cycle branch is.
 
 use super::{end_text, ParamBox};
-use crate::continuation::arclength::{continue_branch, EndReason, Settings, Start};
+use crate::continuation::arclength::{continue_branch, null_tangent, EndReason, Settings, Start};
 use crate::continuation::arclength::{Point, TestFunctions};
 use crate::continuation::periodic::branch::{continue_cycles, start_at_hopf, start_at_pd};
+use crate::continuation::periodic::dual::Dual;
 use crate::continuation::periodic::hopf::nearest_hopf;
 use crate::continuation::periodic::shooting::newton_fixed_p;
 use crate::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles, Shooting};
@@ -148,8 +149,26 @@ impl ContinuationProblem for CycleCurveProblem {
 
     /// Rows of the shooting residual: analytic in `(z0, T)`, central differences in `p`
     /// (from [`Shooting`]) and in `mu_o` (step `eps^(1/3) max(|mu_o|, 1)`); the row of `g`
-    /// by central differences in everything (module doc).
+    /// by central differences in everything (module doc), except on a grazing curve with
+    /// an interior minimum of `F_n` ([`Self::grazing_jacobian`]).
     fn jacobian(
+        &self,
+        u: &[f64],
+        p: f64,
+        ju: &mut [f64],
+        jp: &mut [f64],
+    ) -> Result<(), ContinuationError> {
+        if self.kind == CycleCurveKind::Grazing {
+            return self.grazing_jacobian(u, p, ju, jp);
+        }
+        self.difference_jacobian(u, p, ju, jp)
+    }
+}
+
+impl CycleCurveProblem {
+    /// The Jacobian with the row of `g` by central differences in every unknown (steps
+    /// `1e-5 max(|x|, 1)`), 14 orbit integrations for that row alone.
+    pub fn difference_jacobian(
         &self,
         u: &[f64],
         p: f64,
@@ -186,6 +205,73 @@ impl ContinuationProblem for CycleCurveProblem {
                 jp[5] = d;
             }
         }
+        Ok(())
+    }
+
+    /// The grazing curve's Jacobian from one variational orbit and four plain ones:
+    /// the shooting rows in `(z0, T)` from the monodromy and the end field; the row of
+    /// `g = F_n(z(t*))` in `z0` as `grad F_n(z*) Phi(t*)` (the state transition matrix at
+    /// the interior minimum, saltations before it included; exact field derivatives by
+    /// dual numbers) and 0 in `T` (an interior minimum does not move with the end time:
+    /// envelope theorem, module doc); the columns in `Omega` and `mu_o` by central
+    /// differences (steps `eps^(1/3) max(|x|, 1)`), each orbit giving both the shooting
+    /// residual and `g`. Where the minimum is not interior (at a switch or an end of the
+    /// orbit), [`Self::difference_jacobian`].
+    pub fn grazing_jacobian(
+        &self,
+        u: &[f64],
+        p: f64,
+        ju: &mut [f64],
+        jp: &mut [f64],
+    ) -> Result<(), ContinuationError> {
+        let t = u[4];
+        if !(t > 0.0 && t.is_finite()) {
+            return Err(ContinuationError::Domain(format!(
+                "the period must be positive and finite, got {t}"
+            )));
+        }
+        let sys = self.at_mu(u[5])?;
+        let end = sys.orbit(p, &u[..4], t, true)?;
+        let (Some(phi), Some(at)) = (end.phi, end.f_n_min_at) else {
+            return self.difference_jacobian(u, p, ju, jp);
+        };
+        let Some(phi_at) = at.phi else {
+            return self.difference_jacobian(u, p, ju, jp);
+        };
+        for i in 0..4 {
+            for j in 0..4 {
+                ju[i * 6 + j] = phi[i * 4 + j] - if i == j { 1.0 } else { 0.0 };
+            }
+            ju[i * 6 + 4] = end.f[i];
+        }
+        // The phase row gamma'(0) - Omega.
+        ju[24..30].copy_from_slice(&[0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+        jp[4] = -1.0;
+        let field = sys.field(p)?;
+        let zd = [0, 1, 2, 3].map(|i| Dual::<4>::var(at.z[i], i));
+        let grad = field.eval(at.mode, &zd).f_n.d;
+        for j in 0..4 {
+            ju[30 + j] = (0..4).map(|k| grad[k] * phi_at[k * 4 + j]).sum();
+        }
+        ju[34] = 0.0;
+        // Omega and mu_o: one plain orbit each side gives residual and g together.
+        let side = |mu: f64, w: f64| -> Result<([f64; 4], f64), ContinuationError> {
+            let o = self.at_mu(mu)?.orbit(w, &u[..4], t, false)?;
+            Ok((o.z, o.extrema.f_n_min))
+        };
+        let h = f64::EPSILON.cbrt() * p.abs().max(1.0);
+        let (a, b) = (side(u[5], p + h)?, side(u[5], p - h)?);
+        for i in 0..4 {
+            jp[i] = (a.0[i] - b.0[i]) / (2.0 * h);
+        }
+        jp[5] = (a.1 - b.1) / (2.0 * h);
+        let h = f64::EPSILON.cbrt() * u[5].abs().max(1.0);
+        let (a, b) = (side(u[5] + h, p)?, side(u[5] - h, p)?);
+        for i in 0..4 {
+            ju[i * 6 + 5] = (a.0[i] - b.0[i]) / (2.0 * h);
+        }
+        ju[29] = 0.0;
+        ju[35] = (a.1 - b.1) / (2.0 * h);
         Ok(())
     }
 }
@@ -236,11 +322,12 @@ impl TestFunctions<CycleCurveProblem> for CycleCurveTests {
         if self.lift_off.is_some() {
             v.push("LO".into());
         }
+        v.push(SECTION_ON_SWITCH.into());
         v
     }
     fn eval(
         &self,
-        _prob: &CycleCurveProblem,
+        prob: &CycleCurveProblem,
         u: &[f64],
         p: f64,
         _t: &[f64],
@@ -249,11 +336,25 @@ impl TestFunctions<CycleCurveProblem> for CycleCurveTests {
         if let Some(w) = self.lift_off {
             v.push(p - w);
         }
+        v.push(section_margin(prob, u, p)?);
         Ok(v)
     }
     fn terminal(&self, _k: usize) -> bool {
         true
     }
+}
+
+/// The internal label of the test [`section_margin`] (terminal: the half re-anchors its
+/// start, `continue_half`; never a row of the curve).
+const SECTION_ON_SWITCH: &str = "section-on-switch";
+
+/// `|v_rel(z0)| - 1e-3 (1 + |Omega R/delta|)`: negative when the shooting's start is
+/// close to the switching surface `v_rel = 0`, i.e. a slip reversal close to the section
+/// `gamma' = Omega` (`reanchor`).
+fn section_margin(prob: &CycleCurveProblem, u: &[f64], p: f64) -> Result<f64, ContinuationError> {
+    let f = prob.at_mu(u[5])?.field(p)?;
+    let scale = 1.0 + (p * f.params().r_over_delta).abs();
+    Ok(f.v_rel(&u[..4]).abs() - 1e-3 * scale)
 }
 
 /// The special point of kind `kind` nearest `from.0` on the cycle branch at `mu_o =
@@ -529,7 +630,9 @@ pub struct CurveKink {
     pub index: usize,
     /// Why the step failed there.
     pub reason: String,
-    /// The parameter stepped at fixed other: `omega` or `mu_o`, and by how much.
+    /// The parameter stepped at fixed other: `omega` or `mu_o` (by `step`); or `section`:
+    /// the shooting's start moved along the same orbit by the time `step`, off a slip
+    /// reversal (`reanchor`).
     pub stepped: String,
     /// The step.
     pub step: f64,
@@ -592,21 +695,49 @@ fn continue_half(
             ..*set
         };
         let b = continue_branch(prob, tests, &start, &piece_set)?;
+        let first_new = half.points.len();
         half.points.extend(b.points);
         half.end = b.end;
+        // The engine tests closure against its piece's first point only: after a kink,
+        // against the half's start too.
+        if first_new > 0 {
+            if let Some(i) = returns_to_start(&half.points, first_new) {
+                half.points.truncate(i + 1);
+                half.end = EndReason::Closed;
+                break;
+            }
+        }
         if let Some(i) = tests.lift_off.and_then(|w| touches(&half.points, w)) {
             half.points.truncate(i + 1);
             half.end = EndReason::Terminal { label: "LO".into() };
             break;
         }
-        let reason = match &half.end {
-            EndReason::StepFailed { reason, .. } => reason.clone(),
+        let on_switch =
+            matches!(&half.end, EndReason::Terminal { label } if label == SECTION_ON_SWITCH);
+        let (reason, ds) = match &half.end {
+            EndReason::StepFailed { reason, ds } => (reason.clone(), *ds),
+            _ if on_switch => (
+                "the shooting's start reached a slip reversal".to_string(),
+                0.0,
+            ),
             _ => break,
         };
+        // A failed step on the lift-off line: the cycle has shrunk onto the equilibrium.
+        let last_p = half.points.last().map(|q| q.p).unwrap_or(f64::NAN);
+        if tests.lift_off.is_some_and(|w| (last_p - w).abs() < 1e-4) {
+            half.end = EndReason::Terminal { label: "LO".into() };
+            break;
+        }
         if half.kinks.len() >= MAX_KINKS || half.points.len() < 2 {
             break;
         }
-        let Some((next, stepped, step)) = jump_curve_kink(prob, &half.points, &tests.bounds) else {
+        let jump = reanchor(prob, &half.points, on_switch)
+            .or_else(|| jump_curve_kink(prob, &half.points, &tests.bounds));
+        let Some((next, stepped, step)) = jump else {
+            half.end = EndReason::StepFailed {
+                ds,
+                reason: format!("{reason}{}", end_diagnosis(prob, &half.points)),
+            };
             break;
         };
         half.kinks.push(HalfKink {
@@ -620,6 +751,106 @@ fn continue_half(
         start = next;
     }
     Ok(half)
+}
+
+/// The first point from `from` on at which the half returns to its start `points[0]`:
+/// within half the step that reached it in `(Omega, mu_o, T)` (the start `z0` may have
+/// moved along the orbit at a re-anchoring), heading the same way in `(Omega, mu_o)`.
+pub fn returns_to_start(points: &[Point], from: usize) -> Option<usize> {
+    let key = |q: &Point| [q.p, q.u[5], q.u[4]];
+    let dir = |q: &Point| [q.tangent[6], q.tangent[5]];
+    let (k0, d0) = (key(&points[0]), dir(&points[0]));
+    (from.max(1)..points.len()).find(|&i| {
+        let q = &points[i];
+        let k = key(q);
+        let dist = (0..3).map(|j| (k[j] - k0[j]).powi(2)).sum::<f64>().sqrt();
+        let d = dir(q);
+        q.ds > 0.0 && dist < 0.5 * q.ds && d[0] * d0[0] + d[1] * d0[1] > 0.0
+    })
+}
+
+/// A start at another point of the same orbit where the step failed because the
+/// shooting's start sits on a slip reversal (a switch within `1e-3 T` of `t = 0` or
+/// `T`): there the section `gamma' = Omega` meets the corner of `gamma'` at the switch,
+/// its two crossings (a maximum and a minimum of `gamma - Omega tau`) merge, and the
+/// phase condition folds although the orbit goes on (docs/cycle-curves.md, upper end).
+/// The start moves to the crossing of `gamma' = Omega` farthest from every switch (the
+/// defining system is unchanged: any such crossing satisfies the phase condition), the
+/// continuation restarts there, heading as before in `Omega`. `None` if the start is
+/// not on a switch or no crossing lies farther from the switches.
+fn reanchor(
+    prob: &CycleCurveProblem,
+    points: &[Point],
+    on_switch: bool,
+) -> Option<(Start, &'static str, f64)> {
+    let a = points.last()?;
+    let t = a.u[4];
+    let o = prob
+        .at_mu(a.u[5])
+        .ok()?
+        .orbit(a.p, &a.u[..4], t, false)
+        .ok()?;
+    let gap = |tc: f64| {
+        o.switches
+            .iter()
+            .map(|s| {
+                let d = (s.t - tc).rem_euclid(t);
+                d.min(t - d)
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let d0 = gap(0.0);
+    if !(on_switch || d0 < 1e-3 * t) || a.tangent[6].abs() < 1e-3 {
+        return None;
+    }
+    let best = o
+        .sections
+        .iter()
+        .filter(|c| c.t.min(t - c.t) > 1e-3 * t)
+        .max_by(|x, y| gap(x.t).total_cmp(&gap(y.t)))?;
+    if gap(best.t) < 10.0 * d0.max(1e-6 * t) {
+        return None;
+    }
+    let mut u = best.z.to_vec();
+    u.extend_from_slice(&a.u[4..6]);
+    // The tangent there, heading as the last one in Omega.
+    let mut x = u.clone();
+    x.push(a.p);
+    let tangent = null_tangent(prob, &x, a.tangent[6].signum()).ok()?;
+    Some((
+        Start {
+            u,
+            p: a.p,
+            tangent: Some(tangent),
+        },
+        "section",
+        best.t,
+    ))
+}
+
+/// Why a curve's half could not go on, as found at its last point: two interior minima of
+/// `F_n` both at zero (within `1e-6`) is a double grazing, where the orbit's smallest `F_n`
+/// changes its minimiser and `min_t F_n` has a corner (a codim-2 point of the grazing
+/// curve: the in-contact boundary turns onto the zero set of the other minimum).
+fn end_diagnosis(prob: &CycleCurveProblem, points: &[Point]) -> String {
+    let Some(a) = points.last() else {
+        return String::new();
+    };
+    let Ok(o) = prob
+        .at_mu(a.u[5])
+        .and_then(|s| s.orbit(a.p, &a.u[..4], a.u[4], false))
+    else {
+        return String::new();
+    };
+    let zeros: Vec<&(f64, f64)> = o.f_n_minima.iter().filter(|m| m.1.abs() < 1e-6).collect();
+    if prob.kind == CycleCurveKind::Grazing && zeros.len() >= 2 {
+        format!(
+            "; double grazing: two interior minima of F_n at 0 (F_n = {:.2e} at t = {:.6}, {:.2e} at t = {:.6})",
+            zeros[0].1, zeros[0].0, zeros[1].1, zeros[1].0
+        )
+    } else {
+        String::new()
+    }
 }
 
 /// The first point where the curve touches the lift-off line `Omega = w` and turns back

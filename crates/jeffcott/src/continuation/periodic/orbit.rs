@@ -123,6 +123,37 @@ pub struct OrbitEnd {
     pub extrema: Extrema,
     /// DOP853 steps over all segments.
     pub steps: u64,
+    /// Where the smallest `F_n` is attained, if at an interior minimum (an `f_n-min`
+    /// event strictly below the values at the ends and at every switch): the derivative
+    /// of `f_n_min` in `z0` is then `grad F_n(z*) Phi(t*)` (envelope theorem).
+    pub f_n_min_at: Option<FnMinAt>,
+    /// The crossings of the section `gamma' = Omega` (extrema of `gamma - Omega tau`) met
+    /// inside slip segments, in time order: other starts for the same orbit.
+    pub sections: Vec<SectionCrossing>,
+    /// Every interior local minimum of `F_n` (`f_n-min` events): `(t, F_n)` in time order.
+    pub f_n_minima: Vec<(f64, f64)>,
+}
+
+/// An interior minimum of `F_n` on an orbit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FnMinAt {
+    /// Time.
+    pub t: f64,
+    /// The state there (as its mode sees it).
+    pub z: [f64; 4],
+    /// The mode there.
+    pub mode: Mode,
+    /// `dz(t)/dz0` there (row-major), when the run was variational.
+    pub phi: Option<[f64; 16]>,
+}
+
+/// A crossing of `gamma' = Omega` inside a slip segment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SectionCrossing {
+    /// Time.
+    pub t: f64,
+    /// The state there.
+    pub z: [f64; 4],
 }
 
 /// One mode's field as a [`SmoothField`] (for the variational equations), optionally
@@ -278,6 +309,17 @@ pub fn integrate_orbit_any_start(
     ext.angles(z0);
     ext.f_n(field.value(mode, z0).1);
     let (mut steps, mut same_time) = (0u64, 0usize);
+    let mut min_at: Option<FnMinAt> = None;
+    let mut sections = Vec::new();
+    let mut minima = Vec::new();
+    // A value of F_n not at an interior minimum: if it is the smallest so far, the
+    // minimum is not an interior one.
+    let plain = |ext: &mut Extrema, at: &mut Option<FnMinAt>, v: f64| {
+        if v < ext.f_n_min {
+            *at = None;
+        }
+        ext.f_n(v);
+    };
     loop {
         let m = mode;
         let sign = if m == Mode::SlipNegative { -1.0 } else { 1.0 };
@@ -347,14 +389,36 @@ pub fn integrate_orbit_any_start(
         for ev in sol.events.iter().filter(|e| e.t <= t_new) {
             let ze = field.effective(m, &ev.y[..4]);
             match ev.index {
-                2 => ext.f_n(field.value(m, &ze).1),
-                3 | 4 => ext.angles(&ze),
+                2 => {
+                    let v = field.value(m, &ze).1;
+                    minima.push((ev.t, v));
+                    if v < ext.f_n_min {
+                        min_at = Some(FnMinAt {
+                            t: ev.t,
+                            z: ze,
+                            mode: m,
+                            phi: (variational && ev.y.len() >= 20).then(|| {
+                                let mut p = [0.0; 16];
+                                p.copy_from_slice(&ev.y[4..20]);
+                                p
+                            }),
+                        });
+                    }
+                    ext.f_n(v);
+                }
+                3 => ext.angles(&ze),
+                4 => {
+                    ext.angles(&ze);
+                    if m != Mode::Stick {
+                        sections.push(SectionCrossing { t: ev.t, z: ze });
+                    }
+                }
                 _ => {}
             }
         }
         x[..4].copy_from_slice(&z);
         ext.angles(&z);
-        ext.f_n(field.value(m, &z).1);
+        plain(&mut ext, &mut min_at, field.value(m, &z).1);
         if sol.termination == Termination::Completed {
             break;
         }
@@ -394,7 +458,7 @@ pub fn integrate_orbit_any_start(
             x[4..].copy_from_slice(&phi);
         }
         x[..4].copy_from_slice(&z_new);
-        ext.f_n(field.value(next, &z_new).1);
+        plain(&mut ext, &mut min_at, field.value(next, &z_new).1);
         mode = next;
     }
     let zf = [x[0], x[1], x[2], x[3]];
@@ -412,6 +476,9 @@ pub fn integrate_orbit_any_start(
         switches,
         extrema: ext,
         steps,
+        f_n_min_at: min_at,
+        sections,
+        f_n_minima: minima,
     })
 }
 
