@@ -99,4 +99,19 @@ impl<'m, M: ContactModel> OdeSystem for Regularised<'m, M> {
         }
         evals
     }
+
+    /// The rank-one friction term of [`OdeSystem::jacobian`]:
+    /// `u = (df/dmu) (dmu/dv_rel)`, `v = grad v_rel` in contact, zero off the stator.
+    fn jacobian_rank_one(&self, t: f64, y: &[f64], u: &mut [f64], v: &mut [f64]) -> Option<u64> {
+        if !self.model.in_contact(y) {
+            u.iter_mut().for_each(|x| *x = 0.0);
+            v.iter_mut().for_each(|x| *x = 0.0);
+            return Some(0);
+        }
+        let dmu = self.model.params().dmu_dv_rel(self.model.v_rel(y));
+        self.model.grad_v_rel(y, v);
+        self.model.dfdmu(t, y, self.mu(y), u);
+        u.iter_mut().for_each(|x| *x *= dmu);
+        Some(2)
+    }
 }

@@ -26,7 +26,12 @@
 //! prediction after the iterations left exceeds `tol_N`. The Jacobian `J` is kept over many
 //! steps: it is re-evaluated (at the predictor) only when the iteration fails with a
 //! Jacobian from an earlier step; the LU factors of `I - c J` are kept while `h` and `k` do
-//! not change. A failure with a fresh Jacobian halves `h`.
+//! not change. A failure with a fresh Jacobian halves `h`. A system whose Jacobian has a
+//! fast-changing rank-one part `u v^T` ([`OdeSystem::jacobian_rank_one`]; the regularised
+//! friction law) has that part refreshed at the predictor of every attempt, the smooth rest
+//! kept from the last full Jacobian: two evaluations and an LU per attempt instead of a
+//! failed iteration, `n + 2` evaluations and an LU (these evaluations are counted in
+//! [`Stats::rhs_evals`], not in `jac_evals`).
 //!
 //! **Error and step control.** The local error of order `k` is estimated as
 //! `(kappa_k gamma_k + 1/(k+1)) (y_{n+1} - y_pred)` in the RMS norm scaled by
@@ -154,6 +159,12 @@ pub struct Bdf {
     n_equal_steps: usize,
     newton_tol: f64,
     jac: Vec<f64>,
+    /// The system offers a rank-one part ([`OdeSystem::jacobian_rank_one`]): `jac` is
+    /// `jac_smooth + u v^T` with `u`, `v` refreshed at every attempt.
+    rank_one: bool,
+    jac_smooth: Vec<f64>,
+    ru: Vec<f64>,
+    rv: Vec<f64>,
     /// `lu` holds the factors of `I - lu_c J` for the current `J`.
     lu_valid: bool,
     lu: Vec<f64>,
@@ -209,6 +220,10 @@ impl Bdf {
             n_equal_steps: 0,
             newton_tol: 0.0,
             jac: Vec::new(),
+            rank_one: false,
+            jac_smooth: Vec::new(),
+            ru: Vec::new(),
+            rv: Vec::new(),
             lu_valid: false,
             lu: Vec::new(),
             piv: Vec::new(),
@@ -346,11 +361,10 @@ impl Bdf {
         if self.f.iter().any(|v| !v.is_finite()) {
             return Err(SolverError::NonFinite { t: self.t });
         }
-        self.stats.jac_evals += 1;
-        self.stats.rhs_evals += sys.jacobian(self.t, &y0, &self.f, &mut self.jac);
-        if self.jac.iter().any(|v| !v.is_finite()) {
-            return Err(SolverError::NonFinite { t: self.t });
-        }
+        let f0 = std::mem::take(&mut self.f);
+        let r = self.full_jacobian(sys, self.t, &y0, &f0);
+        self.f = f0;
+        r?;
         let h = match self.opts.h0 {
             Some(h0) => h0.min(self.opts.h_max).min(span),
             None => self.initial_step(sys, span).min(h_bound),
@@ -368,6 +382,61 @@ impl Bdf {
         }
         self.dense_order = 0;
         self.dense[..n].copy_from_slice(&y0);
+        Ok(())
+    }
+
+    /// A full Jacobian at `(t, y)`, `f = f(t, y)`, into `jac`; with a rank-one part
+    /// ([`OdeSystem::jacobian_rank_one`]) its smooth rest is kept in `jac_smooth`.
+    fn full_jacobian<Sys: OdeSystem>(
+        &mut self,
+        sys: &Sys,
+        t: f64,
+        y: &[f64],
+        f: &[f64],
+    ) -> Result<(), SolverError> {
+        self.stats.jac_evals += 1;
+        self.stats.rhs_evals += sys.jacobian(t, y, f, &mut self.jac);
+        if self.jac.iter().any(|v| !v.is_finite()) {
+            return Err(SolverError::NonFinite { t });
+        }
+        self.lu_valid = false;
+        self.rank_one = false;
+        if let Some(e) = sys.jacobian_rank_one(t, y, &mut self.ru, &mut self.rv) {
+            self.stats.rhs_evals += e;
+            if self.ru.iter().chain(&self.rv).all(|v| v.is_finite()) {
+                let n = self.n;
+                for i in 0..n {
+                    for j in 0..n {
+                        self.jac_smooth[i * n + j] = self.jac[i * n + j] - self.ru[i] * self.rv[j];
+                    }
+                }
+                self.rank_one = true;
+            }
+        }
+        Ok(())
+    }
+
+    /// `jac = jac_smooth + u v^T` with the rank-one part refreshed at the predictor
+    /// `(t, y_pred)`: the steep nonlinearity's slope at this step for two evaluations,
+    /// where a full Jacobian costs `n + 2` (on W1, where the atan's slope changes along
+    /// every step, the old Jacobian failed on almost every step).
+    fn refresh_rank_one<Sys: OdeSystem>(&mut self, sys: &Sys, t: f64) -> Result<(), SolverError> {
+        match sys.jacobian_rank_one(t, &self.y_pred, &mut self.ru, &mut self.rv) {
+            Some(e) => {
+                self.stats.rhs_evals += e;
+                if !self.ru.iter().chain(&self.rv).all(|v| v.is_finite()) {
+                    return Err(SolverError::NonFinite { t });
+                }
+                let n = self.n;
+                for i in 0..n {
+                    for j in 0..n {
+                        self.jac[i * n + j] = self.jac_smooth[i * n + j] + self.ru[i] * self.rv[j];
+                    }
+                }
+                self.lu_valid = false;
+            }
+            None => self.rank_one = false,
+        }
         Ok(())
     }
 
@@ -548,6 +617,9 @@ impl Stepper for Bdf {
         self.d = vec![0.0; ROWS * n];
         self.d[..n].copy_from_slice(y0);
         self.jac = vec![0.0; n * n];
+        self.jac_smooth = vec![0.0; n * n];
+        self.ru = vec![0.0; n];
+        self.rv = vec![0.0; n];
         self.lu = vec![0.0; n * n];
         self.piv = vec![0; n];
         for v in [
@@ -626,6 +698,9 @@ impl Stepper for Bdf {
             let y_pred = std::mem::take(&mut self.y_pred);
             self.set_scale(&y_pred);
             self.y_pred = y_pred;
+            if self.rank_one {
+                self.refresh_rank_one(sys, t_new)?;
+            }
             let c = h / self.coef.alpha[self.order];
             let (converged, n_iter) = loop {
                 // The factors are renewed whenever h or k change: on a stiff problem an
@@ -639,12 +714,13 @@ impl Stepper for Bdf {
                     break r;
                 }
                 // Failed with an old Jacobian: a new one at the predictor, then again.
-                self.stats.jac_evals += 1;
-                self.stats.rhs_evals +=
-                    sys.jacobian(t_new, &self.y_pred, &self.f_pred, &mut self.jac);
-                if self.jac.iter().any(|v| !v.is_finite()) {
-                    return Err(SolverError::NonFinite { t: t_new });
-                }
+                let (yp, fp) = (
+                    std::mem::take(&mut self.y_pred),
+                    std::mem::take(&mut self.f_pred),
+                );
+                let r = self.full_jacobian(sys, t_new, &yp, &fp);
+                (self.y_pred, self.f_pred) = (yp, fp);
+                r?;
                 jac_current = true;
                 self.lu_valid = false;
             };

@@ -88,6 +88,18 @@ pub trait OdeSystem {
         forward_difference_jacobian(self, t, y, f, jac)
     }
 
+    /// The fast-changing rank-one part of the Jacobian, if the system has one:
+    /// `J = J_smooth + u v^T`, where `J_smooth` varies on the solution's time scales and
+    /// `u v^T` (a steep scalar nonlinearity, such as the regularised friction law
+    /// `mu(v_rel)`: `u = (df/dmu) mu'`, `v = grad v_rel`) much faster. Writes `u` and `v`
+    /// at `(t, y)` and returns the right-hand-side evaluations spent, or `None` (the
+    /// default) when the Jacobian has no such part. The BDF keeps `J_smooth` from its last
+    /// full [`OdeSystem::jacobian`] and refreshes the rank-one term at every step.
+    fn jacobian_rank_one(&self, t: f64, y: &[f64], u: &mut [f64], v: &mut [f64]) -> Option<u64> {
+        let _ = (t, y, u, v);
+        None
+    }
+
     /// Partial derivative `df/dt` at `(t, y)` (needed by Rosenbrock methods on
     /// non-autonomous problems). Returns the number of right-hand-side evaluations spent.
     /// Default: forward difference in `t`.
