@@ -48,10 +48,21 @@ impl ModelKind {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MethodChoice {
-    /// The BDF when the regularised friction is stiff (`delta_f v_scale >= 1e3`, i.e. the
-    /// regularisation is narrower than 1e-3 in `v_rel`; on W1 it takes 60 times fewer steps
-    /// than Rodas5P, README "Benchmarks"), DOP853 otherwise (always with the exact
-    /// friction, whose mode segments are not stiff).
+    /// By the problem's stiff scales (README "Benchmarks", measured on W1 and W2 at
+    /// rtol 1e-8):
+    ///
+    /// - regularised friction with a stiff law (`delta_f v_scale >= 1e3`: the
+    ///   regularisation is narrower than 1e-3 in `v_rel`) on the **full** model, whose
+    ///   compliant stator (`kappa`) adds the stiff contact scale: the **BDF** (on W1 60
+    ///   times fewer steps than Rodas5P and about 70 times faster; the motion settles on
+    ///   the stiff slow manifold of rolling, where a one-step linearly implicit method
+    ///   misses the atan's curvature);
+    /// - the same law on the **rigid** model (the regularisation is its only stiff scale):
+    ///   **Rodas5P** (on W2, stick-slip through the atan's steep region 457 times, the BDF
+    ///   takes twice the steps and is 1.15 times slower, its order and history restarting
+    ///   at every transition);
+    /// - otherwise (exact friction, whose mode segments are not stiff, or a mild
+    ///   regularisation) **DOP853**.
     Auto,
     /// DOP853.
     Dop853,
@@ -64,15 +75,19 @@ pub enum MethodChoice {
 }
 
 impl MethodChoice {
-    /// The method this choice resolves to for the given parameters.
-    pub fn resolve(&self, p: &Params) -> Method {
+    /// The method this choice resolves to for the given model and parameters (the rule of
+    /// [`MethodChoice::Auto`]).
+    pub fn resolve(&self, model: ModelKind, p: &Params) -> Method {
         match self {
             MethodChoice::Dop853 => Method::Dop853,
             MethodChoice::Rodas => Method::Rodas,
             MethodChoice::Radau5 => Method::Radau5,
             MethodChoice::Bdf => Method::Bdf,
-            MethodChoice::Auto => match p.friction.sign {
-                SignModel::Regularised { delta_f } if delta_f * p.v_scale >= 1e3 => Method::Bdf,
+            MethodChoice::Auto => match (p.friction.sign, model) {
+                (SignModel::Regularised { delta_f }, m) if delta_f * p.v_scale >= 1e3 => match m {
+                    ModelKind::Full => Method::Bdf,
+                    ModelKind::Rigid => Method::Rodas,
+                },
                 _ => Method::Dop853,
             },
         }
@@ -349,7 +364,7 @@ pub fn simulate(spec: &SimulationSpec) -> Result<Simulation, SimError> {
 }
 
 fn run<M: StickSlipModel>(model: &M, spec: &SimulationSpec) -> Result<Simulation, SimError> {
-    let method = spec.method.resolve(&spec.params);
+    let method = spec.method.resolve(spec.model, &spec.params);
     if spec.params.friction.sign == SignModel::Exact {
         return run_exact(model, spec);
     }

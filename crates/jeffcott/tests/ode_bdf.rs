@@ -244,3 +244,38 @@ fn w1_matches_radau5_at_a_tight_tolerance() {
     let s = simulate(&w1(MethodChoice::Auto, 0.1, 1e-8, 1e-10)).unwrap();
     assert_eq!(s.method, jeffcott::ode::Method::Bdf);
 }
+
+/// `MethodChoice::Auto`'s documented rule: the BDF for a stiff regularised law
+/// (`delta_f v_scale >= 1e3`) on the full model, Rodas5P for it on the rigid model, DOP853
+/// for a mild regularisation and for the exact law on either model.
+#[test]
+fn auto_picks_by_the_problems_stiff_scales() {
+    use jeffcott::ode::Method;
+    let with = |sign| Params::default().with_mu_o(0.6).with_sign(sign);
+    let reg = |delta_f| with(SignModel::Regularised { delta_f });
+    let v_scale = Params::default().v_scale;
+    let cases = [
+        (ModelKind::Full, reg(1e8), Method::Bdf),
+        (ModelKind::Rigid, reg(1e8), Method::Rodas),
+        // The threshold itself is stiff.
+        (ModelKind::Full, reg(1e3 / v_scale), Method::Bdf),
+        (ModelKind::Rigid, reg(1e3 / v_scale), Method::Rodas),
+        (ModelKind::Full, reg(0.5e3 / v_scale), Method::Dop853),
+        (ModelKind::Rigid, reg(0.5e3 / v_scale), Method::Dop853),
+        (ModelKind::Full, with(SignModel::Exact), Method::Dop853),
+        (ModelKind::Rigid, with(SignModel::Exact), Method::Dop853),
+    ];
+    for (model, p, want) in cases {
+        assert_eq!(
+            MethodChoice::Auto.resolve(model, &p),
+            want,
+            "{model:?} {:?}",
+            p.friction.sign
+        );
+    }
+    // Explicit choices are kept.
+    assert_eq!(
+        MethodChoice::Bdf.resolve(ModelKind::Rigid, &reg(1e8)),
+        Method::Bdf
+    );
+}

@@ -45,12 +45,14 @@ fn w2_work_per_switch_and_accuracy_against_rtol_1e12() {
         run.stats, run.switches
     );
     // Issue 16 item 3 asks for at most 3 steps per switch with the accuracy unchanged. Not
-    // reached: the segments are accuracy-limited, not start-limited. The controller's
-    // proposals at the segments' ends are 0.08 in slip and 0.175 in stick, for slip phases
-    // of 0.38 and stick phases of 0.49, so at least 5 + 3 steps per slip-stick pair (4 per
-    // switch) whatever the first step. Starting each segment with the step its own mode took
-    // last time (instead of the step carried over from the other mode) took 2 301 steps
-    // (5.0 per switch) but raised the error from 2.7e-7 to 9.6e-7, so it was not kept.
+    // reached: the segments are accuracy-limited, not start-limited. DOP853's step inside a
+    // segment (the median of the steps that are neither a segment's first nor its last) is
+    // 0.085 in both modes, for stick phases of 0.49 (5.8 such steps, median) and slip phases
+    // of 0.38 (4.5 steps): about 5 steps per switch at that step, whatever the first step
+    // (`cargo run --release -p jeffcott --example w2_segments -- 1e-8`, 2026-12-15). Starting
+    // each segment with the step its own mode took last time (instead of the step carried
+    // over from the other mode) took 2 301 steps (5.0 per switch) but raised the error from
+    // 2.7e-7 to 9.6e-7, so it was not kept.
     // These two bounds guard the present work and accuracy (2 516 steps, 5.51 per switch,
     // error 2.66e-7): the work of one run, rounded up; the error is the accuracy the
     // README's table states for this run.

@@ -388,7 +388,8 @@ fn w2_exact_simulation_and_switch_limit() {
         "{f} vs {}",
         st.stick_fraction
     );
-    // Fewer steps than the regularised law through `MethodChoice::Auto` (the BDF), which must
+    // Fewer steps than the regularised law through `MethodChoice::Auto` (Rodas5P on the
+    // rigid model), which must
     // resolve the regularisation's boundary layers on both sides of every switch: at
     // least half of the steps saved (the claim "far fewer").
     let mut reg = s.clone();

@@ -482,7 +482,7 @@ fn settle_with<M: StickSlipModel>(
         rtol: s.rtol,
         atol: s.atol,
         stick_tol: s.stick_tol,
-        method: resolve(s.method, &p.params),
+        method: resolve(s.method, p.model, &p.params),
         max_steps: s.max_steps,
     };
     let w_len = window_length(p.params.omega, s.window_periods);
@@ -657,8 +657,8 @@ fn section_steady(p: &BasinProblem, y: &[f64], t_left: f64) -> Result<SectionRes
     Ok((a, rule, ts, z, r))
 }
 
-fn resolve(m: MethodChoice, p: &Params) -> Method {
-    m.resolve(p)
+fn resolve(m: MethodChoice, model: ModelKind, p: &Params) -> Method {
+    m.resolve(model, p)
 }
 
 /// Names of the state components of a model, as [`crate::ContactModel::state_names`].
