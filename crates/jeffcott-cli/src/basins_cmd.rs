@@ -20,6 +20,7 @@ use jeffcott::dynamics::basins::{
     BasinSettings,
 };
 use jeffcott::maps::GridAxis;
+use jeffcott::options::BasinOptions;
 use jeffcott::simulate::ModelKind;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
@@ -161,44 +162,21 @@ fn grid_options(a: &BasinsArgs) -> [(&'static str, &Option<String>); 8] {
     ]
 }
 
-fn positive(name: &str, v: f64) -> Result<f64, String> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("invalid --{name} {v}: must be positive and finite"))
-    }
-}
-
+/// The settings as the library's options ([`BasinOptions`], which validates them).
 fn settings(a: &BasinsArgs) -> Result<BasinSettings, String> {
-    let mut s = BasinSettings::default();
-    if let Some(v) = a.t_max {
-        s.t_max = positive("t-max", v)?;
+    BasinOptions {
+        t_max: a.t_max,
+        window_periods: a.window_periods,
+        confirm: a.confirm,
+        sig_tol: a.sig_tol,
+        strobe_tol: a.strobe_tol,
+        rtol: a.rtol,
+        atol: a.atol,
+        stick_tol: a.stick_tol,
+        max_steps: a.max_steps,
+        method: a.method.map(|m| m.choice()),
     }
-    s.window_periods = a.window_periods.unwrap_or(s.window_periods);
-    s.confirm = a.confirm.unwrap_or(s.confirm);
-    for (name, opt, slot) in [
-        ("sig-tol", a.sig_tol, &mut s.sig_tol),
-        ("strobe-tol", a.strobe_tol, &mut s.strobe_tol),
-        ("rtol", a.rtol, &mut s.rtol),
-    ] {
-        if let Some(v) = opt {
-            if !(v.is_finite() && v > 0.0 && v < 1.0) {
-                return Err(format!("invalid --{name} {v}: must be in (0, 1)"));
-            }
-            *slot = v;
-        }
-    }
-    if let Some(v) = a.atol {
-        s.atol = positive("atol", v)?;
-    }
-    if let Some(v) = a.stick_tol {
-        s.stick_tol = positive("stick-tol", v)?;
-    }
-    s.max_steps = a.max_steps.unwrap_or(s.max_steps);
-    if let Some(m) = a.method {
-        s.method = m.choice();
-    }
-    Ok(s)
+    .settings()
 }
 
 /// Parse and validate every option (no files touched): the spec, and the shard if any.

@@ -189,3 +189,119 @@ fn continuation_overlay_runs_on_the_rigid_model_and_is_refused_elsewhere() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(d.join("drawn/bifurcation.png").exists());
 }
+
+/// The library's resumable sweep is the command's: `--direction both` (the way down from the
+/// way up's end, through a Hopf point) gives in bifurcation.csv exactly the library's
+/// records (section points to the bit: the files print the shortest round-trip decimal),
+/// events and steady kinds; and the library's sweep stopped after some values and replayed
+/// from their records goes on to the same records as the uninterrupted sweep.
+#[test]
+fn the_library_sweep_is_the_commands_and_resumes_exactly() {
+    use jeffcott::dynamics::diagram::{BifurcationSweep, Direction};
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let o = run(
+        d,
+        &[
+            "bifurcation",
+            "--zeta-t",
+            "0.01",
+            "--mu-o",
+            "0.1",
+            "--range",
+            "1:2.5:12",
+            "--direction",
+            "both",
+            "--no-plots",
+            "--out",
+            "b",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut base = Params {
+        zeta_t: 0.01,
+        ..Params::default()
+    }
+    .with_mu_o(0.1);
+    base.friction.sign = jeffcott::SignModel::Exact;
+    let spec = BifurcationSpec {
+        model: ModelKind::Rigid,
+        base,
+        param: "omega".into(),
+        values: jeffcott::maps::GridAxis::new(1.0, 2.5, 12)
+            .unwrap()
+            .values(),
+        initial: None,
+        steady: SteadySettings::default(),
+        perturbation: 1e-4,
+    };
+    let mut whole = BifurcationSweep::new(spec.clone(), Direction::Both);
+    while whole.advance().is_some() {}
+    let diagram = whole.diagram();
+    assert_eq!(diagram.passes.len(), 2);
+    // The library's rows as the file has them: (value, point, period, event, direction,
+    // steady) per section point.
+    let mut lib = Vec::new();
+    for pd in &diagram.passes {
+        for (r, e) in pd.steps.iter().zip(&pd.events) {
+            let x = r.outcome.as_ref().expect("no value fails here");
+            // The file's rule: a settled value's points, an unconverged value's last
+            // ones; otherwise one row with NaN.
+            let unconverged = x.kind == jeffcott::SteadyKind::Unconverged;
+            let pts = if r.settled() || (unconverged && !x.points.is_empty()) {
+                x.points.clone()
+            } else {
+                vec![f64::NAN]
+            };
+            for v in pts {
+                lib.push((
+                    r.value,
+                    v,
+                    x.period,
+                    e.map_or("", |e| e.name()).to_string(),
+                    pd.pass.name().to_string(),
+                    x.kind.name().to_string(),
+                ));
+            }
+        }
+    }
+    let mut rdr = csv::Reader::from_path(d.join("b/bifurcation.csv")).unwrap();
+    let cli: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
+    assert_eq!(cli.len(), lib.len());
+    for (c, l) in cli.iter().zip(&lib) {
+        let num = |k: usize| c[k].parse::<f64>().unwrap();
+        assert_eq!(num(0).to_bits(), l.0.to_bits(), "{c:?} vs {l:?}");
+        let same = num(1).to_bits() == l.1.to_bits() || (num(1).is_nan() && l.1.is_nan());
+        assert!(same, "{c:?} vs {l:?}");
+        assert_eq!(
+            (c[2].parse::<usize>().unwrap(), &c[3], &c[4], &c[5]),
+            (l.2, l.3.as_str(), l.4.as_str(), l.5.as_str()),
+        );
+    }
+    assert!(
+        lib.iter().any(|l| l.3 == "hopf"),
+        "no Hopf point on the way"
+    );
+    let json = json(&d.join("b"));
+    let trans: Vec<_> = diagram.passes.iter().flat_map(|p| &p.transitions).collect();
+    assert_eq!(json["transitions"].as_array().unwrap().len(), trans.len());
+    // Stopped after each k values and replayed from the records: the same sweep.
+    let records = whole.records().to_vec();
+    for k in [1, 7, 12, 15] {
+        let mut cut = BifurcationSweep::new(spec.clone(), Direction::Both);
+        for _ in 0..k {
+            cut.advance();
+        }
+        let mut resumed = BifurcationSweep::new(spec.clone(), Direction::Both);
+        resumed.replay(cut.records().to_vec()).unwrap();
+        while resumed.advance().is_some() {}
+        assert_eq!(resumed.records(), &records[..], "cut after {k}");
+    }
+    // A checkpoint that is not this sweep's: refused, naming the step.
+    let mut other = records[..3].to_vec();
+    other[2].value += 0.5;
+    let e = BifurcationSweep::new(spec, Direction::Both)
+        .replay(other)
+        .unwrap_err();
+    assert!(e.contains("step 2"), "{e}");
+}

@@ -7,6 +7,7 @@
 use crate::continuation::codim2::ParamBox;
 use crate::continuation::Settings;
 use crate::dynamics::backward::BackwardSettings;
+use crate::dynamics::basins::BasinSettings;
 use crate::dynamics::{PoincareSection, SteadySettings};
 use crate::friction::{Friction, FrictionLaw, SignModel};
 use crate::maps::MapBase;
@@ -322,6 +323,79 @@ impl SteadyOptions {
     }
 }
 
+/// The basins' settling rules and integration as options (`jeffcott basins`: `--t-max`,
+/// `--window-periods`, `--confirm`, `--sig-tol`, `--strobe-tol`, `--rtol`, `--atol`,
+/// `--stick-tol`, `--max-steps`, `--method`); unset ones keep [`BasinSettings::default`].
+/// The checks that need the parameters (a window within `t_max`, the method with exact
+/// friction) are [`crate::dynamics::basins::validate`]'s.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BasinOptions {
+    pub t_max: Option<f64>,
+    pub window_periods: Option<usize>,
+    pub confirm: Option<usize>,
+    pub sig_tol: Option<f64>,
+    pub strobe_tol: Option<f64>,
+    pub rtol: Option<f64>,
+    pub atol: Option<f64>,
+    pub stick_tol: Option<f64>,
+    pub max_steps: Option<u64>,
+    pub method: Option<MethodChoice>,
+}
+
+impl BasinOptions {
+    /// The settings, each given value checked (the message names the option and its range).
+    pub fn settings(&self) -> Result<BasinSettings, String> {
+        let mut s = BasinSettings::default();
+        if let Some(v) = self.t_max {
+            s.t_max = positive("t-max", v)?;
+        }
+        for (name, opt, min, slot) in [
+            (
+                "window-periods",
+                self.window_periods,
+                1,
+                &mut s.window_periods,
+            ),
+            ("confirm", self.confirm, 2, &mut s.confirm),
+        ] {
+            if let Some(v) = opt {
+                if v < min {
+                    return Err(format!("invalid --{name} {v}: must be at least {min}"));
+                }
+                *slot = v;
+            }
+        }
+        for (name, opt, slot) in [
+            ("sig-tol", self.sig_tol, &mut s.sig_tol),
+            ("strobe-tol", self.strobe_tol, &mut s.strobe_tol),
+            ("rtol", self.rtol, &mut s.rtol),
+        ] {
+            if let Some(v) = opt {
+                if !(v.is_finite() && v > 0.0 && v < 1.0) {
+                    return Err(format!("invalid --{name} {v}: must be in (0, 1)"));
+                }
+                *slot = v;
+            }
+        }
+        if let Some(v) = self.atol {
+            s.atol = positive("atol", v)?;
+        }
+        if let Some(v) = self.stick_tol {
+            s.stick_tol = positive("stick-tol", v)?;
+        }
+        if let Some(v) = self.max_steps {
+            if v == 0 {
+                return Err("invalid --max-steps 0: must be >= 1".into());
+            }
+            s.max_steps = v;
+        }
+        if let Some(m) = self.method {
+            s.method = m;
+        }
+        Ok(s)
+    }
+}
+
 /// The arclength engine's options of every continuation (`--ds`, `--ds-max`,
 /// `--max-points`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -472,5 +546,82 @@ mod tests {
             .unwrap_err()
             .contains("--method rodas"));
         assert!(o.backward(None, None, false).is_ok());
+    }
+
+    /// The basins' options: none given keeps the library's settings; a given value is
+    /// applied; each value out of its range is refused naming the option and the range.
+    #[test]
+    fn basin_options_apply_and_refuse_by_name() {
+        assert_eq!(
+            BasinOptions::default().settings().unwrap(),
+            BasinSettings::default()
+        );
+        let s = BasinOptions {
+            confirm: Some(4),
+            sig_tol: Some(1e-2),
+            method: Some(MethodChoice::Rodas),
+            ..BasinOptions::default()
+        }
+        .settings()
+        .unwrap();
+        assert_eq!(
+            (s.confirm, s.sig_tol, s.method),
+            (4, 1e-2, MethodChoice::Rodas)
+        );
+        let bad = [
+            (
+                BasinOptions {
+                    t_max: Some(-1.0),
+                    ..Default::default()
+                },
+                "--t-max -1: must be positive",
+            ),
+            (
+                BasinOptions {
+                    window_periods: Some(0),
+                    ..Default::default()
+                },
+                "--window-periods 0: must be at least 1",
+            ),
+            (
+                BasinOptions {
+                    confirm: Some(1),
+                    ..Default::default()
+                },
+                "--confirm 1: must be at least 2",
+            ),
+            (
+                BasinOptions {
+                    strobe_tol: Some(1.0),
+                    ..Default::default()
+                },
+                "--strobe-tol 1: must be in (0, 1)",
+            ),
+            (
+                BasinOptions {
+                    rtol: Some(f64::NAN),
+                    ..Default::default()
+                },
+                "--rtol NaN: must be in (0, 1)",
+            ),
+            (
+                BasinOptions {
+                    stick_tol: Some(0.0),
+                    ..Default::default()
+                },
+                "--stick-tol 0: must be positive",
+            ),
+            (
+                BasinOptions {
+                    max_steps: Some(0),
+                    ..Default::default()
+                },
+                "--max-steps 0: must be >= 1",
+            ),
+        ];
+        for (o, msg) in bad {
+            let e = o.settings().unwrap_err();
+            assert!(e.contains(msg), "{e}");
+        }
     }
 }
