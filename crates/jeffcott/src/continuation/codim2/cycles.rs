@@ -66,7 +66,7 @@ impl CycleCurveKind {
 }
 
 /// The defining system of a curve of cycle bifurcations (module doc).
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct CycleCurveProblem {
     /// The parameters (`Omega` and `mu_o` replaced by `p` and `u[5]`).
     pub base: Params,
@@ -74,6 +74,26 @@ pub struct CycleCurveProblem {
     pub kind: CycleCurveKind,
     /// Orbit integration settings.
     pub opts: OrbitOptions,
+    /// The last Jacobian `(x = (u, p), dF/du, dF/dp)`, reused at a point within
+    /// `1e-9 (1 + |x|)` (max-norms) of its `x`: the engine's tangent at a converged point,
+    /// whose last Newton step from the point of the last Jacobian was below the step
+    /// tolerance `1e-9 (1 + |x|)`. The Jacobian moves by about that relative amount, far
+    /// below its own difference error (about `2e-6`).
+    cache: std::sync::Mutex<Option<JacobianCache>>,
+}
+
+/// A Jacobian kept by [`CycleCurveProblem`].
+type JacobianCache = (Vec<f64>, Vec<f64>, Vec<f64>);
+
+impl Clone for CycleCurveProblem {
+    fn clone(&self) -> Self {
+        CycleCurveProblem {
+            base: self.base,
+            kind: self.kind,
+            opts: self.opts.clone(),
+            cache: std::sync::Mutex::new(None),
+        }
+    }
 }
 
 impl CycleCurveProblem {
@@ -83,6 +103,7 @@ impl CycleCurveProblem {
             base,
             kind,
             opts: OrbitOptions::default(),
+            cache: std::sync::Mutex::new(None),
         }
     }
 
@@ -158,10 +179,31 @@ impl ContinuationProblem for CycleCurveProblem {
         ju: &mut [f64],
         jp: &mut [f64],
     ) -> Result<(), ContinuationError> {
-        if self.kind == CycleCurveKind::Grazing {
-            return self.grazing_jacobian(u, p, ju, jp);
+        let mut x = u.to_vec();
+        x.push(p);
+        let scale = 1.0 + x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if let Ok(c) = self.cache.lock() {
+            if let Some((xc, jc, pc)) = c.as_ref() {
+                let d = xc
+                    .iter()
+                    .zip(&x)
+                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                if xc.len() == x.len() && d <= 1e-9 * scale {
+                    ju.copy_from_slice(jc);
+                    jp.copy_from_slice(pc);
+                    return Ok(());
+                }
+            }
         }
-        self.difference_jacobian(u, p, ju, jp)
+        if self.kind == CycleCurveKind::Grazing {
+            self.grazing_jacobian(u, p, ju, jp)?;
+        } else {
+            self.difference_jacobian(u, p, ju, jp)?;
+        }
+        if let Ok(mut c) = self.cache.lock() {
+            *c = Some((x, ju.to_vec(), jp.to_vec()));
+        }
+        Ok(())
     }
 }
 

@@ -162,6 +162,11 @@ impl RigidField {
     /// `dF_n/dtau` along the field of `mode` at `z` (zero at an extremum of `F_n`).
     pub fn f_n_rate(&self, mode: Mode, z: &[f64]) -> f64 {
         let (f, _, _) = self.value(mode, z);
+        self.f_n_rate_along(mode, z, &f)
+    }
+
+    /// `dF_n/dtau` at `z` along the given field value `f` (that of `mode` at `z`).
+    pub fn f_n_rate_along(&self, mode: Mode, z: &[f64], f: &[f64; 4]) -> f64 {
         let zd = [0, 1, 2, 3].map(|i| Dual::<1> { v: z[i], d: [f[i]] });
         self.eval(mode, &zd).f_n.d[0]
     }

@@ -330,19 +330,31 @@ pub fn integrate_orbit_any_start(
                 sign * field.v_rel(x)
             }
         };
-        let vmin_g = move |_: f64, x: &[f64]| {
+        // The field at the last state asked for: the driver evaluates every event at the
+        // same state, and two of them need the field there (the same numbers, once).
+        let memo = std::cell::Cell::new(([f64::NAN; 4], [0.0; 4]));
+        let field_at = |x: &[f64]| -> [f64; 4] {
+            let (k, f) = memo.get();
+            if k[..] == x[..4] {
+                return f;
+            }
+            let f = field.value(m, x).0;
+            memo.set(([x[0], x[1], x[2], x[3]], f));
+            f
+        };
+        let vmin_g = |_: f64, x: &[f64]| {
             if m == Mode::Stick {
                 1.0
             } else {
-                let f = field.value(m, x).0;
+                let f = field_at(x);
                 sign * (0..4).map(|i| g[i] * f[i]).sum::<f64>()
             }
         };
         let events = [
             Event::new("switch", Direction::Falling, switch_g).with_action(EventAction::Stop),
             Event::new("v_rel-min", Direction::Rising, vmin_g).with_action(EventAction::Stop),
-            Event::new("f_n-min", Direction::Rising, move |_, x: &[f64]| {
-                field.f_n_rate(m, x)
+            Event::new("f_n-min", Direction::Rising, |_, x: &[f64]| {
+                field.f_n_rate_along(m, x, &field_at(x))
             }),
             Event::new("theta-extremum", Direction::Either, |_, x: &[f64]| x[3]),
             Event::new("gamma-extremum", Direction::Either, move |_, x: &[f64]| {
