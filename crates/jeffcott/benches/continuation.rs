@@ -44,6 +44,26 @@ fn continuation(c: &mut Criterion) {
             black_box(c.points.len())
         })
     });
+    // The fold and lift-off curves over the same box, from the documented starts.
+    for (name, kind, from) in [
+        ("fold_curve_fig6_box", CurveKind::Fold, (4.0, 0.9)),
+        ("lift_off_curve_fig6_box", CurveKind::LiftOff, (1.0, 0.1)),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let c = run_curve(
+                    params(),
+                    EqModel::Rigid,
+                    kind,
+                    from,
+                    bounds,
+                    &Settings::default(),
+                )
+                .unwrap();
+                black_box(c.points.len())
+            })
+        });
+    }
     g.bench_function("equilibrium_branch_omega_1_to_4.8", |b| {
         b.iter(|| {
             let br = equilibrium_branch(

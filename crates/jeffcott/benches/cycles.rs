@@ -71,6 +71,40 @@ fn cycles(c: &mut Criterion) {
             black_box(cv)
         })
     });
+    // The PD and NS curves of Fig. 7(b)'s cycles over the Fig. 6 box (zeta_t = 0.01), from
+    // the PD of the period-1 branch and the NS of the doubled orbit at mu_o = 0.1, starts
+    // included.
+    let mut pb = Params {
+        zeta_t: 0.01,
+        ..Params::default()
+    };
+    pb.friction.law = FrictionLaw::Coulomb { mu_o: 0.1 };
+    let full = jeffcott::continuation::codim2::ParamBox {
+        omega: (0.5, 4.8),
+        mu_o: (0.0, 1.0),
+    };
+    for (name, kind, from) in [
+        (
+            "fig7b_pd_curve_fig6_box",
+            jeffcott::continuation::codim2::cycles::CycleCurveKind::PeriodDoubling,
+            (2.2087, 0.1),
+        ),
+        (
+            "fig7b_ns_curve_fig6_box",
+            jeffcott::continuation::codim2::cycles::CycleCurveKind::NeimarkSacker,
+            (2.7278, 0.1),
+        ),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                use jeffcott::continuation::codim2::cycles::{
+                    cycle_curve_settings, run_cycle_curve,
+                };
+                let cv = run_cycle_curve(pb, kind, from, full, &cycle_curve_settings()).unwrap();
+                black_box(cv)
+            })
+        });
+    }
     g.finish();
 }
 
