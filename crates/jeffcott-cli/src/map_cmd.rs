@@ -403,7 +403,15 @@ pub fn run(a: &MapArgs) -> Result<(), String> {
             let mut req = spec.request()?;
             // The continuation's row plans (pure functions of the spec, so resumed and
             // sharded sweeps compute the same rows).
+            let tp = Instant::now();
             req.plan_rows();
+            if !req.plans.is_empty() {
+                eprintln!(
+                    "jeffcott map: {} row plans in {:.2} s",
+                    req.plans.len(),
+                    tp.elapsed().as_secs_f64()
+                );
+            }
             req
         },
     };

@@ -438,6 +438,7 @@ pub fn fig6_8() -> Vec<Claim> {
         ),
         fig6_grazing("a", 0.0, 0.35, (2.0, 3.0)),
         fig6_grazing("b", 0.01, 0.1, (1.5, 3.0)),
+        fig6_coexistence(),
         claim(
             8,
             "Fig. 8 (cubic, v_m = 1, mu_m = mu_o/1.5) shows Hopf regions; the caption says zeta_t = 0.01, the text zeta_t = 0.1",
@@ -446,6 +447,53 @@ pub fn fig6_8() -> Vec<Claim> {
             Some("only zeta_t = 0.01 (the caption) has Hopf regions; at zeta_t = 0.1 (the text) every point in contact is stable, so the text's value is a slip"),
         ),
     ]
+}
+
+/// Fig. 6(a), beyond the paper: a cell of the 100 x 100 map (Omega 0.5..4, mu_o 0..1, exact
+/// friction) where the perturbed equilibrium lifts off (yellow) while the continued
+/// Hopf-born cycle is stable and in contact there (`coexisting_cycle = true`), decided as
+/// `jeffcott map --lc-method continuation` decides it: the row's plan
+/// ([`crate::maps::torsion_continuation::row_plan`], here on the row's nodes 30..=40 only,
+/// which hold the Hopf point) and the cell's transient.
+fn fig6_coexistence() -> Claim {
+    use crate::maps::torsion::torsion_cell_planned;
+    use crate::maps::torsion_continuation::row_plan;
+    use crate::maps::GridAxis;
+    let (w_axis, m_axis) = (GridAxis::new(0.5, 4.0, 100), GridAxis::new(0.0, 1.0, 100));
+    let (Ok(w_axis), Ok(m_axis)) = (w_axis, m_axis) else {
+        unreachable!("fixed axes")
+    };
+    let (w, m) = (w_axis.value(35), m_axis.value(69));
+    let b = MapBase::new(Params {
+        zeta_t: 0.0,
+        ..exact_params()
+    });
+    let nodes: Vec<f64> = (30..=40).map(|k| w_axis.value(k)).collect();
+    let plan = row_plan(&b, m, &nodes);
+    let opt = TorsionOptions {
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    let cell = torsion_cell_planned(&b, w, m, &opt, Some(&plan));
+    let stretch = plan.stable_cycles.iter().find(|s| s.contains(w));
+    let (region, t_end) = match &cell {
+        Ok(c) => (c.region.name(), c.cycle.map_or(f64::NAN, |r| r.t_end)),
+        Err(_) => ("error", f64::NAN),
+    };
+    let coexists = cell
+        .as_ref()
+        .is_ok_and(|c| c.coexisting_cycle == Some(true));
+    claim(
+        6,
+        "(beyond the paper) yellow is the fate of the perturbed equilibrium only: a stable motion in contact can coexist with its lift-off",
+        format!(
+            "zeta_t = 0, (Omega, mu_o) = ({w:.4}, {m:.4}), a cell of the 100 x 100 map: the perturbed equilibrium is {region} (F_n = 0 at tau = {t_end:.0}, exact friction), while the period-1 cycle continued from the Hopf point at Omega = {} is stable and in contact for Omega {}; the map marks such cells (coexisting_cycle = true, outlined in blue)",
+            stretch.map_or("-".into(), |s| format!("{:.5}", s.hopf_omega)),
+            stretch.map_or("-".into(), |s| format!("{:.5}..{:.5}", s.lo, s.hi)),
+        ),
+        coexists,
+        Some("no coexistence found at this cell"),
+    )
 }
 
 /// Fig. 6: where the grazing curve of the Hopf-born cycles lies relative to the Hopf

@@ -11,7 +11,9 @@
 //! growth rate is smallest): about a minute on 2 cores for the three maps.
 
 use jeffcott::friction::FrictionLaw;
-use jeffcott::maps::torsion::{decided_by_plan, torsion_cell, TorsionOptions, TorsionRegion};
+use jeffcott::maps::torsion::{
+    decided_by_plan, lift_off_by_plan, torsion_cell, TorsionOptions, TorsionRegion,
+};
 use jeffcott::maps::torsion_continuation::{row_plans, LcMethod, RowPlan};
 use jeffcott::maps::{Grid, GridAxis, LawFamily, MapBase, MuM};
 use jeffcott::{Params, SignModel};
@@ -48,7 +50,8 @@ fn grid() -> Grid {
 struct Agreement {
     hopf_cells: usize,
     decided: usize,
-    differing: Vec<(f64, f64, TorsionRegion)>,
+    /// Omega, mu_o, the continuation's region, the simulation's.
+    differing: Vec<(f64, f64, TorsionRegion, TorsionRegion)>,
 }
 
 fn compare(name: &str, b: &MapBase) -> Agreement {
@@ -64,7 +67,8 @@ fn compare(name: &str, b: &MapBase) -> Agreement {
         method: LcMethod::Simulate,
         ..TorsionOptions::default()
     };
-    let cells: Vec<(bool, Option<(f64, f64, TorsionRegion)>)> = (0..g.len())
+    type Decided = (f64, f64, TorsionRegion, TorsionRegion);
+    let cells: Vec<(bool, Option<Decided>)> = (0..g.len())
         .into_par_iter()
         .map(|k| {
             let (w, m) = g.cell(k);
@@ -74,29 +78,36 @@ fn compare(name: &str, b: &MapBase) -> Agreement {
             }
             let plan = &plans[k / g.omega.n];
             let root = c.primary_root().unwrap();
-            if decided_by_plan(plan, w, &root.eig).is_none() {
+            let by_plan = if decided_by_plan(plan, w, &root.eig).is_some() {
+                TorsionRegion::HopfCycle
+            } else if lift_off_by_plan(plan, w, &root.eig).is_some() {
+                TorsionRegion::HopfLiftOff
+            } else {
                 return (true, None);
-            }
-            // Rule C says hopf-cycle; simulation decides for itself.
+            };
+            // Rule C or L decided; simulation decides for itself.
             let s = torsion_cell(b, w, m, &simulate).unwrap();
-            (true, Some((w, m, s.region)))
+            (true, Some((w, m, by_plan, s.region)))
         })
         .collect();
     let hopf_cells = cells.iter().filter(|c| c.0).count();
     let decided: Vec<_> = cells.iter().filter_map(|c| c.1).collect();
-    let differing: Vec<_> = decided
+    let lift_off = decided
         .iter()
-        .copied()
-        .filter(|c| c.2 != TorsionRegion::HopfCycle)
-        .collect();
+        .filter(|c| c.2 == TorsionRegion::HopfLiftOff)
+        .count();
+    let differing: Vec<_> = decided.iter().copied().filter(|c| c.2 != c.3).collect();
     println!(
-        "{name}: {hopf_cells} Hopf-unstable cells, {} decided by continuation, {} differ",
+        "{name}: {hopf_cells} Hopf-unstable cells, {} decided by continuation ({} by rule C, \
+         {lift_off} by rule L), {} differ",
         decided.len(),
+        decided.len() - lift_off,
         differing.len()
     );
-    for (w, m, r) in &differing {
+    for (w, m, c, r) in &differing {
         println!(
-            "  differs: Omega = {w}, mu_o = {m}: continuation hopf-cycle, simulate {}",
+            "  differs: Omega = {w}, mu_o = {m}: continuation {}, simulate {}",
+            c.name(),
             r.name()
         );
     }
@@ -128,4 +139,125 @@ fn continuation_agrees_with_simulation_on_figs_6_and_8() {
         let agree = 1.0 - a.differing.len() as f64 / a.hopf_cells as f64;
         assert!(agree >= 0.995, "{name}: agreement {agree}");
     }
+}
+
+/// Issue 18 item 3: the cell of Fig. 6(a)'s 100 x 100 map with `coexisting_cycle = true`
+/// (Omega = 1.7374, mu_o = 0.697; docs/maps.md). The map's decision: the perturbed
+/// equilibrium lifts off and the row's plan has a stable continued cycle in contact there.
+/// Confirmed independently: the cycle solved by shooting at the cell's parameters and then
+/// integrated by the stick-slip integrator (the map's transient engine, not the shooting's
+/// orbit integrator) for 100 periods stays in contact and closes on itself.
+#[test]
+fn a_stable_cycle_in_contact_coexists_with_lift_off_in_fig_6a() {
+    use jeffcott::continuation::periodic::branch::{continue_cycles, start_at_hopf};
+    use jeffcott::continuation::periodic::hopf::hopf_at;
+    use jeffcott::continuation::periodic::{
+        newton_fixed_p, CycleParam, OrbitOptions, RigidCycles, Shooting,
+    };
+    use jeffcott::continuation::Settings;
+    use jeffcott::dynamics::frame::PsiFrame;
+    use jeffcott::maps::torsion::torsion_cell_planned;
+    use jeffcott::maps::torsion_continuation::row_plan;
+    use jeffcott::ode::OutputTimes;
+    use jeffcott::stick_slip::{self, End};
+    use jeffcott::{ExactOptions, RigidContactModel};
+
+    let b = base(0.0, false);
+    let g = grid();
+    let (w, m) = (g.omega.value(35), g.mu_o.value(69));
+    let nodes: Vec<f64> = (30..=40).map(|k| g.omega.value(k)).collect();
+    let plan = row_plan(&b, m, &nodes);
+    let opt = TorsionOptions {
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    let c = torsion_cell_planned(&b, w, m, &opt, Some(&plan)).unwrap();
+    assert_eq!(
+        c.region,
+        TorsionRegion::HopfLiftOff,
+        "the perturbed equilibrium"
+    );
+    assert_eq!(c.coexisting_cycle, Some(true), "plan {plan:?}");
+    let wh = plan
+        .stable_cycles
+        .iter()
+        .find(|s| s.contains(w))
+        .unwrap()
+        .hopf_omega;
+
+    // The cycle at (w, m): the Hopf-born branch, then Newton at Omega = w from its nearest
+    // stable point in contact.
+    let sys = RigidCycles {
+        base: b.at(wh, m),
+        param: CycleParam::Omega,
+        opts: OrbitOptions::default(),
+    };
+    let root = torsion_cell(&b, wh, m, &opt)
+        .unwrap()
+        .primary_root()
+        .unwrap()
+        .whirl
+        .branch;
+    let hp = hopf_at(&sys, wh, root).unwrap();
+    let start = start_at_hopf(&sys, &hp, 0.05).unwrap();
+    let set = Settings {
+        ds: 0.02,
+        ds_max: 0.1,
+        max_points: 300,
+        newton_tol: 1e-9,
+        step_tol: 1e-9,
+        p_min: nodes[0],
+        p_max: nodes[nodes.len() - 1],
+        direction: -1.0,
+        ..Settings::default()
+    };
+    let br = continue_cycles(&sys, &start, &set).unwrap();
+    let q = br
+        .points
+        .iter()
+        .filter(|q| q.info.floquet.n_unstable() == 0 && q.info.f_n_min > 0.0)
+        .min_by(|a, b| (a.p - w).abs().total_cmp(&(b.p - w).abs()))
+        .unwrap();
+    let (u, _) = newton_fixed_p(&Shooting(sys.clone()), &q.u, w, 1e-11, 30).unwrap();
+    let period = u[4];
+    let y0 = PsiFrame::to_model(&u[..4]);
+    let model = RigidContactModel::new(b.at(w, m)).unwrap();
+    let opts = ExactOptions::default();
+    let n_periods = 100.0;
+    let sol = stick_slip::integrate(
+        &model,
+        0.0,
+        &y0,
+        n_periods * period,
+        &opts,
+        &OutputTimes::Steps,
+        &[],
+    )
+    .unwrap();
+    assert_ne!(
+        sol.end,
+        End::LiftOff,
+        "the cycle lifts off at tau = {}",
+        sol.t_final
+    );
+    let f_n_min = sol
+        .t
+        .iter()
+        .zip(&sol.y)
+        .map(|(t, y)| stick_slip::observables(&model, *t, y).f_n)
+        .fold(f64::INFINITY, f64::min);
+    assert!(f_n_min > 0.0, "F_n min {f_n_min} along the cycle");
+    // Back on itself after 100 periods (gamma advances by Omega T per period in the
+    // rotating sense; psi, theta and the rates repeat): 1e-4 is far above the shooting's
+    // 1e-11 and the integrator's rtol times 100 periods, and far below the cycle's
+    // amplitude (a drift onto another motion would show at that level).
+    let z_end = PsiFrame::new(b.at(w, m))
+        .unwrap()
+        .from_model(sol.t_final, &sol.y_final);
+    let gap: f64 = (0..4).map(|i| (z_end[i] - u[i]).abs()).fold(0.0, f64::max);
+    assert!(
+        gap < 1e-4,
+        "after {n_periods} periods the state is {gap} from the start"
+    );
+    println!("coexisting cycle at Omega = {w}, mu_o = {m}: period {period}, F_n min {f_n_min}, closure {gap}; the perturbed equilibrium lifts off at tau = {}", c.cycle.unwrap().t_end);
 }

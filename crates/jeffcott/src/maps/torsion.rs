@@ -269,6 +269,12 @@ pub fn torsion_cell_planned(
     } else if let Some(s) = plan.and_then(|pl| decided_by_plan(pl, omega, &root.eig)) {
         cell.continued = Some(*s);
         TorsionRegion::HopfCycle
+    } else if let Some((pl, s)) =
+        plan.and_then(|pl| lift_off_by_plan(pl, omega, &root.eig).map(|s| (pl, s)))
+    {
+        cell.continued = Some(*s);
+        cell.coexisting_cycle = Some(pl.stable_cycle_at(omega));
+        TorsionRegion::HopfLiftOff
     } else {
         let r = hopf_outcome(&p, &root.whirl, &root.eig, &opt.cycle)
             .map_err(|e| CellError::new("limit-cycle decision", e.to_string()))?;
@@ -290,6 +296,15 @@ pub fn torsion_cell_planned(
 /// eigenvalue); such a cell is `hopf-cycle` without a transient.
 pub fn decided_by_plan<'a>(plan: &'a RowPlan, omega: f64, eig: &Eigen) -> Option<&'a Stretch> {
     plan.decides(omega)
+        .filter(|_| unstable_pairs(eig) == (1, false))
+}
+
+/// The rule-L stretch of `plan` that decides a Hopf-unstable cell at `omega` whose primary
+/// root has eigenvalues `eig` ([`super::torsion_continuation`]): `Some` where `omega` lies
+/// on a stretch and the root has exactly one unstable complex pair; such a cell is
+/// `hopf-lift-off` without a transient.
+pub fn lift_off_by_plan<'a>(plan: &'a RowPlan, omega: f64, eig: &Eigen) -> Option<&'a Stretch> {
+    plan.lifts_off(omega)
         .filter(|_| unstable_pairs(eig) == (1, false))
 }
 

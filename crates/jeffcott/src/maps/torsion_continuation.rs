@@ -115,12 +115,19 @@ pub struct RowPlan {
     pub decides: Vec<Stretch>,
     /// Stretches with a stable continued period-1 cycle in contact.
     pub stable_cycles: Vec<Stretch>,
+    /// Rule L's stretches: cells there with one unstable pair are `hopf-lift-off`.
+    pub lifts_off: Vec<Stretch>,
 }
 
 impl RowPlan {
     /// Whether rule C decides a cell at `omega` (its equilibrium checked by the caller).
     pub fn decides(&self, omega: f64) -> Option<&Stretch> {
         self.decides.iter().find(|s| s.contains(omega))
+    }
+
+    /// Whether rule L decides a cell at `omega` (its equilibrium checked by the caller).
+    pub fn lifts_off(&self, omega: f64) -> Option<&Stretch> {
+        self.lifts_off.iter().find(|s| s.contains(omega))
     }
 
     /// Whether a stable continued cycle in contact exists at `omega`.
@@ -246,6 +253,45 @@ fn rule_c(b: &CycleBranch, hopf_omega: f64, f_n_eq: &dyn Fn(f64) -> f64) -> (Vec
     (out, "branch end".into())
 }
 
+/// Rule L's stretches on `b` from the supercritical Hopf point at `hopf_omega`: where the
+/// cycle, still stable and continued from the Hopf point without any special point but `GR`
+/// and without an unstable point, has grazed (`GR`) and its smallest `F_n` is below
+/// `-GRAZING_MARGIN` times the equilibrium's; up to its next special point (included), the
+/// last point before one that is unstable or not that far below `F_n = 0`, or a kink (the
+/// jumped interval left out, the stretch goes on after it).
+/// Why it holds: the picture of rule C (the equilibrium's 2-D unstable manifold, a disk
+/// bounded by the attracting cycle) continues through `GR`, since grazing is no bifurcation
+/// of the rigid model's cycle; the orbit of the perturbed equilibrium converges to the
+/// cycle, which has `F_n < 0` somewhere, so the orbit reaches `F_n = 0` in finite time:
+/// lift-off. The margin keeps the cells next to `GR` (where the approach can be slower than
+/// the simulation's cap) out, as rule C's does on the other side.
+fn rule_l(b: &CycleBranch, hopf_omega: f64, f_n_eq: &dyn Fn(f64) -> f64) -> Vec<Stretch> {
+    let mut out = Vec::new();
+    let mut cur: Option<(f64, f64)> = None;
+    for (k, q) in b.points.iter().enumerate() {
+        let below = q.info.f_n_min <= -GRAZING_MARGIN * f_n_eq(q.p);
+        if q.info.floquet.n_unstable() != 0 || b.kinks.contains(&k) || !below {
+            if let Some(c) = cur.take() {
+                out.push(stretch(c, hopf_omega));
+            }
+        }
+        if q.info.floquet.n_unstable() != 0 {
+            break;
+        }
+        if below {
+            let (lo, hi) = cur.unwrap_or((q.p, q.p));
+            cur = Some((lo.min(q.p), hi.max(q.p)));
+        }
+        if k > 0 && !q.label.is_empty() && q.label != "GR" {
+            break;
+        }
+    }
+    if let Some(c) = cur {
+        out.push(stretch(c, hopf_omega));
+    }
+    out
+}
+
 fn stretch((lo, hi): (f64, f64), hopf_omega: f64) -> Stretch {
     Stretch { lo, hi, hopf_omega }
 }
@@ -317,6 +363,7 @@ pub fn row_plan(base: &MapBase, mu_o: f64, omega: &[f64]) -> RowPlan {
             omega,
             &mut plan.decides,
             &mut plan.stable_cycles,
+            &mut plan.lifts_off,
         ));
     }
     plan
@@ -333,6 +380,7 @@ fn branch_at(
     omega: &[f64],
     decides: &mut Vec<Stretch>,
     stable: &mut Vec<Stretch>,
+    lifts: &mut Vec<Stretch>,
 ) -> RowHopf {
     let mut h = RowHopf {
         omega: wh,
@@ -369,8 +417,7 @@ fn branch_at(
         wh,
     )
     .map(|c| c.l1);
-    let (a, b) = (omega[0], omega[omega.len() - 1]);
-    let (lo, hi) = (a.min(b), a.max(b));
+    let (lo, hi) = branch_range(omega, wh, dir, run_end);
     // The first cycle at amplitude 0.05 (as `continue cycles`), smaller where its Newton
     // solve fails.
     let start = [0.05, 0.02, 0.005]
@@ -404,21 +451,54 @@ fn branch_at(
         };
         let (ss, why) = rule_c(&b, wh, &f_n_eq);
         h.stretch_end = why;
-        for mut s in ss {
+        for s in ss {
             // Bounded by the run of one-pair cells next to the Hopf point.
-            if dir > 0.0 && s.hi > run_end {
-                s.hi = run_end;
-                h.stretch_end = "end of the Hopf run".into();
-            } else if dir < 0.0 && s.lo < run_end {
-                s.lo = run_end;
+            if (dir > 0.0 && s.hi > run_end) || (dir < 0.0 && s.lo < run_end) {
                 h.stretch_end = "end of the Hopf run".into();
             }
-            if s.lo <= s.hi {
-                decides.push(s);
-            }
+            decides.extend(within_run(s, dir, run_end));
+        }
+        if h.stretch_end == "GR" || h.stretch_end == "near grazing" {
+            lifts.extend(
+                rule_l(&b, wh, &f_n_eq)
+                    .into_iter()
+                    .filter_map(|s| within_run(s, dir, run_end)),
+            );
         }
     }
     h
+}
+
+/// How far into the stable side of a Hopf point its branch is continued: far enough for a
+/// subcritical branch to turn at a fold (`LPC`) and come back into the unstable side.
+pub const STABLE_SIDE_REACH: f64 = 0.2;
+
+/// The `Omega` interval a row's branch from the Hopf point `wh` (unstable side `dir`) is
+/// continued over: on the unstable side to the node after the last one-pair cell
+/// `run_end` (no rule decides a cell beyond it, and past it the branch is not needed),
+/// on the stable side [`STABLE_SIDE_REACH`]; within the row.
+fn branch_range(omega: &[f64], wh: f64, dir: f64, run_end: f64) -> (f64, f64) {
+    let (a, b) = (omega[0], omega[omega.len() - 1]);
+    let (row_lo, row_hi) = (a.min(b), a.max(b));
+    let k = omega.iter().position(|&w| w == run_end).unwrap_or(0);
+    if dir > 0.0 {
+        let end = omega.get(k + 1).copied().unwrap_or(run_end);
+        ((wh - STABLE_SIDE_REACH).max(row_lo), end.min(row_hi))
+    } else {
+        let end = if k > 0 { omega[k - 1] } else { run_end };
+        (end.max(row_lo), (wh + STABLE_SIDE_REACH).min(row_hi))
+    }
+}
+
+/// `s` bounded by the run of one-pair cells next to the Hopf point (ending at `run_end` on
+/// the side `dir`); `None` if nothing of it is left.
+fn within_run(mut s: Stretch, dir: f64, run_end: f64) -> Option<Stretch> {
+    if dir > 0.0 {
+        s.hi = s.hi.min(run_end);
+    } else {
+        s.lo = s.lo.max(run_end);
+    }
+    (s.lo <= s.hi).then_some(s)
 }
 
 /// The plans of every `mu_o` row of `grid`, in row order (rows in parallel; each plan
