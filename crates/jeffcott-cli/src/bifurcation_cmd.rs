@@ -31,11 +31,9 @@ use crate::sweep::{
     check_out_dir, complete, csv_line, resume_state, start_fresh, OutMode, Resumed, Sweep,
 };
 use clap::{Args, ValueEnum};
-use jeffcott::dynamics::bifurcation::{
-    eigenvalue_hopf_omega, set_param, BifurcationSpec, Transition, SWEEPABLE,
-};
+use jeffcott::dynamics::bifurcation::{eigenvalue_hopf_omega, BifurcationSpec, Transition};
 use jeffcott::dynamics::diagram::{
-    BifurcationSweep, Diagram, Direction, Pass, PassDiagram, Reached, StepRecord,
+    check_request, BifurcationSweep, Diagram, Direction, Pass, PassDiagram, Reached, StepRecord,
 };
 use jeffcott::dynamics::{PoincareSection, SteadyKind, SteadySettings};
 use jeffcott::maps::{GridAxis, MapBase};
@@ -231,13 +229,6 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
     let t0 = Instant::now();
     let axis = GridAxis::parse(&a.range).map_err(|e| format!("invalid --range: {e}"))?;
     let param = a.param.replace('-', "_");
-    if !SWEEPABLE.contains(&param.as_str()) {
-        return Err(format!(
-            "invalid --param '{}': one of {}",
-            a.param,
-            SWEEPABLE.join(", ")
-        ));
-    }
     let cfg: ParamConfig = match &a.config {
         Some(p) => read_config(p)?,
         None => ParamConfig::default(),
@@ -258,30 +249,18 @@ pub fn run(a: &BifurcationArgs) -> Result<(), String> {
     } else {
         base
     };
-    for v in [axis.start, axis.stop] {
-        let mut p = base;
-        set_param(&mut p, &param, v)?;
-        p.validate().map_err(|e| format!("--range: {e}"))?;
-    }
-    if !(a.perturbation.is_finite() && a.perturbation >= 0.0) {
-        return Err(format!(
-            "invalid --perturbation {}: must be >= 0",
-            a.perturbation
-        ));
-    }
     let model = match a.model.unwrap_or(ModelArg::Rigid) {
         ModelArg::Rigid => ModelKind::Rigid,
         ModelArg::Full => ModelKind::Full,
     };
-    if let Some(s) = &a.state {
-        if s.len() != model.dim() {
-            return Err(format!(
-                "invalid --state: the model needs {} values, got {}",
-                model.dim(),
-                s.len()
-            ));
-        }
-    }
+    check_request(
+        model,
+        &base,
+        &a.param,
+        [axis.start, axis.stop],
+        a.perturbation,
+        a.state.as_deref(),
+    )?;
     let mut steady = a.steady.apply(SteadySettings::default())?;
     if let Some(n) = a.max_steps {
         if n == 0 {

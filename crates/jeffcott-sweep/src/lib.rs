@@ -1,6 +1,9 @@
 //! The sweep engine: long parameter sweeps that survive being killed, split across a
 //! cluster, and bad cells. Used by every `map` kind of the command line; `bifurcation` (a
-//! sequential continuation) reuses its record and checkpoint files without shards.
+//! sequential continuation) reuses its record and checkpoint files without shards: what a
+//! step computes, the carried state and the stop rules are the library's
+//! (`jeffcott::dynamics::diagram::BifurcationSweep`, restartable from its records), and the
+//! command line only persists each record here and replays them on `--resume`.
 //!
 //! # Design notes: why a crate of its own
 //!

@@ -19,12 +19,54 @@
 
 use super::bifurcation::{
     carry_over, label, located, set_param, solve_value, BifurcationSpec, BranchPoint, Transition,
-    TransitionPoint,
+    TransitionPoint, SWEEPABLE,
 };
 use super::steady::SteadyKind;
 use crate::map::panic_message;
+use crate::params::Params;
 use crate::simulate::ModelKind;
 use serde::Serialize;
+
+/// The checks of a sweep's request before it runs, for every front end (the messages name
+/// the command line's options, which are the Python keywords too): `param` one of
+/// [`SWEEPABLE`] (hyphens read as underscores), the parameters `base` valid at both ends of
+/// the range, `perturbation` finite and >= 0, an initial state of the model's size.
+pub fn check_request(
+    model: ModelKind,
+    base: &Params,
+    param: &str,
+    ends: [f64; 2],
+    perturbation: f64,
+    initial: Option<&[f64]>,
+) -> Result<(), String> {
+    let name = param.replace('-', "_");
+    if !SWEEPABLE.contains(&name.as_str()) {
+        return Err(format!(
+            "invalid --param '{param}': one of {}",
+            SWEEPABLE.join(", ")
+        ));
+    }
+    for v in ends {
+        let mut p = *base;
+        set_param(&mut p, &name, v)?;
+        p.validate().map_err(|e| format!("--range: {e}"))?;
+    }
+    if !(perturbation.is_finite() && perturbation >= 0.0) {
+        return Err(format!(
+            "invalid --perturbation {perturbation}: must be >= 0"
+        ));
+    }
+    if let Some(s) = initial {
+        if s.len() != model.dim() {
+            return Err(format!(
+                "invalid --state: the model needs {} values, got {}",
+                model.dim(),
+                s.len()
+            ));
+        }
+    }
+    Ok(())
+}
 
 /// Which way a request sweeps its values (given from A to B).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
