@@ -163,7 +163,8 @@ mod tests {
         }
         .torsion()
         .unwrap();
-        assert_eq!((o.cycle.rtol, o.cycle.atol), (1e-8, 1e-11));
+        // atol is 1e-3 of rtol, computed as such (1e-3 * 1e-8 is not the literal 1e-11).
+        assert_eq!((o.cycle.rtol, o.cycle.atol), (1e-8, 1e-3 * 1e-8));
         assert_eq!(o.method, LcMethod::Simulate);
         assert!(!o.compliant && o.limit_cycles);
     }
