@@ -1,7 +1,7 @@
 //! `jeffcott continue backward-whirl-curves`: Fig. 9's boundaries (`stick-onset`,
-//! `lift-off`) as curves in `(Omega, mu_o)`, from one backward-whirl branch per `mu_o`
-//! slice (`jeffcott::continuation::backward::curves`); writes `curves.csv`, `curves.json`
-//! and `curves.png`/`.svg`.
+//! `lift-off`) as two-parameter curves in `(Omega, mu_o)`, each a defining system continued
+//! by the pseudo-arclength engine (`jeffcott::continuation::backward::curves`); writes
+//! `curves.csv`, `curves.json` and `curves.png`/`.svg`.
 
 use crate::continue_cmd::{parse_range, CommonArgs};
 use crate::grid_args::GridParamArgs;
@@ -11,27 +11,27 @@ use crate::plot::{save_figure, Figure, Panel, Series};
 use crate::sweep::check_out_dir;
 use clap::Args;
 use jeffcott::continuation::backward::curves::{
-    backward_curves, BoundaryCurve, CurvePoint, SliceFailure,
+    backward_curves, BackwardCurves, BoundaryCurve, CurveBox,
 };
 use jeffcott::continuation::Settings;
 use jeffcott::maps::backward_whirl::{omega_stick, BarthaMass};
 use jeffcott::{Params, SignModel};
 use std::path::Path;
 
-/// Slices when `--mu-o A:B` gives no count.
-pub const DEFAULT_SLICES: usize = 15;
+/// Upper `Omega` of the box when `--omega` gives one number (Fig. 9's map goes to 10).
+pub const OMEGA_MAX: f64 = 10.0;
 
 /// Options of `jeffcott continue backward-whirl-curves`.
 #[derive(Args, Clone, Debug)]
 #[command(
     allow_negative_numbers = true,
     mut_arg("mu_o", |a| a
-        .help("The mu_o slices, A:B or A:B:N (N values from A to B inclusive, default 15)")
-        .value_name("A:B[:N]")
+        .help("The mu_o range of the curves, A:B (each curve ends where it leaves it)")
+        .value_name("A:B")
         .required(true)),
     mut_arg("omega", |a| a
-        .help("Lowest Omega of every branch [default 0.05]")
-        .value_name("OMEGA"))
+        .help("The Omega range of the curves, A:B, or A (up to 10) [default 0.1:10, Fig. 9's map]")
+        .value_name("A[:B]"))
 )]
 pub struct CurvesArgs {
     #[command(flatten)]
@@ -44,50 +44,45 @@ pub struct CurvesArgs {
 pub struct CurvesJob {
     /// Parameters (exact friction).
     pub params: Params,
-    /// The slices.
-    pub mu_values: Vec<f64>,
-    /// Lowest Omega.
-    pub omega_lo: f64,
+    /// The box.
+    pub bounds: CurveBox,
     /// Engine settings.
     pub settings: Settings,
 }
 
-fn parse_slices(text: &str) -> Result<Vec<f64>, String> {
-    let bad =
-        || format!("invalid --mu-o '{text}': expected A:B or A:B:N (0 < A, B; N >= 2 slices)");
-    let parts: Vec<&str> = text.split(':').collect();
-    let (range, n) = match parts.len() {
-        2 => (parse_range("--mu-o", text)?, DEFAULT_SLICES),
-        3 => (
-            parse_range("--mu-o", &format!("{}:{}", parts[0], parts[1]))?,
-            parts[2].trim().parse::<usize>().map_err(|_| bad())?,
-        ),
-        _ => return Err(bad()),
+fn parse_omega(text: Option<&str>) -> Result<(f64, f64), String> {
+    let Some(t) = text else {
+        return Ok((0.1, OMEGA_MAX));
     };
-    if n < 2 || range.0 <= 0.0 || range.1 <= 0.0 {
-        return Err(bad());
+    let r = if t.contains(':') {
+        parse_range("--omega", t)?
+    } else {
+        let v: f64 = t
+            .trim()
+            .parse()
+            .map_err(|_| format!("invalid --omega '{t}': expected A:B or one number > 0"))?;
+        (v, OMEGA_MAX)
+    };
+    let (lo, hi) = (r.0.min(r.1), r.0.max(r.1));
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        return Err(format!(
+            "invalid --omega '{t}': need 0 < A < B (got {lo}..{hi})"
+        ));
     }
-    Ok((0..n)
-        .map(|k| range.0 + (range.1 - range.0) * k as f64 / (n - 1) as f64)
-        .collect())
+    Ok((lo, hi))
 }
 
 /// Parse and validate (no files touched).
 pub fn prepare(a: &CurvesArgs) -> Result<CurvesJob, String> {
-    let mu_values = parse_slices(a.params.mu_o.as_deref().unwrap_or_default())?;
-    let omega_lo = match &a.params.omega {
-        None => 0.05,
-        Some(t) => {
-            let v: f64 = t
-                .trim()
-                .parse()
-                .map_err(|_| format!("invalid --omega '{t}': expected one number > 0"))?;
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("invalid --omega {v}: must be > 0"));
-            }
-            v
-        }
-    };
+    let text = a.params.mu_o.as_deref().unwrap_or_default();
+    let r = parse_range("--mu-o", text)?;
+    let mu = (r.0.min(r.1), r.0.max(r.1));
+    if !(mu.0 > 0.0 && mu.1 > mu.0) {
+        return Err(format!(
+            "invalid --mu-o '{text}': expected A:B with 0 < A < B"
+        ));
+    }
+    let omega = parse_omega(a.params.omega.as_deref())?;
     let cfg = match &a.common.config {
         Some(p) => read_config(p)?,
         None => ParamConfig::default(),
@@ -96,17 +91,24 @@ pub fn prepare(a: &CurvesArgs) -> Result<CurvesJob, String> {
     if params.friction.sign != SignModel::Exact {
         return Err("continue backward-whirl-curves needs exact friction (--friction-mode exact, the default)".into());
     }
-    for &m in &mu_values {
+    for m in [mu.0, mu.1] {
         jeffcott::maps::MapBase::new(params)
-            .at(omega_lo, m)
+            .at(omega.0, m)
             .validate()
             .map_err(|e| format!("--mu-o/--omega: {e}"))?;
     }
-    let settings = crate::continue_backward::backward_settings(&a.common, 300)?;
+    let mut settings = crate::continue_backward::backward_settings(&a.common, 300)?;
+    // The curves' own defaults (`boundary_settings`): the arclength is dominated by gamma'.
+    let own = jeffcott::continuation::backward::curves::boundary_settings();
+    if a.common.ds.is_none() {
+        settings.ds = own.ds;
+    }
+    if a.common.ds_max.is_none() {
+        settings.ds_max = own.ds_max;
+    }
     Ok(CurvesJob {
         params,
-        mu_values,
-        omega_lo,
+        bounds: CurveBox { omega, mu_o: mu },
         settings,
     })
 }
@@ -120,30 +122,25 @@ pub fn check(a: &CurvesArgs) -> Result<(), String> {
 pub fn run(a: &CurvesArgs) -> Result<(), String> {
     let job = prepare(a)?;
     check_out_dir(&a.common.out, a.common.force)?;
-    let (pts, fails) = backward_curves(&job.params, &job.mu_values, job.omega_lo, &job.settings);
-    write_curves(&a.common.out, &pts, &fails, &job)?;
+    let c = backward_curves(&job.params, job.bounds, &job.settings);
+    write_curves(&a.common.out, &c, &job)?;
     if !a.common.no_plots {
-        plot_curves(&a.common.out, &pts, &job)?;
+        plot_curves(&a.common.out, &c, &job)?;
     }
-    for f in &fails {
-        eprintln!("backward-whirl-curves: mu_o = {}: {}", f.mu_o, f.reason);
+    for (k, why) in &c.failures {
+        eprintln!("backward-whirl-curves: {}: {why}", k.name());
     }
-    if pts.is_empty() {
-        return Err("continue backward-whirl-curves: no slice gave a boundary point".into());
+    if c.curves.is_empty() {
+        return Err("continue backward-whirl-curves: neither curve could be continued".into());
     }
     Ok(())
 }
 
-fn write_curves(
-    dir: &Path,
-    pts: &[CurvePoint],
-    fails: &[SliceFailure],
-    job: &CurvesJob,
-) -> Result<(), String> {
+fn write_curves(dir: &Path, c: &BackwardCurves, job: &CurvesJob) -> Result<(), String> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(["curve", "omega", "mu_o"])
         .map_err(|e| e.to_string())?;
-    for p in pts {
+    for p in c.points() {
         w.write_record([
             p.curve.name().to_string(),
             p.omega.to_string(),
@@ -155,54 +152,82 @@ fn write_curves(
         &dir.join("curves.csv"),
         &w.into_inner().map_err(|e| e.to_string())?,
     )?;
+    let failures: Vec<_> = c
+        .failures
+        .iter()
+        .map(|(k, why)| serde_json::json!({"curve": k.name(), "reason": why}))
+        .collect();
     let json = serde_json::json!({
         "kind": "backward-whirl-curves",
         "model": "rigid",
         "friction": "exact",
-        "mu_o": job.mu_values,
-        "omega_lo": job.omega_lo,
+        "box": c.bounds,
         "parameters": params_json(&job.params),
         "params_exact": job.params,
         "settings": job.settings,
-        "points": pts,
-        "failed_slices": fails,
+        "curves": c.curves,
+        "failures": failures,
     });
     write_json(&dir.join("curves.json"), &json)
 }
 
-fn plot_curves(dir: &Path, pts: &[CurvePoint], job: &CurvesJob) -> Result<(), String> {
+/// The curves' series (lines, and their labelled points as markers), for `curves.png` and
+/// Fig. 9 of `jeffcott figures`.
+pub fn curve_series(c: &BackwardCurves) -> Vec<Series> {
+    let mut out = Vec::new();
+    for run in &c.curves {
+        let color = match run.curve {
+            BoundaryCurve::StickOnset => (0, 114, 178),
+            BoundaryCurve::LiftOff => (213, 94, 0),
+        };
+        let how = match run.curve {
+            BoundaryCurve::StickOnset => "max |μ_needed| = μ₀",
+            BoundaryCurve::LiftOff => "Floquet |ρ| = 1",
+        };
+        let (x, y): (Vec<f64>, Vec<f64>) = run.points.iter().map(|p| (p.omega, p.mu_o)).unzip();
+        out.push(Series::line(format!("{} ({how})", run.curve.name()), x, y).color(color));
+        let labelled: Vec<_> = run
+            .points
+            .iter()
+            .filter(|p| !p.label.is_empty() && p.label != "start")
+            .collect();
+        for p in labelled {
+            out.push(
+                Series::points(
+                    format!("{} {}", run.curve.name(), p.label),
+                    vec![p.omega],
+                    vec![p.mu_o],
+                )
+                .color(color),
+            );
+        }
+    }
+    out
+}
+
+fn plot_curves(dir: &Path, c: &BackwardCurves, job: &CurvesJob) -> Result<(), String> {
     let mut panel = Panel::new(
         "Backward-whirl boundaries (rigid model, exact friction)",
         "Ω (non-dimensional)",
         "μ₀ (non-dimensional)",
     );
-    for (c, color) in [
-        (BoundaryCurve::StickOnset, (0, 114, 178)),
-        (BoundaryCurve::LiftOff, (213, 94, 0)),
-    ] {
-        let (x, y): (Vec<f64>, Vec<f64>) = pts
-            .iter()
-            .filter(|p| p.curve == c)
-            .map(|p| (p.omega, p.mu_o))
-            .unzip();
-        if !x.is_empty() {
-            panel.series.push(Series::line(c.name(), x, y).color(color));
-        }
-    }
+    panel.series = curve_series(c);
     let p = &job.params;
-    let (x, y): (Vec<f64>, Vec<f64>) = job
-        .mu_values
-        .iter()
-        .map(|&m| {
+    let n = 60;
+    let (x, y): (Vec<f64>, Vec<f64>) = (0..n)
+        .map(|k| {
+            let m = job.bounds.mu_o.0
+                + (job.bounds.mu_o.1 - job.bounds.mu_o.0) * k as f64 / (n - 1) as f64;
             (
                 omega_stick(p.zeta_b, p.r_over_delta, 0.9, BarthaMass::Rotor, m),
                 m,
             )
         })
+        .filter(|(w, _)| *w <= job.bounds.omega.1)
         .unzip();
     panel
         .series
-        .push(Series::line("Eq. (28), rotor mass M", x, y).color((120, 120, 120)));
+        .push(Series::dashed("Eq. (28), rotor mass M", x, y).color((120, 120, 120)));
     let fig = Figure {
         title: format!(
             "Backward whirl in (Ω, μ₀): stick-onset and lift-off curves (ζ_t = {})",

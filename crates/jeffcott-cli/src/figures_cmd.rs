@@ -91,6 +91,12 @@ fn recipes(quick: bool) -> Vec<Recipe> {
     } else {
         "--omega 0.1:10:200 --mu-o 0.005:0.3:100"
     };
+    // Fig. 9's boundary curves over the map's box.
+    let c9 = if quick {
+        "--mu-o 0.01:0.3 --omega 0.1:2"
+    } else {
+        "--mu-o 0.005:0.3 --omega 0.1:10"
+    };
     let t4 = if quick {
         "--t-end 20 --transient 0"
     } else {
@@ -165,7 +171,14 @@ fn recipes(quick: bool) -> Vec<Recipe> {
                 run("zeta-t-0.1", &format!("map forward-whirl-torsion --friction cubic --v-m 1 --zeta-t 0.1 {g6}")),
             ],
         },
-        Recipe { fig: 9, compose: None, runs: vec![run("backward-whirl", &format!("map backward-whirl {g9}"))] },
+        Recipe {
+            fig: 9,
+            compose: Some(crate::fig9_composite::write_fig9_composite),
+            runs: vec![
+                run("backward-whirl", &format!("map backward-whirl {g9}")),
+                run("curves", &format!("continue backward-whirl-curves {c9}")),
+            ],
+        },
         Recipe {
             fig: 10,
             compose: None,

@@ -14,6 +14,7 @@ pub mod continue_cycles;
 pub mod cycle_cmd;
 pub mod dynamics_args;
 pub mod fig3_composite;
+pub mod fig9_composite;
 pub mod figures_cmd;
 pub mod friction_cmd;
 pub mod grid_args;

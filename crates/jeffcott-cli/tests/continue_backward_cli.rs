@@ -100,7 +100,9 @@ fn backward_whirl_curves_files_and_columns() {
         "continue",
         "backward-whirl-curves",
         "--mu-o",
-        "0.1:0.15:2",
+        "0.1:0.15",
+        "--omega",
+        "0.2:1",
         "--out",
         d.to_str().unwrap(),
     ]);
@@ -108,14 +110,21 @@ fn backward_whirl_curves_files_and_columns() {
     let csv = std::fs::read_to_string(d.join("curves.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next().unwrap(), "curve,omega,mu_o");
-    let rows: Vec<&str> = lines.collect();
-    for name in ["stick-onset", "lift-off"] {
-        assert_eq!(
-            rows.iter().filter(|l| l.starts_with(name)).count(),
-            2,
-            "{name}"
-        );
-    }
+    let rows: Vec<Vec<f64>> = lines
+        .filter(|l| l.starts_with("stick-onset"))
+        .map(|l| l.split(',').skip(1).map(|v| v.parse().unwrap()).collect())
+        .collect();
+    // The stick-onset curve is cut to the box in mu_o: it runs from mu_o = 0.1 to 0.15
+    // (both edges, 1e-9: the engine locates the edges to 1e-9 in arclength).
+    assert!(rows.len() >= 3, "{rows:?}");
+    let mu: Vec<f64> = rows.iter().map(|r| r[1]).collect();
+    let (lo, hi) = mu
+        .iter()
+        .fold((1.0f64, 0.0f64), |a, &m| (a.0.min(m), a.1.max(m)));
+    assert!(
+        (lo - 0.1).abs() < 1e-6 && (hi - 0.15).abs() < 1e-6,
+        "{lo} {hi}"
+    );
     for f in ["curves.json", "curves.png", "curves.svg"] {
         assert!(d.join(f).exists(), "{f}");
     }

@@ -59,6 +59,8 @@ fn quick_figures_write_every_file() {
         "fig7/a-zeta-t-0-mu-0.35/bifurcation",
         "fig7/b-zeta-t-0.01-mu-0.10/bifurcation",
         "fig9/backward-whirl/map",
+        "fig9/curves/curves",
+        "fig9/fig9",
         "fig10/stick-slip/phase",
         "fig10/stick-slip/v_rel",
         "fig10/pure-stick/phase",
@@ -78,6 +80,8 @@ fn quick_figures_write_every_file() {
         let data = [
             "map.csv",
             "fig3_curves.csv",
+            "fig9_curves.csv",
+            "curves.csv",
             "friction.csv",
             "trajectory.csv",
             "bifurcation.csv",

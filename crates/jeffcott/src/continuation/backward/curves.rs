@@ -1,34 +1,62 @@
-//! Fig. 9's boundaries as curves in `(Omega, mu_o)`: on each of a set of `mu_o` values the
-//! backward-whirl branch is continued in `Omega` from pure stick (above Eq. 28's bound)
-//! downwards ([`super::branch`]), and two points are read off it:
+//! Fig. 9's boundaries as two-parameter curves in `(Omega, mu_o)` (issue 13): each is a
+//! defining system continued by the pseudo-arclength engine of
+//! [`crate::continuation::arclength`], as the codim-2 curves of [`crate::continuation::codim2`]
+//! are. Unknowns `u = [z0 (4), T, mu_o]`, parameter `p = Omega`; equations: the shooting
+//! residual and phase condition of [`super::shooting::BackwardFlow`] (6 equations with the
+//! condition `g`):
 //!
-//! - `stick-onset`: the first `SS` point (the pure-stick cycle's largest `|mu_needed|`
-//!   reaches `mu_o`; below it the attracting cycle sticks and slips);
-//! - `lift-off`: the end of the attracting cycle in contact, whichever comes first going
-//!   down: `LO` (its smallest `F_n` reaches 0), or the loss of stability (the largest
-//!   non-trivial multiplier modulus reaches 1, located by bisection in `Omega` with Newton
-//!   at each trial; at a fold `LPC` this is the multiplier +1). Below it the rolling start
-//!   has no attracting cycle in contact nearby and the map records lift-off.
+//! - **stick onset** ([`BoundaryCurve::StickOnset`], `SS`): the pure-stick cycle and
+//!   `g = max_t |mu_needed(t)| - mu_o`, the friction the stick cycle needs at its most
+//!   demanding instant equals the friction available. The stick field does not depend on
+//!   `mu_o` (the friction force is whatever rolling needs), so the cycle is integrated with
+//!   the friction limit [`STICK_MU`] (the pure-stick cycle followed whether or not `mu_o`
+//!   admits it) and `mu_o` enters through `g` alone. The maximum is taken at an interior
+//!   extremum located as an event (`d mu_needed / d tau = 0`), so `g` is smooth while it is
+//!   unique (envelope theorem, as the grazing condition of [`crate::continuation::codim2::cycles`]).
+//!   Above the curve in `mu_o` pure stick is admissible.
+//! - **lift-off** ([`BoundaryCurve::LiftOff`], `stability`): the cycle in contact (stick-slip
+//!   in Fig. 9's range) at the edge of stability, `g = rho - 1`, `rho` the largest modulus
+//!   among the non-trivial Floquet multipliers (the trivial one, nearest 1, removed: the
+//!   multipliers `jeffcott cycle` reports, checked against finite differences of the return
+//!   map in `tests/backward_newton.rs`; at `mu_o = 0.1` a complex pair leaves the unit
+//!   circle, so the trivial one is never in doubt there). docs/backward-whirl.md found that at
+//!   `mu_o = 0.1` the branch loses stability above its fold and meets no `F_n = 0`: this is
+//!   the curve of that loss of stability, with `LO` (`F_n` min reaching 0) as a test along it.
 //!
-//! Each curve is a sequence of one-parameter slices (not a two-parameter defining system):
-//! every point is located in `Omega` to the engine's or the bisection's tolerance (1e-9 in
-//! arclength, 1e-10 in `Omega`), and the curve is as fine in `mu_o` as the slices asked for.
+//! The rows of `g` are central differences (steps `1e-5 max(|x|, 1)`, as the cycle curves);
+//! the shooting rows are analytic in `(z0, T)` ([`crate::continuation::periodic::Shooting`]).
+//! A curve starts from one located point (`SS`: the pure-stick cycle at `Omega = 1`, where
+//! Newton at fixed `Omega` gives `mu_o`; `stability`: between the last stable and the first
+//! unstable point of the branch at `mu_o = 0.1`) and is continued both ways until it leaves
+//! the box, meets a terminal test or a step fails; where a step fails at a kink (the mode
+//! sequence of the critical cycle changes, or its section point moves between stick and
+//! slip) the curve is posed again there and restarted past it ([`continue_half`]).
 
-use super::branch::{continue_backward, point, solve_at, BackwardBranch, BackwardPoint};
-use super::shooting::BackwardFlow;
-use crate::continuation::arclength::Settings;
+use super::branch::{continue_backward, start_cycle};
+use super::shooting::{cycle_info, stick_mu_max, BackwardFlow, BackwardInfo};
+use crate::continuation::arclength::TestFunctions;
+use crate::continuation::arclength::{continue_branch, EndReason, Point, Settings, Start};
+use crate::continuation::periodic::floquet;
 use crate::continuation::periodic::rigid::CycleParam;
+use crate::continuation::periodic::shooting::{newton_fixed_p, Shooting};
+use crate::continuation::periodic::OrbitOptions;
+use crate::continuation::{ContinuationError, ContinuationProblem};
 use crate::maps::backward_whirl::{omega_stick, BarthaMass};
 use crate::params::Params;
 use serde::Serialize;
 
-/// Which boundary a curve point lies on.
+/// The friction limit with which the pure-stick cycle of the stick-onset curve is
+/// integrated (above any `|mu_needed|` of Fig. 9's range, `mu_o <= 0.3`): the cycle never
+/// leaves stick, whatever `mu_o` of the curve.
+pub const STICK_MU: f64 = 1.0;
+
+/// Which boundary a curve follows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BoundaryCurve {
     /// Pure stick to stick-slip (`SS`).
     StickOnset,
-    /// End of the attracting cycle in contact (`LO`, or its loss of stability).
+    /// End of the attracting cycle in contact (its loss of stability).
     LiftOff,
 }
 
@@ -39,6 +67,193 @@ impl BoundaryCurve {
             BoundaryCurve::StickOnset => "stick-onset",
             BoundaryCurve::LiftOff => "lift-off",
         }
+    }
+    /// What the condition `g` is.
+    pub fn how(&self) -> &'static str {
+        match self {
+            BoundaryCurve::StickOnset => "SS",
+            BoundaryCurve::LiftOff => "stability",
+        }
+    }
+}
+
+/// The defining system of a boundary curve (module doc).
+#[derive(Clone, Debug)]
+pub struct BoundaryProblem {
+    /// The parameters (`Omega`, `mu_o` replaced by `p`, `u[5]`).
+    pub base: Params,
+    /// The curve.
+    pub curve: BoundaryCurve,
+    /// Turns of the drive phase per period.
+    pub turns: usize,
+    /// The section point sticks (always on the stick-onset curve).
+    pub stick_start: bool,
+    /// Orbit integration settings.
+    pub opts: OrbitOptions,
+}
+
+impl BoundaryProblem {
+    /// The shooting flow at `mu_o` (the stick-onset curve's at [`STICK_MU`]).
+    pub fn flow(&self, mu_o: f64) -> Result<BackwardFlow, ContinuationError> {
+        if !(mu_o > 0.0 && mu_o.is_finite()) {
+            return Err(ContinuationError::Domain(format!(
+                "mu_o must be positive, got {mu_o}"
+            )));
+        }
+        let mu = match self.curve {
+            BoundaryCurve::StickOnset => STICK_MU,
+            BoundaryCurve::LiftOff => mu_o,
+        };
+        let p = CycleParam::MuO.set(&self.base, mu);
+        let mut f = BackwardFlow::new(p, CycleParam::Omega, self.turns, self.stick_start);
+        f.opts = self.opts.clone();
+        Ok(f)
+    }
+
+    /// The condition `g` at `u = (z0, T, mu_o)`, `Omega = p`.
+    pub fn condition(&self, u: &[f64], p: f64) -> Result<f64, ContinuationError> {
+        let flow = self.flow(u[5])?;
+        match self.curve {
+            BoundaryCurve::StickOnset => Ok(stick_mu_max(&flow, p, &u[..4], u[4])? - u[5]),
+            BoundaryCurve::LiftOff => {
+                let end = flow.orbit(p, &u[..4], u[4], true)?;
+                let m = end.phi.ok_or(ContinuationError::Singular)?;
+                Ok(floquet(&m, 4, true).max_modulus() - 1.0)
+            }
+        }
+    }
+
+    /// The cycle's numbers at `u`, `Omega = p` (on the stick-onset curve at the curve's
+    /// `mu_o`: `mu_ratio_max` is `max |mu_needed| / mu_o`, 1 on the curve).
+    pub fn info(&self, u: &[f64], p: f64) -> Result<BackwardInfo, ContinuationError> {
+        let flow = self.flow(u[5])?;
+        let mut info = cycle_info(&flow, &u[..5], p)?;
+        if self.curve == BoundaryCurve::StickOnset {
+            info.mu_ratio_max *= STICK_MU / u[5];
+        }
+        Ok(info)
+    }
+}
+
+impl ContinuationProblem for BoundaryProblem {
+    fn dim(&self) -> usize {
+        6
+    }
+
+    fn residual(&self, u: &[f64], p: f64, out: &mut [f64]) -> Result<(), ContinuationError> {
+        Shooting(self.flow(u[5])?).residual(&u[..5], p, &mut out[..5])?;
+        out[5] = self.condition(u, p)?;
+        Ok(())
+    }
+
+    /// Shooting rows from [`Shooting`] (analytic in `(z0, T)`, central differences in `p`),
+    /// their `mu_o` column by central differences (zero on the stick-onset curve, whose flow
+    /// does not see `mu_o`); the row of `g` by central differences, steps `1e-5 max(|x|,
+    /// 1)` (truncation `1e-10`, rounding `1e-11 / 1e-5`: ample for Newton, which converges
+    /// to the residual).
+    fn jacobian(
+        &self,
+        u: &[f64],
+        p: f64,
+        ju: &mut [f64],
+        jp: &mut [f64],
+    ) -> Result<(), ContinuationError> {
+        let shoot = Shooting(self.flow(u[5])?);
+        let (mut j5, mut jp5) = ([0.0; 25], [0.0; 5]);
+        shoot.jacobian(&u[..5], p, &mut j5, &mut jp5)?;
+        for i in 0..5 {
+            ju[i * 6..i * 6 + 5].copy_from_slice(&j5[i * 5..i * 5 + 5]);
+            jp[i] = jp5[i];
+            ju[i * 6 + 5] = 0.0;
+        }
+        if self.curve == BoundaryCurve::LiftOff {
+            let h = f64::EPSILON.cbrt() * u[5].abs().max(1.0);
+            let (mut a, mut b) = ([0.0; 5], [0.0; 5]);
+            Shooting(self.flow(u[5] + h)?).residual(&u[..5], p, &mut a)?;
+            Shooting(self.flow(u[5] - h)?).residual(&u[..5], p, &mut b)?;
+            for i in 0..5 {
+                ju[i * 6 + 5] = (a[i] - b[i]) / (2.0 * h);
+            }
+        }
+        let mut x = u.to_vec();
+        x.push(p);
+        for k in 0..7 {
+            if self.curve == BoundaryCurve::StickOnset && k == 5 {
+                ju[35] = -1.0;
+                continue;
+            }
+            let h = 1e-5 * x[k].abs().max(1.0);
+            let mut xp = x.clone();
+            xp[k] += h;
+            let gp = self.condition(&xp[..6], xp[6])?;
+            xp[k] -= 2.0 * h;
+            let gm = self.condition(&xp[..6], xp[6])?;
+            let d = (gp - gm) / (2.0 * h);
+            if k < 6 {
+                ju[30 + k] = d;
+            } else {
+                jp[5] = d;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The `(Omega, mu_o)` box of the curves.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CurveBox {
+    /// `[Omega_min, Omega_max]`.
+    pub omega: (f64, f64),
+    /// `[mu_o_min, mu_o_max]`.
+    pub mu_o: (f64, f64),
+}
+
+/// The test functions along a boundary curve: the `mu_o` edges of the box (`EP`,
+/// terminal); `LO`, the cycle's smallest `F_n` (terminal: the rigid model stops holding);
+/// on the stick-onset curve `ST`, the pure-stick cycle's `rho - 1` (its stability; not
+/// terminal); on the lift-off curve `SS`, minus its slip fraction (zero where the cycle at
+/// the edge of stability becomes pure stick: the curve meets the stick-onset curve;
+/// terminal, the formulation changes there).
+pub struct BoundaryTests {
+    /// The box.
+    pub bounds: CurveBox,
+    /// The curve.
+    pub curve: BoundaryCurve,
+}
+
+impl TestFunctions<BoundaryProblem> for BoundaryTests {
+    fn names(&self) -> Vec<String> {
+        let last = match self.curve {
+            BoundaryCurve::StickOnset => "ST",
+            BoundaryCurve::LiftOff => "SS",
+        };
+        ["EP", "EP", "LO", last].map(String::from).to_vec()
+    }
+    fn eval(
+        &self,
+        prob: &BoundaryProblem,
+        u: &[f64],
+        p: f64,
+        _t: &[f64],
+    ) -> Result<Vec<f64>, ContinuationError> {
+        let info = prob.info(u, p)?;
+        let last = match prob.curve {
+            BoundaryCurve::StickOnset => {
+                let flow = prob.flow(u[5])?;
+                let end = flow.orbit(p, &u[..4], u[4], true)?;
+                floquet(&end.phi.ok_or(ContinuationError::Singular)?, 4, true).max_modulus() - 1.0
+            }
+            BoundaryCurve::LiftOff => -(1.0 - info.stick_fraction),
+        };
+        Ok(vec![
+            u[5] - self.bounds.mu_o.0,
+            u[5] - self.bounds.mu_o.1,
+            info.f_n_min,
+            last,
+        ])
+    }
+    fn terminal(&self, k: usize) -> bool {
+        k < 3 || self.curve == BoundaryCurve::LiftOff
     }
 }
 
@@ -51,107 +266,559 @@ pub struct CurvePoint {
     pub omega: f64,
     /// Friction coefficient.
     pub mu_o: f64,
-    /// How it was found: `SS`, `LO` or `stability` (largest multiplier through 1).
+    /// The condition followed: `SS` or `stability`.
     pub how: &'static str,
+    /// Empty, a special point (`LO`, `ST` on the stick-onset curve, `SS` on the lift-off
+    /// curve), `EP` at an end or `start`.
+    pub label: String,
+    /// `(z0, T)` of the critical cycle.
+    pub u: Vec<f64>,
+    /// The section point's formulation.
+    pub stick_start: bool,
+    /// The condition `g` there (0 to Newton's tolerance).
+    pub condition: f64,
+    /// Smallest `F_n` over the cycle.
+    pub f_n_min: f64,
+    /// Stick fraction of the cycle.
+    pub stick_fraction: f64,
 }
 
-/// A slice that gave no point, with the reason.
+/// A continued boundary curve.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SliceFailure {
-    /// Friction coefficient of the slice.
-    pub mu_o: f64,
-    /// Why.
-    pub reason: String,
+pub struct BoundaryRun {
+    /// The curve.
+    pub curve: BoundaryCurve,
+    /// Where it started `(Omega, mu_o)`.
+    pub start: (f64, f64),
+    /// Points in order (the backward half reversed, then the forward).
+    pub points: Vec<CurvePoint>,
+    /// How the halves ended (backward, forward).
+    pub ends: Vec<String>,
+    /// Restarts past kinks: `(Omega, mu_o)` of the last point before each.
+    pub kinks: Vec<(f64, f64)>,
+    /// The parameters (`Omega`, `mu_o` set by the curve).
+    pub base: Params,
+    /// Turns of the drive phase per period.
+    pub turns: usize,
 }
 
-/// The curves over the slices `mu_values`, each branch from `omega_hi` (at least twice Eq.
-/// 28's bound with the rotor mass) down to `omega_lo`.
-pub fn backward_curves(
-    base: &Params,
-    mu_values: &[f64],
-    omega_lo: f64,
-    set: &Settings,
-) -> (Vec<CurvePoint>, Vec<SliceFailure>) {
-    let (mut pts, mut fails) = (Vec::new(), Vec::new());
-    for &mu in mu_values {
-        let p = CycleParam::MuO.set(base, mu);
-        let ratio = 0.9; // M / (M + m) of Table 1 (maps::backward_whirl)
-        let w_hi =
-            (2.0 * omega_stick(p.zeta_b, p.r_over_delta, ratio, BarthaMass::Rotor, mu)).max(1.0);
-        match continue_backward(&p, CycleParam::Omega, w_hi, omega_lo, set, 40) {
-            Ok(b) => {
-                let found = slice_points(&b, mu);
-                if found.is_empty() {
-                    fails.push(SliceFailure {
-                        mu_o: mu,
-                        reason: format!("the branch ended ({:?}) without a boundary", b.end),
-                    });
-                }
-                pts.extend(found);
-            }
-            Err(e) => fails.push(SliceFailure {
-                mu_o: mu,
-                reason: e,
-            }),
+impl BoundaryRun {
+    /// The defining system with the section point's formulation `stick_start`.
+    pub fn problem(&self, stick_start: bool) -> BoundaryProblem {
+        BoundaryProblem {
+            base: self.base,
+            curve: self.curve,
+            turns: self.turns,
+            stick_start,
+            opts: OrbitOptions::default(),
         }
     }
-    (pts, fails)
 }
 
-/// The boundary points of one branch (module doc).
-pub fn slice_points(b: &BackwardBranch, mu: f64) -> Vec<CurvePoint> {
-    let mut out = Vec::new();
-    if let Some(q) = b.points.iter().find(|q| q.label == "SS") {
-        out.push(CurvePoint {
-            curve: BoundaryCurve::StickOnset,
-            omega: q.p,
-            mu_o: mu,
-            how: "SS",
-        });
+/// Both curves (or why one failed).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BackwardCurves {
+    /// The curves continued.
+    pub curves: Vec<BoundaryRun>,
+    /// Curves that could not be started or continued, with the reason.
+    pub failures: Vec<(BoundaryCurve, String)>,
+    /// The box.
+    pub bounds: CurveBox,
+}
+
+impl BackwardCurves {
+    /// Every point of every curve, in order.
+    pub fn points(&self) -> impl Iterator<Item = &CurvePoint> {
+        self.curves.iter().flat_map(|c| c.points.iter())
     }
-    let stable = |q: &BackwardPoint| q.info.floquet.max_modulus() < 1.0;
-    let lo = b.points.iter().position(|q| q.label == "LO");
-    let unstable = b.points.iter().position(|q| !stable(q));
-    let lift = match (lo, unstable) {
-        (Some(i), Some(j)) if j < i => stability_loss(b, j),
-        (Some(i), _) => Some((b.points[i].p, "LO")),
-        (None, Some(j)) => stability_loss(b, j),
-        (None, None) => None,
+
+    /// The curve's `Omega` at `mu_o`: Newton on the defining system at fixed `mu_o` (for
+    /// `(z0, T, Omega)`) from the curve's point before the crossing, the guess interpolated
+    /// linearly (the largest such `Omega` if the curve crosses `mu_o` more than once).
+    pub fn omega_at(&self, curve: BoundaryCurve, mu_o: f64) -> Option<f64> {
+        let c = self.curves.iter().find(|c| c.curve == curve)?;
+        c.points
+            .windows(2)
+            .filter_map(|w| {
+                let (a, b) = (&w[0], &w[1]);
+                let (lo, hi) = (a.mu_o.min(b.mu_o), a.mu_o.max(b.mu_o));
+                if !(mu_o >= lo && mu_o <= hi && hi > lo) {
+                    return None;
+                }
+                let w0 = a.omega + (b.omega - a.omega) * (mu_o - a.mu_o) / (b.mu_o - a.mu_o);
+                let prob = c.problem(a.stick_start);
+                let mut v = a.u.clone();
+                v.push(w0);
+                let (v, _) = newton_fixed_p(&InMu(&prob), &v, mu_o, 1e-10, 12).ok()?;
+                Some(v[5])
+            })
+            .fold(None, |m: Option<f64>, w| Some(m.map_or(w, |m| m.max(w))))
+    }
+}
+
+/// The located start of the stick-onset curve: the pure-stick cycle at `Omega = omega`
+/// (reached from the rolling start at `mu_o =` [`STICK_MU`]) and Newton at fixed `Omega`
+/// for `mu_o = max |mu_needed|`.
+pub fn stick_onset_start(base: &Params, omega: f64) -> Result<(BoundaryProblem, Vec<f64>), String> {
+    let p = CycleParam::MuO.set(base, STICK_MU);
+    let (flow, u) = start_cycle(&p, CycleParam::Omega, omega)?;
+    if !flow.stick_start {
+        return Err(format!(
+            "no pure-stick cycle from the rolling start at Omega = {omega}"
+        ));
+    }
+    let prob = BoundaryProblem {
+        base: *base,
+        curve: BoundaryCurve::StickOnset,
+        turns: flow.turns,
+        stick_start: true,
+        opts: flow.opts.clone(),
     };
-    if let Some((w, how)) = lift {
-        out.push(CurvePoint {
-            curve: BoundaryCurve::LiftOff,
-            omega: w,
-            mu_o: mu,
-            how,
-        });
+    let mut u6 = u;
+    u6.push(0.1);
+    u6[5] = stick_mu_max(
+        &prob.flow(0.1).map_err(|e| e.to_string())?,
+        omega,
+        &u6[..4],
+        u6[4],
+    )
+    .map_err(|e| e.to_string())?;
+    let (u6, _) = newton_fixed_p(&prob, &u6, omega, 1e-9, 12)
+        .map_err(|e| format!("stick onset at Omega = {omega}: {e}"))?;
+    Ok((prob, u6))
+}
+
+/// The located start of the lift-off curve: the backward-whirl branch at `mu_o = mu`
+/// from `omega_hi` down to `omega_lo`, the first point where `rho` passes 1 after a stable
+/// one, `Omega` interpolated there and Newton at fixed `Omega` for `(z0, T, mu_o)`.
+pub fn lift_off_start(
+    base: &Params,
+    mu: f64,
+    omega_hi: f64,
+    omega_lo: f64,
+    set: &Settings,
+) -> Result<(BoundaryProblem, Vec<f64>, f64), String> {
+    let p = CycleParam::MuO.set(base, mu);
+    // The branch's own steps (as `continue backward-whirl`), not the curves' longer ones.
+    let bset = Settings {
+        ds: 0.02,
+        ds_max: 0.1,
+        ..*set
+    };
+    let b = continue_backward(&p, CycleParam::Omega, omega_hi, omega_lo, &bset, 40)?;
+    let rho = |q: &super::branch::BackwardPoint| -> Option<f64> {
+        let flow = BackwardFlow::new(b.base, b.param, b.turns, q.stick_start);
+        let end = flow.orbit(q.p, &q.u[..4], q.u[4], true).ok()?;
+        Some(floquet(&end.phi?, 4, true).max_modulus())
+    };
+    let mut prev: Option<(usize, f64)> = None;
+    for (k, q) in b.points.iter().enumerate() {
+        let Some(r) = rho(q) else { continue };
+        if let Some((j, rj)) = prev.filter(|&(_, rj)| rj < 1.0 && r >= 1.0) {
+            let a = &b.points[j];
+            let w = a.p + (q.p - a.p) * (1.0 - rj) / (r - rj);
+            // Either formulation of the section point, from either end of the bracket.
+            let mut last_err = String::new();
+            for (from, stick) in [(a, a.stick_start), (q, q.stick_start), (a, !a.stick_start)] {
+                let prob = BoundaryProblem {
+                    base: *base,
+                    curve: BoundaryCurve::LiftOff,
+                    turns: b.turns,
+                    stick_start: stick,
+                    opts: OrbitOptions::default(),
+                };
+                // Newton at fixed mu_o for (z0, T, Omega): rho crosses 1 in Omega there.
+                let mut v = from.u.clone();
+                v.push(w);
+                match newton_fixed_p(&InMu(&prob), &v, mu, 1e-9, 12) {
+                    Ok((v, _)) => {
+                        let (u6, w) = InMu::swap(&v, mu);
+                        return Ok((prob, u6, w));
+                    }
+                    Err(e) => last_err = e.to_string(),
+                }
+            }
+            return Err(format!(
+                "loss of stability at Omega = {w}, mu_o = {mu}: {last_err}"
+            ));
+        }
+        prev = Some((k, r));
+    }
+    Err(format!(
+        "the branch at mu_o = {mu} from Omega = {omega_hi} to {omega_lo} does not lose stability ({:?})",
+        b.end
+    ))
+}
+
+/// The engine settings of the curves: `ds` 0.05, `ds_max` 0.5 (the arclength is dominated by
+/// `gamma'(0)`, about `-10 Omega` in stick: a step of 0.5 moves `Omega` by about 0.05), at most
+/// 300 points per half, Newton tolerances 1e-9 (the shooting residual holds the orbit
+/// integration's error, about `1e-10`).
+pub fn boundary_settings() -> Settings {
+    Settings {
+        ds: 0.05,
+        ds_max: 0.5,
+        max_points: 300,
+        newton_tol: 1e-9,
+        step_tol: 1e-9,
+        ..Settings::default()
+    }
+}
+
+/// Both curves inside `bounds` (module doc): the stick-onset curve from `Omega = 1`, the
+/// lift-off curve from the branch at `mu_o = 0.1` (clamped into the box).
+pub fn backward_curves(base: &Params, bounds: CurveBox, set: &Settings) -> BackwardCurves {
+    let mut out = BackwardCurves {
+        curves: Vec::new(),
+        failures: Vec::new(),
+        bounds,
+    };
+    // The stick-onset start (mu_o = max |mu_needed| at Omega = 1) may lie outside the box
+    // in mu_o: the curve is continued in the box widened to it, then cut to the box.
+    let w0 = 1.0_f64.clamp(bounds.omega.0, bounds.omega.1);
+    let ss = stick_onset_start(base, w0).and_then(|(prob, u)| {
+        let wide = CurveBox {
+            omega: bounds.omega,
+            mu_o: (bounds.mu_o.0.min(u[5]), bounds.mu_o.1.max(u[5])),
+        };
+        let mut run = run_curve(prob, u, w0, wide, set)?;
+        cut_to_box(&mut run, &bounds);
+        Ok(run)
+    });
+    let mu = 0.1_f64.clamp(bounds.mu_o.0, bounds.mu_o.1);
+    let w_hi = (2.0 * omega_stick(base.zeta_b, base.r_over_delta, 0.9, BarthaMass::Rotor, mu))
+        .max(0.5)
+        .min(bounds.omega.1);
+    let lo = lift_off_start(base, mu, w_hi, bounds.omega.0.max(0.05), set)
+        .and_then(|(prob, u, w)| run_curve(prob, u, w, bounds, set));
+    for (c, r) in [
+        (BoundaryCurve::StickOnset, ss),
+        (BoundaryCurve::LiftOff, lo),
+    ] {
+        match r {
+            Ok(run) => out.curves.push(run),
+            Err(e) => out.failures.push((c, e)),
+        }
     }
     out
 }
 
-/// The loss of stability between points `j - 1` (stable) and `j`, by bisection in the
-/// parameter of `max |mu| - 1` to 1e-10, each trial solved at fixed parameter.
-fn stability_loss(b: &BackwardBranch, j: usize) -> Option<(f64, &'static str)> {
-    if j == 0 {
-        return None;
+/// Keep the points of `run` inside `bounds` in `mu_o` (the first stretch), the ends cut
+/// labelled `EP`.
+fn cut_to_box(run: &mut BoundaryRun, bounds: &CurveBox) {
+    let inside =
+        |q: &CurvePoint| q.mu_o >= bounds.mu_o.0 - 1e-12 && q.mu_o <= bounds.mu_o.1 + 1e-12;
+    let Some(a) = run.points.iter().position(inside) else {
+        run.points.clear();
+        return;
+    };
+    let n = run.points[a..].iter().take_while(|q| inside(q)).count();
+    let cut = (a > 0, a + n < run.points.len());
+    run.points = run.points[a..a + n].to_vec();
+    if cut.0 {
+        run.points[0].label = "EP".into();
+        run.ends[0] = "box edge in mu_o".into();
     }
-    let test = |q: &BackwardPoint| q.info.floquet.max_modulus() - 1.0;
-    let flow_of = |q: &BackwardPoint| BackwardFlow::new(b.base, b.param, b.turns, q.stick_start);
-    let (mut lo, mut hi) = (b.points[j - 1].clone(), b.points[j].clone());
-    for _ in 0..60 {
-        if (hi.p - lo.p).abs() <= 1e-10 * (1.0 + lo.p.abs()) {
+    if cut.1 {
+        run.points[n - 1].label = "EP".into();
+        run.ends[1] = "box edge in mu_o".into();
+    }
+}
+
+/// One half of a curve: its points with the problem each was solved on, the kinks and the
+/// end.
+struct Half {
+    points: Vec<(Point, bool, String)>,
+    kinks: Vec<(f64, f64)>,
+    end: EndReason,
+}
+
+/// At most this many restarts per half.
+const MAX_KINKS: usize = 8;
+
+/// Steps tried, smallest first, to step past a kink.
+const KINK_STEPS: [f64; 4] = [1e-4, 1e-3, 1e-2, 3e-2];
+
+/// The curve both ways from its located point `(u, Omega = w)`.
+pub fn run_curve(
+    prob: BoundaryProblem,
+    u: Vec<f64>,
+    w: f64,
+    bounds: CurveBox,
+    set: &Settings,
+) -> Result<BoundaryRun, String> {
+    let tests = BoundaryTests {
+        bounds,
+        curve: prob.curve,
+    };
+    let set = Settings {
+        p_min: bounds.omega.0,
+        p_max: bounds.omega.1,
+        newton_tol: set.newton_tol.max(1e-9),
+        step_tol: set.step_tol.max(1e-9),
+        ..*set
+    };
+    let start = Start {
+        u: u.clone(),
+        p: w,
+        tangent: None,
+    };
+    let half = |dir: f64| {
+        continue_half(
+            &prob,
+            &tests,
+            &start,
+            &Settings {
+                direction: dir,
+                ..set
+            },
+        )
+    };
+    let (back, fwd) = (half(-1.0)?, half(1.0)?);
+    let mut pts: Vec<CurvePoint> = Vec::new();
+    for (q, stick, label) in back.points.iter().rev().chain(fwd.points.iter().skip(1)) {
+        let mut pr = prob.clone();
+        pr.stick_start = *stick;
+        let mut c = curve_point(&pr, q);
+        c.label = label.clone();
+        pts.push(c);
+    }
+    let n = back.points.len();
+    if let Some(q) = pts.get_mut(n.saturating_sub(1)) {
+        q.label = "start".into();
+    }
+    let end_label = |e: &EndReason| match e {
+        EndReason::Terminal { label } => label.clone(),
+        _ => "EP".to_string(),
+    };
+    if let Some(q) = pts.first_mut() {
+        q.label = end_label(&back.end);
+    }
+    if let Some(q) = pts.last_mut() {
+        q.label = end_label(&fwd.end);
+    }
+    let mut kinks = back.kinks;
+    kinks.extend(fwd.kinks);
+    Ok(BoundaryRun {
+        curve: prob.curve,
+        start: (w, u[5]),
+        points: pts,
+        ends: vec![end_text(&back.end), end_text(&fwd.end)],
+        kinks,
+        base: prob.base,
+        turns: prob.turns,
+    })
+}
+
+fn curve_point(prob: &BoundaryProblem, q: &Point) -> CurvePoint {
+    let info = prob.info(&q.u, q.p).ok();
+    CurvePoint {
+        curve: prob.curve,
+        omega: q.p,
+        mu_o: q.u[5],
+        how: prob.curve.how(),
+        label: String::new(),
+        u: q.u[..5].to_vec(),
+        stick_start: prob.stick_start,
+        condition: prob.condition(&q.u, q.p).unwrap_or(f64::NAN),
+        f_n_min: info.as_ref().map_or(f64::NAN, |i| i.f_n_min),
+        stick_fraction: info.as_ref().map_or(f64::NAN, |i| i.stick_fraction),
+    }
+}
+
+/// How a half ended, as text.
+pub fn end_text(e: &EndReason) -> String {
+    match e {
+        EndReason::ParameterBound { bound } => format!("box edge Omega = {bound}"),
+        EndReason::Terminal { label } if label == "EP" => "box edge in mu_o".into(),
+        EndReason::Terminal { label } if label == "LO" => {
+            "LO: the critical cycle's smallest F_n reached 0".into()
+        }
+        EndReason::Terminal { label } => format!("{label} (terminal test)"),
+        EndReason::Closed => "the curve closed".into(),
+        EndReason::MaxPoints => "point budget spent".into(),
+        EndReason::StepFailed { ds, reason } => format!("step failed at ds = {ds:e}: {reason}"),
+    }
+}
+
+/// One half from `start`; where a step fails (a kink of the shooting map), the last point
+/// is posed again with the other formulation of its section point, or the parameter that
+/// moved most over the last steps is stepped past it by [`KINK_STEPS`] with the other
+/// solved by Newton, and the continuation goes on along the secant (at most [`MAX_KINKS`]
+/// times).
+fn continue_half(
+    prob: &BoundaryProblem,
+    tests: &BoundaryTests,
+    start: &Start,
+    set: &Settings,
+) -> Result<Half, String> {
+    let mut half = Half {
+        points: Vec::new(),
+        kinks: Vec::new(),
+        end: EndReason::MaxPoints,
+    };
+    let (mut prob, mut start) = (prob.clone(), start.clone());
+    loop {
+        let s = Settings {
+            max_points: set.max_points.saturating_sub(half.points.len()).max(2),
+            ..*set
+        };
+        let b = match continue_branch(&prob, tests, &start, &s) {
+            Ok(b) => b,
+            Err(e) if half.points.is_empty() => return Err(e.to_string()),
+            Err(e) => {
+                half.end = EndReason::StepFailed {
+                    ds: 0.0,
+                    reason: format!("no restart past the kink: {e}"),
+                };
+                break;
+            }
+        };
+        for q in b.points {
+            let label = b
+                .specials
+                .iter()
+                .find(|sp| sp.point == q && sp.label != "EP")
+                .map(|sp| sp.label.clone())
+                .unwrap_or_default();
+            // A located point may come twice (as the special point and as the point the
+            // engine continues from): one row, with the label.
+            if let Some(last) = half
+                .points
+                .last_mut()
+                .filter(|l| l.0.p == q.p && l.0.u == q.u)
+            {
+                if last.2.is_empty() {
+                    last.2 = label;
+                }
+                continue;
+            }
+            half.points.push((q, prob.stick_start, label));
+        }
+        half.end = b.end;
+        if !matches!(half.end, EndReason::StepFailed { .. }) || half.kinks.len() >= MAX_KINKS {
             break;
         }
-        let p = 0.5 * (lo.p + hi.p);
-        let m = [&lo, &hi].iter().find_map(|q| {
-            let (f, u) = solve_at(&flow_of(q), &q.u, p)?;
-            point(&f, &u, p, "").ok()
-        })?;
-        if test(&m) < 0.0 {
-            lo = m;
-        } else {
-            hi = m;
+        let Some((p2, next)) = jump_kink(&prob, &half.points, &tests.bounds) else {
+            break;
+        };
+        let a = &half.points.last().expect("a piece has points").0;
+        half.kinks.push((a.p, a.u[5]));
+        (prob, start) = (p2, next);
+    }
+    Ok(half)
+}
+
+/// A restart past a kink (see [`continue_half`]).
+fn jump_kink(
+    prob: &BoundaryProblem,
+    points: &[(Point, bool, String)],
+    bounds: &CurveBox,
+) -> Option<(BoundaryProblem, Start)> {
+    let a = &points.last()?.0;
+    let moved = |q: &Point| (q.p - a.p).abs().max((q.u[5] - a.u[5]).abs());
+    let b = &points.iter().rev().find(|q| moved(&q.0) > 1e-4)?.0;
+    let (dw, dm) = (a.p - b.p, a.u[5] - b.u[5]);
+    let inside = |w: f64, m: f64| {
+        w >= bounds.omega.0 && w <= bounds.omega.1 && m >= bounds.mu_o.0 && m <= bounds.mu_o.1
+    };
+    let mut forms = vec![prob.clone()];
+    if prob.curve == BoundaryCurve::LiftOff {
+        let mut other = prob.clone();
+        other.stick_start = !prob.stick_start;
+        forms.push(other);
+    }
+    for pr in &forms {
+        for in_omega in [dw.abs() >= dm.abs(), dw.abs() < dm.abs()] {
+            for dp in KINK_STEPS {
+                let Some((u, w)) =
+                    solve_stepped(pr, a, in_omega, dp * dw.signum(), dp * dm.signum())
+                else {
+                    continue;
+                };
+                if !inside(w, u[5]) {
+                    continue;
+                }
+                let mut t: Vec<f64> = u.iter().zip(&a.u).map(|(x, y)| x - y).collect();
+                t.push(w - a.p);
+                let l = t.iter().map(|v| v * v).sum::<f64>().sqrt();
+                if !(l > 0.0) {
+                    continue;
+                }
+                t.iter_mut().for_each(|v| *v /= l);
+                return Some((
+                    pr.clone(),
+                    Start {
+                        u,
+                        p: w,
+                        tangent: Some(t),
+                    },
+                ));
+            }
         }
     }
-    Some((0.5 * (lo.p + hi.p), "stability"))
+    None
+}
+
+/// Newton from point `a` with `Omega` stepped by `dw` (`in_omega`) or `mu_o` by `dm`, the
+/// other unknown free. Returns `(u, Omega)`.
+fn solve_stepped(
+    prob: &BoundaryProblem,
+    a: &Point,
+    in_omega: bool,
+    dw: f64,
+    dm: f64,
+) -> Option<(Vec<f64>, f64)> {
+    let mut u0 = a.u.clone();
+    if prob.stick_start {
+        let prm = CycleParam::MuO.set(&prob.base, u0[5]);
+        u0[2] = -(a.p + u0[3]) * prm.r_over_delta;
+    }
+    if in_omega {
+        let w = a.p + dw;
+        return newton_fixed_p(prob, &u0, w, 1e-9, 12)
+            .ok()
+            .map(|(u, _)| (u, w));
+    }
+    let m = a.u[5] + dm;
+    let (v, _) = InMu::swap(&u0, a.p);
+    let (v, _) = newton_fixed_p(&InMu(prob), &v, m, 1e-9, 12).ok()?;
+    Some(InMu::swap(&v, m))
+}
+
+/// The system with `Omega` and `mu_o` exchanged: unknowns `[z0, T, Omega]`, parameter
+/// `mu_o`.
+struct InMu<'a>(&'a BoundaryProblem);
+
+impl InMu<'_> {
+    fn swap(v: &[f64], q: f64) -> (Vec<f64>, f64) {
+        let mut u = v.to_vec();
+        let w = u[5];
+        u[5] = q;
+        (u, w)
+    }
+}
+
+impl ContinuationProblem for InMu<'_> {
+    fn dim(&self) -> usize {
+        6
+    }
+    fn residual(&self, v: &[f64], mu: f64, out: &mut [f64]) -> Result<(), ContinuationError> {
+        let (u, w) = Self::swap(v, mu);
+        self.0.residual(&u, w, out)
+    }
+    fn jacobian(
+        &self,
+        v: &[f64],
+        mu: f64,
+        ju: &mut [f64],
+        jp: &mut [f64],
+    ) -> Result<(), ContinuationError> {
+        let (u, w) = Self::swap(v, mu);
+        self.0.jacobian(&u, w, ju, jp)?;
+        for i in 0..6 {
+            std::mem::swap(&mut ju[i * 6 + 5], &mut jp[i]);
+        }
+        Ok(())
+    }
 }

@@ -248,7 +248,12 @@ fn mu_rate(field: &RigidField, z: &[f64]) -> f64 {
 
 /// Largest `|mu_needed|` over a stick orbit from `z0` over `[0, t]`, its extrema located
 /// as events (`d mu_needed/d tau = 0`), the ends included.
-fn stick_mu_max(flow: &BackwardFlow, p: f64, z0: &[f64], t: f64) -> Result<f64, ContinuationError> {
+pub(crate) fn stick_mu_max(
+    flow: &BackwardFlow,
+    p: f64,
+    z0: &[f64],
+    t: f64,
+) -> Result<f64, ContinuationError> {
     let field = flow.field(p)?;
     let z = field.effective(Mode::Stick, z0);
     let ev = [Event::new(
