@@ -37,7 +37,8 @@ use super::frame::PsiFrame;
 use super::section::PoincareSection;
 use super::steady::{find_steady, Steady, SteadyKind, SteadySettings};
 use super::stepper::{exact_section_return, ExactHit};
-use crate::continuation::backward::{solve_cycle, BackwardInfo};
+use crate::continuation::backward::shooting::solve_cycle_at;
+use crate::continuation::backward::BackwardInfo;
 use crate::continuation::periodic::orbit::OrbitOptions;
 use crate::model::{ContactModel, RigidContactModel};
 use crate::ode::{Method, Options, OutputTimes, Stats};
@@ -265,14 +266,21 @@ fn section_dist(a: &[f64; 4], b: &[f64; 4]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Section states repeating to these (in [`section_dist`]) trigger Newton shooting: the
-/// first try early (the mode sequence is usually settled by then), a second if it failed.
-const NEWTON_TRIGGERS: [f64; 2] = [1e-3, 1e-6];
+/// When Newton shooting is tried (at most one try per trigger, in this order): after
+/// [`EARLY_RETURNS`] section returns since the transient (one turn: a short transient gives
+/// the mode sequence; the slow approach of a weakly damped cycle is left to Newton), then
+/// when the last `q` section states repeat to 1e-3 and to 1e-6 (in [`section_dist`]); three
+/// returns in a row wholly in stick make the first try at once, with one turn. A try runs
+/// while the previous candidate waits for the capture test no more.
+const NEWTON_TRIGGERS: [f64; 3] = [f64::INFINITY, 1e-3, 1e-6];
+
+/// Section returns after the transient before the first Newton try.
+const EARLY_RETURNS: usize = 12;
 
 /// Newton shooting from the section state `z` over `q` turns with the period guess
-/// `t_guess` ([`solve_cycle`]): `Some((fixed point, what it reports))` for an attracting
-/// cycle in contact, `None` otherwise (no convergence, lift-off on the cycle, a multiplier
-/// outside the unit circle).
+/// `t_guess` ([`solve_cycle_at`]): `Some((fixed point, what it reports, section map
+/// Jacobian))` for an attracting cycle in contact, `None` otherwise (no convergence,
+/// lift-off on the cycle, a multiplier outside the unit circle).
 fn newton_cycle(
     p: &Params,
     z: &[f64; 4],
@@ -280,15 +288,103 @@ fn newton_cycle(
     q: usize,
     opts: &OrbitOptions,
     tol: f64,
-) -> Option<([f64; 4], BackwardInfo)> {
-    let c = solve_cycle(p, z, t_guess, q, opts, tol).ok()?;
+) -> Option<Candidate> {
+    let (c, jac) = solve_cycle_at(p, z, t_guess, q, opts, tol).ok()?;
     let info = c.info;
     let ok = info.f_n_min > 0.0 && info.floquet.max_modulus() < 1.0;
     let mut zf = [0.0, c.u[1], c.u[2], c.u[3]];
     if c.flow.stick_start {
         zf[2] = -(p.omega + zf[3]) * p.r_over_delta;
     }
-    ok.then_some((zf, info))
+    ok.then_some(Candidate {
+        zf,
+        info,
+        jac,
+        q,
+        returns: 0,
+        e_prev: None,
+        passes: 0,
+    })
+}
+
+/// An attracting cycle found by Newton, waiting for the trajectory to be captured by it.
+struct Candidate {
+    /// Its section state.
+    zf: [f64; 4],
+    /// What it reports.
+    info: BackwardInfo,
+    /// Jacobian of its section map over `q` turns.
+    jac: [f64; 16],
+    /// Turns per period.
+    q: usize,
+    /// Returns of the trajectory since it was found.
+    returns: usize,
+    /// The trajectory's deviation from `zf` one period ago.
+    e_prev: Option<[f64; 4]>,
+    /// Periods in a row whose deviation followed the linearisation.
+    passes: usize,
+}
+
+/// Capture test: the trajectory's deviation `e` from the cycle's section state, one period
+/// after `e_prev`, must equal the linearised section map's image `J e_prev` to
+/// [`CAPTURE_MISMATCH`] of `|e_prev|` (both scaled by `1 + |zf|`, components `theta, gamma',
+/// theta'`), with `|e_prev|` at most [`CAPTURE_RADIUS`], for [`CAPTURE_PASSES`] periods in a
+/// row: the trajectory is then where the section map is its linearisation, whose
+/// eigenvalues (the Floquet multipliers) are inside the unit circle, so it converges to the
+/// cycle. A deviation below [`CAPTURE_CLOSE`] captures at once (closer to an attracting
+/// cycle than the repetition tests of direct iteration ever ask).
+const CAPTURE_MISMATCH: f64 = 0.1;
+/// See [`CAPTURE_MISMATCH`].
+const CAPTURE_RADIUS: f64 = 0.5;
+/// See [`CAPTURE_MISMATCH`].
+const CAPTURE_PASSES: usize = 2;
+/// See [`CAPTURE_MISMATCH`].
+const CAPTURE_CLOSE: f64 = 1e-6;
+/// Periods after which a candidate that has not captured the trajectory is dropped.
+const CAPTURE_MAX_PERIODS: usize = 400;
+
+/// What the capture test says after a section return `z` of the trajectory.
+#[derive(PartialEq)]
+enum Capture {
+    Wait,
+    Captured,
+    Drop,
+}
+
+impl Candidate {
+    fn step(&mut self, z: &[f64; 4]) -> Capture {
+        self.returns += 1;
+        if self.returns % self.q != 0 {
+            return Capture::Wait;
+        }
+        let scale = |i: usize| 1.0 + self.zf[i].abs();
+        let mut e = [0.0; 4];
+        for i in 1..4 {
+            e[i] = z[i] - self.zf[i];
+        }
+        let norm = |v: &[f64; 4]| (1..4).map(|i| v[i].abs() / scale(i)).fold(0.0, f64::max);
+        if norm(&e) <= CAPTURE_CLOSE {
+            return Capture::Captured;
+        }
+        if let Some(ep) = self.e_prev {
+            let mut miss: f64 = 0.0;
+            for i in 1..4 {
+                let pred: f64 = (0..4).map(|j| self.jac[i * 4 + j] * ep[j]).sum();
+                miss = miss.max((e[i] - pred).abs() / scale(i));
+            }
+            let ok = norm(&ep) <= CAPTURE_RADIUS && miss <= CAPTURE_MISMATCH * norm(&ep);
+            self.passes = if ok { self.passes + 1 } else { 0 };
+            if self.passes >= CAPTURE_PASSES {
+                return Capture::Captured;
+            }
+        }
+        self.e_prev = Some(e);
+        if self.returns >= CAPTURE_MAX_PERIODS * self.q {
+            Capture::Drop
+        } else {
+            Capture::Wait
+        }
+    }
 }
 
 /// Smallest Newton step tolerance of the shooting (relative to `1 + |u|`; the orbit
@@ -328,6 +424,10 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
         NEWTON_TRIGGERS.len()
     };
     let mut shooting: Option<BackwardInfo> = None;
+    // An attracting cycle from Newton not yet shown to capture the trajectory; returns
+    // since the transient.
+    let mut candidate: Option<Candidate> = None;
+    let mut after_transient = 0usize;
     // The shooting integrates at the cycle's own tolerances (the fixed point only seeds
     // the iteration, which checks it to `tol`); Newton stops at 10 rtol.
     let mut orbit_opts = OrbitOptions::default();
@@ -408,6 +508,7 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
                 return Ok(done(BackwardRegion::LiftOff, sd));
             }
             ExactHit::Window => {
+                candidate = None;
                 hist.clear();
                 dts.clear();
                 continue;
@@ -420,10 +521,27 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
             continue;
         }
         stick_run = if r.all_stick { stick_run + 1 } else { 0 };
-        if newton_tries < NEWTON_TRIGGERS.len() {
+        after_transient += 1;
+        if let Some(c) = candidate.as_mut() {
+            match c.step(&z) {
+                Capture::Wait => {}
+                Capture::Drop => candidate = None,
+                Capture::Captured => {
+                    let c = candidate.take().expect("candidate");
+                    shooting = Some(c.info);
+                    newton_tries = NEWTON_TRIGGERS.len();
+                    z = c.zf;
+                    hist.clear();
+                    dts.clear();
+                    continue;
+                }
+            }
+        }
+        if candidate.is_none() && newton_tries < NEWTON_TRIGGERS.len() {
             let n = hist.len();
             let trigger = NEWTON_TRIGGERS[newton_tries];
-            let cand = if stick_run >= 3 {
+            let early = trigger.is_infinite();
+            let cand = if early && (stick_run >= 3 || after_transient >= EARLY_RETURNS) {
                 Some(1)
             } else {
                 (1..=st.max_period).find(|&q| {
@@ -433,17 +551,10 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
                         })
                 })
             };
-            if let Some(q) = cand {
+            if let Some(q) = cand.filter(|&q| n >= q) {
                 newton_tries += 1;
                 let t_guess: f64 = dts[n - q..].iter().sum();
-                if let Some((zf, info)) = newton_cycle(p, &z, t_guess, q, &orbit_opts, newton_tol) {
-                    shooting = Some(info);
-                    newton_tries = NEWTON_TRIGGERS.len();
-                    z = zf;
-                    hist.clear();
-                    dts.clear();
-                    continue;
-                }
+                candidate = newton_cycle(p, &z, t_guess, q, &orbit_opts, newton_tol);
             }
         }
         let n = hist.len();

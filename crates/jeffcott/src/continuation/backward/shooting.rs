@@ -13,6 +13,7 @@ use crate::continuation::ContinuationError;
 use crate::dynamics::frame::PsiFrame;
 use crate::ode::{dop853::Dop853, integrate, Direction, Event, OdeSystem, OutputTimes};
 use crate::params::Params;
+use crate::stability::solve_dense;
 use crate::stick_slip::{initial_mode, Mode};
 use serde::Serialize;
 use std::f64::consts::TAU;
@@ -180,8 +181,18 @@ pub fn cycle_info(
     u: &[f64],
     p: f64,
 ) -> Result<BackwardInfo, ContinuationError> {
+    let end = flow.orbit(p, &u[..4], u[4], true)?;
+    info_of_orbit(flow, u, p, &end)
+}
+
+/// [`cycle_info`] from the variational orbit `end` over the period from `u`.
+fn info_of_orbit(
+    flow: &BackwardFlow,
+    u: &[f64],
+    p: f64,
+    end: &OrbitEnd,
+) -> Result<BackwardInfo, ContinuationError> {
     let t = u[4];
-    let end = flow.orbit(p, &u[..4], t, true)?;
     let m = end.phi.expect("variational run has a monodromy");
     let mut modes = vec![end.mode_start];
     let mut times = Vec::new();
@@ -317,4 +328,113 @@ pub fn solve_cycle(
         info,
         iterations,
     })
+}
+
+/// Newton on the shooting equations at the fixed parameter `p`: one variational orbit per
+/// iteration gives both the residual `phi_T(z0) - z0 - 2 pi q e_psi`, `psi(0)` and the
+/// Jacobian `[[M - I, f(phi_T)], [e_psi^T, 0]]` (the same linear system as
+/// [`newton_fixed_p`] on [`Shooting`], without its separate residual run and the central
+/// differences in the parameter, which a fixed-parameter solve never uses). Stops when the
+/// step is below `tol (1 + |u|)`.
+fn newton_one_run(
+    flow: &BackwardFlow,
+    u0: &[f64; 5],
+    p: f64,
+    tol: f64,
+    max_iter: usize,
+) -> Result<(Vec<f64>, usize), ContinuationError> {
+    let mut u = u0.to_vec();
+    let mut last_res = f64::NAN;
+    for it in 1..=max_iter {
+        let t = u[4];
+        if !(t > 0.0 && t.is_finite()) {
+            return Err(ContinuationError::Domain(format!(
+                "the period must be positive and finite, got {t}"
+            )));
+        }
+        let fm = flow.flow(p, &u[..4], t, true)?;
+        let phi = fm.phi.as_ref().ok_or(ContinuationError::Singular)?;
+        let mut ju = [0.0; 25];
+        let mut neg = [0.0; 5];
+        for i in 0..4 {
+            for j in 0..4 {
+                ju[i * 5 + j] = phi[i * 4 + j] - if i == j { 1.0 } else { 0.0 };
+            }
+            ju[i * 5 + 4] = fm.f_end[i];
+            neg[i] = -(fm.z[i] - u[i]);
+        }
+        let (s, grad) = flow.phase(p, &u[..4]);
+        ju[20..24].copy_from_slice(&grad);
+        neg[4] = -s;
+        last_res = neg.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let du = solve_dense(&ju, &neg, 5).ok_or(ContinuationError::Singular)?;
+        let norm_u = u.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let norm_du = du.iter().map(|x| x * x).sum::<f64>().sqrt();
+        for i in 0..5 {
+            u[i] += du[i];
+        }
+        if !norm_du.is_finite() {
+            break;
+        }
+        if norm_du <= tol * (1.0 + norm_u) {
+            return Ok((u, it));
+        }
+    }
+    Err(ContinuationError::NoConvergence {
+        iterations: max_iter,
+        residual: last_res,
+    })
+}
+
+/// The Jacobian of the section map (`psi = 0` to `psi = 2 pi q`) at the cycle `u = (z0, T)`
+/// from its variational orbit `end`:
+/// `(I - f e_psi^T / f_psi) M`, row-major `4 x 4`, with `M` the monodromy (projected
+/// when the section point sticks) and `f` the field at the end. Its non-trivial
+/// eigenvalues are the Floquet multipliers; it maps a deviation of a section state from
+/// the cycle's to the deviation one period later, to first order.
+fn section_jacobian(end: &OrbitEnd) -> Result<[f64; 16], ContinuationError> {
+    let m = end.phi.ok_or(ContinuationError::Singular)?;
+    let f = end.f;
+    if f[0].abs() < 1e-300 {
+        return Err(ContinuationError::Singular);
+    }
+    let mut s = [0.0; 16];
+    for i in 0..4 {
+        for j in 0..4 {
+            s[i * 4 + j] = m[i * 4 + j] - f[i] / f[0] * m[j];
+        }
+    }
+    Ok(s)
+}
+
+/// [`solve_cycle`] for one cell of a map (the parameter fixed): Newton with one
+/// variational orbit per iteration ([`newton_one_run`]), and the section map's Jacobian at
+/// the cycle ([`section_jacobian`]) for the capture test of [`crate::dynamics::backward`].
+pub fn solve_cycle_at(
+    p: &Params,
+    z: &[f64; 4],
+    t_guess: f64,
+    turns: usize,
+    opts: &OrbitOptions,
+    tol: f64,
+) -> Result<(SolvedCycle, [f64; 16]), ContinuationError> {
+    let field = RigidField::new(*p).map_err(|e| ContinuationError::Domain(e.to_string()))?;
+    let z0 = [0.0, z[1], z[2], z[3]];
+    let stick_start = initial_mode(field.model(), 0.0, &PsiFrame::to_model(&z0)) == Mode::Stick;
+    let mut flow = BackwardFlow::new(*p, CycleParam::Omega, turns.max(1), stick_start);
+    flow.opts = opts.clone();
+    let u0 = [z0[0], z0[1], z0[2], z0[3], t_guess];
+    let (u, iterations) = newton_one_run(&flow, &u0, p.omega, tol, 12)?;
+    let end = flow.orbit(p.omega, &u[..4], u[4], true)?;
+    let info = info_of_orbit(&flow, &u, p.omega, &end)?;
+    let jac = section_jacobian(&end)?;
+    Ok((
+        SolvedCycle {
+            flow,
+            u,
+            info,
+            iterations,
+        },
+        jac,
+    ))
 }
