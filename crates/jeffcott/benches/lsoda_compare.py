@@ -15,7 +15,10 @@ Jacobian left to LSODA's differences, as a user would). For each span it times
   integration with its events and 0.005-spaced output, writing trajectory.csv and
   summary.json; `--no-plots`),
 
-and prints both end states' max-norm distance from a tight reference,
+beside the wall times the CPU times (LSODA: `time.process_time` around the call;
+jeffcott: the child's user + system time from `os.wait4`), which a loaded machine does
+not inflate the way it does a short process's wall time, and prints both end states'
+max-norm distance from a tight reference,
 `jeffcott simulate --method bdf --rtol 1e-11 --atol 1e-13` (it agrees with Radau5 at
 rtol 1e-11 to 1e-6 on tau in [0, 2], crates/jeffcott/tests/ode_bdf.rs; at rtol 1e-12 the
 BDF stops with a step-size underflow at tau = 32: the stiff friction direction amplifies the
@@ -83,12 +86,12 @@ def rhs(t, y):
 def lsoda(t_end):
     from scipy.integrate import solve_ivp
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     sol = solve_ivp(rhs, (0.0, t_end), Y0, method="LSODA", rtol=RTOL, atol=ATOL)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     if not sol.success:
         sys.exit(f"LSODA failed on [0, {t_end}]: {sol.message}")
-    return wall, list(sol.y[:, -1]), sol.nfev, sol.njev
+    return wall, cpu, list(sol.y[:, -1]), sol.nfev, sol.njev
 
 
 def jeffcott(exe, t_end, rtol, atol):
@@ -97,15 +100,20 @@ def jeffcott(exe, t_end, rtol, atol):
                "1e8", "--method", "bdf", "--t-end", str(t_end), "--rtol", str(rtol),
                "--atol", str(atol), "--out", d, "--force", "--no-plots"]
         t0 = time.perf_counter()
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        _, status, ru = os.wait4(proc.pid, 0)
         wall = time.perf_counter() - t0
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        if proc.returncode != 0:
+            sys.exit(f"{' '.join(cmd)} failed with status {proc.returncode}")
+        cpu = ru.ru_utime + ru.ru_stime
         with open(os.path.join(d, "summary.json")) as f:
             solver = json.load(f)["solver"]
         with open(os.path.join(d, "trajectory.csv")) as f:
             last = f.read().strip().splitlines()[-1].split(",")
     if abs(float(last[0]) - t_end) > 1e-9:
         sys.exit(f"trajectory ends at {last[0]}, not {t_end}")
-    return wall, [float(v) for v in last[1:7]], solver
+    return wall, cpu, [float(v) for v in last[1:7]], solver
 
 
 def dist(a, b):
@@ -125,15 +133,16 @@ def main():
     print(f"scipy {scipy.__version__}, python {sys.version.split()[0]}, "
           f"{time.strftime('%Y-%m-%d', time.gmtime())}; W1 regularised, rtol {RTOL:g}, "
           f"atol {ATOL:g}")
-    print("| tau | LSODA wall | LSODA rhs evals | jeffcott bdf wall (process) | steps | "
-          "rhs evals | speed-up | LSODA error | bdf error |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| tau | LSODA wall | LSODA CPU | LSODA rhs evals | jeffcott bdf wall (process) | "
+          "CPU | steps | rhs evals | speed-up wall | speed-up CPU | LSODA error | bdf error |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for span in [float(s) for s in a.spans.split(",")]:
-        _, y_ref, _ = jeffcott(a.jeffcott, span, 1e-11, 1e-13)
-        w_j, y_j, st = jeffcott(a.jeffcott, span, RTOL, ATOL)
-        w_l, y_l, nfev, njev = lsoda(span)
-        print(f"| 0..{span:g} | {w_l:.2f} s | {nfev} ({njev} Jacobians) | {w_j * 1e3:.0f} ms | "
-              f"{st['steps']} | {st['rhs_evals']} | {w_l / w_j:.0f}x | "
+        _, _, y_ref, _ = jeffcott(a.jeffcott, span, 1e-11, 1e-13)
+        w_j, c_j, y_j, st = jeffcott(a.jeffcott, span, RTOL, ATOL)
+        w_l, c_l, y_l, nfev, njev = lsoda(span)
+        print(f"| 0..{span:g} | {w_l:.2f} s | {c_l:.2f} s | {nfev} ({njev} Jacobians) | "
+              f"{w_j * 1e3:.0f} ms | {c_j * 1e3:.0f} ms | {st['steps']} | {st['rhs_evals']} | "
+              f"{w_l / w_j:.0f}x | {c_l / max(c_j, 1e-3):.0f}x | "
               f"{dist(y_l, y_ref):.1e} | {dist(y_j, y_ref):.1e} |", flush=True)
 
 

@@ -5,7 +5,8 @@
 //!   (1.001, 0, 0, 0, -20, 0), tau in [0, 200], rtol 1e-8, atol 1e-10.
 //! - W2: rigid model, Coulomb, delta_f = 1e8, zeta_t = 0.01, Omega = 0.66, mu_o = 0.054,
 //!   state (0, 0, -6.6, 0), same span and tolerances.
-//! - W2 regularised with Rodas5P (the method `auto` picked before the BDF).
+//! - W2 regularised with the BDF and with Rodas5P (the method `auto` picks on the rigid
+//!   model: faster than the BDF there).
 //! - W1 at delta_f = 1e3 with DOP853 (the non-stiff path on the same motion).
 //! - W1 and W2 with the exact set-valued friction (`stick_slip`, DOP853 per mode segment),
 //!   at the same tolerances, and W2 exact at rtol 1e-5 (still about 100 times closer to the
@@ -78,11 +79,11 @@ fn bench(c: &mut Criterion) {
             "W1 full coulomb delta_f=1e8 (auto: bdf)",
             w1(1e8, MethodChoice::Auto),
         ),
-        ("W2 rigid coulomb delta_f=1e8 (auto: bdf)", w2()),
         (
-            "W2 rigid coulomb delta_f=1e8 (rodas)",
-            w2_with(MethodChoice::Rodas),
+            "W2 rigid coulomb delta_f=1e8 (bdf)",
+            w2_with(MethodChoice::Bdf),
         ),
+        ("W2 rigid coulomb delta_f=1e8 (auto: rodas)", w2()),
         (
             "W1 full coulomb delta_f=1e3 (dop853)",
             w1(1e3, MethodChoice::Dop853),
