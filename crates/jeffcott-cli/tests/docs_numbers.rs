@@ -419,8 +419,8 @@ fn model_md_dimensional_config_gives_the_groups() {
     }
 }
 
-/// README, "Benchmarks": the work of the regularised rows (W1 and W2 with `--delta-f 1e8`,
-/// `auto` = the BDF) is that of `jeffcott simulate` with these options; the counts are
+/// README, "Benchmarks": the work of the regularised BDF rows (W1 and W2 with
+/// `--delta-f 1e8 --method bdf`; `auto` takes Rodas5P on the rigid model) is that of `jeffcott simulate` with these options; the counts are
 /// deterministic (the wall times beside them are labelled as measured).
 #[test]
 fn readme_benchmark_regularised_rows_are_the_simulate_runs() {
@@ -429,13 +429,15 @@ fn readme_benchmark_regularised_rows_are_the_simulate_runs() {
     let rows = [
         (
             "W1 full, Coulomb, delta_f = 1e8, mu_o 0.6, Omega 2, state (1.001,0,0,0,-20,0)",
-            vec!["--omega", "2", "--mu-o", "0.6", "--delta-f", "1e8"],
+            vec![
+                "--omega", "2", "--mu-o", "0.6", "--delta-f", "1e8", "--method", "bdf",
+            ],
         ),
         (
             "W2 rigid, Coulomb, delta_f = 1e8, zeta_t 0.01, Omega 0.66, mu_o 0.054, state (0,0,-6.6,0)",
             vec![
                 "--model", "rigid", "--mu-o", "0.054", "--omega", "0.66", "--zeta-t", "0.01",
-                "--delta-f", "1e8",
+                "--delta-f", "1e8", "--method", "bdf",
             ],
         ),
     ];
