@@ -27,7 +27,8 @@ pub enum ModelArg {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MethodArg {
-    /// BDF for stiff regularised friction, DOP853 otherwise.
+    /// For stiff regularised friction the BDF on the full model, Rodas5P on the rigid
+    /// model; DOP853 otherwise.
     Auto,
     /// Explicit DOP853.
     Dop853,
