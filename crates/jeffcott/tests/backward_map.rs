@@ -18,6 +18,7 @@ fn exact(omega: f64, mu_o: f64) -> Params {
 fn run(p: &Params, shooting: bool, tight: bool) -> BackwardCycle {
     let mut s = BackwardSettings::default();
     s.steady.shooting = shooting;
+    s.capture = shooting;
     if tight {
         s.steady.rtol = 1e-12;
         s.steady.atol = 1e-13;

@@ -38,7 +38,7 @@ use super::section::PoincareSection;
 use super::steady::{find_steady, Steady, SteadyKind, SteadySettings};
 use super::stepper::{exact_section_return, ExactHit};
 use crate::continuation::backward::shooting::solve_cycle_at;
-use crate::continuation::backward::BackwardInfo;
+use crate::continuation::backward::{solve_cycle, BackwardInfo};
 use crate::continuation::periodic::orbit::OrbitOptions;
 use crate::model::{ContactModel, RigidContactModel};
 use crate::ode::{Method, Options, OutputTimes, Stats};
@@ -98,6 +98,10 @@ pub struct BackwardSettings {
     pub stick_tol: f64,
     /// Samples of the cycle per section point.
     pub samples_per_point: usize,
+    /// Exact friction with `steady.shooting`: Newton after a short transient, its cycle
+    /// accepted by the capture test (Fig. 9's map); otherwise Newton once the section
+    /// states repeat to 1e-3 and its cycle accepted at once (`cycle`, the branch start).
+    pub capture: bool,
 }
 
 impl Default for BackwardSettings {
@@ -115,6 +119,7 @@ impl Default for BackwardSettings {
             },
             stick_tol: 1e-4,
             samples_per_point: 400,
+            capture: false,
         }
     }
 }
@@ -266,16 +271,20 @@ fn section_dist(a: &[f64; 4], b: &[f64; 4]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// When Newton shooting is tried (at most one try per trigger, in this order): after
-/// [`EARLY_RETURNS`] section returns since the transient (one turn: a short transient gives
+/// With the capture test, when Newton shooting is tried (at most one try per trigger, in
+/// this order): after [`EARLY_RETURNS`] section returns (one turn: a short transient gives
 /// the mode sequence; the slow approach of a weakly damped cycle is left to Newton), then
 /// when the last `q` section states repeat to 1e-3 and to 1e-6 (in [`section_dist`]); three
 /// returns in a row wholly in stick make the first try at once, with one turn. A try runs
 /// while the previous candidate waits for the capture test no more.
 const NEWTON_TRIGGERS: [f64; 3] = [f64::INFINITY, 1e-3, 1e-6];
 
+/// Without the capture test: Newton when the section states repeat to these (or after
+/// three returns wholly in stick), its attracting cycle accepted at once.
+const DIRECT_TRIGGERS: [f64; 2] = [1e-3, 1e-6];
+
 /// Section returns after the transient before the first Newton try.
-const EARLY_RETURNS: usize = 12;
+const EARLY_RETURNS: usize = 2;
 
 /// Newton shooting from the section state `z` over `q` turns with the period guess
 /// `t_guess` ([`solve_cycle_at`]): `Some((fixed point, what it reports, section map
@@ -288,8 +297,13 @@ fn newton_cycle(
     q: usize,
     opts: &OrbitOptions,
     tol: f64,
+    capture: bool,
 ) -> Option<Candidate> {
-    let (c, jac) = solve_cycle_at(p, z, t_guess, q, opts, tol).ok()?;
+    let (c, jac) = if capture {
+        solve_cycle_at(p, z, t_guess, q, opts, tol).ok()?
+    } else {
+        (solve_cycle(p, z, t_guess, q, opts, tol).ok()?, [0.0; 16])
+    };
     let info = c.info;
     let ok = info.f_n_min > 0.0 && info.floquet.max_modulus() < 1.0;
     let mut zf = [0.0, c.u[1], c.u[2], c.u[3]];
@@ -418,16 +432,15 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
     let mut dts: Vec<f64> = Vec::new();
     // Returns in a row wholly in stick; Newton tries made, and the cycle it found.
     let mut stick_run = 0usize;
-    let mut newton_tries = if st.shooting {
-        0
+    let triggers: &[f64] = if s.capture {
+        &NEWTON_TRIGGERS
     } else {
-        NEWTON_TRIGGERS.len()
+        &DIRECT_TRIGGERS
     };
+    let mut newton_tries = if st.shooting { 0 } else { triggers.len() };
     let mut shooting: Option<BackwardInfo> = None;
-    // An attracting cycle from Newton not yet shown to capture the trajectory; returns
-    // since the transient.
+    // An attracting cycle from Newton not yet shown to capture the trajectory.
     let mut candidate: Option<Candidate> = None;
-    let mut after_transient = 0usize;
     // The shooting integrates at the cycle's own tolerances (the fixed point only seeds
     // the iteration, which checks it to `tol`); Newton stops at 10 rtol.
     let mut orbit_opts = OrbitOptions::default();
@@ -521,7 +534,6 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
             continue;
         }
         stick_run = if r.all_stick { stick_run + 1 } else { 0 };
-        after_transient += 1;
         if let Some(c) = candidate.as_mut() {
             match c.step(&z) {
                 Capture::Wait => {}
@@ -529,7 +541,7 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
                 Capture::Captured => {
                     let c = candidate.take().expect("candidate");
                     shooting = Some(c.info);
-                    newton_tries = NEWTON_TRIGGERS.len();
+                    newton_tries = triggers.len();
                     z = c.zf;
                     hist.clear();
                     dts.clear();
@@ -537,11 +549,13 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
                 }
             }
         }
-        if candidate.is_none() && newton_tries < NEWTON_TRIGGERS.len() {
+        if candidate.is_none() && newton_tries < triggers.len() {
             let n = hist.len();
-            let trigger = NEWTON_TRIGGERS[newton_tries];
+            let trigger = triggers[newton_tries];
             let early = trigger.is_infinite();
-            let cand = if early && (stick_run >= 3 || after_transient >= EARLY_RETURNS) {
+            let cand = if early {
+                (stick_run >= 3 || n >= EARLY_RETURNS).then_some(1)
+            } else if stick_run >= 3 && !s.capture {
                 Some(1)
             } else {
                 (1..=st.max_period).find(|&q| {
@@ -554,7 +568,17 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
             if let Some(q) = cand.filter(|&q| n >= q) {
                 newton_tries += 1;
                 let t_guess: f64 = dts[n - q..].iter().sum();
-                candidate = newton_cycle(p, &z, t_guess, q, &orbit_opts, newton_tol);
+                candidate = newton_cycle(p, &z, t_guess, q, &orbit_opts, newton_tol, s.capture);
+                if !s.capture {
+                    if let Some(c) = candidate.take() {
+                        shooting = Some(c.info);
+                        newton_tries = triggers.len();
+                        z = c.zf;
+                        hist.clear();
+                        dts.clear();
+                        continue;
+                    }
+                }
             }
         }
         let n = hist.len();

@@ -283,7 +283,12 @@ impl MapRequest {
             }
             MapKind::BackwardWhirl => {
                 valid()?;
-                let c = backward_cycle(&self.base.at(w, m), &self.backward);
+                // Newton after a short transient, accepted by the capture test (issue 13).
+                let bs = BackwardSettings {
+                    capture: true,
+                    ..self.backward
+                };
+                let c = backward_cycle(&self.base.at(w, m), &bs);
                 if c.region == BackwardRegion::Error {
                     return Err(c.error.unwrap_or_else(|| "integration failed".to_string()));
                 }
