@@ -267,51 +267,21 @@ pub fn prepare(a: &MapArgs) -> Result<(MapSpec, Option<Shard>), String> {
             a.mass_ratio
         ));
     }
-    let mut opt = TorsionOptions {
-        limit_cycles: !a.no_limit_cycles,
-        method: match a.lc_method {
-            Some(LcMethodArg::Simulate) => LcMethod::Simulate,
-            _ => LcMethod::Continuation,
-        },
-        compliant: !a.no_compliant,
-        ..TorsionOptions::default()
-    };
-    if let Some(v) = a.lc_perturbation {
-        if !(v > 0.0 && v < 1.0) {
-            return Err(format!("invalid --lc-perturbation {v}: must be in (0, 1)"));
-        }
-        opt.cycle.perturbation = v;
+    // The limit-cycle options, checked by the library (the Python package's too).
+    let opt = jeffcott::map::LcOptions {
+        no_limit_cycles: a.no_limit_cycles,
+        no_compliant: a.no_compliant,
+        method: a.lc_method.map(|m| match m {
+            LcMethodArg::Simulate => LcMethod::Simulate,
+            LcMethodArg::Continuation => LcMethod::Continuation,
+        }),
+        perturbation: a.lc_perturbation,
+        growth_lengths: a.lc_growth_lengths,
+        t_max: a.lc_t_max,
+        rtol: a.lc_rtol,
+        max_steps: a.max_steps,
     }
-    if let Some(v) = a.lc_growth_lengths {
-        if !(v > 0.0 && v.is_finite()) {
-            return Err(format!(
-                "invalid --lc-growth-lengths {v}: must be finite and > 0"
-            ));
-        }
-        opt.cycle.growth_lengths = Some(v);
-    }
-    if let Some(v) = a.lc_t_max {
-        if !(v >= opt.cycle.t_min && v.is_finite()) {
-            return Err(format!(
-                "invalid --lc-t-max {v}: must be finite and >= {}",
-                opt.cycle.t_min
-            ));
-        }
-        opt.cycle.t_max = v;
-    }
-    if let Some(v) = a.lc_rtol {
-        if !(1e-13..=1e-3).contains(&v) {
-            return Err(format!("invalid --lc-rtol {v}: must be in [1e-13, 1e-3]"));
-        }
-        opt.cycle.rtol = v;
-        opt.cycle.atol = 1e-3 * v;
-    }
-    if let Some(v) = a.max_steps {
-        if v == 0 {
-            return Err("invalid --max-steps 0: must be >= 1".into());
-        }
-        opt.cycle.max_steps = v;
-    }
+    .torsion()?;
     let backward = a.kind == MapKind::BackwardWhirlBound;
     let whirl = a.kind == MapKind::BackwardWhirl;
     let backward_spec = if whirl {

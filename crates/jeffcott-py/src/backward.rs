@@ -4,7 +4,7 @@
 
 use crate::convert::{self, param_options, value_error};
 use jeffcott::continuation::backward::branch::{backward_rows, continue_backward};
-use jeffcott::continuation::backward::curves::backward_curves;
+use jeffcott::continuation::backward::curves::{backward_curves, boundary_settings, CurveBox};
 use jeffcott::continuation::equilibria::EqParam;
 use jeffcott::continuation::periodic::CycleParam;
 use jeffcott::maps::MapBase;
@@ -102,29 +102,34 @@ fn continue_backward_whirl<'py>(
     }))
 }
 
-/// Fig. 9's boundaries (stick-onset, lift-off) from one backward-whirl branch per `mu_o`
-/// slice: curves.csv's rows and curves.json's content as JSON. `mu_o` is the slices
-/// (the command line's `--mu-o A:B[:N]` made values by the Python layer), `omega` the
-/// lowest Omega of every branch.
+/// Fig. 9's boundaries (stick-onset, lift-off) continued in two parameters over the box
+/// `omega` x `mu_o` (the command line's `--omega A:B`, `--mu-o A:B`): curves.json's content
+/// as JSON (`box`, `parameters`, `settings`, `curves` with their points, `failures`).
 #[pyfunction]
-#[pyo3(signature = (*, mu_o, omega=0.05, ds=None, ds_max=None, max_points=None,
+#[pyo3(signature = (*, mu_o, omega=(0.1, 10.0), ds=None, ds_max=None, max_points=None,
     **params))]
 fn continue_backward_whirl_curves<'py>(
     py: Python<'py>,
-    mu_o: Vec<f64>,
-    omega: f64,
+    mu_o: (f64, f64),
+    omega: (f64, f64),
     ds: Option<f64>,
     ds_max: Option<f64>,
     max_points: Option<usize>,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<String> {
-    if mu_o.len() < 2 || mu_o.iter().any(|m| !(m.is_finite() && *m > 0.0)) {
-        return Err(value_error(
-            "invalid --mu-o: expected A:B or A:B:N (0 < A, B; N >= 2 slices)",
-        ));
+    let mu = (mu_o.0.min(mu_o.1), mu_o.0.max(mu_o.1));
+    if !(mu.0 > 0.0 && mu.1 > mu.0 && mu.1.is_finite()) {
+        return Err(value_error(format!(
+            "invalid --mu-o '{}:{}': expected A:B with 0 < A < B",
+            mu_o.0, mu_o.1
+        )));
     }
-    if !(omega.is_finite() && omega > 0.0) {
-        return Err(value_error(format!("invalid --omega {omega}: must be > 0")));
+    let w = (omega.0.min(omega.1), omega.0.max(omega.1));
+    if !(w.0 > 0.0 && w.1 > w.0 && w.1.is_finite()) {
+        return Err(value_error(format!(
+            "invalid --omega '{}:{}': need 0 < A < B (got {}..{})",
+            omega.0, omega.1, w.0, w.1
+        )));
     }
     let p = param_options("continue_backward_whirl_curves", params)?
         .build()
@@ -134,22 +139,36 @@ fn continue_backward_whirl_curves<'py>(
             "continue backward-whirl-curves needs exact friction (--friction-mode exact, the default)",
         ));
     }
-    for &m in &mu_o {
+    for m in [mu.0, mu.1] {
         MapBase::new(p)
-            .at(omega, m)
+            .at(w.0, m)
             .validate()
             .map_err(|e| value_error(format!("--mu-o/--omega: {e}")))?;
     }
-    let set = settings(ds, ds_max, max_points, 300)?;
-    let (pts, fails) = py.detach(|| backward_curves(&p, &mu_o, omega, &set));
-    if pts.is_empty() {
+    // The command line's settings: ds and ds_max default to the curves' own.
+    let mut set = settings(ds, ds_max, max_points, 300)?;
+    let own = boundary_settings();
+    if ds.is_none() {
+        set.ds = own.ds;
+    }
+    if ds_max.is_none() {
+        set.ds_max = own.ds_max;
+    }
+    let bounds = CurveBox { omega: w, mu_o: mu };
+    let c = py.detach(|| backward_curves(&p, bounds, &set));
+    if c.curves.is_empty() {
         return Err(PyRuntimeError::new_err(
-            "continue backward-whirl-curves: no slice gave a boundary point",
+            "continue backward-whirl-curves: neither curve could be continued",
         ));
     }
+    let failures: Vec<_> = c
+        .failures
+        .iter()
+        .map(|(k, why)| serde_json::json!({"curve": k.name(), "reason": why}))
+        .collect();
     json(&serde_json::json!({
-        "mu_o": mu_o, "omega_lo": omega, "parameters": ParamsRecord::from(&p),
-        "settings": set, "points": pts, "failed_slices": fails,
+        "box": c.bounds, "parameters": ParamsRecord::from(&p), "settings": set,
+        "curves": c.curves, "failures": failures,
     }))
 }
 

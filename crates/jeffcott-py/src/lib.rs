@@ -467,9 +467,8 @@ fn bifurcation<'py>(
     no_shooting: bool,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<String> {
-    use jeffcott::dynamics::bifurcation::{
-        bifurcation as sweep, set_param, transitions, BifurcationSpec,
-    };
+    use jeffcott::dynamics::bifurcation::{set_param, transitions, BifurcationSpec, BranchPoint};
+    use jeffcott::dynamics::diagram::{BifurcationSweep, Direction, Pass};
     use jeffcott::dynamics::SteadySettings;
     let axis = jeffcott::maps::GridAxis::new(range.0, range.1, range.2)
         .map_err(|e| value_error(format!("invalid --range: {e}")))?;
@@ -527,32 +526,64 @@ fn bifurcation<'py>(
         }
         steady.max_steps = n;
     }
-    let mut values = axis.values();
-    match direction {
-        "up" => {}
-        "down" => values.reverse(),
+    let direction = match direction {
+        "up" => Direction::Up,
+        "down" => Direction::Down,
+        "both" => Direction::Both,
         _ => {
             return Err(value_error(format!(
-                "invalid value '{direction}' for '--direction': one of up, down"
+                "invalid value '{direction}' for '--direction': one of up, down, both"
             )))
         }
-    }
+    };
     let spec = BifurcationSpec {
         model,
         base,
         param: param.replace('-', "_"),
-        values,
+        values: axis.values(),
         initial: state,
         steady,
         perturbation,
     };
-    let branch = py
-        .detach(|| sweep(&spec))
+    // The library's sweep, pass by pass (both: up, then down from the way up's end), as
+    // the command line runs it; a failed value ends the call with its error.
+    let mut run = BifurcationSweep::new(spec.clone(), direction);
+    let points = py
+        .detach(|| {
+            let mut out: Vec<(Pass, BranchPoint)> = Vec::new();
+            while let Some((pass, _)) = run.next_value() {
+                match run.advance_point() {
+                    Some(Ok(b)) => out.push((pass, b)),
+                    Some(Err(e)) => return Err(e),
+                    None => break,
+                }
+            }
+            Ok(out)
+        })
         .map_err(|e| PyRuntimeError::new_err(format!("bifurcation: {e}")))?;
-    let tr = transitions(&branch);
+    let mut branch = Vec::with_capacity(points.len());
+    let mut tr = Vec::new();
+    for pass in [Pass::Up, Pass::Down] {
+        let of: Vec<BranchPoint> = points
+            .iter()
+            .filter(|(p, _)| *p == pass)
+            .map(|(_, b)| b.clone())
+            .collect();
+        for t in transitions(&of) {
+            let mut v = serde_json::to_value(&t).map_err(|e| value_error(e.to_string()))?;
+            v["direction"] = pass.name().into();
+            tr.push(v);
+        }
+        for b in of {
+            let mut v = serde_json::to_value(&b).map_err(|e| value_error(e.to_string()))?;
+            v["direction"] = pass.name().into();
+            branch.push(v);
+        }
+    }
     json(&serde_json::json!({
-        "param": spec.param, "branch": branch, "transitions": tr,
-        "parameters": jeffcott::records::ParamsRecord::from(&base), "settings": steady,
+        "param": spec.param, "direction": direction.name(), "branch": branch,
+        "transitions": tr, "parameters": jeffcott::records::ParamsRecord::from(&base),
+        "settings": steady,
     }))
 }
 

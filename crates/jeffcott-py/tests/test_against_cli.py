@@ -174,3 +174,25 @@ def test_bifurcation_is_the_command_lines_diagram(cli, tmp_path):
     # section's scale; measured 5.6e-17 on this sweep.
     np.testing.assert_allclose(b.section, [num(v) for v in col["section"]], rtol=0, atol=1e-12)
     assert [t["kind"] for t in b.transitions] == ["hopf", "period-doubling", "lift-off"]
+
+
+def test_bifurcation_both_ways_is_the_command_lines_diagram(cli, tmp_path):
+    # --direction both: up, then down from the way up's last attractor; the library's
+    # resumable sweep behind both front ends, so every column is equal, sections exactly.
+    out = tmp_path / "b2"
+    cli("bifurcation", "--zeta-t", "0.01", "--mu-o", "0.1", "--param", "omega", "--range",
+        "1.8:2.3:6", "--direction", "both", "--out", out, "--no-plots")
+    header, rows = read_csv(out / "bifurcation.csv")
+    b = jeffcott.bifurcation(zeta_t=0.01, mu_o=0.1, param="omega", range="1.8:2.3:6",
+                             direction="both")
+    col = {n: [r[j] for r in rows] for j, n in enumerate(header)}
+    assert "direction" in header and set(col["direction"]) == {"up", "down"}
+    assert list(b.direction) == col["direction"]
+    assert same(b.omega, [float(v) for v in col["omega"]])
+    assert list(b.event) == col["event"] and list(b.steady) == col["steady"]
+    assert same(b.section, [num(v) for v in col["section"]])
+    js = read_json(out / "bifurcation.json")
+    assert [(t["direction"], t["kind"]) for t in b.transitions] == [
+        (t["direction"], t["kind"]) for t in js["transitions"]]
+    with pytest.raises(ValueError, match="one of up, down, both"):
+        jeffcott.bifurcation(range="1.8:2.3:6", direction="sideways")

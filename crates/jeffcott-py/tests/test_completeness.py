@@ -230,15 +230,16 @@ def test_backward_whirl_branch_is_the_command_lines(cli, tmp_path):
 
 def test_backward_whirl_curves_are_the_command_lines(cli, tmp_path):
     out = tmp_path / "c"
-    cli("continue", "backward-whirl-curves", "--mu-o", "0.1:0.15:2", "--out", out,
-        "--no-plots")
+    cli("continue", "backward-whirl-curves", "--mu-o", "0.08:0.12", "--omega", "0.2:2",
+        "--out", out, "--no-plots")
     header, rows = read_csv(out / "curves.csv")
-    c = jeffcott.continue_backward_whirl_curves(mu_o="0.1:0.15:2")
+    c = jeffcott.continue_backward_whirl_curves(mu_o="0.08:0.12", omega="0.2:2")
     assert list(c.columns) == header == ["curve", "omega", "mu_o"]
+    assert len(rows) > 0
     assert list(c.curve) == [r[0] for r in rows]
     assert same(c.omega, [float(r[1]) for r in rows])
     assert same(c.mu_o, [float(r[2]) for r in rows])
-    assert c.failed_slices == read_json(out / "curves.json")["failed_slices"]
+    assert c.failures == read_json(out / "curves.json")["failures"]
     r = cli("continue", "backward-whirl-curves", "--mu-o", "0.3:0.3", "--out",
             tmp_path / "x", check=False)
     assert r.returncode == 2

@@ -452,12 +452,15 @@ class Bifurcation(_Columns):
 
     ``columns``: one row per Poincare-section point, as bifurcation.csv's (``value`` of
     the swept parameter, also under its own name, ``section``, ``period``, ``event``,
-    ``steady``, ``t_end``, ``returns``); ``transitions``: the located transitions (Hopf,
+    ``steady``, ``t_end``, ``returns``; ``direction`` too for a sweep both ways);
+    ``transitions``: the located transitions (Hopf,
     period doubling, lift-off, contact loss); ``branch``: the library's branch points.
     """
 
     def __init__(self, raw):
         self.param = raw["param"]
+        self.direction = raw["direction"]
+        both = self.direction == "both"
         self.branch = raw["branch"]
         self.transitions = raw["transitions"]
         self.parameters = raw["parameters"]
@@ -471,10 +474,12 @@ class Bifurcation(_Columns):
             pts = st["points"] if keep else [None]
             for v in pts:
                 rows.append(dict(value=b["value"], section=v, period=st["period"],
-                                 event=b["event"] or "", steady=st["kind"],
-                                 t_end=st["t_end"], returns=st["returns"]))
-        self.columns = _table(rows, ["value", "section", "period", "event", "steady",
-                                     "t_end", "returns"])
+                                 event=b["event"] or "", direction=b["direction"],
+                                 steady=st["kind"], t_end=st["t_end"],
+                                 returns=st["returns"]))
+        # As bifurcation.csv: a direction column when the sweep went both ways.
+        names = ["value", "section", "period", "event"] + (["direction"] if both else [])
+        self.columns = _table(rows, names + ["steady", "t_end", "returns"])
         self.columns[self.param] = self.columns["value"]
 
     def __repr__(self):
@@ -494,11 +499,12 @@ class Bifurcation(_Columns):
 
 
 def bifurcation(config=None, **kwargs):
-    """A one-parameter bifurcation diagram (``jeffcott bifurcation``), one direction.
+    """A one-parameter bifurcation diagram (``jeffcott bifurcation``).
 
     Keywords: ``range`` (A, B, N) (required; N values from A to B, the command line's
     A:B:N, given as a string "A:B:N" too), ``param`` (default "omega"), ``direction``
-    ("up" or "down"), ``model``, ``state``, ``perturbation``, ``max_steps``, the steady
+    ("up", "down", or "both": up, then down from the way up's last attractor; each
+    transition and branch point then carries its ``direction``), ``model``, ``state``, ``perturbation``, ``max_steps``, the steady
     options ``section, method, rtol, atol, cycle_tol, transient, t_max, max_period,
     no_shooting``, every parameter. Returns a :class:`Bifurcation`.
     """

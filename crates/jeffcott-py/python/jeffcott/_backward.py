@@ -70,24 +70,24 @@ def continue_backward_whirl(config=None, **kwargs):
 
 
 class BackwardCurves(_Columns):
-    """Fig. 9's backward-whirl boundaries in (Omega, mu_o)
+    """Fig. 9's backward-whirl boundaries in (Omega, mu_o), continued in two parameters
     (``jeffcott continue backward-whirl-curves``).
 
     ``columns``: curves.csv's (``curve`` ("stick-onset" or "lift-off"), ``omega``,
-    ``mu_o``), also attributes; ``how``: how each point was found (curves.json's);
-    ``failed_slices``: the slices that gave no point, with the reason; ``summary``: the
-    rest of curves.json.
+    ``mu_o``), also attributes; ``curves``: curves.json's curves (each with its points,
+    labels and ends); ``failures``: the curves that could not be continued, with the
+    reason; ``summary``: the rest of curves.json.
     """
 
     def __init__(self, raw):
-        pts = raw.pop("points")
+        self.curves = raw.pop("curves")
+        pts = [p for c in self.curves for p in c["points"]]
         self.columns = _table(pts, ["curve", "omega", "mu_o"])
-        self.how = _np.array([p["how"] for p in pts], dtype=str)
-        self.failed_slices = raw.pop("failed_slices")
+        self.failures = raw.pop("failures")
         self.summary = raw
 
     def __repr__(self):
-        return f"BackwardCurves(points={len(self.omega)}, failed={len(self.failed_slices)})"
+        return f"BackwardCurves(points={len(self.omega)}, failed={len(self.failures)})"
 
     def plot(self):
         """Both curves in the (Omega, mu_o) plane: a matplotlib Figure."""
@@ -105,34 +105,41 @@ class BackwardCurves(_Columns):
         return fig
 
 
-def _slices(mu_o):
-    """``--mu-o A:B[:N]`` as the command line makes its slices (N defaults to 15), or a
-    sequence of values as given."""
-    if isinstance(mu_o, str):
-        parts = mu_o.split(":")
-        bad = ValueError(f"invalid --mu-o '{mu_o}': expected A:B or A:B:N "
-                         "(0 < A, B; N >= 2 slices)")
+def _interval(name, v, top=None):
+    """``--mu-o A:B`` / ``--omega A[:B]`` as on the command line (``A`` alone: up to
+    ``top``), or a pair of numbers."""
+    bad = ValueError(f"invalid --{name.replace('_', '-')} '{v}': expected A:B")
+    if isinstance(v, str):
+        parts = v.split(":")
         try:
-            a, b = float(parts[0]), float(parts[1])
-            n = int(parts[2]) if len(parts) == 3 else 15
-        except (ValueError, IndexError):
+            vals = [float(x) for x in parts]
+        except ValueError:
             raise bad from None
-        if len(parts) not in (2, 3) or n < 2 or a == b:
+        if len(vals) == 1 and top is not None:
+            vals.append(top)
+        if len(vals) != 2:
             raise bad
-        return [a + (b - a) * k / (n - 1) for k in range(n)]
-    return [float(v) for v in _np.asarray(mu_o, dtype=float).ravel()]
+        return tuple(vals)
+    if top is not None and _np.ndim(v) == 0:
+        return (float(v), top)
+    vals = [float(x) for x in _np.asarray(v, dtype=float).ravel()]
+    if len(vals) != 2:
+        raise bad
+    return tuple(vals)
 
 
 def continue_backward_whirl_curves(config=None, **kwargs):
-    """Fig. 9's stick-onset and lift-off curves from one backward-whirl branch per
-    ``mu_o`` slice (``jeffcott continue backward-whirl-curves``).
+    """Fig. 9's stick-onset and lift-off curves, each continued in (Omega, mu_o) from one
+    located point until it leaves the box (``jeffcott continue backward-whirl-curves``).
 
-    Keywords: ``mu_o`` (required): "A:B" or "A:B:N" as on the command line (N slices from
-    A to B, default 15), or a sequence of values; ``omega``: the lowest Omega of every
-    branch (default 0.05); ``ds``, ``ds_max``, ``max_points`` (default 300); every other
-    parameter; ``config`` (TOML file, as ``--config``). Returns a :class:`BackwardCurves`.
+    Keywords: ``mu_o`` (required): "A:B" as on the command line, or a pair; ``omega``:
+    "A:B", "A" (up to 10) or a pair (default 0.1 to 10, Fig. 9's map); ``ds``,
+    ``ds_max``, ``max_points`` (default 300); every other parameter; ``config`` (TOML
+    file, as ``--config``). Returns a :class:`BackwardCurves`.
     """
     kwargs = _with_config(config, kwargs, "continue_backward_whirl_curves")
     if "mu_o" in kwargs:
-        kwargs["mu_o"] = _slices(kwargs["mu_o"])
+        kwargs["mu_o"] = _interval("mu_o", kwargs["mu_o"])
+    if "omega" in kwargs:
+        kwargs["omega"] = _interval("omega", kwargs["omega"], top=10.0)
     return BackwardCurves(_json.loads(_jeffcott.continue_backward_whirl_curves(**kwargs)))

@@ -133,11 +133,16 @@ impl MapCurves {
                         points: h.points.clone(),
                     });
                 }
-                let seeds: Vec<(f64, f64)> = c
-                    .hopf_continued
-                    .iter()
-                    .flat_map(|h| primary_seeds(h, 4))
-                    .collect();
+                // The cycles' grazing curves belong to the limit-cycle decision: a map
+                // without it (`--no-limit-cycles`) does not pay for them (seconds, serial).
+                let seeds: Vec<(f64, f64)> = if req.torsion.limit_cycles {
+                    c.hopf_continued
+                        .iter()
+                        .flat_map(|h| primary_seeds(h, 4))
+                        .collect()
+                } else {
+                    Vec::new()
+                };
                 c.grazing_continued = grazing_curves(&req.base, &req.omega, &req.mu_o, &seeds);
                 for g in &c.grazing_continued {
                     c.named.push(Curve {
