@@ -459,8 +459,8 @@ class Bifurcation(_Columns):
 
     def __init__(self, raw):
         self.param = raw["param"]
-        self.direction = raw["direction"]
-        both = self.direction == "both"
+        # Swept both ways: a ``direction`` column ("up"/"down"), as bifurcation.csv's.
+        both = raw["direction"] == "both"
         self.branch = raw["branch"]
         self.transitions = raw["transitions"]
         self.parameters = raw["parameters"]

@@ -62,6 +62,49 @@ pub trait ContinuationProblem {
     }
 }
 
+/// `prob` with its last unknown and its parameter exchanged: unknowns `[u_0.., p]`,
+/// parameter the old last unknown. A two-parameter curve whose defining system has
+/// `mu_o` as its last unknown and `Omega` as its parameter is solved at a fixed `mu_o`
+/// this way (where the curve runs mostly in `mu_o`).
+pub struct SwapLast<'a, P: ?Sized>(pub &'a P);
+
+impl<P: ?Sized> SwapLast<'_, P> {
+    /// `v` (in the swapped unknowns) and the swapped parameter `q` as the original's
+    /// `(u, p)`; the same map takes `(u, p)` back to `(v, q)`.
+    pub fn swap(v: &[f64], q: f64) -> (Vec<f64>, f64) {
+        let mut u = v.to_vec();
+        let k = u.len() - 1;
+        let w = u[k];
+        u[k] = q;
+        (u, w)
+    }
+}
+
+impl<P: ContinuationProblem + ?Sized> ContinuationProblem for SwapLast<'_, P> {
+    fn dim(&self) -> usize {
+        self.0.dim()
+    }
+    fn residual(&self, v: &[f64], q: f64, out: &mut [f64]) -> Result<(), ContinuationError> {
+        let (u, p) = Self::swap(v, q);
+        self.0.residual(&u, p, out)
+    }
+    fn jacobian(
+        &self,
+        v: &[f64],
+        q: f64,
+        ju: &mut [f64],
+        jp: &mut [f64],
+    ) -> Result<(), ContinuationError> {
+        let (u, p) = Self::swap(v, q);
+        self.0.jacobian(&u, p, ju, jp)?;
+        let n = self.0.dim();
+        for i in 0..n {
+            std::mem::swap(&mut ju[i * n + n - 1], &mut jp[i]);
+        }
+        Ok(())
+    }
+}
+
 /// Central-difference `dF/du` and `dF/dp` of `prob` at `(u, p)`: `2 (n + 1)` residuals,
 /// truncation error `O(h^2)` with `h = eps^(1/3) max(|x|, 1)`.
 pub fn central_jacobian<P: ContinuationProblem + ?Sized>(

@@ -40,6 +40,7 @@ use crate::continuation::periodic::floquet;
 use crate::continuation::periodic::rigid::CycleParam;
 use crate::continuation::periodic::shooting::{newton_fixed_p, Shooting};
 use crate::continuation::periodic::OrbitOptions;
+use crate::continuation::problem::SwapLast;
 use crate::continuation::{ContinuationError, ContinuationProblem};
 use crate::maps::backward_whirl::{omega_stick, BarthaMass};
 use crate::params::Params;
@@ -349,7 +350,7 @@ impl BackwardCurves {
                 let prob = c.problem(a.stick_start);
                 let mut v = a.u.clone();
                 v.push(w0);
-                let (v, _) = newton_fixed_p(&InMu(&prob), &v, mu_o, 1e-10, 12).ok()?;
+                let (v, _) = newton_fixed_p(&SwapLast(&prob), &v, mu_o, 1e-10, 12).ok()?;
                 Some(v[5])
             })
             .fold(None, |m: Option<f64>, w| Some(m.map_or(w, |m| m.max(w))))
@@ -430,7 +431,7 @@ pub fn lift_off_start(
                 // Newton at fixed mu_o for (z0, T, Omega): rho crosses 1 in Omega there.
                 let mut v = from.u.clone();
                 v.push(w);
-                match newton_fixed_p(&InMu(&prob), &v, mu, 1e-9, 12) {
+                match newton_fixed_p(&SwapLast(&prob), &v, mu, 1e-9, 12) {
                     Ok((v, _)) => {
                         let (u6, w) = InMu::swap(&v, mu);
                         return Ok((prob, u6, w));
@@ -782,43 +783,10 @@ fn solve_stepped(
     }
     let m = a.u[5] + dm;
     let (v, _) = InMu::swap(&u0, a.p);
-    let (v, _) = newton_fixed_p(&InMu(prob), &v, m, 1e-9, 12).ok()?;
+    let (v, _) = newton_fixed_p(&SwapLast(prob), &v, m, 1e-9, 12).ok()?;
     Some(InMu::swap(&v, m))
 }
 
 /// The system with `Omega` and `mu_o` exchanged: unknowns `[z0, T, Omega]`, parameter
 /// `mu_o`.
-struct InMu<'a>(&'a BoundaryProblem);
-
-impl InMu<'_> {
-    fn swap(v: &[f64], q: f64) -> (Vec<f64>, f64) {
-        let mut u = v.to_vec();
-        let w = u[5];
-        u[5] = q;
-        (u, w)
-    }
-}
-
-impl ContinuationProblem for InMu<'_> {
-    fn dim(&self) -> usize {
-        6
-    }
-    fn residual(&self, v: &[f64], mu: f64, out: &mut [f64]) -> Result<(), ContinuationError> {
-        let (u, w) = Self::swap(v, mu);
-        self.0.residual(&u, w, out)
-    }
-    fn jacobian(
-        &self,
-        v: &[f64],
-        mu: f64,
-        ju: &mut [f64],
-        jp: &mut [f64],
-    ) -> Result<(), ContinuationError> {
-        let (u, w) = Self::swap(v, mu);
-        self.0.jacobian(&u, w, ju, jp)?;
-        for i in 0..6 {
-            std::mem::swap(&mut ju[i * 6 + 5], &mut jp[i]);
-        }
-        Ok(())
-    }
-}
+type InMu<'a> = SwapLast<'a, BoundaryProblem>;

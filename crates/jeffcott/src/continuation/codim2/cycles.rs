@@ -37,6 +37,7 @@ use crate::continuation::periodic::dual::Dual;
 use crate::continuation::periodic::hopf::nearest_hopf;
 use crate::continuation::periodic::shooting::newton_fixed_p;
 use crate::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles, Shooting};
+use crate::continuation::problem::SwapLast;
 use crate::continuation::{ContinuationError, ContinuationProblem};
 use crate::params::Params;
 use nalgebra::Matrix4;
@@ -907,41 +908,8 @@ fn touches(points: &[Point], w: f64) -> Option<usize> {
 }
 
 /// The system with `Omega` and `mu_o` exchanged: unknowns `[z0, T, Omega]`, parameter
-/// `mu_o` (to solve at fixed `mu_o` where a curve runs mostly in `mu_o`).
-struct InMu<'a>(&'a CycleCurveProblem);
-
-impl InMu<'_> {
-    fn swap(v: &[f64], q: f64) -> (Vec<f64>, f64) {
-        let mut u = v.to_vec();
-        let w = u[5];
-        u[5] = q;
-        (u, w)
-    }
-}
-
-impl ContinuationProblem for InMu<'_> {
-    fn dim(&self) -> usize {
-        6
-    }
-    fn residual(&self, v: &[f64], mu: f64, out: &mut [f64]) -> Result<(), ContinuationError> {
-        let (u, w) = Self::swap(v, mu);
-        self.0.residual(&u, w, out)
-    }
-    fn jacobian(
-        &self,
-        v: &[f64],
-        mu: f64,
-        ju: &mut [f64],
-        jp: &mut [f64],
-    ) -> Result<(), ContinuationError> {
-        let (u, w) = Self::swap(v, mu);
-        self.0.jacobian(&u, w, ju, jp)?;
-        for i in 0..6 {
-            std::mem::swap(&mut ju[i * 6 + 5], &mut jp[i]);
-        }
-        Ok(())
-    }
-}
+/// `mu_o`.
+type InMu<'a> = SwapLast<'a, CycleCurveProblem>;
 
 /// A start past a kink (see `continue_half`): the point, which parameter was stepped and
 /// by how much; `None` if no step of [`KINK_STEPS`] converges inside the box.
@@ -978,7 +946,7 @@ fn jump_curve_kink(
                 return None;
             }
             let (v, _) = InMu::swap(&a.u, a.p);
-            let (v, _) = newton_fixed_p(&InMu(prob), &v, m, tol, iters).ok()?;
+            let (v, _) = newton_fixed_p(&SwapLast(prob), &v, m, tol, iters).ok()?;
             let (u, w) = InMu::swap(&v, m);
             Some((u, w))
         }
