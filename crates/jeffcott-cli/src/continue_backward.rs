@@ -83,24 +83,14 @@ pub fn prepare(a: &BackwardArgs) -> Result<BackwardJob, String> {
     })
 }
 
-/// The continuation settings of the backward-whirl branches and curves: the options over
-/// steps `ds` 0.02 and `ds_max` 0.1 and `max_points` (the defaults where unset), and the
-/// Newton tolerances 1e-9 (the shooting residual cannot fall below the orbit
-/// integration's error, rtol 1e-11).
+/// The continuation settings of the backward-whirl branches and curves: the library's
+/// cycle settings ([`jeffcott::options::ContinuationOptions::cycle_settings`]: `ds` 0.02,
+/// `ds_max` 0.1 and Newton tolerances 1e-9 where unset, the Python package's too), with
+/// `max_points` as given, else `max_points`.
 pub fn backward_settings(c: &CommonArgs, max_points: usize) -> Result<Settings, String> {
-    let mut settings = c.settings()?;
-    if c.ds.is_none() {
-        settings.ds = 0.02;
-    }
-    if c.ds_max.is_none() {
-        settings.ds_max = 0.1;
-    }
-    if c.max_points.is_none() {
-        settings.max_points = max_points;
-    }
-    settings.newton_tol = 1e-9;
-    settings.step_tol = 1e-9;
-    Ok(settings)
+    let mut o = c.options();
+    o.max_points = o.max_points.or(Some(max_points));
+    o.cycle_settings()
 }
 
 /// Parse and validate without running.

@@ -92,10 +92,13 @@ def test_a_map_interrupted_by_sigint_raises_keyboard_interrupt_promptly(tmp_path
     # bound below tests the signal poll and the cancel flag, not how long one unit of work
     # takes: with the limit-cycle decision a map is cancelled between the continuation's
     # row plans, and one row plan can take seconds (measured 0.2 to 8 s after SIGINT on
-    # the 300 x 300 map; once over 30 s in a CI run), which is not bounded here.
+    # a 300 x 300 map). The child restores Python's SIGINT handler: a test run started in
+    # the background of a shell without job control inherits SIGINT ignored, and Python
+    # then installs no handler (the map would run to its end).
     script = tmp_path / "long_map.py"
     script.write_text(textwrap.dedent("""
-        import sys, numpy as np, jeffcott
+        import signal, sys, numpy as np, jeffcott
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         print("start", flush=True)
         try:
             jeffcott.map("forward-whirl-torsion", omega=np.linspace(0.5, 4, 1500),
