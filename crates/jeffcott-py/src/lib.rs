@@ -467,8 +467,8 @@ fn bifurcation<'py>(
     no_shooting: bool,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<String> {
-    use jeffcott::dynamics::bifurcation::{set_param, transitions, BifurcationSpec, BranchPoint};
-    use jeffcott::dynamics::diagram::{BifurcationSweep, Direction, Pass};
+    use jeffcott::dynamics::bifurcation::{transitions, BifurcationSpec, BranchPoint};
+    use jeffcott::dynamics::diagram::{check_request, BifurcationSweep, Direction, Pass};
     use jeffcott::dynamics::SteadySettings;
     let axis = jeffcott::maps::GridAxis::new(range.0, range.1, range.2)
         .map_err(|e| value_error(format!("invalid --range: {e}")))?;
@@ -487,26 +487,16 @@ fn bifurcation<'py>(
     if model == ModelKind::Full {
         base = jeffcott::dynamics::frame::regularised(base);
     }
-    for v in [axis.start, axis.stop] {
-        let mut p = base;
-        set_param(&mut p, param, v).map_err(value_error)?;
-        p.validate()
-            .map_err(|e| value_error(format!("--range: {e}")))?;
-    }
-    if !(perturbation.is_finite() && perturbation >= 0.0) {
-        return Err(value_error(format!(
-            "invalid --perturbation {perturbation}: must be >= 0"
-        )));
-    }
-    if let Some(s) = &state {
-        if s.len() != model.dim() {
-            return Err(value_error(format!(
-                "invalid --state: the model needs {} values, got {}",
-                model.dim(),
-                s.len()
-            )));
-        }
-    }
+    // The command line's checks of the request (its messages), from the library.
+    check_request(
+        model,
+        &base,
+        param,
+        [axis.start, axis.stop],
+        perturbation,
+        state.as_deref(),
+    )
+    .map_err(value_error)?;
     let mut steady = SteadyOptions {
         section: pick(section, "section", convert::section)?,
         method: pick(method, "method", convert::method)?,
