@@ -506,6 +506,8 @@ fn fig7a_branch_carries_on_through_stick_and_slip_reversal_to_grazing() {
 #[derive(Clone)]
 struct Subcritical {
     w: f64,
+    /// Corrected by Broyden's method (as the rotor's cycles) instead of Newton.
+    quasi: bool,
 }
 
 struct SubField {
@@ -559,6 +561,9 @@ impl PeriodicFlow for Subcritical {
     fn phase(&self, _mu: f64, z0: &[f64]) -> (f64, Vec<f64>) {
         (z0[1], vec![0.0, 1.0])
     }
+    fn quasi_newton(&self) -> bool {
+        self.quasi
+    }
 }
 
 struct Fold;
@@ -578,9 +583,17 @@ impl jeffcott::continuation::TestFunctions<Shooting<Subcritical>> for Fold {
     }
 }
 
+/// With Newton's corrector and with Broyden's (the rotor's, `quasi_newton`), the same
+/// closed form.
 #[test]
 fn fold_of_cycles_of_the_subcritical_normal_form_is_located_at_the_closed_form() {
-    let prob = Shooting(Subcritical { w: 1.0 });
+    for quasi in [false, true] {
+        fold_of_cycles_at_the_closed_form(quasi);
+    }
+}
+
+fn fold_of_cycles_at_the_closed_form(quasi: bool) {
+    let prob = Shooting(Subcritical { w: 1.0, quasi });
     let mu0 = -0.2;
     let r0 = ((1.0 + (1.0f64 + 4.0 * mu0).sqrt()) / 2.0).sqrt(); // the outer (stable) cycle
     let start = jeffcott::continuation::Start {
@@ -606,8 +619,8 @@ fn fold_of_cycles_of_the_subcritical_normal_form_is_located_at_the_closed_form()
     // Located to locate_tol = 1e-9 in arclength; at a fold p is quadratic in s, so p is
     // found to far better than that, and r (|dr/ds| <= 1) to 1e-9.
     assert!(
-        (lpc.point.p + 0.25).abs() < 1e-8,
-        "LPC at mu = {}",
+        (lpc.point.p + 0.25).abs() < 1e-8 && lpc.located,
+        "LPC at mu = {} (quasi-Newton {quasi})",
         lpc.point.p
     );
     assert!(
@@ -626,6 +639,8 @@ fn fold_of_cycles_of_the_subcritical_normal_form_is_located_at_the_closed_form()
 struct SlFocus {
     mu: f64,
     nu: f64,
+    /// Corrected by Broyden's method (as the rotor's cycles) instead of Newton.
+    quasi: bool,
 }
 
 struct SlFocusField {
@@ -692,6 +707,9 @@ impl PeriodicFlow for SlFocus {
     fn phase(&self, _: f64, z0: &[f64]) -> (f64, Vec<f64>) {
         (z0[1], vec![0.0, 1.0, 0.0, 0.0])
     }
+    fn quasi_newton(&self) -> bool {
+        self.quasi
+    }
 }
 
 struct Torus;
@@ -712,9 +730,21 @@ impl jeffcott::continuation::TestFunctions<Shooting<SlFocus>> for Torus {
     }
 }
 
+/// With Newton's corrector and with Broyden's (the rotor's, `quasi_newton`), the same
+/// closed form.
 #[test]
 fn torus_point_of_a_product_system_is_located_at_the_closed_form() {
-    let sys = SlFocus { mu: 0.5, nu: 0.7 };
+    for quasi in [false, true] {
+        torus_point_at_the_closed_form(quasi);
+    }
+}
+
+fn torus_point_at_the_closed_form(quasi: bool) {
+    let sys = SlFocus {
+        mu: 0.5,
+        nu: 0.7,
+        quasi,
+    };
     let prob = Shooting(sys.clone());
     let t = std::f64::consts::TAU;
     let start = jeffcott::continuation::Start {
@@ -741,7 +771,11 @@ fn torus_point_of_a_product_system_is_located_at_the_closed_form() {
         .find(|s| s.label == "NS")
         .expect("an NS point");
     // Located to 1e-9 in arclength, the branch being the line sigma = s.
-    assert!(ns.point.p.abs() < 1e-8, "NS at sigma = {}", ns.point.p);
+    assert!(
+        ns.point.p.abs() < 1e-8 && ns.located,
+        "NS at sigma = {} (quasi-Newton {quasi})",
+        ns.point.p
+    );
     let m = sys
         .flow(ns.point.p, &ns.point.u[..4], ns.point.u[4], true)
         .unwrap()
@@ -755,4 +789,105 @@ fn torus_point_of_a_product_system_is_located_at_the_closed_form() {
         (re - angle.cos()).abs() < 1e-8 && (im.abs() - angle.sin().abs()).abs() < 1e-8,
         "{re} {im}"
     );
+}
+
+/// The rotor's cycles with the corrector chosen: Broyden's (`quasi`, what
+/// [`RigidCycles`] uses) or Newton's.
+#[derive(Clone)]
+struct Rotor {
+    sys: RigidCycles,
+    quasi: bool,
+}
+
+impl PeriodicFlow for Rotor {
+    fn dim(&self) -> usize {
+        4
+    }
+    fn flow(
+        &self,
+        p: f64,
+        z0: &[f64],
+        t: f64,
+        variational: bool,
+    ) -> Result<FlowMap, ContinuationError> {
+        self.sys.flow(p, z0, t, variational)
+    }
+    fn phase(&self, p: f64, z0: &[f64]) -> (f64, Vec<f64>) {
+        self.sys.phase(p, z0)
+    }
+    fn quasi_newton(&self) -> bool {
+        self.quasi
+    }
+}
+
+/// `PD` and `GR` (terminal) of the cycle branch's test functions.
+struct RotorTests;
+impl jeffcott::continuation::TestFunctions<Shooting<Rotor>> for RotorTests {
+    fn names(&self) -> Vec<String> {
+        vec!["PD".into(), "GR".into()]
+    }
+    fn eval(
+        &self,
+        prob: &Shooting<Rotor>,
+        u: &[f64],
+        p: f64,
+        _: &[f64],
+    ) -> Result<Vec<f64>, ContinuationError> {
+        let info = cycle_info(&prob.0.sys, u, p)?;
+        Ok(vec![branch::pd_test(&info.floquet), info.f_n_min])
+    }
+    fn terminal(&self, k: usize) -> bool {
+        k == 1
+    }
+}
+
+/// Two correctors, one branch: the Fig. 7(b) cycles from the Hopf point to `GR`, corrected
+/// by Broyden's method from the previous point's Jacobian and by Newton's, have the same
+/// points (both to the Newton tolerance 1e-10 on the arclength hyperplanes of the same
+/// steps) and the same `PD` and `GR` (each located to 1e-9 in arclength).
+#[test]
+fn broyden_and_newton_correctors_give_the_same_branch() {
+    let sys = fig7b();
+    let h = locate_hopf(&sys, 1.9, 2.3, 1e-12).unwrap();
+    let start = start_at_hopf(&sys, &h, 0.05).unwrap();
+    let set = Settings {
+        ds: 0.02,
+        ds_max: 0.1,
+        p_min: 2.0,
+        p_max: 3.0,
+        ..Settings::default()
+    };
+    let run = |quasi: bool| {
+        let prob = Shooting(Rotor {
+            sys: sys.clone(),
+            quasi,
+        });
+        jeffcott::continuation::continue_branch(&prob, &RotorTests, &start, &set).unwrap()
+    };
+    let (q, n) = (run(true), run(false));
+    assert_eq!(q.end, n.end);
+    assert_eq!(q.points.len(), n.points.len());
+    for (a, b) in q.points.iter().zip(&n.points) {
+        let d =
+            a.u.iter()
+                .zip(&b.u)
+                .map(|(x, y)| (x - y).abs())
+                .fold((a.p - b.p).abs(), f64::max);
+        assert!(d < 1e-8, "points differ by {d} at p = {}", a.p);
+    }
+    let labels = |b: &jeffcott::continuation::Branch| -> Vec<String> {
+        b.specials.iter().map(|s| s.label.clone()).collect()
+    };
+    assert_eq!(labels(&q), labels(&n));
+    assert!(labels(&q).contains(&"PD".to_string()), "{:?}", labels(&q));
+    for (a, b) in q.specials.iter().zip(&n.specials) {
+        assert!(a.located && b.located, "{} not located", a.label);
+        assert!(
+            (a.point.p - b.point.p).abs() < 2e-9,
+            "{}: {} vs {}",
+            a.label,
+            a.point.p,
+            b.point.p
+        );
+    }
 }

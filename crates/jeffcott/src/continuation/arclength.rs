@@ -6,14 +6,19 @@
 //!    are passed: the orientation never flips where `t_p` changes sign);
 //! 2. a **Newton corrector** on the bordered system
 //!    `F(u, p) = 0`, `t_k . (x - x_k) = ds`, with matrix `[[F_u, F_p], [t_k^T]]` (regular at
-//!    simple folds, where `F_u` alone is singular);
+//!    simple folds, where `F_u` alone is singular); for a problem whose Jacobian costs many
+//!    residuals (shooting, [`ContinuationProblem::prefers_quasi_newton`]) Broyden's method
+//!    from the matrix at `x_k` (computed there for the tangent) instead, one residual per
+//!    iteration, Newton only where it fails;
 //! 3. an **adaptive step**: grown by 1.3 after a Newton in at most 3 iterations, halved after
 //!    a failure (no convergence, a residual outside the domain, a turn of the tangent above
 //!    `max_turn`); below `ds_min` the branch ends with an `EP` and the reason, never a panic;
 //! 4. **test functions** evaluated at every accepted point ([`TestFunctions`]); a sign change
 //!    between two points is located by the Illinois (regula falsi) secant along the branch,
 //!    each trial point corrected on `t_k . (x - x_k) = s`, to `locate_tol` in `s` (hence in
-//!    `p`, as `|dp/ds| <= 1`);
+//!    `p`, as `|dp/ds| <= 1`); for the costly problems of item 2 a secant trial next to an
+//!    end of the bracket is moved past the zero it estimates, so that the bracket closes in
+//!    a trial or two, not in bisections from the far end;
 //! 5. **parameter bounds** `[p_min, p_max]`: the crossing is located the same way and ends
 //!    the branch with an `EP` at the bound; a return to the first point (a closed curve)
 //!    ends it too.
@@ -218,6 +223,24 @@ fn bordered<P: ContinuationProblem + ?Sized>(
     Ok(a)
 }
 
+/// `[[F_u, F_p]]` at `x`, row-major `n x (n+1)` (the bordered matrix without its border).
+fn jacobian_rows<P: ContinuationProblem + ?Sized>(
+    prob: &P,
+    x: &[f64],
+) -> Result<Vec<f64>, ContinuationError> {
+    let n = prob.dim();
+    let mut a = bordered(prob, x, &vec![0.0; n + 1])?;
+    a.truncate(n * (n + 1));
+    Ok(a)
+}
+
+/// `rows` (`n x (n+1)`) with the border `t` appended: the bordered matrix.
+fn with_border(rows: &[f64], t: &[f64]) -> Vec<f64> {
+    let mut a = rows.to_vec();
+    a.extend_from_slice(t);
+    a
+}
+
 fn norm(v: &[f64]) -> f64 {
     v.iter().map(|a| a * a).sum::<f64>().sqrt()
 }
@@ -237,8 +260,14 @@ pub fn tangent<P: ContinuationProblem + ?Sized>(
     x: &[f64],
     t_prev: &[f64],
 ) -> Result<Vec<f64>, ContinuationError> {
-    let m = prob.dim() + 1;
-    let a = bordered(prob, x, t_prev)?;
+    let rows = jacobian_rows(prob, x)?;
+    tangent_of(&rows, t_prev)
+}
+
+/// [`tangent`] from the rows `[F_u, F_p]` at the point.
+fn tangent_of(rows: &[f64], t_prev: &[f64]) -> Result<Vec<f64>, ContinuationError> {
+    let m = t_prev.len();
+    let a = with_border(rows, t_prev);
     let mut rhs = vec![0.0; m];
     rhs[m - 1] = 1.0;
     let t = solve_dense(&a, &rhs, m).ok_or(ContinuationError::Singular)?;
@@ -325,6 +354,92 @@ pub fn correct<P: ContinuationProblem + ?Sized>(
     })
 }
 
+/// Broyden's ("good") quasi-Newton method on the system of [`correct`], from the bordered
+/// matrix `[[F_u, F_p], [t^T]]` with `rows = [F_u, F_p]` taken at the point the step starts
+/// from (computed there for its tangent): one residual per iteration instead of a Jacobian.
+/// Each iteration updates the matrix by the secant condition `A_new s = r_new - r` (rank
+/// one; the border row, linear, stays exact), so the convergence is superlinear. Stops as
+/// [`correct`] does (the step and the residual before it below the tolerances); gives up
+/// when the steps stop shrinking by half or after `2 max_newton` iterations, and the caller
+/// falls back to Newton.
+fn correct_broyden<P: ContinuationProblem + ?Sized>(
+    prob: &P,
+    guess: &[f64],
+    x0: &[f64],
+    t: &[f64],
+    s: f64,
+    set: &Settings,
+    rows: &[f64],
+) -> Result<(Vec<f64>, usize), ContinuationError> {
+    let n = prob.dim();
+    let m = n + 1;
+    let mut a = with_border(rows, t);
+    let mut x = guess.to_vec();
+    let residual = |x: &[f64], r: &mut [f64]| -> Result<(), ContinuationError> {
+        prob.residual(&x[..n], x[n], &mut r[..n])?;
+        r[n] = dot(t, &diff(x, x0)) - s;
+        if r.iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(ContinuationError::Domain("non-finite residual".into()))
+        }
+    };
+    let mut r = vec![0.0; m];
+    residual(&x, &mut r)?;
+    let mut prev_step = f64::INFINITY;
+    let max_it = 2 * set.max_newton;
+    for it in 1..=max_it {
+        let dx = solve_dense(&a, &r, m).ok_or(ContinuationError::Singular)?;
+        x.iter_mut().zip(&dx).for_each(|(a, d)| *a -= d);
+        let step = max_norm(&dx);
+        if step <= set.step_tol * (1.0 + max_norm(&x)) && max_norm(&r[..n]) <= set.newton_tol {
+            return Ok((x, it));
+        }
+        if !step.is_finite() || (it > 1 && step > 0.5 * prev_step) {
+            break;
+        }
+        prev_step = step;
+        let mut r_new = vec![0.0; m];
+        residual(&x, &mut r_new)?;
+        // s = -dx, y = r_new - r: A += (y - A s) s^T / (s . s).
+        let ss = dot(&dx, &dx);
+        for i in 0..m {
+            let a_s: f64 = (0..m).map(|j| -a[i * m + j] * dx[j]).sum();
+            let c = (r_new[i] - r[i] - a_s) / ss;
+            for j in 0..m {
+                a[i * m + j] -= c * dx[j];
+            }
+        }
+        r = r_new;
+    }
+    Err(ContinuationError::NoConvergence {
+        iterations: max_it,
+        residual: max_norm(&r[..n]),
+    })
+}
+
+/// The corrector of a step from `x0` (where `rows = [F_u, F_p]` were computed, if given):
+/// Broyden's method for a problem that prefers it
+/// ([`ContinuationProblem::prefers_quasi_newton`]), Newton if it fails or otherwise.
+/// Returns the point, the iterations and whether they were Broyden's.
+#[allow(clippy::too_many_arguments)]
+fn correct_from<P: ContinuationProblem + ?Sized>(
+    prob: &P,
+    guess: &[f64],
+    x0: &[f64],
+    t: &[f64],
+    s: f64,
+    set: &Settings,
+    rows: Option<&[f64]>,
+) -> Result<(Vec<f64>, usize, bool), ContinuationError> {
+    if let Some(rows) = rows.filter(|_| prob.prefers_quasi_newton()) {
+        if let Ok((x, it)) = correct_broyden(prob, guess, x0, t, s, set, rows) {
+            return Ok((x, it, true));
+        }
+    }
+    correct(prob, guess, x0, t, s, set).map(|(x, it)| (x, it, false))
+}
+
 /// A converged point with tangent (oriented by `t_prev`) and test values.
 fn make_point<P: ContinuationProblem + ?Sized, T: TestFunctions<P> + ?Sized>(
     prob: &P,
@@ -334,17 +449,32 @@ fn make_point<P: ContinuationProblem + ?Sized, T: TestFunctions<P> + ?Sized>(
     ds: f64,
     iterations: usize,
 ) -> Result<Point, ContinuationError> {
+    make_point_rows(prob, tests, x, t_prev, ds, iterations).map(|(pt, _)| pt)
+}
+
+/// [`make_point`], also returning the rows `[F_u, F_p]` at the point (for the corrector of
+/// the next step).
+fn make_point_rows<P: ContinuationProblem + ?Sized, T: TestFunctions<P> + ?Sized>(
+    prob: &P,
+    tests: &T,
+    x: Vec<f64>,
+    t_prev: &[f64],
+    ds: f64,
+    iterations: usize,
+) -> Result<(Point, Vec<f64>), ContinuationError> {
     let n = prob.dim();
-    let tangent = tangent(prob, &x, t_prev)?;
+    let rows = jacobian_rows(prob, &x)?;
+    let tangent = tangent_of(&rows, t_prev)?;
     let values = tests.eval(prob, &x[..n], x[n], &tangent)?;
-    Ok(Point {
+    let pt = Point {
         u: x[..n].to_vec(),
         p: x[n],
         tangent,
         tests: values,
         ds,
         newton_iterations: iterations,
-    })
+    };
+    Ok((pt, rows))
 }
 
 fn state(pt: &Point) -> Vec<f64> {
@@ -365,8 +495,29 @@ pub fn locate<P, T, G>(
     s_b: f64,
     g_a: f64,
     g_b: f64,
+    g: G,
+    set: &Settings,
+) -> Result<(Point, f64), ContinuationError>
+where
+    P: ContinuationProblem + ?Sized,
+    T: TestFunctions<P> + ?Sized,
+    G: FnMut(&Point) -> f64,
+{
+    locate_(prob, tests, a, s_b, g_a, g_b, g, set, None)
+}
+
+/// [`locate`], the corrector starting from the rows `[F_u, F_p]` at `a` if given.
+#[allow(clippy::too_many_arguments)]
+fn locate_<P, T, G>(
+    prob: &P,
+    tests: &T,
+    a: &Point,
+    s_b: f64,
+    g_a: f64,
+    g_b: f64,
     mut g: G,
     set: &Settings,
+    rows: Option<&[f64]>,
 ) -> Result<(Point, f64), ContinuationError>
 where
     P: ContinuationProblem + ?Sized,
@@ -377,6 +528,9 @@ where
     let (mut lo, mut hi, mut g_lo, mut g_hi) = (0.0, s_b, g_a, g_b);
     let mut side = 0i8;
     let mut best: Option<Point> = None;
+    // Whether the last trial stepped past a zero the secant put next to an end failed to
+    // cross it (then the next such trial is a bisection).
+    let mut nudge_failed = false;
     for _ in 0..100 {
         if (hi - lo).abs() <= set.locate_tol {
             break;
@@ -388,17 +542,32 @@ where
         };
         // Keep the trial strictly inside, away from the ends by a fraction of the bracket.
         let w = hi - lo;
-        if !s.is_finite() || (s - lo) / w < 1e-3 || (hi - s) / w < 1e-3 {
+        let (near_lo, near_hi) = ((s - lo) / w < 1e-3, (hi - s) / w < 1e-3);
+        let mut nudged = None;
+        if !s.is_finite() {
+            s = 0.5 * (lo + hi);
+        } else if (near_lo || near_hi) && prob.prefers_quasi_newton() && !nudge_failed {
+            // The secant puts the zero next to an end (its value there is small): step
+            // past that estimate, by twice its distance from the end and at least half the
+            // tolerance, so that the bracket closes on the zero in a trial or two instead of
+            // bisections from the far end (costly problems only).
+            let (e, dir, end) = if near_lo { (lo, w, -1) } else { (hi, -w, 1) };
+            let d = (2.0 * (s - e).abs()).max(0.5 * set.locate_tol);
+            s = e + dir.signum() * d.min(0.5 * w.abs());
+            nudged = Some(end);
+        } else if near_lo || near_hi {
             s = 0.5 * (lo + hi);
         }
         let guess: Vec<f64> = xa.iter().zip(&a.tangent).map(|(x, t)| x + s * t).collect();
-        let (x, it) = correct(prob, &guess, &xa, &a.tangent, s, set)?;
+        let (x, it, _) = correct_from(prob, &guess, &xa, &a.tangent, s, set, rows)?;
         let pt = make_point(prob, tests, x, &a.tangent, 0.0, it)?;
         let gs = g(&pt);
         if gs == 0.0 {
             return Ok((pt, 0.0));
         }
-        if (gs < 0.0) == (g_lo < 0.0) {
+        let moved = if (gs < 0.0) == (g_lo < 0.0) { -1 } else { 1 };
+        nudge_failed = nudged == Some(moved);
+        if moved == -1 {
             lo = s;
             g_lo = gs;
             if side == -1 {
@@ -420,12 +589,17 @@ where
         None => {
             let s = 0.5 * (lo + hi);
             let guess: Vec<f64> = xa.iter().zip(&a.tangent).map(|(x, t)| x + s * t).collect();
-            let (x, it) = correct(prob, &guess, &xa, &a.tangent, s, set)?;
+            let (x, it, _) = correct_from(prob, &guess, &xa, &a.tangent, s, set, rows)?;
             make_point(prob, tests, x, &a.tangent, 0.0, it)?
         }
     };
     Ok((pt, (hi - lo).abs()))
 }
+
+/// Broyden iterations of a step up to which the next step grows (as after 3 of Newton's:
+/// a step Newton corrects in 3 iterations takes Broyden about 5 to 8 from the previous
+/// point's Jacobian, so the steps grow as they did with Newton).
+const BROYDEN_GROW: usize = 8;
 
 /// A crossing found in one step: test index (`None`: the parameter bound), its point.
 struct Crossing {
@@ -478,6 +652,12 @@ where
         None => null_tangent(prob, &x0, set.direction)?,
     };
     let values = tests.eval(prob, &x0[..n], x0[n], &t0)?;
+    // The rows [F_u, F_p] at the last point, for a quasi-Newton corrector from it.
+    let mut rows_a = if prob.prefers_quasi_newton() {
+        jacobian_rows(prob, &x0).ok()
+    } else {
+        None
+    };
     let first = Point {
         u: x0[..n].to_vec(),
         p: x0[n],
@@ -498,15 +678,19 @@ where
         let a = branch.points.last().unwrap().clone();
         let xa = state(&a);
         let guess: Vec<f64> = xa.iter().zip(&a.tangent).map(|(x, t)| x + ds * t).collect();
-        let step = correct(prob, &guess, &xa, &a.tangent, ds, set)
-            .and_then(|(x, it)| make_point(prob, tests, x, &a.tangent, ds, it));
-        let b = match step {
-            Ok(b) if dot(&a.tangent, &b.tangent) >= set.max_turn.cos() => b,
+        let mut broyden = false;
+        let step = correct_from(prob, &guess, &xa, &a.tangent, ds, set, rows_a.as_deref())
+            .and_then(|(x, it, q)| {
+                broyden = q;
+                make_point_rows(prob, tests, x, &a.tangent, ds, it)
+            });
+        let (b, rows_b) = match step {
+            Ok((b, rows)) if dot(&a.tangent, &b.tangent) >= set.max_turn.cos() => (b, rows),
             other => {
                 if ds * 0.5 < set.ds_min {
                     let reason = match other {
                         Err(e) => e.to_string(),
-                        Ok(b) => format!(
+                        Ok((b, _)) => format!(
                             "the tangent turned by {:.3} rad (more than max_turn {})",
                             dot(&a.tangent, &b.tangent).clamp(-1.0, 1.0).acos(),
                             set.max_turn
@@ -519,7 +703,15 @@ where
                 continue;
             }
         };
-        if let Some(end) = crossings(prob, tests, &mut branch, &a, &b, ds, set) {
+        if let Some(end) = crossings(
+            prob,
+            tests,
+            &mut branch,
+            (&a, rows_a.as_deref()),
+            &b,
+            ds,
+            set,
+        ) {
             branch.end = end;
             return Ok(branch);
         }
@@ -530,13 +722,23 @@ where
             norm(&d) < 0.5 * ds && dot(&b.tangent, &branch.points[0].tangent) > 0.0
         };
         branch.points.push(b);
+        if prob.prefers_quasi_newton() {
+            rows_a = Some(rows_b);
+        }
         if closes {
             branch.end = EndReason::Closed;
             return Ok(branch);
         }
-        if it <= 3 {
+        // Newton's iterations, or Broyden's (one residual each, not a Jacobian: more of
+        // them for the same step).
+        let (grow, shrink) = if broyden {
+            (BROYDEN_GROW, (2 * set.max_newton).saturating_sub(3))
+        } else {
+            (3, set.max_newton.saturating_sub(2))
+        };
+        if it <= grow {
             ds = (ds * 1.3).min(set.ds_max);
-        } else if it >= set.max_newton.saturating_sub(2) {
+        } else if it >= shrink {
             ds = (ds * 0.7).max(set.ds_min);
         }
     }
@@ -550,7 +752,7 @@ fn crossings<P, T>(
     prob: &P,
     tests: &T,
     branch: &mut Branch,
-    a: &Point,
+    (a, rows_a): (&Point, Option<&[f64]>),
     b: &Point,
     ds: f64,
     set: &Settings,
@@ -567,8 +769,18 @@ where
         }
         // A zero that cannot be located (a trial correction failed) is kept at `b`,
         // unlocated, with the whole step as its bracket: reported, never dropped.
-        let (pt, bracket) = locate(prob, tests, a, ds, ga[k], gb[k], |q| q.tests[k], set)
-            .unwrap_or_else(|_| (b.clone(), ds));
+        let (pt, bracket) = locate_(
+            prob,
+            tests,
+            a,
+            ds,
+            ga[k],
+            gb[k],
+            |q| q.tests[k],
+            set,
+            rows_a,
+        )
+        .unwrap_or_else(|_| (b.clone(), ds));
         if tests.confirm(k, prob, &pt) {
             found.push(Crossing {
                 test: Some(k),
@@ -582,7 +794,9 @@ where
     for bound in [set.p_min, set.p_max] {
         let (fa, fb) = (a.p - bound, b.p - bound);
         if bound.is_finite() && (fa < 0.0) != (fb < 0.0) && fa != 0.0 {
-            if let Ok((pt, bracket)) = locate(prob, tests, a, ds, fa, fb, |q| q.p - bound, set) {
+            if let Ok((pt, bracket)) =
+                locate_(prob, tests, a, ds, fa, fb, |q| q.p - bound, set, rows_a)
+            {
                 found.push(Crossing {
                     test: None,
                     bound,

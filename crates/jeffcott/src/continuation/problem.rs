@@ -49,6 +49,14 @@ pub trait ContinuationProblem {
     /// `F(u, p)` into `out` (length `n`).
     fn residual(&self, u: &[f64], p: f64, out: &mut [f64]) -> Result<(), ContinuationError>;
 
+    /// Whether the continuation's corrector should run Broyden's quasi-Newton iterations
+    /// from the Jacobian of the point a step starts from, falling back to Newton only if
+    /// they fail: for problems whose Jacobian costs many residuals (shooting: a variational
+    /// orbit and two more orbits for `dF/dp`, against one orbit). Default: no.
+    fn prefers_quasi_newton(&self) -> bool {
+        false
+    }
+
     /// `dF/du` row-major into `ju` (`n * n`) and `dF/dp` into `jp` (`n`).
     /// Default: central differences, steps `eps^(1/3) max(|x|, 1)`.
     fn jacobian(

@@ -72,6 +72,11 @@ impl RigidCycles {
     }
 
     /// One period from `z0` with the monodromy.
+    ///
+    /// A variational orbit is memoised ([`memo`]): a branch asks for the same one several
+    /// times at each accepted point (the tangent's Jacobian, the test functions, the row of
+    /// the point), and the memo returns the stored result for identical inputs, so the
+    /// answers are those of a fresh integration, bit for bit.
     pub fn orbit(
         &self,
         p: f64,
@@ -79,9 +84,104 @@ impl RigidCycles {
         t: f64,
         variational: bool,
     ) -> Result<OrbitEnd, ContinuationError> {
-        let field = self.field(p)?;
         let z = [z0[0], z0[1], z0[2], z0[3]];
-        integrate_orbit(&field, &z, t, variational, &self.opts).map_err(ContinuationError::Solver)
+        let key = variational.then(|| memo::Key::new(self, p, &z, t));
+        if let Some(end) = key.as_ref().and_then(memo::get) {
+            return Ok(end);
+        }
+        let field = self.field(p)?;
+        let end = integrate_orbit(&field, &z, t, variational, &self.opts)
+            .map_err(ContinuationError::Solver)?;
+        if let Some(k) = key {
+            memo::put(k, &end);
+        }
+        Ok(end)
+    }
+}
+
+/// A per-thread memo of the last variational orbits (the most expensive call of a cycle
+/// branch), keyed by every input of the integration: parameters, continued parameter and
+/// its value, start, period and integration options, compared bit for bit.
+pub mod memo {
+    use super::{CycleParam, OrbitEnd, RigidCycles};
+    use crate::params::Params;
+    use std::cell::RefCell;
+
+    /// Orbits kept per thread (a branch's points and its located special points).
+    const CAPACITY: usize = 512;
+
+    /// The inputs of one orbit integration.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Key {
+        base: Params,
+        param: CycleParam,
+        bits: [u64; 13],
+    }
+
+    impl Key {
+        /// The key of the orbit of `sys` at `p` from `z0` over `t`.
+        pub fn new(sys: &RigidCycles, p: f64, z0: &[f64; 4], t: f64) -> Self {
+            let o = &sys.opts;
+            Key {
+                base: sys.base,
+                param: sys.param,
+                bits: [
+                    p.to_bits(),
+                    z0[0].to_bits(),
+                    z0[1].to_bits(),
+                    z0[2].to_bits(),
+                    z0[3].to_bits(),
+                    t.to_bits(),
+                    o.ode.rtol.to_bits(),
+                    o.ode.atol.to_bits(),
+                    o.ode.h0.map_or(u64::MAX, f64::to_bits),
+                    o.ode.h_max.to_bits(),
+                    o.ode.max_steps,
+                    o.max_switches as u64,
+                    o.max_time.to_bits(),
+                ],
+            }
+        }
+    }
+
+    struct Memo {
+        entries: Vec<(Key, OrbitEnd)>,
+        next: usize,
+    }
+
+    thread_local! {
+        static MEMO: RefCell<Memo> = const {
+            RefCell::new(Memo {
+                entries: Vec::new(),
+                next: 0,
+            })
+        };
+    }
+
+    /// The stored orbit for `key`, if any.
+    pub fn get(key: &Key) -> Option<OrbitEnd> {
+        MEMO.with(|m| {
+            let m = m.borrow();
+            m.entries
+                .iter()
+                .rev()
+                .find(|(k, _)| k.bits == key.bits && k == key)
+                .map(|(_, e)| e.clone())
+        })
+    }
+
+    /// Store `end` under `key` (the oldest entry goes when the memo is full).
+    pub fn put(key: Key, end: &OrbitEnd) {
+        MEMO.with(|m| {
+            let mut m = m.borrow_mut();
+            if m.entries.len() < CAPACITY {
+                m.entries.push((key, end.clone()));
+            } else {
+                let k = m.next;
+                m.entries[k] = (key, end.clone());
+                m.next = (k + 1) % CAPACITY;
+            }
+        })
     }
 }
 
@@ -106,6 +206,11 @@ impl PeriodicFlow for RigidCycles {
     fn phase(&self, p: f64, z0: &[f64]) -> (f64, Vec<f64>) {
         let omega = self.param.set(&self.base, p).omega;
         (z0[2] - omega, vec![0.0, 0.0, 1.0, 0.0])
+    }
+    /// Yes: a Jacobian costs a variational orbit (20 states) and two orbits more than a
+    /// residual.
+    fn quasi_newton(&self) -> bool {
+        true
     }
 }
 

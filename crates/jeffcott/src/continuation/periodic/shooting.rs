@@ -38,6 +38,11 @@ pub trait PeriodicFlow {
     ) -> Result<FlowMap, ContinuationError>;
     /// The phase condition `s(z0; p)` and its gradient in `z0`.
     fn phase(&self, p: f64, z0: &[f64]) -> (f64, Vec<f64>);
+    /// Whether a branch of this flow's cycles is corrected by Broyden's method
+    /// ([`ContinuationProblem::prefers_quasi_newton`]). Default: no (Newton).
+    fn quasi_newton(&self) -> bool {
+        false
+    }
 }
 
 /// Single shooting on a [`PeriodicFlow`]: `n + 1` unknowns `(z0, T)`.
@@ -59,6 +64,12 @@ impl<S: PeriodicFlow> Shooting<S> {
 impl<S: PeriodicFlow> ContinuationProblem for Shooting<S> {
     fn dim(&self) -> usize {
         self.0.dim() + 1
+    }
+
+    /// A residual is one orbit, a Jacobian a variational orbit and two more orbits: as the
+    /// flow says ([`PeriodicFlow::quasi_newton`]).
+    fn prefers_quasi_newton(&self) -> bool {
+        self.0.quasi_newton()
     }
 
     fn residual(&self, u: &[f64], p: f64, out: &mut [f64]) -> Result<(), ContinuationError> {
