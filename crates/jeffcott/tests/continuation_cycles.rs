@@ -842,11 +842,14 @@ impl jeffcott::continuation::TestFunctions<Shooting<Rotor>> for RotorTests {
 }
 
 /// Two correctors, one branch: the Fig. 7(b) cycles from the Hopf point to `GR`, corrected
-/// by Broyden's method from the previous point's Jacobian and by Newton's, have the same
-/// points (both to the Newton tolerance 1e-10 on the arclength hyperplanes of the same
-/// steps) and the same `PD` and `GR` (each located to 1e-9 in arclength).
+/// by Broyden's method from the previous point's Jacobian (with the parabolic predictor)
+/// and by Newton's (tangent predictor). Their steps differ, but every Broyden point
+/// solves the shooting equations (residual, recomputed here, within the Newton
+/// tolerance) and the special points are the same: `PD` and `GR` each located to 1e-9 in
+/// arclength by both.
 #[test]
 fn broyden_and_newton_correctors_give_the_same_branch() {
+    use jeffcott::continuation::ContinuationProblem;
     let sys = fig7b();
     let h = locate_hopf(&sys, 1.9, 2.3, 1e-12).unwrap();
     let start = start_at_hopf(&sys, &h, 0.05).unwrap();
@@ -857,23 +860,22 @@ fn broyden_and_newton_correctors_give_the_same_branch() {
         p_max: 3.0,
         ..Settings::default()
     };
-    let run = |quasi: bool| {
-        let prob = Shooting(Rotor {
+    let shoot = |quasi: bool| {
+        Shooting(Rotor {
             sys: sys.clone(),
             quasi,
-        });
-        jeffcott::continuation::continue_branch(&prob, &RotorTests, &start, &set).unwrap()
+        })
+    };
+    let run = |quasi: bool| {
+        jeffcott::continuation::continue_branch(&shoot(quasi), &RotorTests, &start, &set).unwrap()
     };
     let (q, n) = (run(true), run(false));
     assert_eq!(q.end, n.end);
-    assert_eq!(q.points.len(), n.points.len());
-    for (a, b) in q.points.iter().zip(&n.points) {
-        let d =
-            a.u.iter()
-                .zip(&b.u)
-                .map(|(x, y)| (x - y).abs())
-                .fold((a.p - b.p).abs(), f64::max);
-        assert!(d < 1e-8, "points differ by {d} at p = {}", a.p);
+    let mut r = [0.0; 5];
+    for a in &q.points {
+        shoot(false).residual(&a.u, a.p, &mut r).unwrap();
+        let res = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(res <= set.newton_tol, "residual {res} at p = {}", a.p);
     }
     let labels = |b: &jeffcott::continuation::Branch| -> Vec<String> {
         b.specials.iter().map(|s| s.label.clone()).collect()
@@ -882,6 +884,7 @@ fn broyden_and_newton_correctors_give_the_same_branch() {
     assert!(labels(&q).contains(&"PD".to_string()), "{:?}", labels(&q));
     for (a, b) in q.specials.iter().zip(&n.specials) {
         assert!(a.located && b.located, "{} not located", a.label);
+        // 1e-9 in arclength each, |dp/ds| <= 1.
         assert!(
             (a.point.p - b.point.p).abs() < 2e-9,
             "{}: {} vs {}",

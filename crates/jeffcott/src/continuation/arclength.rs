@@ -3,13 +3,15 @@
 //!
 //! 1. a **tangent predictor** `x_pred = x_k + ds t_k`, the tangent `t_k` the unit null
 //!    vector of `[F_u F_p]` at `x_k`, oriented by `t_{k-1} . t_k = 1 / |.|` (so folds in `p`
-//!    are passed: the orientation never flips where `t_p` changes sign);
+//!    are passed: the orientation never flips where `t_p` changes sign); for the costly
+//!    problems of item 2 the parabola through the previous point instead (error `O(ds^3)`);
 //! 2. a **Newton corrector** on the bordered system
 //!    `F(u, p) = 0`, `t_k . (x - x_k) = ds`, with matrix `[[F_u, F_p], [t_k^T]]` (regular at
 //!    simple folds, where `F_u` alone is singular); for a problem whose Jacobian costs many
 //!    residuals (shooting, [`ContinuationProblem::prefers_quasi_newton`]) Broyden's method
 //!    from the matrix at `x_k` (computed there for the tangent) instead, one residual per
-//!    iteration, Newton only where it fails;
+//!    iteration (a failure halves the step; Newton for the last try above `ds_min`, and for
+//!    the trial points of item 4 where Broyden fails);
 //! 3. an **adaptive step**: grown by 1.3 after a Newton in at most 3 iterations, halved after
 //!    a failure (no convergence, a residual outside the domain, a turn of the tangent above
 //!    `max_turn`); below `ds_min` the branch ends with an `EP` and the reason, never a panic;
@@ -596,6 +598,22 @@ where
     Ok((pt, (hi - lo).abs()))
 }
 
+/// The predictor `x_a + ds t_a + c ds^2` of the parabola through `x_prev` with tangent
+/// `t_a` at `x_a`, in the coordinate `sigma = t_a . (x - x_a)` (so on the step's
+/// hyperplane, `c` normal to `t_a`): its error is `O(ds^3)`, not the tangent's `O(ds^2)`,
+/// so the corrector needs fewer iterations. Kept to the tangent's guess unless `x_prev`
+/// lies behind at a distance comparable to the step (`0.05 ds <= h`, `ds <= 3 h`).
+fn curved_guess(guess: &mut [f64], xa: &[f64], ta: &[f64], x_prev: &[f64], ds: f64) {
+    let h = dot(ta, &diff(xa, x_prev));
+    if !(h >= 0.05 * ds && ds <= 3.0 * h) {
+        return;
+    }
+    let k = (ds / h) * (ds / h);
+    for i in 0..guess.len() {
+        guess[i] += k * (x_prev[i] - xa[i] + ta[i] * h);
+    }
+}
+
 /// Broyden iterations of a step up to which the next step grows (as after 3 of Newton's:
 /// a step Newton corrects in 3 iterations takes Broyden about 5 to 8 from the previous
 /// point's Jacobian, so the steps grow as they did with Newton).
@@ -677,13 +695,23 @@ where
     while branch.points.len() < set.max_points {
         let a = branch.points.last().unwrap().clone();
         let xa = state(&a);
-        let guess: Vec<f64> = xa.iter().zip(&a.tangent).map(|(x, t)| x + ds * t).collect();
+        let mut guess: Vec<f64> = xa.iter().zip(&a.tangent).map(|(x, t)| x + ds * t).collect();
+        if let (Some(_), Some(prev)) = (&rows_a, branch.points.iter().rev().nth(1)) {
+            curved_guess(&mut guess, &xa, &a.tangent, &state(prev), ds);
+        }
+        // Broyden alone: where it fails the step is halved (Newton, whose Jacobian per
+        // iteration costs a variational orbit, only for the last try above ds_min).
+        let rows = rows_a.as_deref().filter(|_| ds * 0.5 >= set.ds_min);
         let mut broyden = false;
-        let step = correct_from(prob, &guess, &xa, &a.tangent, ds, set, rows_a.as_deref())
-            .and_then(|(x, it, q)| {
-                broyden = q;
-                make_point_rows(prob, tests, x, &a.tangent, ds, it)
-            });
+        let step = match rows {
+            Some(r) => correct_broyden(prob, &guess, &xa, &a.tangent, ds, set, r)
+                .map(|(x, it)| (x, it, true)),
+            None => correct(prob, &guess, &xa, &a.tangent, ds, set).map(|(x, it)| (x, it, false)),
+        }
+        .and_then(|(x, it, q)| {
+            broyden = q;
+            make_point_rows(prob, tests, x, &a.tangent, ds, it)
+        });
         let (b, rows_b) = match step {
             Ok((b, rows)) if dot(&a.tangent, &b.tangent) >= set.max_turn.cos() => (b, rows),
             other => {
