@@ -50,9 +50,11 @@ pub trait ContinuationProblem {
     fn residual(&self, u: &[f64], p: f64, out: &mut [f64]) -> Result<(), ContinuationError>;
 
     /// Whether the continuation's corrector should run Broyden's quasi-Newton iterations
-    /// from the Jacobian of the point a step starts from, falling back to Newton only if
-    /// they fail: for problems whose Jacobian costs many residuals (shooting: a variational
-    /// orbit and two more orbits for `dF/dp`, against one orbit). Default: no.
+    /// from the Jacobian of the point a step starts from (a failed step is halved, Newton
+    /// only for the last try; with a parabolic predictor and a bracket-closing secant when
+    /// locating: [`crate::continuation::arclength`]): for problems whose Jacobian costs
+    /// many residuals (shooting: a variational orbit and two more orbits for `dF/dp`,
+    /// against one orbit). Default: no (Newton, the tangent predictor).
     fn prefers_quasi_newton(&self) -> bool {
         false
     }
