@@ -457,3 +457,155 @@ fn full_box_grazing_curve_passes_the_section_fold_to_a_double_grazing() {
         minima.iter().map(|&i| (i, f[i])).collect::<Vec<_>>()
     );
 }
+
+/// Jacobi's formula for the `PD` and `NS` conditions' derivatives in `M`
+/// (`multiplier_condition_derivative`) against central differences of the conditions
+/// themselves along `M + e dM` for a generic `M` and `dM`: both conditions are
+/// polynomials of degree 4 and 12 in `e`, so the difference's truncation is
+/// `e^2 |g'''| / 6 ~ 1e-12` at `e = 1e-6`, its rounding `1e-16 / 1e-6 = 1e-10` (relative).
+#[test]
+fn condition_derivatives_equal_differences_of_the_conditions() {
+    use jeffcott::continuation::codim2::cycles::{
+        multiplier_condition, multiplier_condition_derivative,
+    };
+    use nalgebra::Matrix4;
+    let m = Matrix4::from_fn(|i, j| {
+        ((3 * i + 7 * j + 1) as f64 * 0.37).sin() + if i == j { 0.4 } else { 0.0 }
+    });
+    let dm = Matrix4::from_fn(|i, j| ((5 * i + 2 * j + 3) as f64 * 0.91).cos());
+    for kind in [
+        CycleCurveKind::PeriodDoubling,
+        CycleCurveKind::NeimarkSacker,
+    ] {
+        let e = 1e-6;
+        let fd = (multiplier_condition(kind, &(m + dm * e))
+            - multiplier_condition(kind, &(m - dm * e)))
+            / (2.0 * e);
+        let d = multiplier_condition_derivative(kind, &m, &dm);
+        assert!(
+            (d - fd).abs() <= 1e-8 * fd.abs().max(1.0),
+            "{kind:?}: {d} vs {fd}"
+        );
+    }
+}
+
+/// The `PD` and `NS` curves' Jacobians (the monodromy's rows, `g'(M)[dM]` with `dM/dT = J M`
+/// exact and forward differences of `M` in the other unknowns) equal central differences of
+/// the whole residual at their starts (Fig. 7(b)'s PD and the doubled orbit's NS). Forward
+/// differences at `1e-5` carry a truncation of about `1e-5` relative and the orbit's error
+/// (`rtol 1e-11`) over the step, `1e-6`; the reference's central differences `2e-6`. `1e-3`
+/// of each row's largest entry leaves a margin of 50 over both.
+#[test]
+fn multiplier_jacobians_equal_central_differences() {
+    use jeffcott::continuation::codim2::cycles::CycleCurveProblem;
+    use jeffcott::continuation::problem::central_jacobian;
+    use jeffcott::continuation::ContinuationProblem;
+    let b = ParamBox {
+        omega: (0.5, 4.8),
+        mu_o: (0.05, 0.15),
+    };
+    let pb = params(0.01, 0.1);
+    for (kind, w0) in [
+        (CycleCurveKind::PeriodDoubling, 2.2087),
+        (CycleCurveKind::NeimarkSacker, 2.7278),
+    ] {
+        let (u, w) = find_cycle_start(pb, kind, (w0, 0.1), &b, &settings()).unwrap();
+        let prob = CycleCurveProblem::new(pb, kind);
+        let (mut ja, mut pa_) = (vec![0.0; 36], vec![0.0; 6]);
+        prob.jacobian(&u, w, &mut ja, &mut pa_).unwrap();
+        let (mut jf, mut pf) = (vec![0.0; 36], vec![0.0; 6]);
+        central_jacobian(&prob, &u, w, &mut jf, &mut pf).unwrap();
+        for i in 0..6 {
+            let row_a: Vec<f64> = (0..6).map(|j| ja[i * 6 + j]).chain([pa_[i]]).collect();
+            let row_f: Vec<f64> = (0..6).map(|j| jf[i * 6 + j]).chain([pf[i]]).collect();
+            let scale = row_f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for j in 0..7 {
+                assert!(
+                    (row_a[j] - row_f[j]).abs() <= 1e-3 * scale,
+                    "{kind:?} row {i} col {j}: {} vs {} (scale {scale})",
+                    row_a[j],
+                    row_f[j]
+                );
+            }
+        }
+    }
+}
+
+/// Fig. 6(b)'s grazing curve (`zeta_t = 0.01`, from the cycles born at the Hopf point
+/// `Omega = 2.0653`, `mu_o = 0.1`; the box of the figure) crosses the corner near
+/// `(Omega, mu_o) = (2.93434, 0.17336)` where the grazing orbit's short stick segment
+/// vanishes (two mode switches per period on one side, none on the other): it stops
+/// ahead of the corner (the stick segment at `2e-3 T`) and jumps it, so at most 6 of its
+/// points lie within `2e-3` of the corner (before: 161 points of steps down to `1e-7`), and
+/// it goes on to the box's `Omega = 4` edge at both ends. Every point near the corner
+/// grazes: its orbit, sampled independently of the event location (800 times over the
+/// period, then 500 times at `T/200000` around the smallest sample), has a smallest `F_n`
+/// within `[-1e-9, 1e-6]`, and the event-located minimum is 0 to Newton's 1e-9.
+#[test]
+fn fig6b_grazing_curve_jumps_the_stick_corner_in_a_few_points() {
+    use jeffcott::continuation::codim2::cycles::CycleCurveProblem;
+    use jeffcott::continuation::periodic::field::RigidField;
+    use jeffcott::continuation::periodic::integrate_orbit;
+    let b = ParamBox {
+        omega: (0.5, 4.0),
+        mu_o: (0.0, 1.0),
+    };
+    let p = params(0.01, 0.1).with_sign(jeffcott::SignModel::Exact);
+    let c = run_cycle_curve(p, CycleCurveKind::Grazing, (2.0653, 0.1), b, &settings()).unwrap();
+    let near: Vec<usize> = (0..c.points.len())
+        .filter(|&i| {
+            (c.points[i].omega - 2.93434).abs() < 2e-3 && (c.points[i].mu_o - 0.17336).abs() < 2e-3
+        })
+        .collect();
+    assert!(
+        !near.is_empty() && near.len() <= 6,
+        "{} points near the corner",
+        near.len()
+    );
+    let k = c
+        .kinks
+        .iter()
+        .find(|k| near.contains(&k.index) || near.contains(&(k.index + 1)))
+        .unwrap_or_else(|| panic!("no kink at the corner: {:?}", c.kinks));
+    assert_ne!(k.switches.0, k.switches.1, "{k:?}");
+    for q in [&c.points[0], c.points.last().unwrap()] {
+        assert!(
+            q.label == "EP" && (q.omega - 4.0).abs() < 1e-8,
+            "end {q:?}, ends {:?}",
+            c.ends
+        );
+    }
+    for &i in &near {
+        let q = &c.points[i];
+        assert!(
+            q.condition.abs() < 1e-9,
+            "point {i}: min F_n {}",
+            q.condition
+        );
+        let prob = CycleCurveProblem::new(p, CycleCurveKind::Grazing);
+        let sys = prob.at_mu(q.mu_o).unwrap();
+        let field: RigidField = sys.field(q.omega).unwrap();
+        let z0 = [q.u[0], q.u[1], q.u[2], q.u[3]];
+        let f_at = |t: f64| {
+            let o = integrate_orbit(&field, &z0, t, false, &sys.opts).unwrap();
+            field.value(o.mode_end, &o.z).1
+        };
+        // Over the whole orbit (T/800) nothing below 0; near its smallest sample, at
+        // steps T/200000 (a zero minimum missed by F_n'' dt^2 / 8 < 1e-7 for F_n'' < 1e4).
+        let n = 800;
+        let (j_min, f_coarse) = (1..n)
+            .map(|j| (j, f_at(q.u[4] * j as f64 / n as f64)))
+            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+        let t0 = q.u[4] * j_min as f64 / n as f64;
+        let dt = q.u[4] / n as f64;
+        let f_fine = (-250..=250)
+            .map(|j| f_at(t0 + dt * j as f64 / 250.0))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            f_coarse > -1e-9 && (-1e-9..1e-6).contains(&f_fine),
+            "point {i} ({}, {}): sampled min F_n {f_coarse}, near it {f_fine}",
+            q.omega,
+            q.mu_o
+        );
+    }
+}

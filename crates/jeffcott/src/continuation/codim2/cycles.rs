@@ -35,6 +35,7 @@ use crate::continuation::arclength::{Point, TestFunctions};
 use crate::continuation::periodic::branch::{continue_cycles, start_at_hopf, start_at_pd};
 use crate::continuation::periodic::dual::Dual;
 use crate::continuation::periodic::hopf::nearest_hopf;
+use crate::continuation::periodic::orbit::OrbitEnd;
 use crate::continuation::periodic::shooting::newton_fixed_p;
 use crate::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles, Shooting};
 use crate::continuation::problem::SwapLast;
@@ -81,6 +82,10 @@ pub struct CycleCurveProblem {
     /// tolerance `1e-9 (1 + |x|)`. The Jacobian moves by about that relative amount, far
     /// below its own difference error (about `2e-6`).
     cache: std::sync::Mutex<Option<JacobianCache>>,
+    /// The last variational orbit `(x = (u, p), orbit)` of a `PD` / `NS` residual, reused by
+    /// the Jacobian at the same `x` (the engine's Newton asks for the residual, then the
+    /// Jacobian, at each iterate).
+    orbit: std::sync::Mutex<Option<(Vec<f64>, OrbitEnd)>>,
 }
 
 /// A Jacobian kept by [`CycleCurveProblem`].
@@ -93,6 +98,7 @@ impl Clone for CycleCurveProblem {
             kind: self.kind,
             opts: self.opts.clone(),
             cache: std::sync::Mutex::new(None),
+            orbit: std::sync::Mutex::new(None),
         }
     }
 }
@@ -105,6 +111,7 @@ impl CycleCurveProblem {
             kind,
             opts: OrbitOptions::default(),
             cache: std::sync::Mutex::new(None),
+            orbit: std::sync::Mutex::new(None),
         }
     }
 
@@ -124,23 +131,109 @@ impl CycleCurveProblem {
 
     /// The scalar condition `g` at `u = (z0, T, mu_o)`, `Omega = p`.
     pub fn condition(&self, u: &[f64], p: f64) -> Result<f64, ContinuationError> {
-        let sys = self.at_mu(u[5])?;
-        match self.kind {
-            CycleCurveKind::Grazing => Ok(sys.orbit(p, &u[..4], u[4], false)?.extrema.f_n_min),
-            CycleCurveKind::PeriodDoubling | CycleCurveKind::NeimarkSacker => {
-                let m = sys
-                    .orbit(p, &u[..4], u[4], true)?
-                    .phi
-                    .ok_or(ContinuationError::Singular)?;
-                let m = Matrix4::from_row_slice(&m);
-                Ok(if self.kind == CycleCurveKind::PeriodDoubling {
-                    (m + Matrix4::identity()).determinant()
-                } else {
-                    ns_condition(&m)
-                })
+        let o = self
+            .at_mu(u[5])?
+            .orbit(p, &u[..4], u[4], self.kind != CycleCurveKind::Grazing)?;
+        self.condition_of(&o)
+    }
+
+    /// The condition `g` of one orbit (variational for `PD` / `NS`).
+    fn condition_of(&self, o: &OrbitEnd) -> Result<f64, ContinuationError> {
+        if self.kind == CycleCurveKind::Grazing {
+            return Ok(o.extrema.f_n_min);
+        }
+        let m = Matrix4::from_row_slice(&o.phi.ok_or(ContinuationError::Singular)?);
+        Ok(multiplier_condition(self.kind, &m))
+    }
+
+    /// The orbit over one period from `u` at `Omega = p` with its monodromy, the last
+    /// residual's if that was at the same point.
+    fn variational_orbit(&self, u: &[f64], p: f64) -> Result<OrbitEnd, ContinuationError> {
+        let mut x = u.to_vec();
+        x.push(p);
+        if let Ok(c) = self.orbit.lock() {
+            if let Some((xc, o)) = c.as_ref() {
+                if *xc == x {
+                    return Ok(o.clone());
+                }
             }
         }
+        let o = self.at_mu(u[5])?.orbit(p, &u[..4], u[4], true)?;
+        if let Ok(mut c) = self.orbit.lock() {
+            *c = Some((x, o.clone()));
+        }
+        Ok(o)
     }
+}
+
+/// The condition of a `PD` (`det(M + I)`) or `NS` ([`ns_condition`]) curve at the
+/// monodromy `m`.
+pub fn multiplier_condition(kind: CycleCurveKind, m: &Matrix4<f64>) -> f64 {
+    if kind == CycleCurveKind::PeriodDoubling {
+        (m + Matrix4::identity()).determinant()
+    } else {
+        ns_condition(m)
+    }
+}
+
+/// The derivative of [`multiplier_condition`] at `m` in the direction `dm`, by Jacobi's
+/// formula: `d det(A) = sum_i det(A with its row i replaced by row i of dA)` (exact: `det`
+/// is linear in each row), with `dA = dM` for `PD` and `dA = dC2(M)[dM]` for `NS` (the
+/// minors' product rule).
+pub fn multiplier_condition_derivative(
+    kind: CycleCurveKind,
+    m: &Matrix4<f64>,
+    dm: &Matrix4<f64>,
+) -> f64 {
+    if kind == CycleCurveKind::PeriodDoubling {
+        det_derivative(&(m + Matrix4::identity()), dm)
+    } else {
+        let c = second_compound(m) - nalgebra::Matrix6::identity();
+        det_derivative(&c, &second_compound_derivative(m, dm))
+    }
+}
+
+/// `d det(A)[dA]`, Jacobi's formula row by row.
+fn det_derivative<const N: usize>(
+    a: &nalgebra::SMatrix<f64, N, N>,
+    da: &nalgebra::SMatrix<f64, N, N>,
+) -> f64 {
+    (0..N)
+        .map(|i| {
+            let mut b = nalgebra::DMatrix::from_fn(N, N, |r, c| a[(r, c)]);
+            for c in 0..N {
+                b[(i, c)] = da[(i, c)];
+            }
+            b.determinant()
+        })
+        .sum()
+}
+
+/// The index pairs `i < j` of the second compound's rows and columns.
+const PAIRS: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+
+/// The second compound `C2(M)`: the `6 x 6` matrix of the `2 x 2` minors of `M`.
+pub fn second_compound(m: &Matrix4<f64>) -> nalgebra::Matrix6<f64> {
+    let mut c = nalgebra::Matrix6::zeros();
+    for (a, &(p, q)) in PAIRS.iter().enumerate() {
+        for (b, &(r, s)) in PAIRS.iter().enumerate() {
+            c[(a, b)] = m[(p, r)] * m[(q, s)] - m[(p, s)] * m[(q, r)];
+        }
+    }
+    c
+}
+
+/// The derivative of [`second_compound`] at `m` in the direction `dm`.
+fn second_compound_derivative(m: &Matrix4<f64>, dm: &Matrix4<f64>) -> nalgebra::Matrix6<f64> {
+    let mut c = nalgebra::Matrix6::zeros();
+    for (a, &(p, q)) in PAIRS.iter().enumerate() {
+        for (b, &(r, s)) in PAIRS.iter().enumerate() {
+            c[(a, b)] = dm[(p, r)] * m[(q, s)] + m[(p, r)] * dm[(q, s)]
+                - dm[(p, s)] * m[(q, r)]
+                - m[(p, s)] * dm[(q, r)];
+        }
+    }
+    c
 }
 
 /// `det(C2(M) - I)`, with `C2(M)` the second compound of `M` (the `6 x 6` matrix of its
@@ -148,14 +241,7 @@ impl CycleCurveProblem {
 /// polynomial in the entries of `M`, zero when a complex pair is on the unit circle (and at
 /// a neutral saddle, real `mu_i mu_j = 1`).
 pub fn ns_condition(m: &Matrix4<f64>) -> f64 {
-    let pairs = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
-    let mut c = nalgebra::Matrix6::zeros();
-    for (a, &(p, q)) in pairs.iter().enumerate() {
-        for (b, &(r, s)) in pairs.iter().enumerate() {
-            c[(a, b)] = m[(p, r)] * m[(q, s)] - m[(p, s)] * m[(q, r)];
-        }
-    }
-    (c - nalgebra::Matrix6::identity()).determinant()
+    (second_compound(m) - nalgebra::Matrix6::identity()).determinant()
 }
 
 impl ContinuationProblem for CycleCurveProblem {
@@ -163,9 +249,21 @@ impl ContinuationProblem for CycleCurveProblem {
         6
     }
 
+    /// The shooting residual and `g` from one orbit (variational for `PD` / `NS`, kept for
+    /// the Jacobian at the same point).
     fn residual(&self, u: &[f64], p: f64, out: &mut [f64]) -> Result<(), ContinuationError> {
-        Shooting(self.at_mu(u[5])?).residual(&u[..5], p, &mut out[..5])?;
-        out[5] = self.condition(u, p)?;
+        check_period(u[4])?;
+        let o = if self.kind == CycleCurveKind::Grazing {
+            self.at_mu(u[5])?.orbit(p, &u[..4], u[4], false)?
+        } else {
+            self.variational_orbit(u, p)?
+        };
+        for i in 0..4 {
+            out[i] = o.z[i] - u[i];
+        }
+        // The phase condition gamma'(0) = Omega (RigidCycles::phase).
+        out[4] = u[2] - p;
+        out[5] = self.condition_of(&o)?;
         Ok(())
     }
 
@@ -199,7 +297,7 @@ impl ContinuationProblem for CycleCurveProblem {
         if self.kind == CycleCurveKind::Grazing {
             self.grazing_jacobian(u, p, ju, jp)?;
         } else {
-            self.difference_jacobian(u, p, ju, jp)?;
+            self.multiplier_jacobian(u, p, ju, jp)?;
         }
         if let Ok(mut c) = self.cache.lock() {
             *c = Some((x, ju.to_vec(), jp.to_vec()));
@@ -267,12 +365,7 @@ impl CycleCurveProblem {
         ju: &mut [f64],
         jp: &mut [f64],
     ) -> Result<(), ContinuationError> {
-        let t = u[4];
-        if !(t > 0.0 && t.is_finite()) {
-            return Err(ContinuationError::Domain(format!(
-                "the period must be positive and finite, got {t}"
-            )));
-        }
+        let t = check_period(u[4])?;
         let sys = self.at_mu(u[5])?;
         let end = sys.orbit(p, &u[..4], t, true)?;
         let (Some(phi), Some(at)) = (end.phi, end.f_n_min_at) else {
@@ -317,6 +410,86 @@ impl CycleCurveProblem {
         ju[35] = (a.1 - b.1) / (2.0 * h);
         Ok(())
     }
+
+    /// The `PD` / `NS` curve's Jacobian from seven variational orbits (the residual's own
+    /// and six more), in place of one variational, four plain and fourteen variational ones
+    /// with the row of `g` by central differences ([`Self::difference_jacobian`]):
+    ///
+    /// - the shooting rows in `(z0, T)` from the monodromy `M` and the end field, as
+    ///   [`Self::grazing_jacobian`];
+    /// - the row of `g(M)` by the chain rule, `dg/dx_k = g'(M)[dM/dx_k]`, `g'` exact
+    ///   ([`multiplier_condition_derivative`]);
+    /// - `dM/dT = J(z(T)) M` exactly (the variational equation at the end, `J` the end
+    ///   mode's field Jacobian by dual numbers): no orbit;
+    /// - `dM/dx_k` for `z0` (4), `mu_o` and `Omega` by forward differences of the
+    ///   monodromy, steps `1e-5 max(|x_k|, 1)` (truncation about `1e-5`, the orbit's
+    ///   error `1e-11 / 1e-5 = 1e-6`: ample for Newton, which converges to the residual,
+    ///   not to the Jacobian's accuracy); the `mu_o` and `Omega` orbits give the shooting
+    ///   rows' columns too.
+    ///
+    /// Test: `multiplier_jacobians_equal_central_differences` (tests/cycle_curves.rs).
+    pub fn multiplier_jacobian(
+        &self,
+        u: &[f64],
+        p: f64,
+        ju: &mut [f64],
+        jp: &mut [f64],
+    ) -> Result<(), ContinuationError> {
+        let t = check_period(u[4])?;
+        let base = self.variational_orbit(u, p)?;
+        let m = Matrix4::from_row_slice(&base.phi.ok_or(ContinuationError::Singular)?);
+        for i in 0..4 {
+            for j in 0..4 {
+                ju[i * 6 + j] = m[(i, j)] - if i == j { 1.0 } else { 0.0 };
+            }
+            ju[i * 6 + 4] = base.f[i];
+        }
+        ju[24..30].copy_from_slice(&[0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+        jp[4] = -1.0;
+        let (mut f, mut jac) = ([0.0; 4], [0.0; 16]);
+        self.at_mu(u[5])?
+            .field(p)?
+            .jacobian(base.mode_end, &base.z, &mut f, &mut jac);
+        let dm_dt = Matrix4::from_row_slice(&jac) * m;
+        ju[34] = multiplier_condition_derivative(self.kind, &m, &dm_dt);
+        let mut x = u.to_vec();
+        x.push(p);
+        for k in [0, 1, 2, 3, 5, 6] {
+            let h = 1e-5 * x[k].abs().max(1.0);
+            let mut xk = x.clone();
+            xk[k] += h;
+            let o = self.at_mu(xk[5])?.orbit(xk[6], &xk[..4], t, true)?;
+            let mk = Matrix4::from_row_slice(&o.phi.ok_or(ContinuationError::Singular)?);
+            let dg = multiplier_condition_derivative(self.kind, &m, &((mk - m) / h));
+            let dz: Vec<f64> = (0..4).map(|i| (o.z[i] - base.z[i]) / h).collect();
+            match k {
+                5 => {
+                    for i in 0..4 {
+                        ju[i * 6 + 5] = dz[i];
+                    }
+                    ju[29] = 0.0;
+                    ju[35] = dg;
+                }
+                6 => {
+                    jp[..4].copy_from_slice(&dz);
+                    jp[5] = dg;
+                }
+                _ => ju[30 + k] = dg,
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The period `t` if positive and finite.
+fn check_period(t: f64) -> Result<f64, ContinuationError> {
+    if t > 0.0 && t.is_finite() {
+        Ok(t)
+    } else {
+        Err(ContinuationError::Domain(format!(
+            "the period must be positive and finite, got {t}"
+        )))
+    }
 }
 
 /// The test functions along a cycle curve: the two `mu_o` edges of the box (terminal,
@@ -331,6 +504,9 @@ pub struct CycleCurveTests {
     pub bounds: ParamBox,
     /// The whirl's lift-off line (grazing curves only).
     pub lift_off: Option<f64>,
+    /// Whether the short-segment test ([`segment_margin`]) is off (`continue_half` turns it
+    /// off for one piece where no jump past the segment change converged).
+    segments_off: std::sync::atomic::AtomicBool,
 }
 
 impl CycleCurveTests {
@@ -355,7 +531,11 @@ impl CycleCurveTests {
                     })
             })
             .flatten();
-        CycleCurveTests { bounds, lift_off }
+        CycleCurveTests {
+            bounds,
+            lift_off,
+            segments_off: std::sync::atomic::AtomicBool::new(false),
+        }
     }
 }
 
@@ -366,6 +546,7 @@ impl TestFunctions<CycleCurveProblem> for CycleCurveTests {
             v.push("LO".into());
         }
         v.push(SECTION_ON_SWITCH.into());
+        v.push(SHORT_SEGMENT.into());
         v
     }
     fn eval(
@@ -380,6 +561,13 @@ impl TestFunctions<CycleCurveProblem> for CycleCurveTests {
             v.push(p - w);
         }
         v.push(section_margin(prob, u, p)?);
+        v.push(
+            if self.segments_off.load(std::sync::atomic::Ordering::Relaxed) {
+                1.0
+            } else {
+                segment_margin(prob, u, p)?
+            },
+        );
         Ok(v)
     }
     fn terminal(&self, _k: usize) -> bool {
@@ -390,6 +578,38 @@ impl TestFunctions<CycleCurveProblem> for CycleCurveTests {
 /// The internal label of the test [`section_margin`] (terminal: the half re-anchors its
 /// start, `continue_half`; never a row of the curve).
 const SECTION_ON_SWITCH: &str = "section-on-switch";
+
+/// The internal label of the test [`segment_margin`] (terminal: the half jumps the
+/// change of the orbit's segment sequence ahead, `jump_segment_change`; never a row).
+const SHORT_SEGMENT: &str = "short-segment";
+
+/// Shortest segment (stick or slip reversal) below this fraction of the period ends a
+/// piece ([`segment_margin`]).
+const SEGMENT_FRACTION: f64 = 2e-3;
+
+/// `d_min - 2e-3 T`, `d_min` the shortest time between consecutive mode switches of the
+/// orbit (cyclically; `T` without two switches): negative when a stick or slip-reversal
+/// segment has shrunk to `2e-3 T`. Where such a segment vanishes (the orbit's `v_rel`
+/// touches 0: the segment sequence changes) the shooting map has a square-root corner
+/// (the segment's length goes like the root of the distance): Newton slows, the engine's
+/// steps shrink to `1e-7` and the curve creeps (docs/cycle-curves.md, "Kinks and ends").
+/// The piece ends here instead, ahead of the corner, and the half jumps it.
+fn segment_margin(prob: &CycleCurveProblem, u: &[f64], p: f64) -> Result<f64, ContinuationError> {
+    let t = check_period(u[4])?;
+    let o = prob.at_mu(u[5])?.orbit(p, &u[..4], t, false)?;
+    Ok(shortest_segment(&o, t) - SEGMENT_FRACTION * t)
+}
+
+/// The shortest time between consecutive switches of `o` over the period `t`, the last
+/// to the first across the period's end included; `t` without two switches.
+fn shortest_segment(o: &OrbitEnd, t: f64) -> f64 {
+    let s = &o.switches;
+    if s.len() < 2 {
+        return t;
+    }
+    let wrap = t - s[s.len() - 1].t + s[0].t;
+    s.windows(2).map(|w| w[1].t - w[0].t).fold(wrap, f64::min)
+}
 
 /// `|v_rel(z0)| - 1e-3 (1 + |Omega R/delta|)`: negative when the shooting's start is
 /// close to the switching surface `v_rel = 0`, i.e. a slip reversal close to the section
@@ -732,6 +952,9 @@ fn continue_half(
         end: EndReason::MaxPoints,
     };
     let mut start = start.clone();
+    tests
+        .segments_off
+        .store(false, std::sync::atomic::Ordering::Relaxed);
     loop {
         let piece_set = Settings {
             max_points: set.max_points.saturating_sub(half.points.len()).max(2),
@@ -757,6 +980,38 @@ fn continue_half(
         }
         let on_switch =
             matches!(&half.end, EndReason::Terminal { label } if label == SECTION_ON_SWITCH);
+        let short = matches!(&half.end, EndReason::Terminal { label } if label == SHORT_SEGMENT);
+        if short {
+            if half.kinks.len() >= MAX_KINKS {
+                break;
+            }
+            let Some((next, stepped, step)) =
+                jump_segment_change(prob, &half.points, &tests.bounds)
+            else {
+                // No jump converged: on from the last point without the test, as before
+                // it (a failed step there jumps the kink by `jump_curve_kink`).
+                let Some(a) = half.points.pop() else { break };
+                tests
+                    .segments_off
+                    .store(true, std::sync::atomic::Ordering::Relaxed);
+                start = Start {
+                    u: a.u,
+                    p: a.p,
+                    tangent: Some(a.tangent),
+                };
+                continue;
+            };
+            half.kinks.push(HalfKink {
+                index: half.points.len(),
+                jump: Jump {
+                    reason: "a segment of the orbit shrank to 2e-3 of the period (the segment sequence changes ahead)".into(),
+                    stepped,
+                    step,
+                },
+            });
+            start = next;
+            continue;
+        }
         let (reason, ds) = match &half.end {
             EndReason::StepFailed { reason, ds } => (reason.clone(), *ds),
             _ if on_switch => (
@@ -791,6 +1046,9 @@ fn continue_half(
                 step,
             },
         });
+        tests
+            .segments_off
+            .store(false, std::sync::atomic::Ordering::Relaxed);
         start = next;
     }
     Ok(half)
@@ -977,6 +1235,85 @@ fn jump_curve_kink(
                 dp,
             ));
         }
+    }
+    None
+}
+
+/// Steps tried, smallest first, to jump past a change of the segment sequence
+/// ([`jump_segment_change`]).
+const SEGMENT_STEPS: [f64; 7] = [1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1];
+
+/// A start past the change of segment sequence ahead of the last point (its shortest
+/// segment at `2e-3 T`, [`segment_margin`]): the parameter that moved most over the last
+/// steps is stepped by [`SEGMENT_STEPS`] on, the rest solved by Newton at that value (the
+/// same defining system: the new point is on the curve to Newton's tolerance), until the
+/// orbit there has no segment shorter than `2e-3 T` (the segment has vanished, or grown
+/// past the threshold); the tangent there is the null vector of the Jacobian, heading
+/// as the step (not the secant across the corner, which can differ from it by more than
+/// the engine's `max_turn`).
+fn jump_segment_change(
+    prob: &CycleCurveProblem,
+    points: &[Point],
+    bounds: &ParamBox,
+) -> Option<(Start, &'static str, f64)> {
+    let a = points.last()?;
+    let moved = |q: &Point| (q.p - a.p).abs().max((q.u[5] - a.u[5]).abs());
+    let b = points.iter().rev().find(|q| moved(q) > 1e-6)?;
+    let (dw, dm) = (a.p - b.p, a.u[5] - b.u[5]);
+    let inside = |w: f64, m: f64| {
+        w >= bounds.omega.0
+            && w <= bounds.omega.1
+            && m > bounds.mu_o.0.max(0.0)
+            && m <= bounds.mu_o.1
+    };
+    let omega_first = dw.abs() >= dm.abs();
+    let (tol, iters) = (1e-9, 12);
+    for dp in SEGMENT_STEPS {
+        let (u, w) = if omega_first {
+            let w = a.p + dw.signum() * dp;
+            if !inside(w, a.u[5]) {
+                return None;
+            }
+            let Ok((u, _)) = newton_fixed_p(prob, &a.u, w, tol, iters) else {
+                continue;
+            };
+            (u, w)
+        } else {
+            let m = a.u[5] + dm.signum() * dp;
+            if !inside(a.p, m) {
+                return None;
+            }
+            let (v, _) = InMu::swap(&a.u, a.p);
+            let Ok((v, _)) = newton_fixed_p(&SwapLast(prob), &v, m, tol, iters) else {
+                continue;
+            };
+            InMu::swap(&v, m)
+        };
+        if !inside(w, u[5]) || !matches!(segment_margin(prob, &u, w), Ok(g) if g > 0.0) {
+            continue;
+        }
+        let secant: Vec<f64> = u
+            .iter()
+            .zip(&a.u)
+            .map(|(x, y)| x - y)
+            .chain([w - a.p])
+            .collect();
+        let mut x = u.clone();
+        x.push(w);
+        let mut t = null_tangent(prob, &x, 1.0).ok()?;
+        if t.iter().zip(&secant).map(|(p, q)| p * q).sum::<f64>() < 0.0 {
+            t.iter_mut().for_each(|v| *v = -*v);
+        }
+        let name = if omega_first { "omega" } else { "mu_o" };
+        return Some((
+            Start {
+                u,
+                p: w,
+                tangent: Some(t),
+            },
+            name,
+            dp,
+        ));
     }
     None
 }
