@@ -13,13 +13,17 @@
 //!   that of `F_n(phi_{t*}(z0))` at fixed `t*` (envelope theorem: `dg/dt* = 0`), so an error
 //!   `e` in `t*` enters `g` only as `e^2`. That is the system with `t*` as an extra unknown
 //!   and `dF_n/dt(t*) = 0` as an extra equation, with `t*` eliminated by the event location.
-//!   The row of `g` is taken by central differences (steps `1e-5 max(|x|, 1)`: truncation
-//!   `1e-10`, rounding `1e-11 / 1e-5 = 1e-6` relative, ample for Newton, which converges to
-//!   the residual, not to the Jacobian's accuracy). Smooth as long as the minimum stays
-//!   unique and interior (two equal minima would make a kink).
+//!   The row of `g` from the monodromy's own integration ([`CycleCurveProblem::grazing_jacobian`]),
+//!   else by central differences (steps `1e-5 max(|x|, 1)`: truncation `1e-10`, rounding
+//!   `1e-11 / 1e-5 = 1e-6` relative, ample for Newton, which converges to the residual, not
+//!   to the Jacobian's accuracy). Smooth as long as the minimum stays unique and interior
+//!   (two equal minima would make a kink).
 //! - **period doubling** ([`CycleCurveKind::PeriodDoubling`]): `g = det(M + I)` with `M` the
 //!   monodromy (saltation included): `2 prod (1 + mu_i)` over the non-trivial multipliers,
-//!   smooth, zero when a real multiplier passes -1.
+//!   smooth, zero when a real multiplier passes -1; **Neimark-Sacker**
+//!   ([`CycleCurveKind::NeimarkSacker`]): `g = det(C2(M) - I)` ([`ns_condition`]). Their
+//!   row of the Jacobian by the chain rule through `M`
+//!   ([`CycleCurveProblem::multiplier_jacobian`]).
 //!
 //! A curve starts from the special point of the one-parameter cycle branch (in `Omega`, at
 //! the start's `mu_o`, born at the whirl's Hopf point nearest the start's `Omega` inside
@@ -27,7 +31,9 @@
 //! edge of the box (`EP`), an `Omega` edge, a grazing curve reaches the whirl's lift-off
 //! line (`LO`), or a step fails. Where a step fails at a kink of the shooting map (the
 //! critical orbit's segment sequence changes), the curve is restarted past it
-//! (`continue_half`), as a cycle branch is.
+//! (`continue_half`), as a cycle branch is; where a short segment of the orbit shrinks
+//! towards such a change (`segment_margin`), the piece ends ahead of it and the half
+//! jumps it (`jump_segment_change`) instead of creeping up to it.
 
 use super::{end_text, ParamBox};
 use crate::continuation::arclength::{continue_branch, null_tangent, EndReason, Settings, Start};
