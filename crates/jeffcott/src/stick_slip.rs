@@ -64,6 +64,22 @@
 //! same `mu_needed`, entering stick with `|mu_needed| = mu_o` exactly decides slip, and no
 //! loop arises.
 //!
+//! # Tangential exits
+//!
+//! A stick segment ends where `|mu_needed|` reaches `mu_o`; there the slip field with
+//! `mu = +-mu_o` equals the stick field, so the slip segment starts on `v_rel = 0` with
+//! `d v_rel/d tau = 0` and `v_rel ~ a tau^2 / 2` (`a` the rate of the one-sided
+//! `d v_rel/d tau`, of the sign of the slip when `mu_needed` crosses the limit
+//! transversally): by Filippov's theory the trajectory leaves the surface into that slip.
+//! In floating point `v_rel` is a sum of terms of the size of `Omega R/delta`, and an ulp
+//! of them below 0 one step after the exit would be a crossing at once: decided again as
+//! the same slip, then again, a chain of zero-length segments that is no Zeno point of the
+//! model (Fig. 9's cell `Omega` 9.7015, `mu_o` 0.0318, and Fig. 4's basin cell `x = -1.32`,
+//! `y' = -14.5` failed so). A slip segment therefore crosses the surface only where `s
+//! v_rel` falls below `-`[`surface_tol`], a hundred times the rounding and far below any
+//! integration tolerance. A genuine accumulation of switches is still an error
+//! ([`StickSlipError::Zeno`], with the time, the state and the modes met there).
+//!
 //! # Use
 //!
 //! [`integrate`] / [`integrate_observed`] take any [`StickSlipModel`] (implemented here for
@@ -333,6 +349,10 @@ pub enum StickSlipError {
     Zeno {
         /// Where.
         t: f64,
+        /// The full state there.
+        y: Vec<f64>,
+        /// The modes of the zero-length segments met there, in order.
+        modes: Vec<Mode>,
     },
     /// Bad arguments (dimension, initial state).
     InvalidInput(String),
@@ -346,9 +366,10 @@ impl fmt::Display for StickSlipError {
                 f,
                 "more than max_switches = {max_switches} stick-slip mode switches by tau = {t:.9e} (chattering)"
             ),
-            StickSlipError::Zeno { t } => write!(
+            StickSlipError::Zeno { t, y, modes } => write!(
                 f,
-                "more than {MAX_SAME_TIME_SWITCHES} stick-slip mode switches at the same time tau = {t:.9e} (Zeno point)"
+                "more than {MAX_SAME_TIME_SWITCHES} stick-slip mode switches at the same time tau = {t:.9e} (Zeno point) at the state {y:?}, modes {}",
+                modes.iter().map(|m| m.name()).collect::<Vec<_>>().join(" -> ")
             ),
             StickSlipError::InvalidInput(s) => write!(f, "invalid input: {s}"),
         }
@@ -507,6 +528,16 @@ fn decide_in_contact<M: StickSlipModel + ?Sized>(model: &M, t: f64, y: &[f64], p
     }
 }
 
+/// `1e-12 (1 + |Omega R/delta|)`: how close to 0 `v_rel` must be for a state to be on the
+/// switching surface (the initial mode), and how far below 0 `s v_rel` must fall for a
+/// slip segment to cross it. `v_rel` is a sum of terms of the size of `Omega R/delta`
+/// (`(Omega + theta') R/delta + gamma'` in the rigid model), so its rounding error is
+/// about `1e-14 (1 + |Omega R/delta|)`; the band is a hundred times that and far below any
+/// integration tolerance.
+pub fn surface_tol(p: &crate::Params) -> f64 {
+    1e-12 * (1.0 + (p.omega * p.r_over_delta).abs())
+}
+
 /// The mode of an initial state: free off the stator, the Filippov decision on the surface
 /// (`|v_rel| <= 1e-12 (1 + Omega R/delta)`), otherwise slip in the direction of `v_rel`.
 pub fn initial_mode<M: StickSlipModel + ?Sized>(model: &M, t: f64, y: &[f64]) -> Mode {
@@ -514,8 +545,7 @@ pub fn initial_mode<M: StickSlipModel + ?Sized>(model: &M, t: f64, y: &[f64]) ->
         return Mode::Free;
     }
     let v = model.v_rel(y);
-    let p = model.params();
-    if v.abs() <= 1e-12 * (1.0 + (p.omega * p.r_over_delta).abs()) {
+    if v.abs() <= surface_tol(model.params()) {
         decide(model, t, y, Mode::SlipPositive)
     } else if v > 0.0 {
         Mode::SlipPositive
@@ -532,8 +562,7 @@ pub fn initial_mode<M: StickSlipModel + ?Sized>(model: &M, t: f64, y: &[f64]) ->
 /// trajectory goes to.
 fn onset_mode<M: StickSlipModel + ?Sized>(model: &M, t: f64, y: &[f64]) -> Mode {
     let v = model.v_rel(y);
-    let p = model.params();
-    if v.abs() <= 1e-12 * (1.0 + (p.omega * p.r_over_delta).abs()) {
+    if v.abs() <= surface_tol(model.params()) {
         decide_in_contact(model, t, y, Mode::SlipPositive)
     } else if v > 0.0 {
         Mode::SlipPositive
@@ -671,6 +700,7 @@ pub fn integrate_observed<M: StickSlipModel>(
     let mut segments = 0u64;
     let mut boundaries = 0u64;
     let mut same_time = 0u32;
+    let mut same_modes: Vec<Mode> = Vec::new();
     let mut emitted = 0usize;
     let mut h_next = f64::NAN;
     let t_close = 4.0 * f64::EPSILON * t_end.abs().max(t0.abs());
@@ -705,9 +735,15 @@ pub fn integrate_observed<M: StickSlipModel>(
         match mode {
             Mode::SlipPositive | Mode::SlipNegative => {
                 let s = mode.slip_sign().expect("slip");
+                // A crossing is `s v_rel` falling below `-surface_tol` (a rounding error
+                // of `v_rel`'s sum is no crossing): after a tangential stick exit `v_rel`
+                // starts at 0 with zero rate, and its rounding (an ulp of `gamma'` or
+                // `theta'`) would read as a return to the surface at once, a chain of
+                // zero-length slip segments at the exit (module doc, "Tangential exits").
+                let band = surface_tol(model.params());
                 evs.push(
                     Event::new("v-rel-zero", Direction::Falling, move |t, z: &[f64]| {
-                        at_start(t, 1.0, s * model.v_rel(z))
+                        at_start(t, 1.0, s * model.v_rel(z) + band)
                     })
                     .with_action(EventAction::Stop),
                 );
@@ -910,11 +946,18 @@ pub fn integrate_observed<M: StickSlipModel>(
         }
         if t - t_seg <= 4.0 * f64::EPSILON * t.abs().max(1.0) {
             same_time += 1;
+            same_modes.push(mode);
             if same_time > MAX_SAME_TIME_SWITCHES {
-                return Err(StickSlipError::Zeno { t });
+                same_modes.push(next);
+                return Err(StickSlipError::Zeno {
+                    t,
+                    y,
+                    modes: same_modes,
+                });
             }
         } else {
             same_time = 0;
+            same_modes.clear();
         }
         mode = next;
     }

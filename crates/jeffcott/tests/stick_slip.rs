@@ -547,3 +547,129 @@ fn grazing_contact_unit_case_does_not_chatter() {
         }
     }
 }
+
+/// Fig. 9's cell `Omega` 9.7015, `mu_o` 0.0318 (rigid model, exact friction): in the 787th
+/// return of direct iteration from the rolling start a stick interval ends where
+/// `mu_needed` crosses `+mu_o` transversally, a tangential exit (`v_rel = 0` and `d
+/// v_rel/d tau = 0` there). Filippov's theory: the trajectory leaves the surface into slip
+/// with `v_rel > 0` for a finite time. The integrator once met a chain of zero-length slip
+/// segments there (an ulp of `gamma'` read as a return to `v_rel = 0`, reported as a Zeno
+/// point at `tau = 4.116691728e-2`). Oracles: the exit time equals the root of `mu_o -
+/// mu_needed` along the stick field integrated alone at 1e-12, and the slip after it is
+/// positive and lasts a finite time (mid-interval `v_rel > 0`).
+#[test]
+fn tangential_stick_exit_leaves_into_slip() {
+    use jeffcott::ode::{dop853::Dop853, integrate as ode_integrate, Options, Termination};
+    use jeffcott::stick_slip::{ModeSystem, StickSlipModel};
+    let mut p = Params::default().with_mu_o(0.005 + 9.0 * 0.295 / 99.0);
+    p.omega = 0.1 + 193.0 * 9.9 / 199.0;
+    p.friction.sign = SignModel::Exact;
+    let m = RigidContactModel::new(p).unwrap();
+    let mu_o = p.mu_o();
+    // The section state (psi = 0) of that return: theta, gamma', theta'.
+    let (th, gd, thd) = (
+        -0.40410451170044426,
+        -100.3607320652562,
+        0.33456566883717753,
+    );
+    let y0 = [th, th, gd, thd]; // gamma = theta - psi
+    let omega = p.omega;
+    let section = Event::new("drive-phase", Direction::Rising, move |t, y: &[f64]| {
+        omega * t - y[0] + y[1] - std::f64::consts::TAU
+    })
+    .with_action(EventAction::Stop);
+    let o = ExactOptions {
+        ode: Options {
+            rtol: 1e-8,
+            atol: 1e-10,
+            ..Options::default()
+        },
+        ..ExactOptions::default()
+    };
+    let sol = integrate(&m, 0.0, &y0, 200.0, &o, &OutputTimes::None, &[section])
+        .expect("the return completes");
+    assert_eq!(sol.end, End::Event(0));
+    let first_slip = sol
+        .modes
+        .iter()
+        .position(|iv| iv.mode != Mode::Stick)
+        .expect("the return slips");
+    assert!(first_slip >= 1 && sol.modes[first_slip - 1].mode == Mode::Stick);
+    let t_exit = sol.modes[first_slip].t_start;
+    let slip = sol.modes[first_slip];
+    assert_eq!(slip.mode, Mode::SlipPositive, "{:?}", sol.modes);
+    assert!(slip.t_end - slip.t_start > 1e-4, "{slip:?}");
+
+    // The stick field alone (state gamma, theta, theta'), its exit located at 1e-12.
+    let sys = ModeSystem::new(&m, Mode::Stick);
+    let full = |z: &[f64]| {
+        let mut y = [z[0], z[1], 0.0, z[2]];
+        y[2] = m.rolling_velocity(&y);
+        y
+    };
+    let exit = [
+        Event::new("stick-limit", Direction::Falling, |t, z: &[f64]| {
+            mu_o - m.stick_friction(t, &full(z)).0.abs()
+        })
+        .with_action(EventAction::Stop),
+    ];
+    let tight = Options {
+        rtol: 1e-12,
+        atol: 1e-14,
+        ..Options::default()
+    };
+    let z0 = [th, th, thd];
+    let r = ode_integrate(
+        &mut Dop853::new(),
+        &sys,
+        0.0,
+        &z0,
+        1.0,
+        &tight,
+        &OutputTimes::None,
+        &exit,
+    )
+    .unwrap();
+    assert_eq!(r.termination, Termination::Event(0));
+    assert!(
+        (r.t_final - t_exit).abs() < 1e-8,
+        "exit {t_exit:.15e} vs {:.15e}",
+        r.t_final
+    );
+    let (mu_n, _) = m.stick_friction(r.t_final, &full(&r.y_final));
+    assert!(
+        (mu_n - mu_o).abs() < 1e-12,
+        "the limit reached at +mu_o: {mu_n}"
+    );
+
+    // Mid-slip the rotor slips forward.
+    let t_mid = 0.5 * (slip.t_start + slip.t_end);
+    let mid = integrate(&m, 0.0, &y0, t_mid, &o, &OutputTimes::None, &[]).unwrap();
+    assert_eq!(mid.modes.last().unwrap().mode, Mode::SlipPositive);
+    assert!(m.v_rel(&mid.y_final) > 0.0);
+}
+
+/// Fig. 4's basin cell `x = -1.32`, `y' = -14.5` (full model, `mu_o = 0.6`, `Omega = 2`)
+/// met the same chain at a tangential stick exit (`tau = 5.205`, `mu_needed` reaching
+/// `-mu_o`) and was the one failed cell of the 101 x 101 basins. It now settles, on the
+/// motion of a long continuous run from the same state (an independent integration at
+/// `simulate`'s 1e-8 / 1e-10, classified over [200, 400]): backward whirl.
+#[test]
+fn fig4_tangential_exit_cell_settles() {
+    use jeffcott::dynamics::basins::{settle, Attractor, BasinProblem, BasinSettings};
+    use jeffcott::Motion;
+    let p = BasinProblem {
+        model: ModelKind::Full,
+        params: Params::default(),
+        settings: BasinSettings::default(),
+    };
+    let y0 = [-1.32, 0.0, 0.0, 0.0, -14.5, 0.0];
+    let c = settle(&p, &y0).expect("the cell settles");
+    assert_eq!(c.attractor, Attractor::BackwardWhirl, "{c:?}");
+    let mut spec = SimulationSpec::new(ModelKind::Full, p.params, y0.to_vec());
+    spec.t_end = 400.0;
+    spec.transient = 200.0;
+    spec.output_dt = 0.5;
+    let long = simulate(&spec).expect("long run");
+    assert_eq!(long.motion, Motion::BackwardWhirl);
+}

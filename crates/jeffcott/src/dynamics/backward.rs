@@ -539,12 +539,17 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
                 Capture::Wait => {}
                 Capture::Drop => candidate = None,
                 Capture::Captured => {
+                    // The history restarts at the cycle's own section state, so the
+                    // repetition test compares its image under the exact section map
+                    // with it (one period of returns, not two).
                     let c = candidate.take().expect("candidate");
-                    shooting = Some(c.info);
-                    newton_tries = triggers.len();
                     z = c.zf;
                     hist.clear();
                     dts.clear();
+                    hist.push(z);
+                    dts.push(c.info.period / c.q as f64);
+                    shooting = Some(c.info);
+                    newton_tries = triggers.len();
                     continue;
                 }
             }

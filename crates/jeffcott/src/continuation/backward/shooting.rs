@@ -335,12 +335,18 @@ pub fn solve_cycle(
     })
 }
 
-/// Newton on the shooting equations at the fixed parameter `p`: one variational orbit per
-/// iteration gives both the residual `phi_T(z0) - z0 - 2 pi q e_psi`, `psi(0)` and the
-/// Jacobian `[[M - I, f(phi_T)], [e_psi^T, 0]]` (the same linear system as
-/// [`newton_fixed_p`] on [`Shooting`], without its separate residual run and the central
-/// differences in the parameter, which a fixed-parameter solve never uses). Stops when the
-/// step is below `tol (1 + |u|)`.
+/// Newton on the shooting equations at the fixed parameter `p`: a variational orbit gives
+/// both the residual `phi_T(z0) - z0 - 2 pi q e_psi`, `psi(0)` and the Jacobian
+/// `[[M - I, f(phi_T)], [e_psi^T, 0]]` (the same linear system as [`newton_fixed_p`] on
+/// [`Shooting`], without its separate residual run and the central differences in the
+/// parameter, which a fixed-parameter solve never uses).
+///
+/// Chord steps: the Jacobian is kept and the next iterations integrate the orbit alone
+/// (4 equations instead of 20) while each step is at most [`CHORD_CONTRACTION`] of the one
+/// before; otherwise the step is not taken and the Jacobian is formed again at the current
+/// point (a Newton step). Stops after a Newton step below `tol (1 + |u|)` (its error is of
+/// the order of the step squared), or after a chord step below it whose error estimate
+/// `r/(1 - r) |du|` (`r` the last contraction ratio) is below [`CHORD_ERROR`] of that bound.
 fn newton_one_run(
     flow: &BackwardFlow,
     u0: &[f64; 5],
@@ -350,6 +356,8 @@ fn newton_one_run(
 ) -> Result<(Vec<f64>, usize), ContinuationError> {
     let mut u = u0.to_vec();
     let mut last_res = f64::NAN;
+    let mut ju: Option<[f64; 25]> = None;
+    let mut prev_du = f64::INFINITY;
     for it in 1..=max_iter {
         let t = u[4];
         if !(t > 0.0 && t.is_finite()) {
@@ -357,39 +365,62 @@ fn newton_one_run(
                 "the period must be positive and finite, got {t}"
             )));
         }
-        let fm = flow.flow(p, &u[..4], t, true)?;
-        let phi = fm.phi.as_ref().ok_or(ContinuationError::Singular)?;
-        let mut ju = [0.0; 25];
+        let fresh = ju.is_none();
+        let fm = flow.flow(p, &u[..4], t, fresh)?;
+        if fresh {
+            let phi = fm.phi.as_ref().ok_or(ContinuationError::Singular)?;
+            let mut j = [0.0; 25];
+            for i in 0..4 {
+                for k in 0..4 {
+                    j[i * 5 + k] = phi[i * 4 + k] - if i == k { 1.0 } else { 0.0 };
+                }
+                j[i * 5 + 4] = fm.f_end[i];
+            }
+            let (_, grad) = flow.phase(p, &u[..4]);
+            j[20..24].copy_from_slice(&grad);
+            ju = Some(j);
+        }
         let mut neg = [0.0; 5];
         for i in 0..4 {
-            for j in 0..4 {
-                ju[i * 5 + j] = phi[i * 4 + j] - if i == j { 1.0 } else { 0.0 };
-            }
-            ju[i * 5 + 4] = fm.f_end[i];
             neg[i] = -(fm.z[i] - u[i]);
         }
-        let (s, grad) = flow.phase(p, &u[..4]);
-        ju[20..24].copy_from_slice(&grad);
-        neg[4] = -s;
+        neg[4] = -flow.phase(p, &u[..4]).0;
         last_res = neg.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let du = solve_dense(&ju, &neg, 5).ok_or(ContinuationError::Singular)?;
+        let j = ju.as_ref().expect("Jacobian");
+        let du = solve_dense(j, &neg, 5).ok_or(ContinuationError::Singular)?;
         let norm_u = u.iter().map(|x| x * x).sum::<f64>().sqrt();
         let norm_du = du.iter().map(|x| x * x).sum::<f64>().sqrt();
-        for i in 0..5 {
-            u[i] += du[i];
-        }
         if !norm_du.is_finite() {
             break;
         }
-        if norm_du <= tol * (1.0 + norm_u) {
+        let ratio = norm_du / prev_du;
+        if !fresh && ratio > CHORD_CONTRACTION {
+            ju = None; // the chord stalls: a Newton step from here
+            prev_du = f64::INFINITY;
+            continue;
+        }
+        for i in 0..5 {
+            u[i] += du[i];
+        }
+        let bound = tol * (1.0 + norm_u);
+        if norm_du <= bound && (fresh || ratio / (1.0 - ratio) * norm_du <= CHORD_ERROR * bound) {
             return Ok((u, it));
         }
+        prev_du = norm_du;
     }
     Err(ContinuationError::NoConvergence {
         iterations: max_iter,
         residual: last_res,
     })
 }
+
+/// Largest ratio of a chord step to the step before that keeps the Jacobian
+/// ([`newton_one_run`]).
+const CHORD_CONTRACTION: f64 = 0.25;
+
+/// A chord iteration stops when its error estimate is below this fraction of the Newton
+/// tolerance (a Newton step's error, the step squared, is far below the tolerance too).
+const CHORD_ERROR: f64 = 0.01;
 
 /// The Jacobian of the section map (`psi = 0` to `psi = 2 pi q`) at the cycle `u = (z0, T)`
 /// from its variational orbit `end`:
@@ -412,8 +443,8 @@ fn section_jacobian(end: &OrbitEnd) -> Result<[f64; 16], ContinuationError> {
     Ok(s)
 }
 
-/// [`solve_cycle`] for one cell of a map (the parameter fixed): Newton with one
-/// variational orbit per iteration ([`newton_one_run`]), and the section map's Jacobian at
+/// [`solve_cycle`] for one cell of a map (the parameter fixed): Newton and chord steps
+/// ([`newton_one_run`]), and the section map's Jacobian at
 /// the cycle ([`section_jacobian`]) for the capture test of [`crate::dynamics::backward`].
 pub fn solve_cycle_at(
     p: &Params,
@@ -429,7 +460,7 @@ pub fn solve_cycle_at(
     let mut flow = BackwardFlow::new(*p, CycleParam::Omega, turns.max(1), stick_start);
     flow.opts = opts.clone();
     let u0 = [z0[0], z0[1], z0[2], z0[3], t_guess];
-    let (u, iterations) = newton_one_run(&flow, &u0, p.omega, tol, 12)?;
+    let (u, iterations) = newton_one_run(&flow, &u0, p.omega, tol, 24)?;
     let end = flow.orbit(p.omega, &u[..4], u[4], true)?;
     let info = info_of_orbit(&flow, &u, p.omega, &end)?;
     let jac = section_jacobian(&end)?;
