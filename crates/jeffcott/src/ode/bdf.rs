@@ -22,7 +22,9 @@
 //! **Newton.** The implicit equation is solved by a modified Newton iteration with the
 //! matrix `I - c J`, `c = h / ((1 - kappa_k) gamma_k)`: at most 4 iterations, stopped when
 //! the contraction rate `rho` predicts a remaining error `rho / (1 - rho) |dy| < tol_N`
-//! (`tol_N = max(10 eps / rtol, min(0.03, sqrt rtol))`) and abandoned when `rho >= 1` or the
+//! (`tol_N = max(10 eps / rtol, 0.03)`, 3 % of the local error test's bound; SciPy's
+//! `min(0.03, sqrt rtol)` asked 1e-4 at `rtol = 1e-8`, and on W1 took 1.5 times the rhs
+//! evaluations and 8 % more steps for the same accuracy) and abandoned when `rho >= 1` or the
 //! prediction after the iterations left exceeds `tol_N`. The Jacobian `J` is kept over many
 //! steps: it is re-evaluated (at the predictor) only when the iteration fails with a
 //! Jacobian from an earlier step; the LU factors of `I - c J` are kept while `h` and `k` do
@@ -66,6 +68,10 @@ use super::{check_state, OdeSystem, Options, SolverError, Stats, Stepper};
 pub const MAX_ORDER: usize = 5;
 /// Rows of the difference table: `D_0 ..= D_{k+2}` for `k = MAX_ORDER`.
 const ROWS: usize = MAX_ORDER + 3;
+/// Newton's tolerance on its remaining error in the error norm (the local error test's
+/// bound is 1): SciPy's `min(0.03, sqrt(rtol))` without the `sqrt(rtol)`, which at
+/// `rtol = 1e-8` asked 1e-4, 300 times below what the error test can see.
+const NEWTON_TOL: f64 = 0.03;
 /// Newton iterations per attempt.
 const NEWTON_MAXITER: usize = 4;
 /// Smallest factor of a step change after an error-test failure.
@@ -612,7 +618,7 @@ impl Stepper for Bdf {
             )));
         }
         self.opts = opts.clone();
-        self.newton_tol = (10.0 * f64::EPSILON / opts.rtol).max(0.03f64.min(opts.rtol.sqrt()));
+        self.newton_tol = (10.0 * f64::EPSILON / opts.rtol).max(NEWTON_TOL);
         self.t = t0;
         self.d = vec![0.0; ROWS * n];
         self.d[..n].copy_from_slice(y0);
