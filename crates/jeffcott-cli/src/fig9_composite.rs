@@ -76,8 +76,16 @@ fn curves(path: &Path, omega_max: f64) -> Result<Vec<Series>, String> {
             .collect();
         let (x, y) = pts.iter().map(|p| (p.0, p.1)).unzip();
         out.push(Series::line(format!("{name} curve ({how})"), x, y).color(color));
+        // One legend entry per label (both ends of a curve may be `EP`).
+        let mut labels: Vec<&str> = Vec::new();
         for p in pts.iter().filter(|p| !p.2.is_empty() && p.2 != "start") {
-            out.push(Series::points(format!("{name}: {}", p.2), vec![p.0], vec![p.1]).color(color));
+            if !labels.contains(&p.2.as_str()) {
+                labels.push(&p.2);
+            }
+        }
+        for l in labels {
+            let (x, y) = pts.iter().filter(|p| p.2 == l).map(|p| (p.0, p.1)).unzip();
+            out.push(Series::points(format!("{name}: {l}"), x, y).color(color));
         }
     }
     Ok(out)
@@ -112,8 +120,9 @@ pub fn write_fig9_composite(fig_dir: &Path, dirs: &[&str]) -> Result<Vec<PathBuf
         omega_max,
     )?);
     let map = RegionMap {
-        title: "Backward whirl with torsion (Fig. 9): map by direct iteration from rolling, \
-                boundaries by two-parameter continuation\nexact friction; rigid model"
+        title: "Backward whirl with torsion (Fig. 9): map from the rolling start (Newton \
+                shooting with saltation, capture test), boundaries by two-parameter \
+                continuation\nexact friction; rigid model"
             .into(),
         x_label: "Ω (drive speed, units of ω_b)".into(),
         y_label: "μ₀ (non-dimensional)".into(),

@@ -34,6 +34,7 @@
 
 use super::branch::{continue_backward, start_cycle};
 use super::shooting::{cycle_info, stick_mu_max, BackwardFlow, BackwardInfo};
+use super::walk::{walk, walk_param};
 use crate::continuation::arclength::TestFunctions;
 use crate::continuation::arclength::{continue_branch, EndReason, Point, Settings, Start};
 use crate::continuation::periodic::floquet;
@@ -534,8 +535,26 @@ struct Half {
     end: EndReason,
 }
 
-/// At most this many restarts per half.
-const MAX_KINKS: usize = 8;
+/// At most this many restarts per half (each a walk or a step past a kink).
+const MAX_KINKS: usize = 40;
+
+/// The engine's smallest step on the curves: where the step halves down to it, the engine is
+/// at a kink and the walk takes over (smaller steps only crept up to the kink, ever more
+/// slowly: the cost of the lower half of the lift-off curve).
+const DS_MIN: f64 = 1e-3;
+
+/// Steps of the first walk past a kink ([`super::walk`]); doubled, up to [`MAX_WALK`], after
+/// each engine piece of fewer than [`RUN`] points (a run of kinks).
+const WALK_STEPS: usize = 3;
+
+/// Longest walk.
+const MAX_WALK: usize = 48;
+
+/// An engine piece shorter than this (points) between two kinks makes the next walk longer.
+const RUN: usize = 4;
+
+/// The walk's step in the parameter that moves most, as a fraction of the box's width in it.
+const WALK_FRAC: f64 = 0.01;
 
 /// Steps tried, smallest first, to step past a kink.
 const KINK_STEPS: [f64; 4] = [1e-4, 1e-3, 1e-2, 3e-2];
@@ -557,6 +576,7 @@ pub fn run_curve(
         p_max: bounds.omega.1,
         newton_tol: set.newton_tol.max(1e-9),
         step_tol: set.step_tol.max(1e-9),
+        ds_min: set.ds_min.max(DS_MIN),
         ..*set
     };
     let start = Start {
@@ -642,11 +662,13 @@ pub fn end_text(e: &EndReason) -> String {
     }
 }
 
-/// One half from `start`; where a step fails (a kink of the shooting map), the last point
-/// is posed again with the other formulation of its section point, or the parameter that
-/// moved most over the last steps is stepped past it by [`KINK_STEPS`] with the other
-/// solved by Newton, and the continuation goes on along the secant (at most [`MAX_KINKS`]
-/// times).
+/// One half from `start`; where a step fails (a kink of the shooting map), the curve is
+/// walked past it by natural-parameter steps ([`super::walk`]: [`WALK_STEPS`], more after
+/// each short engine piece, in the parameter that moved most) and the engine goes on from
+/// the walk's last point along its secant. Where not even the walk's first step converges,
+/// the last point is posed again with the other formulation of its section point, or the
+/// parameter that moved most is stepped past the kink by [`KINK_STEPS`] with the other
+/// solved by Newton (at most [`MAX_KINKS`] restarts).
 fn continue_half(
     prob: &BoundaryProblem,
     tests: &BoundaryTests,
@@ -659,7 +681,9 @@ fn continue_half(
         end: EndReason::MaxPoints,
     };
     let (mut prob, mut start) = (prob.clone(), start.clone());
+    let mut walk_len = WALK_STEPS;
     loop {
+        let before = half.points.len();
         let s = Settings {
             max_points: set.max_points.saturating_sub(half.points.len()).max(2),
             ..*set
@@ -700,11 +724,35 @@ fn continue_half(
         if !matches!(half.end, EndReason::StepFailed { .. }) || half.kinks.len() >= MAX_KINKS {
             break;
         }
+        let a = half.points.last().expect("a piece has points").0.clone();
+        half.kinks.push((a.p, a.u[5]));
+        let moved = |q: &Point| (q.p - a.p).abs().max((q.u[5] - a.u[5]).abs());
+        if let Some(b) = half.points.iter().rev().find(|q| moved(&q.0) > 1e-4) {
+            if half.points.len() - before < RUN && half.kinks.len() > 1 {
+                walk_len = (walk_len * 2).min(MAX_WALK);
+            } else {
+                walk_len = WALK_STEPS;
+            }
+            let (q, h) = walk_param(&a, &b.0, &tests.bounds, WALK_FRAC);
+            if let Some((p2, w)) = walk(&prob, tests, &a, &b.0, q, h, walk_len) {
+                half.points.extend(w.points);
+                if let Some(end) = w.end {
+                    half.end = end;
+                    break;
+                }
+                let z = &half.points.last().expect("the walk has points").0;
+                start = Start {
+                    u: z.u.clone(),
+                    p: z.p,
+                    tangent: Some(z.tangent.clone()),
+                };
+                prob = p2;
+                continue;
+            }
+        }
         let Some((p2, next)) = jump_kink(&prob, &half.points, &tests.bounds) else {
             break;
         };
-        let a = &half.points.last().expect("a piece has points").0;
-        half.kinks.push((a.p, a.u[5]));
         (prob, start) = (p2, next);
     }
     Ok(half)

@@ -22,11 +22,13 @@
 //!   velocity and the monodromy is `Phi P`, `P` the projection onto the surface (sliding
 //!   removes the off-surface direction: that multiplier is 0).
 //!
-//! [`shooting`] holds the flow and Newton; [`branch`] the one-parameter continuation.
+//! [`shooting`] holds the flow and Newton; [`branch`] the one-parameter continuation;
+//! [`curves`] Fig. 9's boundary curves, [`walk`] their steps across runs of kinks.
 
 pub mod branch;
 pub mod curves;
 pub mod saltation;
 pub mod shooting;
+pub mod walk;
 
 pub use shooting::{solve_cycle, BackwardFlow, BackwardInfo, Motion};
