@@ -43,7 +43,9 @@
 use super::torsion::{hopf_in_omega, torsion_cell, TorsionOptions, TorsionRegion};
 use super::{Grid, MapBase};
 use crate::continuation::equilibria::{hopf_coefficient, EqModel, EqParam, Equilibria};
-use crate::continuation::periodic::branch::{continue_cycles, start_at_hopf, CycleBranch};
+use crate::continuation::periodic::branch::{
+    continue_cycles_kinks, start_at_hopf, CycleBranch, CycleTests,
+};
 use crate::continuation::periodic::hopf::hopf_at;
 use crate::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
 use crate::continuation::Settings;
@@ -269,7 +271,9 @@ fn rule_l(b: &CycleBranch, hopf_omega: f64, f_n_eq: &dyn Fn(f64) -> f64) -> Vec<
     let mut out = Vec::new();
     let mut cur: Option<(f64, f64)> = None;
     for (k, q) in b.points.iter().enumerate() {
-        let below = q.info.f_n_min <= -GRAZING_MARGIN * f_n_eq(q.p);
+        // The equilibrium's `F_n` as the scale (its modulus: a point between grid nodes may
+        // lie past the equilibrium's own lift-off, where it is negative).
+        let below = q.info.f_n_min < 0.0 && q.info.f_n_min <= -GRAZING_MARGIN * f_n_eq(q.p).abs();
         if q.info.floquet.n_unstable() != 0 || b.kinks.contains(&k) || !below {
             if let Some(c) = cur.take() {
                 out.push(stretch(c, hopf_omega));
@@ -427,7 +431,11 @@ fn branch_at(
         h.stretch_end = "no first cycle at amplitude 0.05, 0.02 or 0.005".into();
         return h;
     };
-    let b = match continue_cycles(&sys, &start, &settings(lo, hi, dir)) {
+    // Through `GR` (rule L needs the rigid model's cycle past grazing).
+    let through_grazing = CycleTests {
+        grazing_terminal: false,
+    };
+    let b = match continue_cycles_kinks(&sys, &start, &settings(lo, hi, dir), 8, through_grazing) {
         Ok(b) => b,
         Err(e) => {
             h.stretch_end = format!("continuation failed: {e}");

@@ -10,7 +10,8 @@
 //!   with `mu_i mu_j = 1`, a neutral saddle, which [`CycleTests::confirm`] rejects);
 //! - `LPC`: `dp/ds` (a fold of cycles);
 //! - `GR`: the orbit's smallest normal force `F_n` (grazing: past it the rotor leaves the
-//!   stator and the rigid model no longer holds; terminal).
+//!   stator and the rigid model no longer holds; terminal unless
+//!   [`CycleTests::grazing_terminal`] is off).
 
 use super::floquet::Floquet;
 use super::hopf::{first_cycle, HopfPoint};
@@ -27,7 +28,22 @@ use serde::Serialize;
 pub const CYCLE_TESTS: [&str; 4] = ["PD", "NS", "LPC", "GR"];
 
 /// The cycle branch's test functions.
-pub struct CycleTests;
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CycleTests {
+    /// Whether the branch ends at `GR` (the default: past it the physical rotor leaves the
+    /// stator). Off, the rigid model's cycle is continued through `GR` (still labelled):
+    /// its equations stay defined for `F_n < 0`, which the torsion map's row plans use
+    /// (rule L of [`crate::maps::torsion_continuation`]).
+    pub grazing_terminal: bool,
+}
+
+impl Default for CycleTests {
+    fn default() -> Self {
+        CycleTests {
+            grazing_terminal: true,
+        }
+    }
+}
 
 /// The `PD` test function of the multipliers `f` (module doc).
 pub fn pd_test(f: &Floquet) -> f64 {
@@ -76,7 +92,7 @@ impl TestFunctions<Shooting<RigidCycles>> for CycleTests {
         ])
     }
     fn terminal(&self, k: usize) -> bool {
-        k == 3
+        k == 3 && self.grazing_terminal
     }
     fn confirm(&self, k: usize, prob: &Shooting<RigidCycles>, point: &Point) -> bool {
         if k != 1 {
@@ -139,15 +155,17 @@ pub fn continue_cycles(
     start: &Start,
     set: &Settings,
 ) -> Result<CycleBranch, ContinuationError> {
-    continue_cycles_kinks(sys, start, set, 8)
+    continue_cycles_kinks(sys, start, set, 8, CycleTests::default())
 }
 
-/// [`continue_cycles`] with a bound on the number of kinks jumped.
+/// [`continue_cycles`] with a bound on the number of kinks jumped and the test functions'
+/// setting (whether `GR` ends the branch).
 pub fn continue_cycles_kinks(
     sys: &RigidCycles,
     start: &Start,
     set: &Settings,
     max_kinks: usize,
+    tests: CycleTests,
 ) -> Result<CycleBranch, ContinuationError> {
     let prob = Shooting(sys.clone());
     let mut pieces: Vec<Branch> = Vec::new();
@@ -159,7 +177,7 @@ pub fn continue_cycles_kinks(
         let mut piece_set = *set;
         piece_set.direction = direction;
         piece_set.max_points = set.max_points.saturating_sub(points.len()).max(2);
-        let raw = continue_branch(&prob, &CycleTests, &start, &piece_set)?;
+        let raw = continue_branch(&prob, &tests, &start, &piece_set)?;
         if !points.is_empty() {
             kinks.push(points.len());
         }
