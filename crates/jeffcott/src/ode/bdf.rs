@@ -31,8 +31,9 @@
 //! not change. A failure with a fresh Jacobian halves `h`. A system whose Jacobian has a
 //! fast-changing rank-one part `u v^T` ([`OdeSystem::jacobian_rank_one`]; the regularised
 //! friction law) has that part refreshed at the predictor of every attempt, the smooth rest
-//! kept from the last full Jacobian: two evaluations and an LU per attempt instead of a
-//! failed iteration, `n + 2` evaluations and an LU (these evaluations are counted in
+//! kept from the last full Jacobian: an LU per attempt and the evaluations the system
+//! reports (two for a differenced `df/dmu`, none for the full model's closed form) instead
+//! of a failed iteration, `n + 2` evaluations and an LU (these evaluations are counted in
 //! [`Stats::rhs_evals`], not in `jac_evals`).
 //!
 //! **Error and step control.** The local error of order `k` is estimated as
@@ -423,8 +424,8 @@ impl Bdf {
     }
 
     /// `jac = jac_smooth + u v^T` with the rank-one part refreshed at the predictor
-    /// `(t, y_pred)`: the steep nonlinearity's slope at this step for two evaluations,
-    /// where a full Jacobian costs `n + 2` (on W1, where the atan's slope changes along
+    /// `(t, y_pred)`: the steep nonlinearity's slope at this step for at most two
+    /// evaluations, where a full Jacobian costs `n + 2` (on W1, where the atan's slope changes along
     /// every step, the old Jacobian failed on almost every step).
     fn refresh_rank_one<Sys: OdeSystem>(&mut self, sys: &Sys, t: f64) -> Result<(), SolverError> {
         match sys.jacobian_rank_one(t, &self.y_pred, &mut self.ru, &mut self.rv) {
