@@ -417,8 +417,8 @@ impl CycleCurveProblem {
         Ok(())
     }
 
-    /// The `PD` / `NS` curve's Jacobian from seven variational orbits (the residual's own
-    /// and six more), in place of one variational, four plain and fourteen variational ones
+    /// The `PD` / `NS` curve's Jacobian from six variational orbits (the residual's own
+    /// and five more), in place of one variational, four plain and fourteen variational ones
     /// with the row of `g` by central differences ([`Self::difference_jacobian`]):
     ///
     /// - the shooting rows in `(z0, T)` from the monodromy `M` and the end field, as
@@ -427,7 +427,11 @@ impl CycleCurveProblem {
     ///   ([`multiplier_condition_derivative`]);
     /// - `dM/dT = J(z(T)) M` exactly (the variational equation at the end, `J` the end
     ///   mode's field Jacobian by dual numbers): no orbit;
-    /// - `dM/dx_k` for `z0` (4), `mu_o` and `Omega` by forward differences of the
+    /// - `dM` along the flow at the start exactly, `J(z(T)) M - M J(z0)` (the start moved
+    ///   along the orbit: `M(phi_s(z0)) = Phi_s(z(T)) M Phi_s(z0)^-1`), which gives the
+    ///   `gamma'` column from the other three where `|gamma''(0)|` is at least a tenth of
+    ///   the field's largest component (else that column by a difference too);
+    /// - `dM/dx_k` for the other three of `z0`, `mu_o` and `Omega` by forward differences of the
     ///   monodromy, steps `1e-5 max(|x_k|, 1)` (truncation about `1e-5`, the orbit's
     ///   error `1e-11 / 1e-5 = 1e-6`: ample for Newton, which converges to the residual,
     ///   not to the Jacobian's accuracy); the `mu_o` and `Omega` orbits give the shooting
@@ -456,17 +460,32 @@ impl CycleCurveProblem {
         self.at_mu(u[5])?
             .field(p)?
             .jacobian(base.mode_end, &base.z, &mut f, &mut jac);
-        let dm_dt = Matrix4::from_row_slice(&jac) * m;
+        let j_end = Matrix4::from_row_slice(&jac);
+        let dm_dt = j_end * m;
         ju[34] = multiplier_condition_derivative(self.kind, &m, &dm_dt);
+        // Along the flow at the start, exactly: M(phi_s(z0)) = Phi_s(z(T)) M Phi_s(z0)^-1,
+        // so dM/ds = J(z(T)) M - M J(z0); with it, the gamma' column from the other three
+        // (if gamma''(0) is not small: the orbit crosses its section transversally).
+        let (mut f0, mut jac0) = ([0.0; 4], [0.0; 16]);
+        self.at_mu(u[5])?
+            .field(p)?
+            .jacobian(base.mode_start, &u[..4], &mut f0, &mut jac0);
+        let dm_flow = dm_dt - m * Matrix4::from_row_slice(&jac0);
+        let f_norm = f0.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let use_flow = f0[2].abs() >= 0.1 * f_norm;
         let mut x = u.to_vec();
         x.push(p);
+        let mut dm_z = [Matrix4::zeros(); 4];
         for k in [0, 1, 2, 3, 5, 6] {
+            if k == 2 && use_flow {
+                continue;
+            }
             let h = 1e-5 * x[k].abs().max(1.0);
             let mut xk = x.clone();
             xk[k] += h;
             let o = self.at_mu(xk[5])?.orbit(xk[6], &xk[..4], t, true)?;
             let mk = Matrix4::from_row_slice(&o.phi.ok_or(ContinuationError::Singular)?);
-            let dg = multiplier_condition_derivative(self.kind, &m, &((mk - m) / h));
+            let dm = (mk - m) / h;
             let dz: Vec<f64> = (0..4).map(|i| (o.z[i] - base.z[i]) / h).collect();
             match k {
                 5 => {
@@ -474,14 +493,20 @@ impl CycleCurveProblem {
                         ju[i * 6 + 5] = dz[i];
                     }
                     ju[29] = 0.0;
-                    ju[35] = dg;
+                    ju[35] = multiplier_condition_derivative(self.kind, &m, &dm);
                 }
                 6 => {
                     jp[..4].copy_from_slice(&dz);
-                    jp[5] = dg;
+                    jp[5] = multiplier_condition_derivative(self.kind, &m, &dm);
                 }
-                _ => ju[30 + k] = dg,
+                _ => dm_z[k] = dm,
             }
+        }
+        if use_flow {
+            dm_z[2] = (dm_flow - dm_z[0] * f0[0] - dm_z[1] * f0[1] - dm_z[3] * f0[3]) / f0[2];
+        }
+        for (k, dm) in dm_z.iter().enumerate() {
+            ju[30 + k] = multiplier_condition_derivative(self.kind, &m, dm);
         }
         Ok(())
     }
