@@ -3,12 +3,14 @@
 //! (`LcMethod::Simulate`, `maps::limit_cycle`) on 100 x 100 grids of Fig. 6(a), 6(b) and
 //! Fig. 8 (zeta_t = 0.01), exact friction as `jeffcott map` runs them.
 //!
-//! A Hopf-unstable cell that the continuation's rule C does not decide is simulated by
+//! A Hopf-unstable cell that the continuation's rules C and L do not decide is simulated by
 //! `torsion_cell_planned` with the very call (`limit_cycle::hopf_outcome`, same inputs)
 //! that `simulate` makes, so both methods give it the same region by construction; the
-//! test therefore simulates exactly the cells rule C decides and compares those. Cost:
-//! those are the slowest cells of a simulated map (next to the Hopf curve, where the
-//! growth rate is smallest): about a minute on 2 cores for the three maps.
+//! test therefore simulates exactly the cells rules C and L decide (every one of them, no
+//! subsample) and compares those. Cost: the three maps' row plans (the branches continued
+//! through grazing for rule L) and rule C's cells, the slowest cells of a simulated map
+//! (next to the Hopf curve, where the growth rate is smallest); rule L's cells lift off
+//! after a few hundred time units each.
 
 use jeffcott::friction::FrictionLaw;
 use jeffcott::maps::torsion::{
@@ -118,27 +120,35 @@ fn compare(name: &str, b: &MapBase) -> Agreement {
     }
 }
 
-/// The issue's bar: the same region in at least 99.5 % of the Hopf-unstable cells of each
+/// The issue's bar: the same region in at least 99.5 % of the Hopf-unstable cells of the
 /// map (the differing cells are listed above and explained in docs/maps.md).
+fn check(name: &str, b: &MapBase) {
+    let a = compare(name, b);
+    assert!(a.hopf_cells > 0, "{name}: no Hopf-unstable cell");
+    // The rules must decide a real share of the cells, or the test compares nothing.
+    assert!(
+        a.decided * 10 > a.hopf_cells,
+        "{name}: continuation decided {} of {}",
+        a.decided,
+        a.hopf_cells
+    );
+    let agree = 1.0 - a.differing.len() as f64 / a.hopf_cells as f64;
+    assert!(agree >= 0.995, "{name}: agreement {agree}");
+}
+
 #[test]
-fn continuation_agrees_with_simulation_on_figs_6_and_8() {
-    for (name, b) in [
-        ("Fig. 6(a), zeta_t = 0", base(0.0, false)),
-        ("Fig. 6(b), zeta_t = 0.01", base(0.01, false)),
-        ("Fig. 8, cubic v_m = 1, zeta_t = 0.01", base(0.01, true)),
-    ] {
-        let a = compare(name, &b);
-        assert!(a.hopf_cells > 0, "{name}: no Hopf-unstable cell");
-        // The rule must decide a real share of the cells, or the test compares nothing.
-        assert!(
-            a.decided * 10 > a.hopf_cells,
-            "{name}: continuation decided {} of {}",
-            a.decided,
-            a.hopf_cells
-        );
-        let agree = 1.0 - a.differing.len() as f64 / a.hopf_cells as f64;
-        assert!(agree >= 0.995, "{name}: agreement {agree}");
-    }
+fn continuation_agrees_with_simulation_on_fig_6a() {
+    check("Fig. 6(a), zeta_t = 0", &base(0.0, false));
+}
+
+#[test]
+fn continuation_agrees_with_simulation_on_fig_6b() {
+    check("Fig. 6(b), zeta_t = 0.01", &base(0.01, false));
+}
+
+#[test]
+fn continuation_agrees_with_simulation_on_fig_8() {
+    check("Fig. 8, cubic v_m = 1, zeta_t = 0.01", &base(0.01, true));
 }
 
 /// Issue 18 item 3: the cell of Fig. 6(a)'s 100 x 100 map with `coexisting_cycle = true`

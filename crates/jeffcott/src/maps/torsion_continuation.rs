@@ -10,7 +10,9 @@
 //!    Lyapunov coefficient `l1` is [`crate::continuation::equilibria::hopf_coefficient`].
 //! 2. From each Hopf point the Hopf-born cycle branch is continued in `Omega`
 //!    ([`crate::continuation::periodic::branch`]: shooting, Floquet multipliers, saltation at
-//!    friction switches) across the row.
+//!    friction switches) across the row, through its grazing point `GR`
+//!    ([`CycleTests::grazing_terminal`] off: the rigid model's cycle with `F_n < 0` on part
+//!    of it, for rule L).
 //! 3. **Rule C (decides `hopf-cycle`)**: from a supercritical Hopf point (`l1 < 0`) the
 //!    branch starts into the Hopf-unstable side. Along it, from the Hopf point up to its
 //!    first special point (`PD`, `NS`, `LPC`, `GR`), a point whose multipliers are not all
@@ -31,10 +33,18 @@
 //!    The centre-manifold step is exact near the Hopf point; further along it is the
 //!    continuation of that picture, which the agreement test checks against simulation
 //!    cell by cell (docs/maps.md).
-//! 4. Everything else (a subcritical Hopf side, beyond the first special point, Hopf
+//! 4. **Rule L (decides `hopf-lift-off`)**: on the same branch, when rule C's stretch ends
+//!    at grazing, the points past it where the cycle is still stable (no special point but
+//!    `GR` and no unstable point since the Hopf point) and its smallest `F_n` is below
+//!    `-GRAZING_MARGIN` times the equilibrium's, within the same run of one-pair cells
+//!    (`rule_l`). Why: grazing is no bifurcation of the rigid model's cycle; the orbit of
+//!    the perturbed equilibrium is the physical one until its first `F_n = 0`, and it
+//!    converges to the attracting cycle (rule C's picture, continued), which has `F_n < 0`
+//!    on part of it, so it reaches `F_n = 0` in finite time.
+//! 5. Everything else (a subcritical Hopf side, beyond the first special point, Hopf
 //!    regions not bordering a stable cell, a row whose continuation fails) is simulated
 //!    ([`super::limit_cycle`]).
-//! 5. **Coexistence**: a stretch of the row where some continued period-1 branch is stable
+//! 6. **Coexistence**: a stretch of the row where some continued period-1 branch is stable
 //!    and in contact (any point of any branch of step 2, not only the first stretch). A
 //!    simulated cell that lifts off inside such a stretch has `coexisting_cycle = true`;
 //!    one outside has `false` ("no stable continued period-1 cycle in contact"; orbits not
@@ -44,11 +54,12 @@ use super::torsion::{hopf_in_omega, torsion_cell, TorsionOptions, TorsionRegion}
 use super::{Grid, MapBase};
 use crate::continuation::equilibria::{hopf_coefficient, EqModel, EqParam, Equilibria};
 use crate::continuation::periodic::branch::{
-    continue_cycles_kinks, start_at_hopf, CycleBranch, CycleTests,
+    continue_cycles, continue_cycles_kinks, start_at_hopf, CycleBranch, CycleTests,
 };
 use crate::continuation::periodic::hopf::hopf_at;
 use crate::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
 use crate::continuation::Settings;
+use crate::continuation::Start;
 use crate::stability::Eigen;
 use serde::{Deserialize, Serialize};
 
@@ -56,7 +67,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum LcMethod {
-    /// From continued branches where the module's rule C holds, simulated elsewhere.
+    /// From continued branches where the module's rules C and L hold, simulated elsewhere.
     #[default]
     Continuation,
     /// Every Hopf-unstable cell by a transient from the perturbed equilibrium.
@@ -261,12 +272,18 @@ fn rule_c(b: &CycleBranch, hopf_omega: f64, f_n_eq: &dyn Fn(f64) -> f64) -> (Vec
 /// `-GRAZING_MARGIN` times the equilibrium's; up to its next special point (included), the
 /// last point before one that is unstable or not that far below `F_n = 0`, or a kink (the
 /// jumped interval left out, the stretch goes on after it).
-/// Why it holds: the picture of rule C (the equilibrium's 2-D unstable manifold, a disk
-/// bounded by the attracting cycle) continues through `GR`, since grazing is no bifurcation
-/// of the rigid model's cycle; the orbit of the perturbed equilibrium converges to the
-/// cycle, which has `F_n < 0` somewhere, so the orbit reaches `F_n = 0` in finite time:
-/// lift-off. The margin keeps the cells next to `GR` (where the approach can be slower than
-/// the simulation's cap) out, as rule C's does on the other side.
+/// Why it holds: the rigid model's equations (its mode fields and the mode decision at
+/// `v_rel = 0`) stay defined for `F_n < 0`, so the cycle, its multipliers (saltation
+/// included) and the picture of rule C (the equilibrium's 2-D unstable manifold, a disk
+/// bounded by the attracting cycle) continue through `GR`: grazing is no
+/// bifurcation of the rigid model's cycle. The orbit of the perturbed equilibrium is the
+/// physical one until its first `F_n = 0`, and it converges to the cycle, which has
+/// `F_n < 0` on part of it, so it reaches `F_n = 0` in finite time: lift-off. The
+/// condition is that of rule C, continued: the equilibrium keeps one unstable pair (the
+/// run) and the cycle stays attracting (no unstable point, no `PD`, `NS`, `LPC` since the
+/// Hopf point). The margin keeps the cells next to `GR` out: there the orbit must come
+/// within about `|F_n min|` of the cycle before it lifts off, a time that grows without
+/// bound as `F_n min -> 0-` and can pass the simulation's cap.
 fn rule_l(b: &CycleBranch, hopf_omega: f64, f_n_eq: &dyn Fn(f64) -> f64) -> Vec<Stretch> {
     let mut out = Vec::new();
     let mut cur: Option<(f64, f64)> = None;
@@ -431,11 +448,7 @@ fn branch_at(
         h.stretch_end = "no first cycle at amplitude 0.05, 0.02 or 0.005".into();
         return h;
     };
-    // Through `GR` (rule L needs the rigid model's cycle past grazing).
-    let through_grazing = CycleTests {
-        grazing_terminal: false,
-    };
-    let b = match continue_cycles_kinks(&sys, &start, &settings(lo, hi, dir), 8, through_grazing) {
+    let b = match continue_cycles(&sys, &start, &settings(lo, hi, dir)) {
         Ok(b) => b,
         Err(e) => {
             h.stretch_end = format!("continuation failed: {e}");
@@ -467,6 +480,8 @@ fn branch_at(
             decides.extend(within_run(s, dir, run_end));
         }
         if h.stretch_end == "GR" || h.stretch_end == "near grazing" {
+            let b = past_grazing(&sys, b, (lo, hi), &f_n_eq);
+            h.branch_points = b.points.len();
             lifts.extend(
                 rule_l(&b, wh, &f_n_eq)
                     .into_iter()
@@ -475,6 +490,80 @@ fn branch_at(
         }
     }
     h
+}
+
+/// Points per piece of the continuation past grazing ([`past_grazing`]) between checks
+/// of whether rule L's stretch is over.
+const PAST_GRAZING_CHUNK: usize = 8;
+
+/// Largest number of points continued past grazing ([`past_grazing`]): a bound on the cost
+/// (fewer points only leave more cells to simulation).
+const PAST_GRAZING_POINTS: usize = 80;
+
+/// The branch `b` (from the Hopf point, ended at its `GR`) continued through grazing for
+/// rule L: the rigid model's cycle with `GR` not terminal
+/// ([`CycleTests::grazing_terminal`]), over `range` (the row's branch range), in pieces
+/// of [`PAST_GRAZING_CHUNK`] points from the last point and its tangent, until rule L's
+/// stretch is over: a point with a multiplier outside the unit circle, a special point
+/// other than `GR`, a point back above `-GRAZING_MARGIN` of the equilibrium's `F_n` after
+/// some below it, the end of the range or a failed step, or [`PAST_GRAZING_POINTS`]
+/// points. (Continued in one run to the end of the range, a branch joining two Hopf
+/// points of the row goes round its loop until its point budget is spent.) `b` itself if
+/// it did not end at `GR`.
+fn past_grazing(
+    sys: &RigidCycles,
+    mut b: CycleBranch,
+    (lo, hi): (f64, f64),
+    f_n_eq: &dyn Fn(f64) -> f64,
+) -> CycleBranch {
+    let at_gr = b.points.last().is_some_and(|q| q.label == "GR");
+    if !at_gr {
+        return b;
+    }
+    let through = CycleTests {
+        grazing_terminal: false,
+    };
+    let n0 = b.points.len();
+    let mut was_below = false;
+    while b.points.len() < n0 + PAST_GRAZING_POINTS {
+        let Some(last) = b.pieces.last().and_then(|r| r.points.last()).cloned() else {
+            break;
+        };
+        let dir = last.tangent.last().copied().unwrap_or(0.0).signum();
+        let mut set = settings(lo, hi, dir);
+        set.max_points = PAST_GRAZING_CHUNK + 1;
+        if last.ds > 0.0 {
+            set.ds = last.ds.min(set.ds_max);
+        }
+        let start = Start {
+            u: last.u.clone(),
+            p: last.p,
+            tangent: Some(last.tangent.clone()),
+        };
+        let Ok(c) = continue_cycles_kinks(sys, &start, &set, 8, through) else {
+            break;
+        };
+        let offset = b.points.len() - 1;
+        let mut over = !matches!(c.end, crate::continuation::EndReason::MaxPoints);
+        for (k, q) in c.points.iter().enumerate().skip(1) {
+            let below =
+                q.info.f_n_min < 0.0 && q.info.f_n_min <= -GRAZING_MARGIN * f_n_eq(q.p).abs();
+            over |= q.info.floquet.n_unstable() != 0
+                || (!q.label.is_empty() && q.label != "GR")
+                || (was_below && !below);
+            was_below |= below;
+            if c.kinks.contains(&k) {
+                b.kinks.push(offset + k);
+            }
+            b.points.push(q.clone());
+        }
+        b.pieces.extend(c.pieces);
+        b.end = c.end;
+        if over || c.points.len() < 2 {
+            break;
+        }
+    }
+    b
 }
 
 /// How far into the stable side of a Hopf point its branch is continued: far enough for a
