@@ -6,6 +6,9 @@
 //! points, so the report is the same whether the figures were drawn at full or quick
 //! resolution, and a test can check the committed copy is current.
 
+use crate::continuation::backward::curves::{
+    backward_curves, boundary_settings, lift_off_start, BackwardCurves, BoundaryCurve, CurveBox,
+};
 use crate::continuation::slice::{continue_slice, Slice, SliceSpecial};
 use crate::dynamics::backward::{backward_cycle, BackwardRegion, BackwardSettings};
 use crate::dynamics::bifurcation::{
@@ -916,58 +919,142 @@ fn backward_region(omega: f64, mu_o: f64) -> BackwardRegion {
     backward_cycle(&p, &BackwardSettings::default()).region
 }
 
-/// Fig. 9: backward whirl with torsion, on fixed Omega scans (step 0.05).
+/// The map's scan at `mu` (`Omega` 0.1 to 1.5, step 0.05, from the rolling start as the
+/// map's cells): where contact starts and how many cells are stick-slip.
+fn fig9_scan(mu: f64) -> (Option<f64>, usize) {
+    let regions: Vec<(f64, BackwardRegion)> = axis(0.1, 1.5, 29)
+        .into_iter()
+        .map(|w| (w, backward_region(w, mu)))
+        .collect();
+    let first = regions
+        .iter()
+        .find(|(_, r)| *r != BackwardRegion::LiftOff)
+        .map(|(w, _)| *w);
+    let n_ss = regions
+        .iter()
+        .filter(|(_, r)| *r == BackwardRegion::StickSlip)
+        .count();
+    (first, n_ss)
+}
+
+/// Fig. 9's two boundary curves (`continue backward-whirl-curves` over the quick figures'
+/// box, `Omega` 0.1 to 2, `mu_o` 0.01 to 0.3): the stick-onset curve and the lift-off
+/// curve (the attracting stick-slip cycle's loss of stability, continued from `mu_o =
+/// 0.1`), and where the period-1 stick-slip branch at `mu_o = 0.25` loses stability (the
+/// lift-off curve does not reach it: docs/backward-whirl.md).
+struct Fig9Curves {
+    curves: BackwardCurves,
+    lift_off_025: Result<f64, String>,
+}
+
+fn fig9_curves() -> Fig9Curves {
+    let mut p = Params::default().with_mu_o(0.1);
+    p.friction.sign = crate::SignModel::Exact;
+    let bounds = CurveBox {
+        omega: (0.1, 2.0),
+        mu_o: (0.01, 0.3),
+    };
+    let set = boundary_settings();
+    let w_hi = (2.0 * omega_stick(p.zeta_b, p.r_over_delta, 0.9, BarthaMass::Rotor, 0.25)).max(0.5);
+    Fig9Curves {
+        curves: backward_curves(&p, bounds, &set),
+        lift_off_025: lift_off_start(&p, 0.25, w_hi, 0.1, &set).map(|(_, _, w)| w),
+    }
+}
+
+/// Fig. 9 from its boundary curves, the map's scans (step 0.05) beside them.
 pub fn fig9() -> Vec<Claim> {
     let p = Params::default();
+    let c = fig9_curves();
+    let at = |curve: BoundaryCurve, mu: f64| c.curves.omega_at(curve, mu);
+    let lift_off = |mu: f64| {
+        if mu == 0.25 {
+            c.lift_off_025.clone().ok()
+        } else {
+            at(BoundaryCurve::LiftOff, mu)
+        }
+    };
     let mut rows = Vec::new();
     let mut underestimates = true;
-    let mut stick_slip_above = Vec::new();
     for mu in [0.05, 0.15, 0.25] {
-        let regions: Vec<(f64, BackwardRegion)> = axis(0.1, 1.5, 29)
-            .into_iter()
-            .map(|w| (w, backward_region(w, mu)))
-            .collect();
-        let first = regions
-            .iter()
-            .find(|(_, r)| *r != BackwardRegion::LiftOff)
-            .map(|(w, _)| *w);
         let bound = omega_stick(p.zeta_b, p.r_over_delta, 0.9, BarthaMass::Rotor, mu);
-        if first.is_none_or(|w| w <= bound) {
+        let lo = lift_off(mu);
+        if lo.is_some_and(|w| w <= bound) {
             underestimates = false;
         }
-        let n_ss = regions
-            .iter()
-            .filter(|(_, r)| *r == BackwardRegion::StickSlip)
-            .count();
-        if mu > 0.1 && n_ss > 0 {
-            stick_slip_above.push(mu);
-        }
+        let (first, n_ss) = fig9_scan(mu);
         rows.push(format!(
-            "mu_o = {mu}: contact from Omega = {} (Eq. 28: {bound:.3}), {n_ss} stick-slip points",
-            first.map(|w| format!("{w:.2}")).unwrap_or("-".into())
+            "mu_o = {mu}: attracting cycle in contact down to Omega = {} ({}), stick onset at {}, Eq. 28: {bound:.3}; map (rolling start) contact from {}, {n_ss} stick-slip points",
+            show(lo, 4),
+            if mu == 0.25 { "period-1 branch's loss of stability" } else { "lift-off curve" },
+            show(at(BoundaryCurve::StickOnset, mu), 4),
+            show(first, 2),
         ));
     }
+    let lo_run = c
+        .curves
+        .curves
+        .iter()
+        .find(|r| r.curve == BoundaryCurve::LiftOff);
+    let lo_top = lo_run.and_then(|r| {
+        r.points
+            .iter()
+            .map(|q| q.mu_o)
+            .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))))
+    });
+    let band = |mu: f64| -> Option<(f64, f64)> {
+        Some((lift_off(mu)?, at(BoundaryCurve::StickOnset, mu)?))
+    };
+    let mut widths = Vec::new();
+    let mut band_rows = Vec::new();
+    for mu in [0.11, 0.25] {
+        let b = band(mu);
+        if let Some((a, s)) = b {
+            widths.push(s - a);
+        }
+        let (_, n_ss) = fig9_scan(mu);
+        band_rows.push(format!(
+            "mu_o = {mu}: stick-slip from Omega = {} to {} (width {}; map: {n_ss} stick-slip points)",
+            show(b.map(|b| b.0), 4),
+            show(b.map(|b| b.1), 4),
+            show(b.map(|b| b.1 - b.0), 4),
+        ));
+    }
+    let failures: Vec<String> = c
+        .curves
+        .failures
+        .iter()
+        .map(|(k, e)| format!("{}: {e}", k.name()))
+        .chain(
+            c.lift_off_025
+                .as_ref()
+                .err()
+                .map(|e| format!("mu_o = 0.25: {e}")),
+        )
+        .collect();
+    let failed = if failures.is_empty() {
+        String::new()
+    } else {
+        format!("; not computed: {}", failures.join("; "))
+    };
     vec![
         claim(
             9,
             "Eq. (28) underestimates the true lower boundary (minimum drive speed) of backward whirl",
-            rows.join("; "),
-            underestimates,
-            Some("the simulated boundary is not above Eq. (28)"),
+            format!("{}{failed}", rows.join("; ")),
+            underestimates && failures.is_empty(),
+            Some("at mu_o = 0.05 an attracting stick-slip cycle in contact exists below Eq. (28) (down to the lift-off curve, where it loses stability); the rolling start lifts off there (coexistence), so only the map's boundary, where the rolling start leaves that cycle's basin, lies above Eq. (28)"),
         ),
         claim(
             9,
             "The stick-slip region vanishes for mu_o > 0.1: above it lift-off occurs directly from pure stick",
             format!(
-                "stick-slip found above mu_o = 0.1 at mu_o = {}",
-                if stick_slip_above.is_empty() {
-                    "none".to_string()
-                } else {
-                    stick_slip_above.iter().map(|m| m.to_string()).collect::<Vec<_>>().join(", ")
-                }
+                "stick-slip band between the lift-off and stick-onset curves: {}; the lift-off curve reaches mu_o = {}{failed}",
+                band_rows.join("; "),
+                show(lo_top, 4)
             ),
-            stick_slip_above.is_empty(),
-            Some("a narrow band of stick-slip persists at the lift-off boundary above mu_o = 0.1 (one scan step wide): it narrows but does not vanish"),
+            !widths.is_empty() && widths.iter().all(|w| *w <= 0.0),
+            Some("a band of stick-slip persists between the lift-off and stick-onset curves above mu_o = 0.1: it narrows but does not vanish"),
         ),
     ]
 }

@@ -4,13 +4,16 @@
 //! condition against the event-driven stick exit of the ordinary shooting flow.
 
 use jeffcott::continuation::backward::curves::{
-    backward_curves, boundary_settings, BoundaryCurve, CurveBox,
+    backward_curves, boundary_settings, lift_off_start, BoundaryCurve, CurveBox,
 };
 use jeffcott::continuation::backward::shooting::cycle_info;
 use jeffcott::continuation::backward::{BackwardFlow, Motion};
+use jeffcott::continuation::periodic::floquet;
 use jeffcott::continuation::periodic::shooting::{newton_fixed_p, Shooting};
 use jeffcott::continuation::periodic::CycleParam;
+use jeffcott::continuation::ContinuationProblem;
 use jeffcott::dynamics::backward::{backward_cycle, BackwardRegion, BackwardSettings};
+use jeffcott::maps::backward_whirl::{omega_stick, BarthaMass};
 use jeffcott::{Params, SignModel};
 
 fn exact(omega: f64, mu_o: f64) -> Params {
@@ -65,18 +68,160 @@ fn stick_onset_curve_against_the_map_cells() {
             "mu_o {mu}: below {w}"
         );
     }
-    // Up to Omega = 2: at Omega = 3.4 (mu_o = 0.0377) Newton on the ordinary flow from the
-    // curve's cycle with mu_o 0.1 % above does not return a pure-stick cycle (not
-    // investigated yet; the map cells agree there, above).
+    // Up to Omega = 2 the pure-stick cycle on the ordinary flow stays in stick 0.1 % above
+    // the curve's mu_o and leaves it 0.1 % below.
+    let stick = |q: &jeffcott::continuation::backward::curves::CurvePoint, mu: f64| {
+        let flow = BackwardFlow::new(exact(q.omega, mu), CycleParam::Omega, run.turns, true);
+        newton_fixed_p(&Shooting(flow.clone()), &q.u, q.omega, 1e-10, 12)
+            .ok()
+            .and_then(|(u, _)| cycle_info(&flow, &u, q.omega).ok())
+    };
     for q in run.points.iter().filter(|q| q.omega <= 2.0).step_by(10) {
-        let stick = |mu: f64| {
-            let flow = BackwardFlow::new(exact(q.omega, mu), CycleParam::Omega, run.turns, true);
-            newton_fixed_p(&Shooting(flow.clone()), &q.u, q.omega, 1e-10, 12)
-                .ok()
-                .and_then(|(u, _)| cycle_info(&flow, &u, q.omega).ok())
-                .is_some_and(|i| i.motion == Motion::PureStick)
+        let pure = |i: &Option<jeffcott::continuation::backward::BackwardInfo>| {
+            i.as_ref().is_some_and(|i| i.motion == Motion::PureStick)
         };
-        assert!(stick(q.mu_o * 1.001), "{} {}", q.omega, q.mu_o);
-        assert!(!stick(q.mu_o * 0.999), "{} {}", q.omega, q.mu_o);
+        assert!(pure(&stick(q, q.mu_o * 1.001)), "{} {}", q.omega, q.mu_o);
+        assert!(!pure(&stick(q, q.mu_o * 0.999)), "{} {}", q.omega, q.mu_o);
     }
+    // Above Omega = 2, 0.1 % below the curve's mu_o the ordinary flow sometimes returns a
+    // "pure-stick" cycle whose largest |mu_needed| is 1.001 mu_o: the excursion above the
+    // friction limit is short and falls inside one step of the orbit integrator
+    // (`periodic::orbit` stops at every minimum of v_rel but not at the maxima of
+    // |mu_needed| in stick, so a stick exit inside one step is stepped over there; the
+    // steps are longer at larger Omega). The curve is right and the flow misses the event:
+    // whenever the flow calls such a cycle pure stick, its own mu_needed exceeds mu_o.
+    for q in run.points.iter().filter(|q| q.omega > 2.0).step_by(20) {
+        let above = stick(q, q.mu_o * 1.001).expect("a cycle 0.1 % above the curve");
+        assert_eq!(above.motion, Motion::PureStick, "{} {}", q.omega, q.mu_o);
+        assert!(above.mu_ratio_max < 1.0);
+        if let Some(below) = stick(q, q.mu_o * 0.999) {
+            assert!(
+                below.motion != Motion::PureStick || below.mu_ratio_max > 1.0005,
+                "{} {}: {below:?}",
+                q.omega,
+                q.mu_o
+            );
+        }
+    }
+}
+
+/// Every point of both curves on the quick figures' box solves its defining system: the
+/// shooting residual and the condition below 1e-8 (the engine's and the walk's Newton
+/// tolerance is 1e-9; the walk across the lift-off curve's kinks keeps it).
+#[test]
+fn curve_points_solve_their_defining_system() {
+    let c = quick_curves();
+    let mut bad = Vec::new();
+    for run in &c.curves {
+        assert!(run.points.len() > 10, "{:?}: {:?}", run.curve, run.ends);
+        for q in &run.points {
+            let mut u = q.u.clone();
+            u.push(q.mu_o);
+            let mut r = [0.0; 6];
+            let ok = run
+                .problem(q.stick_start)
+                .residual(&u, q.omega, &mut r)
+                .is_ok_and(|_| r.iter().all(|v| v.abs() < 1e-8));
+            if !ok {
+                bad.push((run.curve, q.omega, q.mu_o, q.label.clone(), r));
+            }
+        }
+    }
+    assert!(bad.is_empty(), "{bad:?}");
+}
+
+fn quick_curves() -> jeffcott::continuation::backward::curves::BackwardCurves {
+    let bounds = CurveBox {
+        omega: (0.1, 2.0),
+        mu_o: (0.01, 0.3),
+    };
+    backward_curves(&exact(1.0, 0.1), bounds, &boundary_settings())
+}
+
+/// The cycle solved by Newton at `(w, mu)` from the curve point `q`: its largest
+/// multiplier modulus, smallest `F_n`, period.
+fn cycle_from(
+    q: &jeffcott::continuation::backward::curves::CurvePoint,
+    turns: usize,
+    w: f64,
+    mu: f64,
+) -> (f64, f64, f64) {
+    // Either formulation of the section point (it may leave stick off the curve).
+    let (flow, u) = [q.stick_start, !q.stick_start]
+        .into_iter()
+        .find_map(|stick| {
+            let flow = BackwardFlow::new(exact(w, mu), CycleParam::Omega, turns, stick);
+            let mut u0 = q.u.clone();
+            if stick {
+                u0[2] = -(w + u0[3]) * exact(w, mu).r_over_delta;
+            }
+            let (u, _) = newton_fixed_p(&Shooting(flow.clone()), &u0, w, 1e-10, 12).ok()?;
+            Some((flow, u))
+        })
+        .unwrap_or_else(|| panic!("no cycle at ({w}, {mu})"));
+    let info = cycle_info(&flow, &u, w).unwrap();
+    let end = flow.orbit(w, &u[..4], u[4], true).unwrap();
+    let rho = floquet(&end.phi.unwrap(), 4, true).max_modulus();
+    (rho, info.f_n_min, info.period)
+}
+
+/// The lift-off curve against the map's cells (issue 13, item 5). Where they agree: below
+/// the curve the map's cell lifts off (no contact where the stick-slip cycle is unstable).
+/// Where they do not, the test asserts why. At mu_o 0.05 and 0.1 the cell `DW` above the
+/// curve lifts off too, while the cycle continued from the curve is attracting there
+/// (largest multiplier inside the unit circle) and in contact (`F_n > 0`), and unstable
+/// `DW` below it: coexistence, the rolling start lies outside that cycle's basin. At mu_o
+/// 0.05 the curve lies below Eq. (28) and the map has no contact just below Eq. (28). At
+/// mu_o 0.25 (beyond the curve's top, where its cycle turns pure stick) the period-1
+/// branch loses stability above the map's boundary: the cell just below is stick-slip on
+/// a cycle of another period (the rolling start settles elsewhere).
+#[test]
+fn lift_off_curve_against_the_map_cells() {
+    const DW: f64 = 0.01;
+    let c = quick_curves();
+    let run = c
+        .curves
+        .iter()
+        .find(|r| r.curve == BoundaryCurve::LiftOff)
+        .unwrap_or_else(|| panic!("{:?}", c.failures));
+    for mu in [0.05, 0.1] {
+        let q = run
+            .points
+            .iter()
+            .min_by(|a, b| (a.mu_o - mu).abs().total_cmp(&(b.mu_o - mu).abs()))
+            .unwrap();
+        assert!((q.mu_o - mu).abs() < 0.01, "no curve point near mu_o {mu}");
+        let (w, m) = (q.omega, q.mu_o);
+        assert_eq!(
+            region(w - DW, m),
+            BackwardRegion::LiftOff,
+            "({w}, {m}) below"
+        );
+        assert_eq!(
+            region(w + DW, m),
+            BackwardRegion::LiftOff,
+            "({w}, {m}) above"
+        );
+        let (rho_up, fn_up, _) = cycle_from(q, run.turns, w + DW, m);
+        assert!(
+            rho_up < 1.0 && fn_up > 0.0,
+            "({w}, {m}) above: {rho_up} {fn_up}"
+        );
+        let (rho_dn, _, _) = cycle_from(q, run.turns, w - DW, m);
+        assert!(rho_dn > 1.0, "({w}, {m}) below: {rho_dn}");
+    }
+    let p = exact(1.0, 0.05);
+    let eq28 = omega_stick(p.zeta_b, p.r_over_delta, 0.9, BarthaMass::Rotor, 0.05);
+    let w05 = c
+        .omega_at(BoundaryCurve::LiftOff, 0.05)
+        .expect("lift-off at 0.05");
+    assert!(w05 < eq28 - DW, "{w05} {eq28}");
+    assert_eq!(region(eq28 - DW, 0.05), BackwardRegion::LiftOff);
+    // mu_o 0.25: the period-1 branch's loss of stability and the map's cell just below.
+    let (_, u, w) = lift_off_start(&exact(1.0, 0.25), 0.25, 0.5, 0.1, &boundary_settings())
+        .expect("the branch at mu_o 0.25 loses stability");
+    let cell = backward_cycle(&exact(w - 0.5 * DW, 0.25), &BackwardSettings::default());
+    assert_eq!(cell.region, BackwardRegion::StickSlip, "{w}");
+    let settled = cell.shooting.expect("the cell's cycle by Newton").period;
+    assert!((settled - u[4]).abs() > 0.2 * u[4], "{settled} {}", u[4]);
 }

@@ -34,7 +34,7 @@
 
 use super::branch::{continue_backward, start_cycle};
 use super::shooting::{cycle_info, stick_mu_max, BackwardFlow, BackwardInfo};
-use super::walk::{walk, walk_param};
+use super::walk::{on_curve, walk, walk_param};
 use crate::continuation::arclength::TestFunctions;
 use crate::continuation::arclength::{continue_branch, EndReason, Point, Settings, Start};
 use crate::continuation::periodic::floquet;
@@ -618,6 +618,26 @@ pub fn run_curve(
     if let Some(q) = pts.last_mut() {
         q.label = end_label(&fwd.end);
     }
+    // A point the engine returned off the curve (a located terminal point where the
+    // corrector jumped to another cycle: the lift-off curve's SS end, where the cycle turns
+    // pure stick) is dropped; the end point then reads EP, the end's text says why.
+    let keep = |c: &CurvePoint| {
+        let mut u = c.u.clone();
+        u.push(c.mu_o);
+        on_curve(&c_prob(&prob, c.stick_start), &u, c.omega)
+    };
+    let n0 = pts.len();
+    let first_off = pts.first().is_some_and(|c| !keep(c));
+    let last_off = pts.last().is_some_and(|c| !keep(c));
+    pts.retain(|c| keep(c));
+    if pts.len() < n0 {
+        if let Some(q) = pts.first_mut().filter(|_| first_off) {
+            q.label = "EP".into();
+        }
+        if let Some(q) = pts.last_mut().filter(|_| last_off) {
+            q.label = "EP".into();
+        }
+    }
     let mut kinks = back.kinks;
     kinks.extend(fwd.kinks);
     Ok(BoundaryRun {
@@ -629,6 +649,14 @@ pub fn run_curve(
         base: prob.base,
         turns: prob.turns,
     })
+}
+
+/// `prob` with the section point's formulation `stick`.
+fn c_prob(prob: &BoundaryProblem, stick: bool) -> BoundaryProblem {
+    BoundaryProblem {
+        stick_start: stick,
+        ..prob.clone()
+    }
 }
 
 fn curve_point(prob: &BoundaryProblem, q: &Point) -> CurvePoint {

@@ -16,6 +16,7 @@ use crate::continuation::arclength::{EndReason, Point, TestFunctions};
 use crate::continuation::periodic::rigid::CycleParam;
 use crate::continuation::periodic::shooting::newton_fixed_p;
 use crate::continuation::problem::SwapLast;
+use crate::continuation::ContinuationProblem;
 
 /// Newton's step tolerance of the walk's solves (the engine's `newton_tol` of the curves).
 const TOL: f64 = 1e-9;
@@ -64,17 +65,31 @@ fn solve_at(
         let prm = CycleParam::MuO.set(&prob.base, u0[5]);
         u0[2] = -(w + u0[3]) * prm.r_over_delta;
     }
-    match q {
-        WalkParam::Omega => newton_fixed_p(prob, &u0, value, TOL, 12)
-            .ok()
-            .map(|(u, it)| (u, value, it)),
+    let (u, w, it) = match q {
+        WalkParam::Omega => {
+            let (u, it) = newton_fixed_p(prob, &u0, value, TOL, 12).ok()?;
+            (u, value, it)
+        }
         WalkParam::MuO => {
             let (v, _) = SwapLast::<BoundaryProblem>::swap(&u0, w);
             let (v, it) = newton_fixed_p(&SwapLast(prob), &v, value, TOL, 12).ok()?;
             let (u, w) = SwapLast::<BoundaryProblem>::swap(&v, value);
-            Some((u, w, it))
+            (u, w, it)
         }
-    }
+    };
+    Some((u, w, it))
+}
+
+/// Largest residual (max-norm) of a point a curve keeps ([`super::curves::run_curve`] drops
+/// the others): the engine's `newton_tol` on the curves. Newton's step test alone is not
+/// enough at a kink, where the central-difference row of the condition may straddle it and
+/// the step stalls with the condition off zero.
+const RES_TOL: f64 = 1e-9;
+
+/// Whether `(u, Omega = w)` solves the defining system to [`RES_TOL`].
+pub fn on_curve(prob: &BoundaryProblem, u: &[f64], w: f64) -> bool {
+    let mut r = [0.0; 6];
+    prob.residual(u, w, &mut r).is_ok() && r.iter().all(|v| v.abs() <= RES_TOL)
 }
 
 /// The values whose sign changes the walk watches: the curve's tests, then `Omega` minus
