@@ -170,7 +170,7 @@ fn cycle_from(
 /// Where they do not, the test asserts why. At mu_o 0.05 and 0.1 the cell `DW` above the
 /// curve lifts off too, while the cycle continued from the curve is attracting there
 /// (largest multiplier inside the unit circle) and in contact (`F_n > 0`), and unstable
-/// `DW` below it: coexistence, the rolling start lies outside that cycle's basin. At mu_o
+/// `DW / 5` below it: coexistence, the rolling start lies outside that cycle's basin. At mu_o
 /// 0.05 the curve lies below Eq. (28) and the map has no contact just below Eq. (28). At
 /// mu_o 0.25 (beyond the curve's top, where its cycle turns pure stick) the period-1
 /// branch loses stability above the map's boundary: the cell just below is stick-slip on
@@ -207,7 +207,8 @@ fn lift_off_curve_against_the_map_cells() {
             rho_up < 1.0 && fn_up > 0.0,
             "({w}, {m}) above: {rho_up} {fn_up}"
         );
-        let (rho_dn, _, _) = cycle_from(q, run.turns, w - DW, m);
+        // Closer below (Newton from the curve's cycle does not reach DW below at mu_o 0.05).
+        let (rho_dn, _, _) = cycle_from(q, run.turns, w - 0.2 * DW, m);
         assert!(rho_dn > 1.0, "({w}, {m}) below: {rho_dn}");
     }
     let p = exact(1.0, 0.05);
