@@ -22,18 +22,15 @@
 //! **Newton.** The implicit equation is solved by a modified Newton iteration with the
 //! matrix `I - c J`, `c = h / ((1 - kappa_k) gamma_k)`: at most 4 iterations, stopped when
 //! the contraction rate `rho` predicts a remaining error `rho / (1 - rho) |dy| < tol_N`
-//! (`tol_N = max(10 eps / rtol, 0.03)`, 3 % of the local error test's bound; SciPy's
-//! `min(0.03, sqrt rtol)` asked 1e-4 at `rtol = 1e-8`, and on W1 took 1.5 times the rhs
-//! evaluations and 8 % more steps for the same accuracy) and abandoned when `rho >= 1` or the
+//! (`tol_N = max(10 eps / rtol, min(0.03, sqrt rtol))`) and abandoned when `rho >= 1` or the
 //! prediction after the iterations left exceeds `tol_N`. The Jacobian `J` is kept over many
 //! steps: it is re-evaluated (at the predictor) only when the iteration fails with a
 //! Jacobian from an earlier step; the LU factors of `I - c J` are kept while `h` and `k` do
 //! not change. A failure with a fresh Jacobian halves `h`. A system whose Jacobian has a
 //! fast-changing rank-one part `u v^T` ([`OdeSystem::jacobian_rank_one`]; the regularised
 //! friction law) has that part refreshed at the predictor of every attempt, the smooth rest
-//! kept from the last full Jacobian: an LU per attempt and the evaluations the system
-//! reports (two for a differenced `df/dmu`, none for the full model's closed form) instead
-//! of a failed iteration, `n + 2` evaluations and an LU (these evaluations are counted in
+//! kept from the last full Jacobian: two evaluations and an LU per attempt instead of a
+//! failed iteration, `n + 2` evaluations and an LU (these evaluations are counted in
 //! [`Stats::rhs_evals`], not in `jac_evals`).
 //!
 //! **Error and step control.** The local error of order `k` is estimated as
@@ -69,10 +66,6 @@ use super::{check_state, OdeSystem, Options, SolverError, Stats, Stepper};
 pub const MAX_ORDER: usize = 5;
 /// Rows of the difference table: `D_0 ..= D_{k+2}` for `k = MAX_ORDER`.
 const ROWS: usize = MAX_ORDER + 3;
-/// Newton's tolerance on its remaining error in the error norm (the local error test's
-/// bound is 1): SciPy's `min(0.03, sqrt(rtol))` without the `sqrt(rtol)`, which at
-/// `rtol = 1e-8` asked 1e-4, 300 times below what the error test can see.
-const NEWTON_TOL: f64 = 0.03;
 /// Newton iterations per attempt.
 const NEWTON_MAXITER: usize = 4;
 /// Smallest factor of a step change after an error-test failure.
@@ -424,8 +417,8 @@ impl Bdf {
     }
 
     /// `jac = jac_smooth + u v^T` with the rank-one part refreshed at the predictor
-    /// `(t, y_pred)`: the steep nonlinearity's slope at this step for at most two
-    /// evaluations, where a full Jacobian costs `n + 2` (on W1, where the atan's slope changes along
+    /// `(t, y_pred)`: the steep nonlinearity's slope at this step for two evaluations,
+    /// where a full Jacobian costs `n + 2` (on W1, where the atan's slope changes along
     /// every step, the old Jacobian failed on almost every step).
     fn refresh_rank_one<Sys: OdeSystem>(&mut self, sys: &Sys, t: f64) -> Result<(), SolverError> {
         match sys.jacobian_rank_one(t, &self.y_pred, &mut self.ru, &mut self.rv) {
@@ -619,7 +612,7 @@ impl Stepper for Bdf {
             )));
         }
         self.opts = opts.clone();
-        self.newton_tol = (10.0 * f64::EPSILON / opts.rtol).max(NEWTON_TOL);
+        self.newton_tol = (10.0 * f64::EPSILON / opts.rtol).max(0.03f64.min(opts.rtol.sqrt()));
         self.t = t0;
         self.d = vec![0.0; ROWS * n];
         self.d[..n].copy_from_slice(y0);
