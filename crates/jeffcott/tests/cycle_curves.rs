@@ -609,3 +609,52 @@ fn fig6b_grazing_curve_jumps_the_stick_corner_in_a_few_points() {
         );
     }
 }
+
+/// The `PD` and `NS` curves are corrected by Broyden's method (from the Jacobian at the
+/// previous point, Newton where it fails: `CycleCurveProblem::prefers_quasi_newton`), not
+/// by Newton at every iteration. Each point of both curves over the Fig. 6 box (the `PD`
+/// curve edge to edge, the `NS` loop), re-solved by full Newton at its `Omega`
+/// (`newton_fixed_p` on the same defining system, Jacobian at every iteration, steps
+/// below `1e-11 (1 + |u|)`), moves by less than the engine's step tolerance
+/// `1e-9 (1 + |x|)` (max-norm): the quasi-Newton points are Newton's points.
+#[test]
+fn broyden_curve_points_are_newton_points() {
+    use jeffcott::continuation::codim2::cycles::CycleCurveProblem;
+    use jeffcott::continuation::periodic::shooting::newton_fixed_p;
+    use jeffcott::continuation::ContinuationProblem;
+    let b = ParamBox {
+        omega: (0.5, 4.8),
+        mu_o: (0.0, 1.0),
+    };
+    for (kind, from) in [
+        (CycleCurveKind::PeriodDoubling, (2.2087, 0.1)),
+        (CycleCurveKind::NeimarkSacker, (2.7278, 0.1)),
+    ] {
+        let prob = CycleCurveProblem::new(params(0.01, 0.1), kind);
+        assert!(prob.prefers_quasi_newton());
+        let c = run_cycle_curve(params(0.01, 0.1), kind, from, b, &settings()).unwrap();
+        assert!(c.points.len() >= 20, "{kind:?}: {} points", c.points.len());
+        let mut worst = 0.0f64;
+        for q in &c.points {
+            let mut u = q.u.clone();
+            u.push(q.mu_o);
+            let (v, _) = newton_fixed_p(&prob, &u, q.omega, 1e-11, 8).unwrap();
+            let scale = 1.0 + u.iter().fold(q.omega.abs(), |m, x| m.max(x.abs()));
+            let moved = u
+                .iter()
+                .zip(&v)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            worst = worst.max(moved / scale);
+            assert!(
+                moved < 1e-9 * scale,
+                "{kind:?} ({}, {}): Newton moves the point by {moved:e}",
+                q.omega,
+                q.mu_o
+            );
+        }
+        eprintln!(
+            "{kind:?}: {} points, largest move {worst:e} (1 + |x|)",
+            c.points.len()
+        );
+    }
+}

@@ -700,12 +700,22 @@ where
             curved_guess(&mut guess, &xa, &a.tangent, &state(prev), ds);
         }
         // Broyden alone: where it fails the step is halved (Newton, whose Jacobian per
-        // iteration costs a variational orbit, only for the last try above ds_min).
+        // iteration costs a variational orbit, only for the last try above ds_min), or,
+        // for a problem that asks for it, Newton at the same step first
+        // ([`ContinuationProblem::quasi_newton_falls_back`]).
         let rows = rows_a.as_deref().filter(|_| ds * 0.5 >= set.ds_min);
         let mut broyden = false;
         let step = match rows {
             Some(r) => correct_broyden(prob, &guess, &xa, &a.tangent, ds, set, r)
-                .map(|(x, it)| (x, it, true)),
+                .map(|(x, it)| (x, it, true))
+                .or_else(|e| {
+                    if prob.quasi_newton_falls_back() {
+                        correct(prob, &guess, &xa, &a.tangent, ds, set)
+                            .map(|(x, it)| (x, it, false))
+                    } else {
+                        Err(e)
+                    }
+                }),
             None => correct(prob, &guess, &xa, &a.tangent, ds, set).map(|(x, it)| (x, it, false)),
         }
         .and_then(|(x, it, q)| {

@@ -59,6 +59,13 @@ pub trait ContinuationProblem {
         false
     }
 
+    /// With [`Self::prefers_quasi_newton`]: whether a step whose Broyden iterations fail is
+    /// corrected by Newton at the same step size before the step is halved (for problems
+    /// where a halved step costs more than a Newton correction). Default: no.
+    fn quasi_newton_falls_back(&self) -> bool {
+        false
+    }
+
     /// `dF/du` row-major into `ju` (`n * n`) and `dF/dp` into `jp` (`n`).
     /// Default: central differences, steps `eps^(1/3) max(|x|, 1)`.
     fn jacobian(

@@ -257,6 +257,24 @@ impl ContinuationProblem for CycleCurveProblem {
 
     /// The shooting residual and `g` from one orbit (variational for `PD` / `NS`, kept for
     /// the Jacobian at the same point).
+    /// `PD` / `NS`: a Jacobian costs six variational orbits, a residual one, so the
+    /// corrector runs Broyden's iterations from the Jacobian of the point a step starts from
+    /// (the engine computes it there for the tangent), with Newton at the same step where
+    /// Broyden fails ([`Self::quasi_newton_falls_back`]). Both stop at the same
+    /// tolerances (residual and last step below `1e-9`), so the points are on the curve to
+    /// Newton's tolerance (test: `broyden_curve_points_are_newton_points`). The grazing
+    /// curve keeps Newton (its Jacobian is one variational orbit and four plain ones).
+    fn prefers_quasi_newton(&self) -> bool {
+        self.kind != CycleCurveKind::Grazing
+    }
+
+    /// Where Broyden fails on a `PD` / `NS` curve (on the `NS` loop, about every second
+    /// step), Newton at the same step size: halving the step instead doubles the points
+    /// of the loop (132 against 68 with Newton alone) and costs more orbits than it saves.
+    fn quasi_newton_falls_back(&self) -> bool {
+        self.kind != CycleCurveKind::Grazing
+    }
+
     fn residual(&self, u: &[f64], p: f64, out: &mut [f64]) -> Result<(), ContinuationError> {
         check_period(u[4])?;
         let o = if self.kind == CycleCurveKind::Grazing {
