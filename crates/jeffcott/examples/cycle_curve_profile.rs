@@ -1,6 +1,7 @@
 //! The PD and NS curves of the `cycles` bench (Fig. 7(b)'s cycles, `zeta_t = 0.01`, the
 //! Fig. 6 box `0.5..4.8 x 0..1`), timed in two parts: the start (the cycle branch from the
-//! Hopf point, and for NS the doubled orbits) and the curve; points and ends printed.
+//! Hopf point, and for NS the doubled orbits) and the curve (wall time); points, kinks and
+//! ends printed. For CPU time run it under `/usr/bin/time` with one of `pd`, `ns`.
 //!
 //! `cargo run --release -p jeffcott --example cycle_curve_profile [pd|ns]`
 
@@ -33,18 +34,10 @@ fn main() {
         let t0 = Instant::now();
         let (u, w) = find_cycle_start(pb, kind, from, &full, &set).expect("start");
         let t1 = Instant::now();
-        println!(
-            "{name} start: {:.3} s, counters {:?}",
-            (t1 - t0).as_secs_f64(),
-            jeffcott::continuation::codim2::cycles::prof::take()
-        );
+        println!("{name} start: {:.3} s wall", (t1 - t0).as_secs_f64());
         let c = cycle_curve_from(pb, kind, u, w, full, &set).expect("curve");
         let t2 = Instant::now();
-        println!(
-            "{name} curve: {:.3} s, counters {:?}",
-            (t2 - t1).as_secs_f64(),
-            jeffcott::continuation::codim2::cycles::prof::take()
-        );
+        println!("{name} curve: {:.3} s wall", (t2 - t1).as_secs_f64());
         println!(
             "{name} start ({:.8}, {:.8}); {} points, {} kinks, closed {}, ends {:?}",
             c.start.0,
