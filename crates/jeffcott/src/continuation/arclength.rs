@@ -442,6 +442,27 @@ fn correct_from<P: ContinuationProblem + ?Sized>(
     correct(prob, guess, x0, t, s, set).map(|(x, it)| (x, it, false))
 }
 
+/// The fallback of a step whose Broyden iterations from the last point's matrix failed
+/// ([`ContinuationProblem::quasi_newton_falls_back`]): Broyden again from the Jacobian at
+/// the predictor `guess` (one Jacobian, then residuals), Newton from there if that fails
+/// too (its first Jacobian is the same one). Returns the point, the iterations and
+/// whether they were Broyden's.
+fn broyden_restart<P: ContinuationProblem + ?Sized>(
+    prob: &P,
+    guess: &[f64],
+    x0: &[f64],
+    t: &[f64],
+    s: f64,
+    set: &Settings,
+) -> Result<(Vec<f64>, usize, bool), ContinuationError> {
+    if let Ok(rows) = jacobian_rows(prob, guess) {
+        if let Ok((x, it)) = correct_broyden(prob, guess, x0, t, s, set, &rows) {
+            return Ok((x, it, true));
+        }
+    }
+    correct(prob, guess, x0, t, s, set).map(|(x, it)| (x, it, false))
+}
+
 /// A converged point with tangent (oriented by `t_prev`) and test values.
 fn make_point<P: ContinuationProblem + ?Sized, T: TestFunctions<P> + ?Sized>(
     prob: &P,
@@ -701,8 +722,8 @@ where
         }
         // Broyden alone: where it fails the step is halved (Newton, whose Jacobian per
         // iteration costs a variational orbit, only for the last try above ds_min), or,
-        // for a problem that asks for it, Newton at the same step first
-        // ([`ContinuationProblem::quasi_newton_falls_back`]).
+        // for a problem that asks for it, Broyden from a fresh Jacobian and then Newton at
+        // the same step first ([`ContinuationProblem::quasi_newton_falls_back`]).
         let rows = rows_a.as_deref().filter(|_| ds * 0.5 >= set.ds_min);
         let mut broyden = false;
         let step = match rows {
@@ -710,8 +731,7 @@ where
                 .map(|(x, it)| (x, it, true))
                 .or_else(|e| {
                     if prob.quasi_newton_falls_back() {
-                        correct(prob, &guess, &xa, &a.tangent, ds, set)
-                            .map(|(x, it)| (x, it, false))
+                        broyden_restart(prob, &guess, &xa, &a.tangent, ds, set)
                     } else {
                         Err(e)
                     }

@@ -60,8 +60,9 @@ pub trait ContinuationProblem {
     }
 
     /// With [`Self::prefers_quasi_newton`]: whether a step whose Broyden iterations fail is
-    /// corrected by Newton at the same step size before the step is halved (for problems
-    /// where a halved step costs more than a Newton correction). Default: no.
+    /// corrected again at the same step size before the step is halved, by Broyden from the
+    /// Jacobian at the predictor and then, if that fails too, by Newton (for problems where
+    /// a halved step costs more than a fresh Jacobian). Default: no.
     fn quasi_newton_falls_back(&self) -> bool {
         false
     }

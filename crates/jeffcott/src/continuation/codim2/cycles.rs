@@ -259,8 +259,8 @@ impl ContinuationProblem for CycleCurveProblem {
     /// the Jacobian at the same point).
     /// `PD` / `NS`: a Jacobian costs six variational orbits, a residual one, so the
     /// corrector runs Broyden's iterations from the Jacobian of the point a step starts from
-    /// (the engine computes it there for the tangent), with Newton at the same step where
-    /// Broyden fails ([`Self::quasi_newton_falls_back`]). Both stop at the same
+    /// (the engine computes it there for the tangent), corrected again at the same step
+    /// where Broyden fails ([`Self::quasi_newton_falls_back`]). Both stop at the same
     /// tolerances (residual and last step below `1e-9`), so the points are on the curve to
     /// Newton's tolerance (test: `broyden_curve_points_are_newton_points`). The grazing
     /// curve keeps Newton (its Jacobian is one variational orbit and four plain ones).
@@ -268,8 +268,9 @@ impl ContinuationProblem for CycleCurveProblem {
         self.kind != CycleCurveKind::Grazing
     }
 
-    /// Where Broyden fails on a `PD` / `NS` curve (on the `NS` loop, about every second
-    /// step), Newton at the same step size: halving the step instead doubles the points
+    /// Where Broyden fails on a `PD` / `NS` curve (on the `NS` loop 39 times in 132 steps
+    /// when each failure halves the step), Broyden again from the Jacobian at the
+    /// predictor, then Newton, at the same step size: halving instead doubles the points
     /// of the loop (132 against 68 with Newton alone) and costs more orbits than it saves.
     fn quasi_newton_falls_back(&self) -> bool {
         self.kind != CycleCurveKind::Grazing
