@@ -11,7 +11,9 @@
 //!    residuals (shooting, [`ContinuationProblem::prefers_quasi_newton`]) Broyden's method
 //!    from the matrix at `x_k` (computed there for the tangent) instead, one residual per
 //!    iteration (a failure halves the step; Newton for the last try above `ds_min`, and for
-//!    the trial points of item 4 where Broyden fails);
+//!    the trial points of item 4 where Broyden fails; a problem may ask for Broyden from a
+//!    fresh Jacobian, then Newton, at the same step before it is halved:
+//!    [`ContinuationProblem::quasi_newton_falls_back`]);
 //! 3. an **adaptive step**: grown by 1.3 after a Newton in at most 3 iterations, halved after
 //!    a failure (no convergence, a residual outside the domain, a turn of the tangent above
 //!    `max_turn`); below `ds_min` the branch ends with an `EP` and the reason, never a panic;
