@@ -70,12 +70,15 @@ fn newton_and_direct_iteration_give_the_same_regions() {
 /// Period and stick fraction of the cycle accepted by the capture test equal those of
 /// direct iteration to 1e-8, at a stick-slip cell whose cycle contracts slowly (multipliers
 /// of modulus about 0.995, the costly cells of Fig. 9), Fig. 10's point and a pure-stick
-/// cell. Both at rtol 1e-12 with section states repeating to 1e-11: the two cycles are the
+/// cell, and a stick-slip cell (`Omega` 6.816, `mu_o` 0.0258) where Newton from the short
+/// transient converges to a cycle of the orbit integration that the exact section map does
+/// not repeat (dropped by the verification; Newton again once the trajectory repeats to
+/// 1e-3). Both at rtol 1e-12 with section states repeating to 1e-11: the two cycles are the
 /// same fixed point to about 1e-10 (the repetition test over 1 - |mu| ~ 5e-3), so 1e-8
 /// leaves two orders for the period and the stick time located as events.
 #[test]
 fn captured_cycle_matches_direct_iteration() {
-    for (w, mu) in [(9.8, 0.0288), (0.66, 0.054), (5.0, 0.2)] {
+    for (w, mu) in [(9.8, 0.0288), (0.66, 0.054), (5.0, 0.2), (6.816, 0.0258)] {
         let p = exact(w, mu);
         let a = run(&p, true, true);
         let b = run(&p, false, true);
@@ -95,4 +98,71 @@ fn captured_cycle_matches_direct_iteration() {
             sb.stick_fraction
         );
     }
+}
+
+/// The pure-stick cycle solved in the stick subspace (`stick_cycle`: the 2-d section map in
+/// `theta, theta'` over the drive phase, 2 x 2 variational equations) against the full
+/// shooting (`solve_cycle_at`: 4 states, monodromy with the projection onto the surface),
+/// both at the orbit's default tolerances (rtol 1e-11) from the same section state: the
+/// same fixed point and period, the same non-trivial multipliers and section-map Jacobian
+/// to 1e-8 (the full shooting's trivial multiplier is 1 to about 1e-9 there, the size of
+/// what the two integrations can agree to).
+#[test]
+fn stick_subspace_cycle_matches_full_shooting() {
+    use jeffcott::continuation::backward::shooting::solve_cycle_at;
+    use jeffcott::continuation::backward::stick_cycle::solve_stick_cycle;
+    use jeffcott::continuation::periodic::orbit::OrbitOptions;
+    for (w, mu) in [(5.0, 0.2), (7.0, 0.25), (2.0, 0.3)] {
+        let p = exact(w, mu);
+        let c = run(&p, false, false);
+        assert_eq!(c.region, BackwardRegion::PureStick, "{w} {mu}");
+        let z = [0.0, c.steady.z[1], c.steady.z[2], c.steady.z[3]];
+        let opts = OrbitOptions::default();
+        let (a, ja) = solve_stick_cycle(&p, &z, 1, &opts, 1e-12).expect("stick solve");
+        let t_guess = c.steady.cycle_time;
+        let (b, jb) = solve_cycle_at(&p, &z, t_guess, 1, &opts, 1e-12).expect("full solve");
+        assert!(b.info.floquet.trivial_error() < 1e-8, "{w} {mu}");
+        for i in 1..4 {
+            assert!(
+                (a.u[i] - b.u[i]).abs() < 1e-9 * (1.0 + b.u[i].abs()),
+                "{w} {mu} u[{i}]: {} {}",
+                a.u[i],
+                b.u[i]
+            );
+        }
+        assert!((a.u[4] - b.u[4]).abs() < 1e-10, "{w} {mu} period");
+        let (ma, mb) = (a.info.floquet.nontrivial(), b.info.floquet.nontrivial());
+        assert_eq!(ma.len(), mb.len());
+        for (x, y) in ma.iter().zip(&mb) {
+            assert!(
+                (x.0 - y.0).hypot(x.1 - y.1) < 1e-8,
+                "{w} {mu}: {ma:?} {mb:?}"
+            );
+        }
+        for i in 1..4 {
+            for j in 1..4 {
+                let (x, y) = (ja[i * 4 + j], jb[i * 4 + j]);
+                assert!(
+                    (x - y).abs() < 1e-8 * (1.0 + y.abs()),
+                    "{w} {mu} J[{i}][{j}]: {x} {y}"
+                );
+            }
+        }
+        assert!(a.info.mu_ratio_max < 1.0 && a.info.f_n_min > 0.0);
+        assert!((a.info.mu_ratio_max - b.info.mu_ratio_max).abs() < 1e-8);
+        assert!((a.info.f_n_min - b.info.f_n_min).abs() < 1e-8 * b.info.f_n_min);
+    }
+}
+
+/// A stick cycle that needs more friction than `mu_o` is no pure-stick cycle: the stick
+/// solve refuses it (Omega 1.5, mu_o 0.008: below Eq. 28's bound, 2.5), so the map shoots
+/// in full there.
+#[test]
+fn stick_subspace_solve_refuses_a_cycle_that_would_slip() {
+    use jeffcott::continuation::backward::stick_cycle::solve_stick_cycle;
+    use jeffcott::continuation::periodic::orbit::OrbitOptions;
+    let p = exact(1.5, 0.008);
+    let z = [0.0, 0.0, -15.0, 0.0];
+    let e = solve_stick_cycle(&p, &z, 1, &OrbitOptions::default(), 1e-12).unwrap_err();
+    assert!(e.to_string().contains("not pure stick"), "{e}");
 }

@@ -38,7 +38,8 @@ use super::section::PoincareSection;
 use super::steady::{find_steady, Steady, SteadyKind, SteadySettings};
 use super::stepper::{exact_section_return, ExactHit};
 use crate::continuation::backward::shooting::solve_cycle_at;
-use crate::continuation::backward::{solve_cycle, BackwardInfo};
+use crate::continuation::backward::stick_cycle::solve_stick_cycle;
+use crate::continuation::backward::{solve_cycle, BackwardInfo, Motion};
 use crate::continuation::periodic::orbit::OrbitOptions;
 use crate::model::{ContactModel, RigidContactModel};
 use crate::ode::{Method, Options, OutputTimes, Stats};
@@ -289,7 +290,9 @@ const EARLY_RETURNS: usize = 2;
 /// Newton shooting from the section state `z` over `q` turns with the period guess
 /// `t_guess` ([`solve_cycle_at`]): `Some((fixed point, what it reports, section map
 /// Jacobian))` for an attracting cycle in contact, `None` otherwise (no convergence,
-/// lift-off on the cycle, a multiplier outside the unit circle).
+/// lift-off on the cycle, a multiplier outside the unit circle). `in_stick`: the last `q`
+/// returns were wholly in stick ([`solve_stick_cycle`] is tried first).
+#[allow(clippy::too_many_arguments)]
 fn newton_cycle(
     p: &Params,
     z: &[f64; 4],
@@ -298,9 +301,16 @@ fn newton_cycle(
     opts: &OrbitOptions,
     tol: f64,
     capture: bool,
+    in_stick: bool,
 ) -> Option<Candidate> {
     let (c, jac) = if capture {
-        solve_cycle_at(p, z, t_guess, q, opts, tol).ok()?
+        // A trajectory wholly in stick: the cycle in the stick subspace first (2 x 2
+        // variational equations in the drive phase), the full shooting where that fails.
+        in_stick
+            .then(|| solve_stick_cycle(p, z, q, opts, tol).ok())
+            .flatten()
+            .map_or_else(|| solve_cycle_at(p, z, t_guess, q, opts, tol), Ok)
+            .ok()?
     } else {
         (solve_cycle(p, z, t_guess, q, opts, tol).ok()?, [0.0; 16])
     };
@@ -318,6 +328,7 @@ fn newton_cycle(
         returns: 0,
         e_prev: None,
         passes: 0,
+        image: Vec::new(),
     })
 }
 
@@ -337,6 +348,9 @@ struct Candidate {
     e_prev: Option<[f64; 4]>,
     /// Periods in a row whose deviation followed the linearisation.
     passes: usize,
+    /// The exact section map's images of `zf` over one period (`q` returns) with their
+    /// return times ([`verify_candidate`]).
+    image: Vec<([f64; 4], f64)>,
 }
 
 /// Capture test: the trajectory's deviation `e` from the cycle's section state, one period
@@ -366,11 +380,17 @@ enum Capture {
 }
 
 impl Candidate {
+    /// The trajectory's next section return `z`.
     fn step(&mut self, z: &[f64; 4]) -> Capture {
         self.returns += 1;
         if self.returns % self.q != 0 {
             return Capture::Wait;
         }
+        self.period(z)
+    }
+
+    /// The trajectory's section state `z` one period after the last one given.
+    fn period(&mut self, z: &[f64; 4]) -> Capture {
         let scale = |i: usize| 1.0 + self.zf[i].abs();
         let mut e = [0.0; 4];
         for i in 1..4 {
@@ -399,6 +419,58 @@ impl Candidate {
             Capture::Wait
         }
     }
+}
+
+/// A candidate is kept only if the exact section map ([`exact_section_return`], the
+/// integrator of the direct iteration) takes its section state `zf` back to within this of
+/// itself over one period ([`section_dist`]): Newton's orbit integration and the exact
+/// integrator are two codings of the same flow, and a cycle of one that the other does not
+/// repeat is none to capture the trajectory with. Within the repetition test's `tol` the
+/// images serve as that test's first period.
+const VERIFY_DIST: f64 = 1e-5;
+
+/// [`VERIFY_DIST`]: the images of `c.zf` over one period (`q` returns) stored in `c`;
+/// `false` (the candidate dropped) if they miss it or leave the section.
+fn verify_candidate(
+    model: &RigidContactModel,
+    c: &mut Candidate,
+    window: f64,
+    opts: &ExactOptions,
+    stats: &mut Stats,
+) -> Result<bool, String> {
+    let mut y = c.zf;
+    for _ in 0..c.q {
+        let r = exact_section_return(model, &y, window, opts).map_err(|e| e.to_string())?;
+        *stats += r.stats;
+        if r.hit != ExactHit::Section {
+            return Ok(false);
+        }
+        y = r.z;
+        c.image.push((y, r.dt));
+    }
+    Ok(section_dist(&y, &c.zf) <= VERIFY_DIST)
+}
+
+/// A captured candidate: the history restarts at the cycle's own section state followed by
+/// its images under the exact section map ([`verify_candidate`]), so the repetition test
+/// compares those with it (one period of returns, already integrated). Returns the state to
+/// iterate on from (the last image).
+fn restart_at(
+    c: Candidate,
+    hist: &mut Vec<[f64; 4]>,
+    dts: &mut Vec<f64>,
+    shooting: &mut Option<BackwardInfo>,
+) -> [f64; 4] {
+    hist.clear();
+    dts.clear();
+    hist.push(c.zf);
+    dts.push(c.info.period / c.q as f64);
+    for (y, dt) in &c.image {
+        hist.push(*y);
+        dts.push(*dt);
+    }
+    *shooting = Some(c.info);
+    hist[hist.len() - 1]
 }
 
 /// Smallest Newton step tolerance of the shooting (relative to `1 + |u|`; the orbit
@@ -539,18 +611,9 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
                 Capture::Wait => {}
                 Capture::Drop => candidate = None,
                 Capture::Captured => {
-                    // The history restarts at the cycle's own section state, so the
-                    // repetition test compares its image under the exact section map
-                    // with it (one period of returns, not two).
                     let c = candidate.take().expect("candidate");
-                    z = c.zf;
-                    hist.clear();
-                    dts.clear();
-                    hist.push(z);
-                    dts.push(c.info.period / c.q as f64);
-                    shooting = Some(c.info);
+                    z = restart_at(c, &mut hist, &mut dts, &mut shooting);
                     newton_tries = triggers.len();
-                    continue;
                 }
             }
         }
@@ -573,7 +636,44 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
             if let Some(q) = cand.filter(|&q| n >= q) {
                 newton_tries += 1;
                 let t_guess: f64 = dts[n - q..].iter().sum();
-                candidate = newton_cycle(p, &z, t_guess, q, &orbit_opts, newton_tol, s.capture);
+                candidate = newton_cycle(
+                    p,
+                    &z,
+                    t_guess,
+                    q,
+                    &orbit_opts,
+                    newton_tol,
+                    s.capture,
+                    stick_run >= q,
+                );
+                if let (true, Some(c)) = (s.capture, candidate.as_mut()) {
+                    returns += c.q;
+                    let window = st.window.min(st.t_max - t).max(1e-9);
+                    if !verify_candidate(&model, c, window, &opts, &mut stats)? {
+                        candidate = None;
+                    }
+                }
+                let pure = candidate
+                    .as_ref()
+                    .is_some_and(|c| c.info.motion == Motion::PureStick);
+                if let (true, true, Some(c)) =
+                    (s.capture, pure && stick_run >= n, candidate.as_mut())
+                {
+                    // A pure-stick cycle and a trajectory wholly in stick (the smooth
+                    // stick flow): the trajectory's last returns, one period apart, are
+                    // its first deviations from the cycle. (Not so for stick-slip: there
+                    // the early returns captured cells whose trajectories later lift off.)
+                    let k = (n / q).min(CAPTURE_PASSES + 1);
+                    let seeded = (0..k)
+                        .rev()
+                        .map(|j| c.period(&hist[n - 1 - j * q]))
+                        .any(|r| r == Capture::Captured);
+                    if seeded {
+                        let c = candidate.take().expect("candidate");
+                        z = restart_at(c, &mut hist, &mut dts, &mut shooting);
+                        newton_tries = triggers.len();
+                    }
+                }
                 if !s.capture {
                     if let Some(c) = candidate.take() {
                         shooting = Some(c.info);

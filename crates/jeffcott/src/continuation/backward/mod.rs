@@ -29,6 +29,7 @@ pub mod branch;
 pub mod curves;
 pub mod saltation;
 pub mod shooting;
+pub mod stick_cycle;
 pub mod walk;
 
 pub use shooting::{solve_cycle, BackwardFlow, BackwardInfo, Motion};

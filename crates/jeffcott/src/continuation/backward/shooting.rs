@@ -251,7 +251,7 @@ impl OdeSystem for StickValue<'_> {
 }
 
 /// `d mu_needed / d tau` along the stick field at `z`.
-fn mu_rate(field: &RigidField, z: &[f64]) -> f64 {
+pub(crate) fn mu_rate(field: &RigidField, z: &[f64]) -> f64 {
     let (f, _, _) = field.value(Mode::Stick, z);
     let zd = [0, 1, 2, 3].map(|i| Dual::<1> { v: z[i], d: [f[i]] });
     field.eval(Mode::Stick, &zd).mu.d[0]
