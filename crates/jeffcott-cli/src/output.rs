@@ -23,39 +23,54 @@ pub fn ensure_dir(dir: &Path) -> Result<(), String> {
 /// otherwise (`1e-12`, `2.5e20`), as pandas, spreadsheets and Rust's `parse` read it.
 /// Non-finite values are `NaN`, `inf`, `-inf`.
 pub fn fmt_num(v: f64) -> String {
+    let mut out = Vec::with_capacity(24);
+    push_num(&mut out, v);
+    String::from_utf8(out).expect("numbers are ASCII")
+}
+
+/// Append [`fmt_num`]`(v)` to `out`, without a temporary string: the digits are Ryu's
+/// (`ryu`), the shortest round trip, the same as Rust's `{}` and `{:e}` print (tested bit
+/// for bit against those in `tests::matches_std_shortest`), and Ryu's plain range
+/// (decimal exponents -5 ..= 15) is this format's, so only an integer's `.0` is dropped.
+pub fn push_num(out: &mut Vec<u8>, v: f64) {
     if !v.is_finite() {
-        return format!("{v}");
+        out.extend_from_slice(if v.is_nan() {
+            b"NaN"
+        } else if v > 0.0 {
+            b"inf"
+        } else {
+            b"-inf"
+        });
+        return;
     }
     if v == 0.0 {
         // `-0` keeps the sign bit, so the round trip is exact.
-        return if v.is_sign_negative() {
-            "-0".into()
-        } else {
-            "0".into()
-        };
+        out.extend_from_slice(if v.is_sign_negative() { b"-0" } else { b"0" });
+        return;
     }
-    // The decimal exponent of the shortest representation, from `{:e}` (`d.ddde<exp>`).
-    let sci = format!("{v:e}");
-    let exp: i32 = sci
-        .rsplit_once('e')
-        .and_then(|(_, e)| e.parse().ok())
-        .unwrap_or(0);
-    if (-5..=15).contains(&exp) {
-        format!("{v}")
-    } else {
-        sci
-    }
+    let mut buf = ryu::Buffer::new();
+    let s = buf.format_finite(v).as_bytes();
+    out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
 }
 
-/// A CSV file as bytes from a header and rows of numbers ([`fmt_num`]).
+/// A CSV file as bytes from a header and rows of numbers ([`fmt_num`]). The header goes
+/// through the `csv` writer (quoted where a name needs it); a number never needs quoting,
+/// so the rows are written directly, `,` between fields and `\n` after each record, as the
+/// `csv` writer's defaults would.
 pub fn csv_bytes(header: &[&str], rows: impl Iterator<Item = Vec<f64>>) -> Result<Vec<u8>, String> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(header).map_err(|e| e.to_string())?;
+    let mut out = w.into_inner().map_err(|e| e.to_string())?;
     for row in rows {
-        w.write_record(row.iter().map(|&v| fmt_num(v)))
-            .map_err(|e| e.to_string())?;
+        for (j, &v) in row.iter().enumerate() {
+            if j > 0 {
+                out.push(b',');
+            }
+            push_num(&mut out, v);
+        }
+        out.push(b'\n');
     }
-    w.into_inner().map_err(|e| e.to_string())
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -86,5 +101,66 @@ mod tests {
         ] {
             assert_eq!(fmt_num(v), want, "{v:e}");
         }
+    }
+
+    /// The format through Rust's own shortest printing (`{:e}` for the exponent, then `{}`
+    /// or `{:e}`): what `fmt_num` wrote before it used Ryu.
+    fn std_shortest(v: f64) -> String {
+        if !v.is_finite() {
+            return format!("{v}");
+        }
+        if v == 0.0 {
+            return if v.is_sign_negative() { "-0" } else { "0" }.into();
+        }
+        let sci = format!("{v:e}");
+        let exp: i32 = sci.rsplit_once('e').unwrap().1.parse().unwrap();
+        if (-5..=15).contains(&exp) {
+            format!("{v}")
+        } else {
+            sci
+        }
+    }
+
+    /// Ryu's digits and layout against Rust's, on every decade's edges and on random bit
+    /// patterns (every exponent, subnormals included), and the round trip.
+    #[test]
+    fn matches_std_shortest() {
+        let mut cases = vec![f64::MIN_POSITIVE, 5e-324, f64::MAX, 0.1 + 0.2, 1.0 / 3.0];
+        for e in -320..=308 {
+            let p = 10f64.powi(e);
+            for v in [p, p.next_up(), p.next_down(), 9.5 * p, 1.5 * p, 123.456 * p] {
+                cases.extend([v, -v]);
+            }
+        }
+        // A fixed xorshift sequence of bit patterns.
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        for _ in 0..200_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            cases.push(f64::from_bits(x));
+        }
+        for v in cases {
+            let s = fmt_num(v);
+            assert_eq!(s, std_shortest(v), "bits {:#x}", v.to_bits());
+            if v.is_finite() {
+                assert_eq!(s.parse::<f64>().unwrap().to_bits(), v.to_bits(), "{s}");
+            }
+        }
+    }
+
+    #[test]
+    fn csv_rows_as_the_csv_writer_writes_them() {
+        let rows = vec![vec![0.0, -1.5e-7, 2.31], vec![f64::NAN, 1e16, -3.0]];
+        let got = super::csv_bytes(&["t", "a b", "c,d"], rows.clone().into_iter()).unwrap();
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(["t", "a b", "c,d"]).unwrap();
+        for r in &rows {
+            w.write_record(r.iter().map(|&v| std_shortest(v))).unwrap();
+        }
+        assert_eq!(
+            String::from_utf8(got).unwrap(),
+            String::from_utf8(w.into_inner().unwrap()).unwrap()
+        );
     }
 }

@@ -12,6 +12,7 @@ use crate::params::{ParamError, Params};
 use crate::stick_slip::{self, End, ExactOptions, Mode, StickSlipError, StickSlipModel};
 use crate::SignModel;
 use serde::{Deserialize, Serialize};
+use std::cell::Cell;
 use std::fmt;
 
 /// Which model to integrate.
@@ -402,6 +403,43 @@ struct Accumulator {
     stick_entries: u64,
 }
 
+/// An event function `g(y)` of the state alone with its last value kept: the rising and
+/// the falling crossings of one function are two events (two names), which the driver
+/// samples one after the other at the same points, so the second sample is a look-up of
+/// the first (the same number, bit for bit, for half the evaluations).
+struct LastValue<F> {
+    g: F,
+    /// The state (up to 6 components, bit patterns) and `g` there.
+    last: Cell<Option<([u64; 6], f64)>>,
+}
+
+impl<F: Fn(&[f64]) -> f64> LastValue<F> {
+    fn new(g: F) -> Self {
+        LastValue {
+            g,
+            last: Cell::new(None),
+        }
+    }
+
+    fn eval(&self, y: &[f64]) -> f64 {
+        let mut key = [0u64; 6];
+        if y.len() > key.len() {
+            return (self.g)(y);
+        }
+        for (k, v) in key.iter_mut().zip(y) {
+            *k = v.to_bits();
+        }
+        if let Some((k, g)) = self.last.get() {
+            if k == key {
+                return g;
+            }
+        }
+        let g = (self.g)(y);
+        self.last.set(Some((key, g)));
+        g
+    }
+}
+
 fn run_with<M: ContactModel, S: Stepper>(
     model: &M,
     spec: &SimulationSpec,
@@ -415,19 +453,21 @@ fn run_with<M: ContactModel, S: Stepper>(
     let times = sample_times(spec, dt);
     let stick_tol = spec.stick_tol;
     let rigid = model.dim() == 4;
+    let contact_g = LastValue::new(|y: &[f64]| y[0].hypot(y[1]) - 1.0);
+    let stick_g = LastValue::new(|y: &[f64]| model.v_rel(y).abs() - stick_tol);
     let mut events: Vec<Event<'_>> = Vec::new();
     let mut names: Vec<&'static str> = Vec::new();
     if !rigid {
         events.push(
             Event::new("contact-onset", Direction::Rising, |_, y: &[f64]| {
-                y[0].hypot(y[1]) - 1.0
+                contact_g.eval(y)
             })
             .with_action(EventAction::Restart),
         );
         names.push("contact-onset");
         events.push(
             Event::new("contact-loss", Direction::Falling, |_, y: &[f64]| {
-                y[0].hypot(y[1]) - 1.0
+                contact_g.eval(y)
             })
             .with_action(EventAction::Restart),
         );
@@ -444,10 +484,17 @@ fn run_with<M: ContactModel, S: Stepper>(
         );
         names.push("lift-off");
     }
-    let stick_g = |_: f64, y: &[f64]| model.v_rel(y).abs() - stick_tol;
-    events.push(Event::new("stick-entry", Direction::Falling, stick_g));
+    events.push(Event::new(
+        "stick-entry",
+        Direction::Falling,
+        |_, y: &[f64]| stick_g.eval(y),
+    ));
     names.push("stick-entry");
-    events.push(Event::new("stick-exit", Direction::Rising, stick_g));
+    events.push(Event::new(
+        "stick-exit",
+        Direction::Rising,
+        |_, y: &[f64]| stick_g.eval(y),
+    ));
     names.push("stick-exit");
     let idx = |name: &str| names.iter().position(|n| *n == name);
     let (i_on, i_off, i_se, i_sx) = (

@@ -40,6 +40,46 @@ impl FullModel {
         }
     }
 
+    /// Eq. (17) with `rho = |(x, y)|` given.
+    #[inline]
+    fn v_rel_rho(&self, y: &[f64], rho: f64) -> f64 {
+        let spin = (self.p.omega + y[5]) * self.p.r_over_delta;
+        if rho > 0.0 {
+            spin + (y[0] * y[4] - y[1] * y[3]) / rho
+        } else {
+            spin
+        }
+    }
+
+    /// Eqs. (9)-(11), (15)-(16) at `(t, y; mu)` with `rho = |(x, y)|` given; returns `F_n`.
+    #[inline]
+    fn rhs_rho(&self, t: f64, y: &[f64], rho: f64, mu: f64, dy: &mut [f64]) -> f64 {
+        let p = &self.p;
+        let (x, yy, th, dx, dyy, dth) = (y[0], y[1], y[2], y[3], y[4], y[5]);
+        let beta = p.omega * t + th;
+        let (sb, cb) = beta.sin_cos();
+        let bd = p.omega + dth;
+        // Eqs. (15)-(16): normal force and friction force F_t = mu F_n opposing slip.
+        let (f_n, fx, fy) = if rho > 1.0 {
+            let f_n = p.kappa * (rho - 1.0);
+            let f_t = mu * f_n;
+            (f_n, (f_t * yy - f_n * x) / rho, (-f_t * x - f_n * yy) / rho)
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        let a = -2.0 * p.zeta_b * dx - x + p.m_b * bd * bd * cb + fx;
+        let b = -2.0 * p.zeta_b * dyy - yy + p.m_b * bd * bd * sb + fy;
+        let c = -2.0 * p.zeta_t * dth - p.r * p.r * th - p.m_f * mu * f_n;
+        let thdd = (c + p.m_t * (a * sb - b * cb)) / (1.0 - p.m_b * p.m_t);
+        dy[0] = dx;
+        dy[1] = dyy;
+        dy[2] = dth;
+        dy[3] = a + p.m_b * sb * thdd;
+        dy[4] = b - p.m_b * cb * thdd;
+        dy[5] = thdd;
+        f_n
+    }
+
     /// Total energy of the undamped, undriven rotor without contact (`Omega = 0`):
     /// `E = (x'^2 + y'^2)/2 + m_b beta' (-x' sin beta + y' cos beta)
     ///      + m_b/(2 m_t) (beta'^2 + r^2 theta^2) + (x^2 + y^2)/2`,
@@ -73,44 +113,28 @@ impl ContactModel for FullModel {
 
     #[inline]
     fn rhs_mu(&self, t: f64, y: &[f64], mu: f64, dy: &mut [f64]) -> f64 {
-        let p = &self.p;
-        let (x, yy, th, dx, dyy, dth) = (y[0], y[1], y[2], y[3], y[4], y[5]);
-        let beta = p.omega * t + th;
-        let (sb, cb) = beta.sin_cos();
-        let bd = p.omega + dth;
-        let rho = x.hypot(yy);
-        // Eqs. (15)-(16): normal force and friction force F_t = mu F_n opposing slip.
-        let (f_n, fx, fy) = if rho > 1.0 {
-            let f_n = p.kappa * (rho - 1.0);
-            let f_t = mu * f_n;
-            (f_n, (f_t * yy - f_n * x) / rho, (-f_t * x - f_n * yy) / rho)
+        self.rhs_rho(t, y, y[0].hypot(y[1]), mu, dy)
+    }
+
+    /// One `hypot` for the contact test, the slip speed and the forces (in place of three
+    /// through [`ContactModel::in_contact`], [`ContactModel::v_rel`] and
+    /// [`ContactModel::rhs_mu`]): the same numbers.
+    #[inline]
+    fn rhs_law<F: Fn(f64) -> f64>(&self, t: f64, y: &[f64], mu_of: F, dy: &mut [f64]) -> f64 {
+        let rho = y[0].hypot(y[1]);
+        let mu = if rho > 1.0 {
+            mu_of(self.v_rel_rho(y, rho))
         } else {
-            (0.0, 0.0, 0.0)
+            0.0
         };
-        let a = -2.0 * p.zeta_b * dx - x + p.m_b * bd * bd * cb + fx;
-        let b = -2.0 * p.zeta_b * dyy - yy + p.m_b * bd * bd * sb + fy;
-        let c = -2.0 * p.zeta_t * dth - p.r * p.r * th - p.m_f * mu * f_n;
-        let thdd = (c + p.m_t * (a * sb - b * cb)) / (1.0 - p.m_b * p.m_t);
-        dy[0] = dx;
-        dy[1] = dyy;
-        dy[2] = dth;
-        dy[3] = a + p.m_b * sb * thdd;
-        dy[4] = b - p.m_b * cb * thdd;
-        dy[5] = thdd;
-        f_n
+        self.rhs_rho(t, y, rho, mu, dy)
     }
 
     /// Eq. (17): `v_rel = (Omega + theta') R/delta + (x y' - y x') / rho` (the second term
     /// taken as 0 at `rho = 0`).
     #[inline]
     fn v_rel(&self, y: &[f64]) -> f64 {
-        let rho = y[0].hypot(y[1]);
-        let spin = (self.p.omega + y[5]) * self.p.r_over_delta;
-        if rho > 0.0 {
-            spin + (y[0] * y[4] - y[1] * y[3]) / rho
-        } else {
-            spin
-        }
+        self.v_rel_rho(y, y[0].hypot(y[1]))
     }
 
     fn grad_v_rel(&self, y: &[f64], g: &mut [f64]) {
@@ -150,13 +174,29 @@ impl ContactModel for FullModel {
         y[1].atan2(y[0])
     }
 
-    /// The model is affine in `mu`: `df/dmu = f(mu + 1) - f(mu)` exactly.
-    fn dfdmu(&self, t: f64, y: &[f64], mu: f64, out: &mut [f64]) {
-        let mut f0 = [0.0; 6];
-        self.rhs_mu(t, y, mu, &mut f0);
-        self.rhs_mu(t, y, mu + 1.0, out);
-        for i in 0..6 {
-            out[i] -= f0[i];
+    /// The model is affine in `mu`; `df/dmu` in closed form (the friction terms of
+    /// Eqs. 9-11 with Eq. 16: `dF_x/dmu = F_n y / rho`, `dF_y/dmu = -F_n x / rho`,
+    /// `dC/dmu = -m_f F_n`, carried through the elimination of `theta''`), no evaluation
+    /// of the right-hand side.
+    fn dfdmu(&self, t: f64, y: &[f64], _mu: f64, out: &mut [f64]) {
+        let p = &self.p;
+        out[..6].iter_mut().for_each(|v| *v = 0.0);
+        let rho = y[0].hypot(y[1]);
+        if rho <= 1.0 {
+            return;
         }
+        let f_n = p.kappa * (rho - 1.0);
+        let (sb, cb) = (p.omega * t + y[2]).sin_cos();
+        let da = f_n * y[1] / rho;
+        let db = -f_n * y[0] / rho;
+        let dc = -p.m_f * f_n;
+        let dthdd = (dc + p.m_t * (da * sb - db * cb)) / (1.0 - p.m_b * p.m_t);
+        out[3] = da + p.m_b * sb * dthdd;
+        out[4] = db - p.m_b * cb * dthdd;
+        out[5] = dthdd;
+    }
+
+    fn dfdmu_evals(&self) -> u64 {
+        0
     }
 }

@@ -45,6 +45,21 @@ pub trait ContactModel: Sync {
     fn state_names(&self) -> &'static [&'static str];
     /// `dy = f(t, y; mu)`; returns the normal force `F_n` at that point.
     fn rhs_mu(&self, t: f64, y: &[f64], mu: f64, dy: &mut [f64]) -> f64;
+    /// `dy = f(t, y; mu)` with `mu = mu_of(v_rel)` in contact and 0 off the stator (the
+    /// regularised law's right-hand side); returns `F_n`. A model may fuse the shared
+    /// geometry of the three steps.
+    #[inline]
+    fn rhs_law<F: Fn(f64) -> f64>(&self, t: f64, y: &[f64], mu_of: F, dy: &mut [f64]) -> f64
+    where
+        Self: Sized,
+    {
+        let mu = if self.in_contact(y) {
+            mu_of(self.v_rel(y))
+        } else {
+            0.0
+        };
+        self.rhs_mu(t, y, mu, dy)
+    }
     /// Eq. (17): non-dimensional slip speed of the rotor surface over the stator.
     fn v_rel(&self, y: &[f64]) -> f64;
     /// Gradient of [`ContactModel::v_rel`] with respect to the state.
@@ -68,6 +83,12 @@ pub trait ContactModel: Sync {
         for i in 0..n {
             out[i] = (out[i] - fm[i]) / (2.0 * h);
         }
+    }
+
+    /// Right-hand-side evaluations one [`ContactModel::dfdmu`] costs (2 for the central
+    /// difference; 0 for a closed form).
+    fn dfdmu_evals(&self) -> u64 {
+        2
     }
 
     /// Observables at `(t, y)` with the friction coefficient of the parameters' law

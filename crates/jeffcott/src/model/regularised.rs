@@ -66,8 +66,8 @@ impl<'m, M: ContactModel> OdeSystem for Regularised<'m, M> {
 
     #[inline]
     fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
-        let mu = self.mu(y);
-        self.model.rhs_mu(t, y, mu, dydt);
+        let p = self.model.params();
+        self.model.rhs_law(t, y, |v| p.mu_at(v), dydt);
     }
 
     fn jacobian(&self, t: f64, y: &[f64], f: &[f64], jac: &mut [f64]) -> u64 {
@@ -89,7 +89,7 @@ impl<'m, M: ContactModel> OdeSystem for Regularised<'m, M> {
                 self.model.grad_v_rel(y, &mut g);
                 let mut dfdmu = vec![0.0; n];
                 self.model.dfdmu(t, y, mu, &mut dfdmu);
-                evals += 2;
+                evals += self.model.dfdmu_evals();
                 for i in 0..n {
                     for j in 0..n {
                         jac[i * n + j] += dfdmu[i] * dmu * g[j];
@@ -108,10 +108,11 @@ impl<'m, M: ContactModel> OdeSystem for Regularised<'m, M> {
             v.iter_mut().for_each(|x| *x = 0.0);
             return Some(0);
         }
-        let dmu = self.model.params().dmu_dv_rel(self.model.v_rel(y));
+        let v_rel = self.model.v_rel(y);
+        let dmu = self.model.params().dmu_dv_rel(v_rel);
         self.model.grad_v_rel(y, v);
-        self.model.dfdmu(t, y, self.mu(y), u);
+        self.model.dfdmu(t, y, self.model.params().mu_at(v_rel), u);
         u.iter_mut().for_each(|x| *x *= dmu);
-        Some(2)
+        Some(self.model.dfdmu_evals())
     }
 }

@@ -29,8 +29,9 @@
 //! not change. A failure with a fresh Jacobian halves `h`. A system whose Jacobian has a
 //! fast-changing rank-one part `u v^T` ([`OdeSystem::jacobian_rank_one`]; the regularised
 //! friction law) has that part refreshed at the predictor of every attempt, the smooth rest
-//! kept from the last full Jacobian: two evaluations and an LU per attempt instead of a
-//! failed iteration, `n + 2` evaluations and an LU (these evaluations are counted in
+//! kept from the last full Jacobian: an LU per attempt and the evaluations the system
+//! reports (two for a differenced `df/dmu`, none for the full model's closed form) instead
+//! of a failed iteration, `n + 2` evaluations and an LU (these evaluations are counted in
 //! [`Stats::rhs_evals`], not in `jac_evals`).
 //!
 //! **Error and step control.** The local error of order `k` is estimated as
@@ -417,8 +418,8 @@ impl Bdf {
     }
 
     /// `jac = jac_smooth + u v^T` with the rank-one part refreshed at the predictor
-    /// `(t, y_pred)`: the steep nonlinearity's slope at this step for two evaluations,
-    /// where a full Jacobian costs `n + 2` (on W1, where the atan's slope changes along
+    /// `(t, y_pred)`: the steep nonlinearity's slope at this step for at most two
+    /// evaluations, where a full Jacobian costs `n + 2` (on W1, where the atan's slope changes along
     /// every step, the old Jacobian failed on almost every step).
     fn refresh_rank_one<Sys: OdeSystem>(&mut self, sys: &Sys, t: f64) -> Result<(), SolverError> {
         match sys.jacobian_rank_one(t, &self.y_pred, &mut self.ru, &mut self.rv) {
@@ -428,9 +429,13 @@ impl Bdf {
                     return Err(SolverError::NonFinite { t });
                 }
                 let n = self.n;
-                for i in 0..n {
-                    for j in 0..n {
-                        self.jac[i * n + j] = self.jac_smooth[i * n + j] + self.ru[i] * self.rv[j];
+                let rows = self
+                    .jac
+                    .chunks_exact_mut(n)
+                    .zip(self.jac_smooth.chunks_exact(n));
+                for ((row, smooth), &u) in rows.zip(&self.ru) {
+                    for ((a, &s), &v) in row.iter_mut().zip(smooth).zip(&self.rv) {
+                        *a = s + u * v;
                     }
                 }
                 self.lu_valid = false;
@@ -443,11 +448,12 @@ impl Bdf {
     /// Factor `I - c J` into `self.lu`; `false` if singular.
     fn factor(&mut self, c: f64) -> bool {
         let n = self.n;
-        for i in 0..n {
-            for j in 0..n {
-                self.lu[i * n + j] = -c * self.jac[i * n + j];
+        let rows = self.lu.chunks_exact_mut(n).zip(self.jac.chunks_exact(n));
+        for (i, (row, jrow)) in rows.enumerate() {
+            for (a, &jv) in row.iter_mut().zip(jrow) {
+                *a = -c * jv;
             }
-            self.lu[i * n + i] += 1.0;
+            row[i] += 1.0;
         }
         self.stats.lu_decomps += 1;
         self.lu_valid = lu::factor(&mut self.lu, n, &mut self.piv);
@@ -502,18 +508,18 @@ impl Bdf {
 
     /// Predictor `y_pred = sum_{j<=k} D_j` and `psi = sum_{j=1..=k} gamma_j D_j / alpha_k`.
     fn predict(&mut self) {
+        // Row by row (the same sums, in the same order of j, as component by component).
         let (n, k) = (self.n, self.order);
-        for i in 0..n {
-            let mut yp = 0.0;
-            let mut ps = 0.0;
-            for j in 0..=k {
-                let dj = self.d[j * n + i];
-                yp += dj;
-                ps += self.coef.gamma[j] * dj;
+        self.y_pred.iter_mut().for_each(|x| *x = 0.0);
+        self.psi.iter_mut().for_each(|x| *x = 0.0);
+        for (row, &g) in self.d.chunks_exact(n).take(k + 1).zip(&self.coef.gamma) {
+            for ((yp, ps), &dj) in self.y_pred.iter_mut().zip(self.psi.iter_mut()).zip(row) {
+                *yp += dj;
+                *ps += g * dj;
             }
-            self.y_pred[i] = yp;
-            self.psi[i] = ps / self.coef.alpha[k];
         }
+        let alpha = self.coef.alpha[k];
+        self.psi.iter_mut().for_each(|x| *x /= alpha);
     }
 
     /// Accept the step to `t_new` (iterate in `y_new`, correction in `corr`): update the
@@ -521,14 +527,18 @@ impl Bdf {
     fn accept(&mut self, t_new: f64, h: f64) {
         let (n, k) = (self.n, self.order);
         // D_{k+1} of the new point is the correction; D_j += D_{j+1} downwards.
-        for i in 0..n {
-            let c = self.corr[i];
-            self.d[(k + 2) * n + i] = c - self.d[(k + 1) * n + i];
-            self.d[(k + 1) * n + i] = c;
+        {
+            let (lo, hi) = self.d.split_at_mut((k + 2) * n);
+            let d_k1 = &mut lo[(k + 1) * n..];
+            for ((&c, a), b) in self.corr.iter().zip(d_k1.iter_mut()).zip(&mut hi[..n]) {
+                *b = c - *a;
+                *a = c;
+            }
         }
         for j in (0..=k).rev() {
-            for i in 0..n {
-                self.d[j * n + i] += self.d[(j + 1) * n + i];
+            let (lo, hi) = self.d.split_at_mut((j + 1) * n);
+            for (x, &y) in lo[j * n..].iter_mut().zip(&hi[..n]) {
+                *x += y;
             }
         }
         self.dense[..(k + 1) * n].copy_from_slice(&self.d[..(k + 1) * n]);
@@ -791,17 +801,19 @@ impl Stepper for Bdf {
     #[allow(clippy::needless_range_loop)]
     fn interpolate(&self, t: f64, out: &mut [f64]) {
         let n = self.n;
-        out[..n].copy_from_slice(&self.dense[..n]);
+        let out = &mut out[..n];
+        out.copy_from_slice(&self.dense[..n]);
         let h = self.h_last;
         if h <= 0.0 {
             return;
         }
         // Newton form on the grid t_n - i h: p_j = prod_{i<j} (t - t_n + i h) / ((i + 1) h).
         let mut p = 1.0;
-        for j in 1..=self.dense_order {
+        let rows = self.dense[n..(self.dense_order + 1) * n].chunks_exact(n);
+        for (j, row) in (1..).zip(rows) {
             p *= (t - self.t + (j - 1) as f64 * h) / (j as f64 * h);
-            for i in 0..n {
-                out[i] += p * self.dense[j * n + i];
+            for (o, &d) in out.iter_mut().zip(row) {
+                *o += p * d;
             }
         }
     }

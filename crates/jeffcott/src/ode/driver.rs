@@ -590,8 +590,11 @@ pub fn integrate_observed<M: Stepper, S: OdeSystem>(
             }
             pts.clear();
             pts.extend(ts.iter().copied().zip(g_i.iter().copied()));
-            pts.extend(dips.iter().map(|&(t, g)| (t, g)));
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            if !dips.is_empty() {
+                // The samples are in time order already; only dips need sorting in.
+                pts.extend(dips.iter().map(|&(t, g)| (t, g)));
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            }
             crossings[i].clear();
             end_state[i] = walk(&pts, state[i], ev.direction, &mut g_at, &mut crossings[i])?;
             for c in crossings[i].iter().filter(|c| c.wanted) {

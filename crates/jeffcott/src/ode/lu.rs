@@ -6,6 +6,17 @@
 /// below the diagonal, `U` on and above it), pivot rows in `piv`. Returns `false` if a
 /// pivot is zero or not finite (singular matrix).
 pub(crate) fn factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> bool {
+    // The models' sizes with `n` a constant, so the loops unroll and lose their bounds
+    // checks (the same operations in the same order: the same factors to the bit).
+    match n {
+        4 => factor_n(&mut a[..16], 4, &mut piv[..4]),
+        6 => factor_n(&mut a[..36], 6, &mut piv[..6]),
+        _ => factor_n(a, n, piv),
+    }
+}
+
+#[inline(always)]
+fn factor_n(a: &mut [f64], n: usize, piv: &mut [usize]) -> bool {
     for k in 0..n {
         let mut p = k;
         let mut max = a[k * n + k].abs();
@@ -41,6 +52,15 @@ pub(crate) fn factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> bool {
 
 /// Solve `a x = b` in place with the factors from [`factor`].
 pub(crate) fn solve(a: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
+    match n {
+        4 => solve_n(&a[..16], 4, &piv[..4], &mut b[..4]),
+        6 => solve_n(&a[..36], 6, &piv[..6], &mut b[..6]),
+        _ => solve_n(a, n, piv, b),
+    }
+}
+
+#[inline(always)]
+fn solve_n(a: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     for (k, &p) in piv.iter().enumerate().take(n) {
         b.swap(k, p);
     }
