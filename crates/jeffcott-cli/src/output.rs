@@ -28,10 +28,14 @@ pub fn fmt_num(v: f64) -> String {
     String::from_utf8(out).expect("numbers are ASCII")
 }
 
-/// Append [`fmt_num`]`(v)` to `out`, without a temporary string: the digits are Ryu's
-/// (`ryu`), the shortest round trip, the same as Rust's `{}` and `{:e}` print (tested bit
-/// for bit against those in `tests::matches_std_shortest`), and Ryu's plain range
-/// (decimal exponents -5 ..= 15) is this format's, so only an integer's `.0` is dropped.
+/// Append [`fmt_num`]`(v)` to `out`, without a temporary string. Below `2^50` in
+/// magnitude the digits are Ryu's (`ryu`): the shortest round trip closest to `v`, which
+/// is unique there, so the same digits as Rust's `{}` and `{:e}` print (tested bit for bit
+/// in `tests::matches_std_shortest`), and Ryu's plain range (decimal exponents -5 ..= 15)
+/// is this format's, so only an integer's `.0` is dropped. From `2^50` on, where the
+/// ulp is at least 1/4, `v` can lie exactly halfway between two shortest candidates (a
+/// tie: Ryu takes the even digit, Rust rounds half up, e.g. `1658206780088562.25`), and
+/// Rust's own printing is used, so every file reads as before.
 pub fn push_num(out: &mut Vec<u8>, v: f64) {
     if !v.is_finite() {
         out.extend_from_slice(if v.is_nan() {
@@ -48,10 +52,27 @@ pub fn push_num(out: &mut Vec<u8>, v: f64) {
         out.extend_from_slice(if v.is_sign_negative() { b"-0" } else { b"0" });
         return;
     }
+    if v.abs() >= TIES_FROM {
+        let sci = format!("{v:e}");
+        let exp: i32 = sci
+            .rsplit_once('e')
+            .and_then(|(_, e)| e.parse().ok())
+            .unwrap_or(0);
+        if (-5..=15).contains(&exp) {
+            out.extend_from_slice(format!("{v}").as_bytes());
+        } else {
+            out.extend_from_slice(sci.as_bytes());
+        }
+        return;
+    }
     let mut buf = ryu::Buffer::new();
     let s = buf.format_finite(v).as_bytes();
     out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
 }
+
+/// `2^50`: below it no `f64` is a tie between two shortest decimals (its exact decimal has
+/// more digits after the point than the round trip needs).
+const TIES_FROM: f64 = (1u64 << 50) as f64;
 
 /// A CSV file as bytes from a header and rows of numbers ([`fmt_num`]). The header goes
 /// through the `csv` writer (quoted where a name needs it); a number never needs quoting,
@@ -134,11 +155,17 @@ mod tests {
         }
         // A fixed xorshift sequence of bit patterns.
         let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
-        for _ in 0..200_000 {
+        for k in 0..400_000 {
             x ^= x << 13;
             x ^= x >> 7;
             x ^= x << 17;
-            cases.push(f64::from_bits(x));
+            if k % 2 == 0 {
+                cases.push(f64::from_bits(x));
+            } else {
+                // Magnitudes 2^-40 .. 2^60, where the data lie and where ties begin.
+                let e = 1023 - 40 + (x >> 52) % 100;
+                cases.push(f64::from_bits((x & ((1 << 52) - 1)) | (e << 52)));
+            }
         }
         for v in cases {
             let s = fmt_num(v);

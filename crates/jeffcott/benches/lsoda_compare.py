@@ -2,6 +2,7 @@
 """W1 regularised: scipy's LSODA against `jeffcott simulate --method bdf`, side by side.
 
     python3 crates/jeffcott/benches/lsoda_compare.py [--jeffcott PATH] [--spans 20,200]
+        [--repeats 5]
 
 Re-executes itself in a venv with numpy and scipy (created under $LSODA_VENV, default
 /tmp/jeffcott-lsoda-venv, on first use). Workload W1 (README "Benchmarks"): full model,
@@ -13,7 +14,9 @@ Jacobian left to LSODA's differences, as a user would). For each span it times
 - LSODA: the `solve_ivp` call alone (interpreter start-up and imports not counted);
 - jeffcott: the whole process `jeffcott simulate ... --method bdf` (start-up, the
   integration with its events and 0.005-spaced output, writing trajectory.csv and
-  summary.json; `--no-plots`),
+  summary.json; `--no-plots`), run `--repeats` times right after LSODA, the median taken
+  (a short process's time on a shared machine scatters by tens of percent from run to
+  run),
 
 beside the wall times the CPU times (LSODA: `time.process_time` around the call;
 jeffcott: the child's user + system time from `os.wait4`), which a loaded machine does
@@ -127,6 +130,7 @@ def main():
     target = os.environ.get("CARGO_TARGET_DIR", os.path.join(root, "target"))
     ap.add_argument("--jeffcott", default=os.path.join(target, "release", "jeffcott"))
     ap.add_argument("--spans", default="20,200")
+    ap.add_argument("--repeats", type=int, default=5)
     a = ap.parse_args()
     import scipy
 
@@ -138,8 +142,11 @@ def main():
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for span in [float(s) for s in a.spans.split(",")]:
         _, _, y_ref, _ = jeffcott(a.jeffcott, span, 1e-11, 1e-13)
-        w_j, c_j, y_j, st = jeffcott(a.jeffcott, span, RTOL, ATOL)
         w_l, c_l, y_l, nfev, njev = lsoda(span)
+        runs = [jeffcott(a.jeffcott, span, RTOL, ATOL) for _ in range(max(a.repeats, 1))]
+        med = lambda v: sorted(v)[len(v) // 2]
+        w_j, c_j = med([r[0] for r in runs]), med([r[1] for r in runs])
+        _, _, y_j, st = runs[0]
         print(f"| 0..{span:g} | {w_l:.2f} s | {c_l:.2f} s | {nfev} ({njev} Jacobians) | "
               f"{w_j * 1e3:.0f} ms | {c_j * 1e3:.0f} ms | {st['steps']} | {st['rhs_evals']} | "
               f"{w_l / w_j:.0f}x | {c_l / max(c_j, 1e-3):.0f}x | "

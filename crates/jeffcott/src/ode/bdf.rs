@@ -29,10 +29,15 @@
 //! not change. A failure with a fresh Jacobian halves `h`. A system whose Jacobian has a
 //! fast-changing rank-one part `u v^T` ([`OdeSystem::jacobian_rank_one`]; the regularised
 //! friction law) has that part refreshed at the predictor of every attempt, the smooth rest
-//! kept from the last full Jacobian: an LU per attempt and the evaluations the system
-//! reports (two for a differenced `df/dmu`, none for the full model's closed form) instead
-//! of a failed iteration, `n + 2` evaluations and an LU (these evaluations are counted in
-//! [`Stats::rhs_evals`], not in `jac_evals`).
+//! kept from the last full Jacobian: the evaluations the system reports (two for a
+//! differenced `df/dmu`, none for the full model's closed form) instead of a failed
+//! iteration, `n + 2` evaluations and an LU (these evaluations are counted in
+//! [`Stats::rhs_evals`], not in `jac_evals`). The iteration matrix is then
+//! `I - c J = B - c u v^T` with `B = I - c J_smooth`: `B` is factored (and kept while `h`,
+//! `k` and `J_smooth` do not change) and the rank-one term enters by the Sherman-Morrison
+//! formula, `x = z + c (v^T z) / (1 - c v^T w) w` with `z = B^-1 b`, `w = B^-1 u` (one
+//! solve per attempt for `w`, two dot products per iteration), the same solution as the
+//! LU of `I - c J` up to rounding, where refactoring `I - c J` cost an LU per attempt.
 //!
 //! **Error and step control.** The local error of order `k` is estimated as
 //! `(kappa_k gamma_k + 1/(k+1)) (y_{n+1} - y_pred)` in the RMS norm scaled by
@@ -160,14 +165,21 @@ pub struct Bdf {
     n_equal_steps: usize,
     newton_tol: f64,
     jac: Vec<f64>,
-    /// The system offers a rank-one part ([`OdeSystem::jacobian_rank_one`]): `jac` is
-    /// `jac_smooth + u v^T` with `u`, `v` refreshed at every attempt.
+    /// The system offers a rank-one part ([`OdeSystem::jacobian_rank_one`]): the Jacobian
+    /// is `jac_smooth + u v^T` with `u`, `v` (`ru`, `rv`) refreshed at every attempt
+    /// (`jac` then holds the last full Jacobian, unused).
     rank_one: bool,
     jac_smooth: Vec<f64>,
     ru: Vec<f64>,
     rv: Vec<f64>,
-    /// `lu` holds the factors of `I - lu_c J` for the current `J`.
+    /// `lu` holds the factors of `I - c J` (with a rank-one part: `I - c J_smooth`) for
+    /// the current `c` and `J`.
     lu_valid: bool,
+    /// `sm_w = B^-1 u` and `sm_denom = 1 - c v^T sm_w` are those of the current rank-one
+    /// part and factors (the Sherman-Morrison solve).
+    sm_valid: bool,
+    sm_w: Vec<f64>,
+    sm_denom: f64,
     lu: Vec<f64>,
     piv: Vec<usize>,
     // Work arrays.
@@ -226,6 +238,9 @@ impl Bdf {
             ru: Vec::new(),
             rv: Vec::new(),
             lu_valid: false,
+            sm_valid: false,
+            sm_w: Vec::new(),
+            sm_denom: 1.0,
             lu: Vec::new(),
             piv: Vec::new(),
             y_pred: Vec::new(),
@@ -417,7 +432,7 @@ impl Bdf {
         Ok(())
     }
 
-    /// `jac = jac_smooth + u v^T` with the rank-one part refreshed at the predictor
+    /// The Jacobian `jac_smooth + u v^T` with the rank-one part refreshed at the predictor
     /// `(t, y_pred)`: the steep nonlinearity's slope at this step for at most two
     /// evaluations, where a full Jacobian costs `n + 2` (on W1, where the atan's slope changes along
     /// every step, the old Jacobian failed on almost every step).
@@ -428,27 +443,55 @@ impl Bdf {
                 if !self.ru.iter().chain(&self.rv).all(|v| v.is_finite()) {
                     return Err(SolverError::NonFinite { t });
                 }
-                let n = self.n;
-                let rows = self
-                    .jac
-                    .chunks_exact_mut(n)
-                    .zip(self.jac_smooth.chunks_exact(n));
-                for ((row, smooth), &u) in rows.zip(&self.ru) {
-                    for ((a, &s), &v) in row.iter_mut().zip(smooth).zip(&self.rv) {
-                        *a = s + u * v;
-                    }
-                }
+                // The factors of `I - c J_smooth` stay; only the correction is renewed.
+                self.sm_valid = false;
+            }
+            None => {
+                // No rank-one part here: the full Jacobian from now on.
+                self.rank_one = false;
                 self.lu_valid = false;
             }
-            None => self.rank_one = false,
         }
         Ok(())
     }
 
-    /// Factor `I - c J` into `self.lu`; `false` if singular.
+    /// With a rank-one part, `I - c J = B - c u v^T`, `B = I - c J_smooth` (factored in
+    /// `lu`): `w = B^-1 u` and `1 - c v^T w` for the Sherman-Morrison solve in
+    /// [`Bdf::solve`]. `false` if `I - c J` is singular (the denominator is 0).
+    fn prepare_rank_one(&mut self, c: f64) -> bool {
+        let n = self.n;
+        self.sm_w.copy_from_slice(&self.ru);
+        lu::solve(&self.lu, n, &self.piv, &mut self.sm_w);
+        let vw: f64 = self.rv.iter().zip(&self.sm_w).map(|(v, w)| v * w).sum();
+        self.sm_denom = 1.0 - c * vw;
+        self.sm_valid = self.sm_denom != 0.0 && self.sm_denom.is_finite();
+        self.sm_valid
+    }
+
+    /// `x = (I - c J)^-1 b` in place: the LU factors, and with a rank-one part the
+    /// Sherman-Morrison correction `x = z + c (v^T z) / (1 - c v^T w) w`, `z = B^-1 b`.
+    fn solve(&self, c: f64, b: &mut [f64]) {
+        lu::solve(&self.lu, self.n, &self.piv, b);
+        if self.rank_one {
+            let vz: f64 = self.rv.iter().zip(b.iter()).map(|(v, z)| v * z).sum();
+            let a = c * vz / self.sm_denom;
+            for (x, &w) in b.iter_mut().zip(&self.sm_w) {
+                *x += a * w;
+            }
+        }
+    }
+
+    /// Factor `I - c J` into `self.lu` (with a rank-one part, `I - c J_smooth`: the rest is
+    /// [`Bdf::prepare_rank_one`]'s); `false` if singular.
     fn factor(&mut self, c: f64) -> bool {
         let n = self.n;
-        let rows = self.lu.chunks_exact_mut(n).zip(self.jac.chunks_exact(n));
+        let jac = if self.rank_one {
+            &self.jac_smooth
+        } else {
+            &self.jac
+        };
+        self.sm_valid = false;
+        let rows = self.lu.chunks_exact_mut(n).zip(jac.chunks_exact(n));
         for (i, (row, jrow)) in rows.enumerate() {
             for (a, &jv) in row.iter_mut().zip(jrow) {
                 *a = -c * jv;
@@ -482,7 +525,9 @@ impl Bdf {
             for i in 0..n {
                 self.dy[i] = c * self.f[i] - self.psi[i] - self.corr[i];
             }
-            lu::solve(&self.lu, n, &self.piv, &mut self.dy);
+            let mut dy = std::mem::take(&mut self.dy);
+            self.solve(c, &mut dy);
+            self.dy = dy;
             let dy_norm = self.norm(&self.dy);
             if !dy_norm.is_finite() {
                 return (false, k + 1);
@@ -630,6 +675,8 @@ impl Stepper for Bdf {
         self.jac_smooth = vec![0.0; n * n];
         self.ru = vec![0.0; n];
         self.rv = vec![0.0; n];
+        self.sm_w = vec![0.0; n];
+        self.sm_valid = false;
         self.lu = vec![0.0; n * n];
         self.piv = vec![0; n];
         for v in [
@@ -717,6 +764,9 @@ impl Stepper for Bdf {
                 // iteration matrix for another h contracts too slowly (SciPy keeps it over
                 // error-test failures; on W1 that doubles the steps).
                 if !self.lu_valid && !self.factor(c) {
+                    break (false, 0);
+                }
+                if self.rank_one && !self.sm_valid && !self.prepare_rank_one(c) {
                     break (false, 0);
                 }
                 let r = self.newton(sys, t_new, c);
