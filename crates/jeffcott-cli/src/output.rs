@@ -28,15 +28,14 @@ pub fn fmt_num(v: f64) -> String {
     String::from_utf8(out).expect("numbers are ASCII")
 }
 
-/// Append [`fmt_num`]`(v)` to `out`, without a temporary string. Below `2^50` in
-/// magnitude the digits are Ryu's (`ryu`): the shortest round trip closest to `v`, which
-/// is unique there, so the same digits as Rust's `{}` and `{:e}` print (tested bit for bit
-/// in `tests::matches_std_shortest`), and Ryu's plain range (decimal exponents -5 ..= 15)
-/// is this format's, so only an integer's `.0` is dropped. From `2^50` on, where the
-/// ulp is at least 1/4, `v` can lie exactly halfway between two shortest candidates (a
-/// tie: Ryu takes the even digit, Rust rounds half up, e.g. `1658206780088562.25`), and
-/// Rust's own printing is used, so every file reads as before.
+/// Append [`fmt_num`]`(v)` to `out`, without a temporary string and with one run of
+/// Rust's shortest-digit generator (`{:e}`, whose digits are those `{}` prints), the plain
+/// layout made from its digits and exponent (tested bit for bit against `{}`/`{:e}` in
+/// `tests::matches_std_shortest`). Ryu, which is faster, was tried and dropped: on an
+/// exact tie between two shortest candidates (`1 + 2^-17`, `278256965960893.625`) it takes
+/// the even digit where Rust rounds half up, and every file must read as before.
 pub fn push_num(out: &mut Vec<u8>, v: f64) {
+    use std::io::Write;
     if !v.is_finite() {
         out.extend_from_slice(if v.is_nan() {
             b"NaN"
@@ -52,27 +51,48 @@ pub fn push_num(out: &mut Vec<u8>, v: f64) {
         out.extend_from_slice(if v.is_sign_negative() { b"-0" } else { b"0" });
         return;
     }
-    if v.abs() >= TIES_FROM {
-        let sci = format!("{v:e}");
-        let exp: i32 = sci
-            .rsplit_once('e')
-            .and_then(|(_, e)| e.parse().ok())
-            .unwrap_or(0);
-        if (-5..=15).contains(&exp) {
-            out.extend_from_slice(format!("{v}").as_bytes());
-        } else {
-            out.extend_from_slice(sci.as_bytes());
-        }
+    let start = out.len();
+    write!(out, "{v:e}").expect("writing to a Vec");
+    let e_at = start
+        + out[start..]
+            .iter()
+            .position(|&b| b == b'e')
+            .expect("{:e} has an exponent");
+    let exp: i32 = std::str::from_utf8(&out[e_at + 1..])
+        .ok()
+        .and_then(|e| e.parse().ok())
+        .expect("{:e}'s exponent is an integer");
+    if !(-5..=15).contains(&exp) {
         return;
     }
-    let mut buf = ryu::Buffer::new();
-    let s = buf.format_finite(v).as_bytes();
-    out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
+    // d.ddd e exp -> plain: the digits without the point, placed by the exponent.
+    let neg = out[start] == b'-';
+    let mut digits = [0u8; 17];
+    let mut nd = 0;
+    for &b in &out[start + neg as usize..e_at] {
+        if b != b'.' {
+            digits[nd] = b;
+            nd += 1;
+        }
+    }
+    let digits = &digits[..nd];
+    out.truncate(start + neg as usize);
+    if exp < 0 {
+        out.extend_from_slice(b"0.");
+        out.extend(std::iter::repeat_n(b'0', (-exp - 1) as usize));
+        out.extend_from_slice(digits);
+    } else {
+        let int = exp as usize + 1;
+        if nd <= int {
+            out.extend_from_slice(digits);
+            out.extend(std::iter::repeat_n(b'0', int - nd));
+        } else {
+            out.extend_from_slice(&digits[..int]);
+            out.push(b'.');
+            out.extend_from_slice(&digits[int..]);
+        }
+    }
 }
-
-/// `2^50`: below it no `f64` is a tie between two shortest decimals (its exact decimal has
-/// more digits after the point than the round trip needs).
-const TIES_FROM: f64 = (1u64 << 50) as f64;
 
 /// A CSV file as bytes from a header and rows of numbers ([`fmt_num`]). The header goes
 /// through the `csv` writer (quoted where a name needs it); a number never needs quoting,
@@ -147,6 +167,12 @@ mod tests {
     #[test]
     fn matches_std_shortest() {
         let mut cases = vec![f64::MIN_POSITIVE, 5e-324, f64::MAX, 0.1 + 0.2, 1.0 / 3.0];
+        // Exact ties between two shortest candidates (Rust rounds them half up).
+        cases.extend([
+            1.0 + 2f64.powi(-17),
+            278256965960893.625,
+            1658206780088562.25,
+        ]);
         for e in -320..=308 {
             let p = 10f64.powi(e);
             for v in [p, p.next_up(), p.next_down(), 9.5 * p, 1.5 * p, 123.456 * p] {
