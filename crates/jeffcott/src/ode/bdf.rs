@@ -29,9 +29,15 @@
 //! not change. A failure with a fresh Jacobian halves `h`. A system whose Jacobian has a
 //! fast-changing rank-one part `u v^T` ([`OdeSystem::jacobian_rank_one`]; the regularised
 //! friction law) has that part refreshed at the predictor of every attempt, the smooth rest
-//! kept from the last full Jacobian: two evaluations and an LU per attempt instead of a
-//! failed iteration, `n + 2` evaluations and an LU (these evaluations are counted in
-//! [`Stats::rhs_evals`], not in `jac_evals`).
+//! kept from the last full Jacobian: the evaluations the system reports (two for a
+//! differenced `df/dmu`, none for the full model's closed form) instead of a failed
+//! iteration, `n + 2` evaluations and an LU (these evaluations are counted in
+//! [`Stats::rhs_evals`], not in `jac_evals`). The iteration matrix is then
+//! `I - c J = B - c u v^T` with `B = I - c J_smooth`: `B` is factored (and kept while `h`,
+//! `k` and `J_smooth` do not change) and the rank-one term enters by the Sherman-Morrison
+//! formula, `x = z + c (v^T z) / (1 - c v^T w) w` with `z = B^-1 b`, `w = B^-1 u` (one
+//! solve per attempt for `w`, two dot products per iteration), the same solution as the
+//! LU of `I - c J` up to rounding, where refactoring `I - c J` cost an LU per attempt.
 //!
 //! **Error and step control.** The local error of order `k` is estimated as
 //! `(kappa_k gamma_k + 1/(k+1)) (y_{n+1} - y_pred)` in the RMS norm scaled by
@@ -159,14 +165,21 @@ pub struct Bdf {
     n_equal_steps: usize,
     newton_tol: f64,
     jac: Vec<f64>,
-    /// The system offers a rank-one part ([`OdeSystem::jacobian_rank_one`]): `jac` is
-    /// `jac_smooth + u v^T` with `u`, `v` refreshed at every attempt.
+    /// The system offers a rank-one part ([`OdeSystem::jacobian_rank_one`]): the Jacobian
+    /// is `jac_smooth + u v^T` with `u`, `v` (`ru`, `rv`) refreshed at every attempt
+    /// (`jac` then holds the last full Jacobian, unused).
     rank_one: bool,
     jac_smooth: Vec<f64>,
     ru: Vec<f64>,
     rv: Vec<f64>,
-    /// `lu` holds the factors of `I - lu_c J` for the current `J`.
+    /// `lu` holds the factors of `I - c J` (with a rank-one part: `I - c J_smooth`) for
+    /// the current `c` and `J`.
     lu_valid: bool,
+    /// `sm_w = B^-1 u` and `sm_denom = 1 - c v^T sm_w` are those of the current rank-one
+    /// part and factors (the Sherman-Morrison solve).
+    sm_valid: bool,
+    sm_w: Vec<f64>,
+    sm_denom: f64,
     lu: Vec<f64>,
     piv: Vec<usize>,
     // Work arrays.
@@ -225,6 +238,9 @@ impl Bdf {
             ru: Vec::new(),
             rv: Vec::new(),
             lu_valid: false,
+            sm_valid: false,
+            sm_w: Vec::new(),
+            sm_denom: 1.0,
             lu: Vec::new(),
             piv: Vec::new(),
             y_pred: Vec::new(),
@@ -416,9 +432,9 @@ impl Bdf {
         Ok(())
     }
 
-    /// `jac = jac_smooth + u v^T` with the rank-one part refreshed at the predictor
-    /// `(t, y_pred)`: the steep nonlinearity's slope at this step for two evaluations,
-    /// where a full Jacobian costs `n + 2` (on W1, where the atan's slope changes along
+    /// The Jacobian `jac_smooth + u v^T` with the rank-one part refreshed at the predictor
+    /// `(t, y_pred)`: the steep nonlinearity's slope at this step for at most two
+    /// evaluations, where a full Jacobian costs `n + 2` (on W1, where the atan's slope changes along
     /// every step, the old Jacobian failed on almost every step).
     fn refresh_rank_one<Sys: OdeSystem>(&mut self, sys: &Sys, t: f64) -> Result<(), SolverError> {
         match sys.jacobian_rank_one(t, &self.y_pred, &mut self.ru, &mut self.rv) {
@@ -427,27 +443,60 @@ impl Bdf {
                 if !self.ru.iter().chain(&self.rv).all(|v| v.is_finite()) {
                     return Err(SolverError::NonFinite { t });
                 }
-                let n = self.n;
-                for i in 0..n {
-                    for j in 0..n {
-                        self.jac[i * n + j] = self.jac_smooth[i * n + j] + self.ru[i] * self.rv[j];
-                    }
-                }
+                // The factors of `I - c J_smooth` stay; only the correction is renewed.
+                self.sm_valid = false;
+            }
+            None => {
+                // No rank-one part here: the full Jacobian from now on.
+                self.rank_one = false;
                 self.lu_valid = false;
             }
-            None => self.rank_one = false,
         }
         Ok(())
     }
 
-    /// Factor `I - c J` into `self.lu`; `false` if singular.
+    /// With a rank-one part, `I - c J = B - c u v^T`, `B = I - c J_smooth` (factored in
+    /// `lu`): `w = B^-1 u` and `1 - c v^T w` for the Sherman-Morrison solve in
+    /// [`Bdf::solve`]. `false` if `I - c J` is singular (the denominator is 0).
+    fn prepare_rank_one(&mut self, c: f64) -> bool {
+        let n = self.n;
+        self.sm_w.copy_from_slice(&self.ru);
+        lu::solve(&self.lu, n, &self.piv, &mut self.sm_w);
+        let vw: f64 = self.rv.iter().zip(&self.sm_w).map(|(v, w)| v * w).sum();
+        self.sm_denom = 1.0 - c * vw;
+        self.sm_valid = self.sm_denom != 0.0 && self.sm_denom.is_finite();
+        self.sm_valid
+    }
+
+    /// `x = (I - c J)^-1 b` in place: the LU factors, and with a rank-one part the
+    /// Sherman-Morrison correction `x = z + c (v^T z) / (1 - c v^T w) w`, `z = B^-1 b`.
+    fn solve(&self, c: f64, b: &mut [f64]) {
+        lu::solve(&self.lu, self.n, &self.piv, b);
+        if self.rank_one {
+            let vz: f64 = self.rv.iter().zip(b.iter()).map(|(v, z)| v * z).sum();
+            let a = c * vz / self.sm_denom;
+            for (x, &w) in b.iter_mut().zip(&self.sm_w) {
+                *x += a * w;
+            }
+        }
+    }
+
+    /// Factor `I - c J` into `self.lu` (with a rank-one part, `I - c J_smooth`: the rest is
+    /// [`Bdf::prepare_rank_one`]'s); `false` if singular.
     fn factor(&mut self, c: f64) -> bool {
         let n = self.n;
-        for i in 0..n {
-            for j in 0..n {
-                self.lu[i * n + j] = -c * self.jac[i * n + j];
+        let jac = if self.rank_one {
+            &self.jac_smooth
+        } else {
+            &self.jac
+        };
+        self.sm_valid = false;
+        let rows = self.lu.chunks_exact_mut(n).zip(jac.chunks_exact(n));
+        for (i, (row, jrow)) in rows.enumerate() {
+            for (a, &jv) in row.iter_mut().zip(jrow) {
+                *a = -c * jv;
             }
-            self.lu[i * n + i] += 1.0;
+            row[i] += 1.0;
         }
         self.stats.lu_decomps += 1;
         self.lu_valid = lu::factor(&mut self.lu, n, &mut self.piv);
@@ -476,7 +525,9 @@ impl Bdf {
             for i in 0..n {
                 self.dy[i] = c * self.f[i] - self.psi[i] - self.corr[i];
             }
-            lu::solve(&self.lu, n, &self.piv, &mut self.dy);
+            let mut dy = std::mem::take(&mut self.dy);
+            self.solve(c, &mut dy);
+            self.dy = dy;
             let dy_norm = self.norm(&self.dy);
             if !dy_norm.is_finite() {
                 return (false, k + 1);
@@ -502,18 +553,18 @@ impl Bdf {
 
     /// Predictor `y_pred = sum_{j<=k} D_j` and `psi = sum_{j=1..=k} gamma_j D_j / alpha_k`.
     fn predict(&mut self) {
+        // Row by row (the same sums, in the same order of j, as component by component).
         let (n, k) = (self.n, self.order);
-        for i in 0..n {
-            let mut yp = 0.0;
-            let mut ps = 0.0;
-            for j in 0..=k {
-                let dj = self.d[j * n + i];
-                yp += dj;
-                ps += self.coef.gamma[j] * dj;
+        self.y_pred.iter_mut().for_each(|x| *x = 0.0);
+        self.psi.iter_mut().for_each(|x| *x = 0.0);
+        for (row, &g) in self.d.chunks_exact(n).take(k + 1).zip(&self.coef.gamma) {
+            for ((yp, ps), &dj) in self.y_pred.iter_mut().zip(self.psi.iter_mut()).zip(row) {
+                *yp += dj;
+                *ps += g * dj;
             }
-            self.y_pred[i] = yp;
-            self.psi[i] = ps / self.coef.alpha[k];
         }
+        let alpha = self.coef.alpha[k];
+        self.psi.iter_mut().for_each(|x| *x /= alpha);
     }
 
     /// Accept the step to `t_new` (iterate in `y_new`, correction in `corr`): update the
@@ -521,14 +572,18 @@ impl Bdf {
     fn accept(&mut self, t_new: f64, h: f64) {
         let (n, k) = (self.n, self.order);
         // D_{k+1} of the new point is the correction; D_j += D_{j+1} downwards.
-        for i in 0..n {
-            let c = self.corr[i];
-            self.d[(k + 2) * n + i] = c - self.d[(k + 1) * n + i];
-            self.d[(k + 1) * n + i] = c;
+        {
+            let (lo, hi) = self.d.split_at_mut((k + 2) * n);
+            let d_k1 = &mut lo[(k + 1) * n..];
+            for ((&c, a), b) in self.corr.iter().zip(d_k1.iter_mut()).zip(&mut hi[..n]) {
+                *b = c - *a;
+                *a = c;
+            }
         }
         for j in (0..=k).rev() {
-            for i in 0..n {
-                self.d[j * n + i] += self.d[(j + 1) * n + i];
+            let (lo, hi) = self.d.split_at_mut((j + 1) * n);
+            for (x, &y) in lo[j * n..].iter_mut().zip(&hi[..n]) {
+                *x += y;
             }
         }
         self.dense[..(k + 1) * n].copy_from_slice(&self.d[..(k + 1) * n]);
@@ -620,6 +675,8 @@ impl Stepper for Bdf {
         self.jac_smooth = vec![0.0; n * n];
         self.ru = vec![0.0; n];
         self.rv = vec![0.0; n];
+        self.sm_w = vec![0.0; n];
+        self.sm_valid = false;
         self.lu = vec![0.0; n * n];
         self.piv = vec![0; n];
         for v in [
@@ -709,6 +766,9 @@ impl Stepper for Bdf {
                 if !self.lu_valid && !self.factor(c) {
                     break (false, 0);
                 }
+                if self.rank_one && !self.sm_valid && !self.prepare_rank_one(c) {
+                    break (false, 0);
+                }
                 let r = self.newton(sys, t_new, c);
                 if r.0 || jac_current || self.f_pred.iter().any(|v| !v.is_finite()) {
                     break r;
@@ -791,17 +851,19 @@ impl Stepper for Bdf {
     #[allow(clippy::needless_range_loop)]
     fn interpolate(&self, t: f64, out: &mut [f64]) {
         let n = self.n;
-        out[..n].copy_from_slice(&self.dense[..n]);
+        let out = &mut out[..n];
+        out.copy_from_slice(&self.dense[..n]);
         let h = self.h_last;
         if h <= 0.0 {
             return;
         }
         // Newton form on the grid t_n - i h: p_j = prod_{i<j} (t - t_n + i h) / ((i + 1) h).
         let mut p = 1.0;
-        for j in 1..=self.dense_order {
+        let rows = self.dense[n..(self.dense_order + 1) * n].chunks_exact(n);
+        for (j, row) in (1..).zip(rows) {
             p *= (t - self.t + (j - 1) as f64 * h) / (j as f64 * h);
-            for i in 0..n {
-                out[i] += p * self.dense[j * n + i];
+            for (o, &d) in out.iter_mut().zip(row) {
+                *o += p * d;
             }
         }
     }
