@@ -61,8 +61,14 @@ fn main() {
         println!("row {j} mu_o {}", p.mu_o);
         for h in &p.hopf {
             println!(
-                "  hopf {} l1 {:?} side {} points {} end: {}",
-                h.omega, h.l1, h.unstable_side, h.branch_points, h.stretch_end
+                "  hopf {} l1 {:?} side {} points {} end: {} | run end {} | last point {}",
+                h.omega,
+                h.l1,
+                h.unstable_side,
+                h.branch_points,
+                h.stretch_end,
+                h.run_end,
+                h.branch_end
             );
         }
         let show = |name: &str, v: &[jeffcott::maps::torsion_continuation::Stretch]| {

@@ -244,8 +244,9 @@ pub enum LcStatus {
     Cycle,
     /// In contact up to the time cap, not converged.
     Cap,
-    /// Decided by the continued cycle branch, without a transient (rule C of
-    /// [`crate::maps::torsion_continuation`]).
+    /// Decided by the continued cycle branch, without a transient: rule C of
+    /// [`crate::maps::torsion_continuation`] (region `hopf-cycle`) or rule L
+    /// (region `hopf-lift-off`); the `lc_*` numbers are empty.
     Continued,
 }
 

@@ -41,10 +41,17 @@
 //!    the perturbed equilibrium is the physical one until its first `F_n = 0`, and it
 //!    converges to the attracting cycle (rule C's picture, continued), which has `F_n < 0`
 //!    on part of it, so it reaches `F_n = 0` in finite time.
-//! 5. Everything else (a subcritical Hopf side, beyond the first special point, Hopf
+//! 5. **Stretch ends at the cells**: where rule C's stretch ends at a point that is
+//!    unstable or within the grazing margin, or rule L's run starts or ends between two
+//!    points of one smooth piece, the end is a step position of the engine. The cycle is
+//!    then solved at each grid node in that gap, in order ([`reach_nodes`]: Newton at the
+//!    node's `Omega`, the branch points' own numbers), and the stretch goes on to the
+//!    last node whose cycle passes the rule's test. (The special points are located by
+//!    the engine to 1e-9 and are points of the branch themselves.)
+//! 6. Everything else (a subcritical Hopf side, beyond the first special point, Hopf
 //!    regions not bordering a stable cell, a row whose continuation fails) is simulated
 //!    ([`super::limit_cycle`]).
-//! 6. **Coexistence**: a stretch of the row where some continued period-1 branch is stable
+//! 7. **Coexistence**: a stretch of the row where some continued period-1 branch is stable
 //!    and in contact (any point of any branch of step 2, not only the first stretch). A
 //!    simulated cell that lifts off inside such a stretch has `coexisting_cycle = true`;
 //!    one outside has `false` ("no stable continued period-1 cycle in contact"; orbits not
@@ -54,10 +61,12 @@ use super::torsion::{hopf_in_omega, torsion_cell, TorsionOptions, TorsionRegion}
 use super::{Grid, MapBase};
 use crate::continuation::equilibria::{hopf_coefficient, EqModel, EqParam, Equilibria};
 use crate::continuation::periodic::branch::{
-    continue_cycles, continue_cycles_kinks, start_at_hopf, CycleBranch, CycleTests,
+    continue_cycles, continue_cycles_kinks, start_at_hopf, CycleBranch, CyclePoint, CycleTests,
 };
 use crate::continuation::periodic::hopf::hopf_at;
-use crate::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
+use crate::continuation::periodic::{
+    cycle_info, newton_fixed_p, CycleInfo, CycleParam, OrbitOptions, RigidCycles, Shooting,
+};
 use crate::continuation::Settings;
 use crate::continuation::Start;
 use crate::stability::Eigen;
@@ -115,6 +124,11 @@ pub struct RowHopf {
     pub stretch_end: String,
     /// Points of the continued branch (0 if it failed).
     pub branch_points: usize,
+    /// The end of the run of one-pair cells that bounds rules C and L (`NaN` if none).
+    pub run_end: f64,
+    /// The branch's last point: `Omega`, unstable multipliers, smallest `F_n`, label,
+    /// the engine's end reason (empty if no branch).
+    pub branch_end: String,
 }
 
 /// What the continuation says about one `mu_o` row.
@@ -235,17 +249,46 @@ pub const GRAZING_MARGIN: f64 = 0.05;
 /// kink of the exact-friction branch (a new smooth piece, [`CycleBranch::kinks`]) splits
 /// the stretch: the parameter interval the branch jumped there is left out (its cells are
 /// simulated), the stretch goes on from the first point after the jump.
-fn rule_c(b: &CycleBranch, hopf_omega: f64, f_n_eq: &dyn Fn(f64) -> f64) -> (Vec<Stretch>, String) {
+///
+/// Where the stretch ends at an unstable point or at the grazing margin, that end is a
+/// step position of the engine, not a located zero: `reach` ([`reach_nodes`]) solves the
+/// cycle at the grid nodes between the last good point and that point (same smooth
+/// piece) and the stretch goes on to the last node in a row whose own cycle is stable and
+/// at least the margin in contact.
+fn rule_c(
+    b: &CycleBranch,
+    hopf_omega: f64,
+    f_n_eq: &dyn Fn(f64) -> f64,
+    reach: Reach,
+) -> (Vec<Stretch>, String) {
     let mut out = Vec::new();
     let mut cur = (hopf_omega, hopf_omega);
+    let in_contact = |w: f64, i: &CycleInfo| {
+        i.floquet.n_unstable() == 0 && i.f_n_min >= GRAZING_MARGIN * f_n_eq(w)
+    };
     for (k, q) in b.points.iter().enumerate() {
         if b.kinks.contains(&k) {
             out.push(stretch(cur, hopf_omega));
             cur = (q.p, q.p);
         }
-        let unstable = q.info.floquet.n_unstable() != 0;
+        let unstable = if k > 0 && !q.label.is_empty() {
+            // A located special point: its critical multiplier is on the unit circle to
+            // the location's tolerance, and its modulus may round to just above 1.
+            q.info
+                .floquet
+                .nontrivial()
+                .iter()
+                .any(|(re, im)| re.hypot(*im) > 1.0 + LOCATED_MODULUS_TOL)
+        } else {
+            q.info.floquet.n_unstable() != 0
+        };
         let near_grazing = !(q.info.f_n_min >= GRAZING_MARGIN * f_n_eq(q.p));
         if unstable || near_grazing {
+            if k > 0 && !b.kinks.contains(&k) {
+                if let Some(w) = reach(&b.points[k - 1], q, &in_contact) {
+                    cur = (cur.0.min(w), cur.1.max(w));
+                }
+            }
             if cur.0 < cur.1 {
                 out.push(stretch(cur, hopf_omega));
             }
@@ -266,6 +309,87 @@ fn rule_c(b: &CycleBranch, hopf_omega: f64, f_n_eq: &dyn Fn(f64) -> f64) -> (Vec
     (out, "branch end".into())
 }
 
+/// How far above 1 the critical multiplier of a located special point (`PD`, `NS`,
+/// `LPC`, labelled by the engine at its zero of the test function, located to 1e-9 in
+/// `Omega`) may lie and the point still end rule C's stretch as that special point rather
+/// than as an unstable point: every other multiplier of the point must be inside this.
+const LOCATED_MODULUS_TOL: f64 = 1e-6;
+
+/// How a stretch end between two points of one smooth piece is refined at the grid's
+/// nodes: `(from, to, ok)` gives the farthest node reached from `from` towards `to`
+/// ([`reach_nodes`]).
+type Reach<'a> =
+    &'a dyn Fn(&CyclePoint, &CyclePoint, &dyn Fn(f64, &CycleInfo) -> bool) -> Option<f64>;
+
+/// Newton tolerance of the cycle solved at a grid node ([`reach_nodes`]): the engine's
+/// corrector tolerance.
+const NODE_NEWTON_TOL: f64 = 1e-9;
+
+/// The grid nodes `nodes` strictly between the consecutive points `from` and `to` of one
+/// smooth piece of a branch, taken from `from` towards `to`, as far as the cycle at each
+/// node satisfies `ok`: the cycle is solved at the node's `Omega` by Newton at fixed
+/// parameter ([`newton_fixed_p`], tolerance [`NODE_NEWTON_TOL`], the same shooting as the
+/// branch's points) from the chord between the two points, and reported by
+/// [`cycle_info`] (period, smallest `F_n`, Floquet multipliers with saltation), the very
+/// numbers a branch point carries. The first node where Newton fails, where the solution
+/// is farther from its chord start than `to` is from `from` (another cycle, not this
+/// piece's), or where `ok` is false ends the walk. Returns the last node reached, `None`
+/// if none. So a stretch end is decided at the cells themselves: between two points of
+/// a smooth piece the engine locates every special point (they are points of the branch),
+/// so a node between them lies on the stretch exactly when its own cycle passes the
+/// stretch's test, as at a branch point.
+fn reach_nodes(
+    sys: &RigidCycles,
+    nodes: &[f64],
+    from: &CyclePoint,
+    to: &CyclePoint,
+    ok: &dyn Fn(f64, &CycleInfo) -> bool,
+) -> Option<f64> {
+    let (a, b) = (from.p, to.p);
+    if a == b {
+        return None;
+    }
+    let mut between: Vec<f64> = nodes
+        .iter()
+        .copied()
+        .filter(|&w| (w - a) * (b - w) > 0.0)
+        .collect();
+    between.sort_by(|x, y| (x - a).abs().total_cmp(&(y - a).abs()));
+    let dist = |x: &[f64], y: &[f64]| {
+        x.iter()
+            .zip(y)
+            .map(|(p, q)| (p - q) * (p - q))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let gap = dist(&from.u, &to.u);
+    let prob = Shooting(sys.clone());
+    let mut reached = None;
+    for w in between {
+        let s = (w - a) / (b - a);
+        let u0: Vec<f64> = from
+            .u
+            .iter()
+            .zip(&to.u)
+            .map(|(x, y)| x + s * (y - x))
+            .collect();
+        let Ok((u, _)) = newton_fixed_p(&prob, &u0, w, NODE_NEWTON_TOL, 12) else {
+            break;
+        };
+        if !(dist(&u, &u0) <= gap) {
+            break;
+        }
+        let Ok(info) = cycle_info(sys, &u, w) else {
+            break;
+        };
+        if !ok(w, &info) {
+            break;
+        }
+        reached = Some(w);
+    }
+    reached
+}
+
 /// Rule L's stretches on `b` from the supercritical Hopf point at `hopf_omega`: where the
 /// cycle, still stable and continued from the Hopf point without any special point but `GR`
 /// and without an unstable point, has grazed (`GR`) and its smallest `F_n` is below
@@ -284,33 +408,74 @@ fn rule_c(b: &CycleBranch, hopf_omega: f64, f_n_eq: &dyn Fn(f64) -> f64) -> (Vec
 /// Hopf point). The margin keeps the cells next to `GR` out: there the orbit must come
 /// within about `|F_n min|` of the cycle before it lifts off, a time that grows without
 /// bound as `F_n min -> 0-` and can pass the simulation's cap.
-fn rule_l(b: &CycleBranch, hopf_omega: f64, f_n_eq: &dyn Fn(f64) -> f64) -> Vec<Stretch> {
+fn rule_l(
+    b: &CycleBranch,
+    hopf_omega: f64,
+    f_n_eq: &dyn Fn(f64) -> f64,
+    reach: Reach,
+) -> Vec<Stretch> {
+    // The equilibrium's `F_n` as the scale (its modulus: a point between grid nodes may
+    // lie past the equilibrium's own lift-off, where it is negative).
+    let below_at =
+        |w: f64, f_n_min: f64| f_n_min < 0.0 && f_n_min <= -GRAZING_MARGIN * f_n_eq(w).abs();
+    let node_ok = |w: f64, i: &CycleInfo| i.floquet.n_unstable() == 0 && below_at(w, i.f_n_min);
+    // A run of points `first..=last`, its ends refined at the nodes before `first` and
+    // after `last` (towards `next`) where those gaps lie within one smooth piece.
+    let close = |(first, last): (usize, usize), next: Option<usize>| {
+        let pts = &b.points;
+        let (mut lo, mut hi) = (pts[first].p.min(pts[last].p), pts[first].p.max(pts[last].p));
+        let mut widen = |w: Option<f64>| {
+            if let Some(w) = w {
+                lo = lo.min(w);
+                hi = hi.max(w);
+            }
+        };
+        if first > 0 && !b.kinks.contains(&first) {
+            widen(reach(&pts[first], &pts[first - 1], &node_ok));
+        }
+        if let Some(n) = next.filter(|n| !b.kinks.contains(n)) {
+            widen(reach(&pts[last], &pts[n], &node_ok));
+        }
+        stretch((lo, hi), hopf_omega)
+    };
     let mut out = Vec::new();
-    let mut cur: Option<(f64, f64)> = None;
+    let mut run: Option<(usize, usize)> = None;
     for (k, q) in b.points.iter().enumerate() {
-        // The equilibrium's `F_n` as the scale (its modulus: a point between grid nodes may
-        // lie past the equilibrium's own lift-off, where it is negative).
-        let below = q.info.f_n_min < 0.0 && q.info.f_n_min <= -GRAZING_MARGIN * f_n_eq(q.p).abs();
-        if q.info.floquet.n_unstable() != 0 || b.kinks.contains(&k) || !below {
-            if let Some(c) = cur.take() {
-                out.push(stretch(c, hopf_omega));
+        let below = below_at(q.p, q.info.f_n_min);
+        let unstable = q.info.floquet.n_unstable() != 0;
+        if unstable || b.kinks.contains(&k) || !below {
+            if let Some(r) = run.take() {
+                out.push(close(r, Some(k)));
             }
         }
-        if q.info.floquet.n_unstable() != 0 {
+        if unstable {
             break;
         }
         if below {
-            let (lo, hi) = cur.unwrap_or((q.p, q.p));
-            cur = Some((lo.min(q.p), hi.max(q.p)));
+            run = Some(run.map_or((k, k), |(f, _)| (f, k)));
         }
         if k > 0 && !q.label.is_empty() && q.label != "GR" {
             break;
         }
     }
-    if let Some(c) = cur {
-        out.push(stretch(c, hopf_omega));
+    if let Some(r) = run {
+        out.push(close(r, None));
     }
     out
+}
+
+/// The last point of `b` and why it ended, for [`RowHopf::branch_end`].
+fn branch_end(b: &CycleBranch) -> String {
+    b.points.last().map_or(String::new(), |q| {
+        format!(
+            "Omega {} n_unstable {} f_n_min {} label '{}' end {:?}",
+            q.p,
+            q.info.floquet.n_unstable(),
+            q.info.f_n_min,
+            q.label,
+            b.end
+        )
+    })
 }
 
 fn stretch((lo, hi): (f64, f64), hopf_omega: f64) -> Stretch {
@@ -372,6 +537,8 @@ pub fn row_plan(base: &MapBase, mu_o: f64, omega: &[f64]) -> RowPlan {
                     s.hopf_omega
                 ),
                 branch_points: 0,
+                run_end,
+                branch_end: String::new(),
             });
             continue;
         }
@@ -409,6 +576,8 @@ fn branch_at(
         unstable_side: dir,
         stretch_end: String::new(),
         branch_points: 0,
+        run_end,
+        branch_end: String::new(),
     };
     let p = base.at(wh, mu_o);
     let sys = RigidCycles {
@@ -456,6 +625,7 @@ fn branch_at(
         }
     };
     h.branch_points = b.points.len();
+    h.branch_end = branch_end(&b);
     stable.extend(stable_runs(&b, wh).into_iter().map(|(s, _)| s));
     let supercritical = h.l1.is_some_and(|l| l < 0.0);
     let into_unstable = b.points.first().is_some_and(|q| (q.p - wh) * dir > 0.0);
@@ -470,7 +640,10 @@ fn branch_at(
                 .and_then(|c| c.primary_root().map(|r| r.whirl.f_n))
                 .unwrap_or(f64::INFINITY)
         };
-        let (ss, why) = rule_c(&b, wh, &f_n_eq);
+        let reach = |from: &CyclePoint, to: &CyclePoint, ok: &dyn Fn(f64, &CycleInfo) -> bool| {
+            reach_nodes(&sys, omega, from, to, ok)
+        };
+        let (ss, why) = rule_c(&b, wh, &f_n_eq, &reach);
         h.stretch_end = why;
         for s in ss {
             // Bounded by the run of one-pair cells next to the Hopf point.
@@ -482,8 +655,9 @@ fn branch_at(
         if h.stretch_end == "GR" || h.stretch_end == "near grazing" {
             let b = past_grazing(&sys, b, (lo, hi), &f_n_eq);
             h.branch_points = b.points.len();
+            h.branch_end = branch_end(&b);
             lifts.extend(
-                rule_l(&b, wh, &f_n_eq)
+                rule_l(&b, wh, &f_n_eq, &reach)
                     .into_iter()
                     .filter_map(|s| within_run(s, dir, run_end)),
             );
