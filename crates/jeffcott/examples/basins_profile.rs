@@ -3,14 +3,30 @@
 //! figure's (x, y') plane, one exact stick-slip integration per cell over [0, T], and per
 //! mode (free, slip, stick) the time spent, the accepted steps and the segments; in total
 //! the rejected steps, right-hand-side evaluations, mode switches and segments.
-//! `cargo run --release -p jeffcott --example basins_profile -- [N] [T] [H_MAX] [H0]`
-//! (default 11, 20, no step limit, the carried-over first step of each segment).
+//! `cargo run --release -p jeffcott --example basins_profile -- [N] [T] [H_MAX] [H0] [FIELDS]`
+//! (default 11, 20, no step limit, the carried-over first step of each segment, and the
+//! stick-slip integrator's default mode fields; FIELDS `reference`, `fused` or `extended`,
+//! `jeffcott::stick_slip::ModeFields`, may also come first).
 use jeffcott::ode::{Options, OutputTimes, Sample};
-use jeffcott::stick_slip::{integrate_observed, ExactOptions, Mode};
+use jeffcott::stick_slip::{integrate_observed, ExactOptions, Mode, ModeFields};
 use jeffcott::{FullModel, Params};
 
 fn main() {
-    let mut args = std::env::args().skip(1);
+    let mut fields = ExactOptions::default().fields;
+    let mut args = std::env::args()
+        .skip(1)
+        .filter(|a| {
+            let f = match a.as_str() {
+                "reference" => ModeFields::Reference,
+                "fused" => ModeFields::Fused,
+                "extended" => ModeFields::Extended,
+                _ => return true,
+            };
+            fields = f;
+            false
+        })
+        .collect::<Vec<_>>()
+        .into_iter();
     let n: usize = args.next().map_or(11, |s| s.parse().expect("N"));
     let t_end: f64 = args.next().map_or(20.0, |s| s.parse().expect("T"));
     let h_max: f64 = args
@@ -26,6 +42,7 @@ fn main() {
             h0,
             ..Options::default()
         },
+        fields,
         ..ExactOptions::default()
     };
     let names = ["free", "slip", "stick"];
@@ -82,6 +99,7 @@ fn main() {
         }
     }
     let total: u64 = steps.iter().sum();
+    println!("mode fields {fields:?}");
     println!("{cells} cells, [0, {t_end}] each: {total} accepted steps, {rejected} rejected, {rhs} rhs evaluations, {switches} mode switches, {segments} segments");
     for c in 0..3 {
         println!(

@@ -80,6 +80,42 @@
 //! integration tolerance. A genuine accumulation of switches is still an error
 //! ([`StickSlipError::Zeno`], with the time, the state and the modes met there).
 //!
+//! # Mode fields
+//!
+//! A trial step of a segment may reach past the segment's switching surfaces before the
+//! step is cut at the located event; what the field is there is free, since the accepted
+//! solution ends at the event and is the mode's solution up to it. Past `v_rel = 0` and
+//! past `|mu_needed| = mu_o` the slip and stick fields are already smooth (the same
+//! formulas). Past the contact surface `rho = 1` of the full model, `rhs_mu` switches the
+//! contact force on or off, and the field has a kink there (`F_n = kappa (rho - 1)`
+//! continuous, its derivative not; in stick a jump, the constraint's friction force
+//! dropping to 0), which an eighth-order step pays for in rejections. By default
+//! ([`ModeFields::Extended`]) each mode's field is continued smoothly past `rho = 1`: the
+//! contact modes keep `F_n = kappa (rho - 1)` where `rho < 1` (in stick with the friction
+//! force `F_t` that holds `v_rel = 0`, finite across `rho = 1`), free flight keeps no
+//! contact force where `rho > 1`. Nothing else changes:
+//!
+//! - the switching functions are the true modes' (`rho - 1`, `s v_rel`, and `mu_o -
+//!   |mu_needed|` with the model's `F_n`, infinite where `rho <= 1`), located by the driver
+//!   on the dense output of the step, as before;
+//! - on its own domain each extended field *is* the mode's field, so up to the first root
+//!   of a switching function the extended solution is the true one, and that root is the
+//!   true event;
+//! - a crossing cannot hide better than before: a transversal contact loss continued with
+//!   the contact force is pulled back towards `rho = 1` only over the contact oscillation's
+//!   time scale `~pi / sqrt(kappa)`, which the step resolves (its error control is on that
+//!   extended solution), so the excursion spans several of the driver's event samples; a
+//!   grazing one (`rho' ~ 0`) leaves the surface with the same `rho''` under both
+//!   continuations (`F_n = 0` on the surface), so its dip is the one the switched field
+//!   would have made; a contact onset continued without contact force goes deeper than the
+//!   true motion, not less deep. `tests/stick_slip.rs` checks the extended and the
+//!   reference integrations against each other (mode sequence, event times, end state) on
+//!   bouncing transients of Fig. 4's plane.
+//!
+//! [`ModeFields::Fused`] (and `Extended`) also evaluates the full model once per stage:
+//! [`ModeFields::Reference`] takes `stick_friction` (two evaluations of Eqs. 9-11) and then
+//! the stick field (a third), each with its own `sin_cos` and `hypot`.
+//!
 //! # Use
 //!
 //! [`integrate`] / [`integrate_observed`] take any [`StickSlipModel`] (implemented here for
@@ -220,6 +256,58 @@ pub trait StickSlipModel: ContactModel {
         let b = dot(&g[..n], &f1[..n]) - a;
         (ratio(-a, b), f_n)
     }
+
+    /// The right-hand side of `mode` on the segment's state `z` (the reduced state in
+    /// stick) into `dz`; returns `(mu, F_n)` there (in stick `mu_needed`, possibly
+    /// infinite where `F_n = 0`; in free flight `mu = 0`).
+    ///
+    /// `extend`: each mode's field continued smoothly past its own contact surface
+    /// `rho = 1` ([`ModeFields::Extended`]): the contact force of the contact modes kept
+    /// where `rho < 1`, none in free flight where `rho > 1`. Otherwise the model's field
+    /// with its switch at `rho = 1`. The default, for models without a compliant contact
+    /// surface, is [`ModeFields::Reference`]'s: `rhs_mu` with the mode's `mu` (in stick
+    /// `stick_friction` first), whatever `extend` says.
+    fn mode_field(
+        &self,
+        t: f64,
+        z: &[f64],
+        mode: Mode,
+        extend: bool,
+        dz: &mut [f64],
+    ) -> (f64, f64) {
+        let _ = extend;
+        reference_field(self, t, z, mode, dz)
+    }
+}
+
+/// [`StickSlipModel::mode_field`] by the model's own `rhs_mu` and `stick_friction`
+/// ([`ModeFields::Reference`]).
+fn reference_field<M: StickSlipModel + ?Sized>(
+    model: &M,
+    t: f64,
+    z: &[f64],
+    mode: Mode,
+    dz: &mut [f64],
+) -> (f64, f64) {
+    match mode {
+        Mode::Free => (0.0, model.rhs_mu(t, z, 0.0, dz)),
+        Mode::SlipPositive | Mode::SlipNegative => {
+            let mu = slip_mu(model, mode.slip_sign().expect("slip"), z);
+            (mu, model.rhs_mu(t, z, mu, dz))
+        }
+        Mode::Stick => {
+            let n = model.dim();
+            let mut y = [0.0; MAX_DIM];
+            expand(model, z, &mut y[..n]);
+            let (mu_n, f_n) = model.stick_friction(t, &y[..n]);
+            // mu is infinite only where F_n = 0, which multiplies it.
+            let mu = if mu_n.is_finite() { mu_n } else { 0.0 };
+            let mut f = [0.0; MAX_DIM];
+            model.rhs_mu(t, &y[..n], mu, &mut f[..n]);
+            reduce(model.stick_index(), &f[..n], dz);
+            (mu_n, f_n)
+        }
+    }
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -297,6 +385,88 @@ impl StickSlipModel for FullModel {
     fn contact_geometry(&self) -> ContactGeometry {
         ContactGeometry::Compliant
     }
+
+    /// One evaluation of Eqs. (9)-(11) per call, in every mode ([`FullModel::friction_split`]:
+    /// one `sin_cos` and one `hypot`, shared by the rolling velocity, `v_rel`, its gradient
+    /// and the field). In stick the friction force that holds `d v_rel/d tau = 0` is
+    /// `F_t = -(grad v_rel . f0) / (grad v_rel . d)` (the field is affine in `F_t`), so the
+    /// stick field `f0 + F_t d` is smooth across `rho = 1` when extended (`mu_needed =
+    /// F_t/F_n` is not: it is infinite at `F_n = 0`, where the stick-limit event has ended
+    /// the segment before).
+    fn mode_field(
+        &self,
+        t: f64,
+        z: &[f64],
+        mode: Mode,
+        extend: bool,
+        dz: &mut [f64],
+    ) -> (f64, f64) {
+        let p = self.params();
+        let rho = z[0].hypot(z[1]);
+        let (ex, ey) = if rho > 0.0 {
+            (z[0] / rho, z[1] / rho)
+        } else {
+            (0.0, 0.0)
+        };
+        let contact = match mode {
+            Mode::Free => !extend && rho > 1.0,
+            _ => extend || rho > 1.0,
+        };
+        if mode == Mode::Stick {
+            // Eq. (17) with v_rel = 0: the rolling theta'.
+            let whirl = ex * z[4] - ey * z[3];
+            let y = [
+                z[0],
+                z[1],
+                z[2],
+                z[3],
+                z[4],
+                -whirl / p.r_over_delta - p.omega,
+            ];
+            let (f0, d, f_n) = self.friction_split(t, &y, rho, contact);
+            // grad v_rel (as grad_v_rel; g[2] = 0) dotted with f0 and d (d[..3] = 0).
+            let g = if rho > 0.0 {
+                [
+                    (z[4] - whirl * ex) / rho,
+                    (-z[3] - whirl * ey) / rho,
+                    -ey,
+                    ex,
+                    p.r_over_delta,
+                ]
+            } else {
+                [0.0, 0.0, 0.0, 0.0, p.r_over_delta]
+            };
+            let a = g[0] * f0[0] + g[1] * f0[1] + g[2] * f0[3] + g[3] * f0[4] + g[4] * f0[5];
+            let b = g[2] * d[3] + g[3] * d[4] + g[4] * d[5];
+            let f_t = if contact { ratio(-a, b) } else { 0.0 };
+            // As Reference: mu_needed = -a / (F_n grad v_rel . d), infinite at F_n = 0.
+            let mu_n = if f_n != 0.0 {
+                ratio(f_t, f_n)
+            } else {
+                ratio(-a, 0.0)
+            };
+            // F_t is infinite only where grad v_rel . d = 0 (Reference: mu infinite -> 0).
+            let f_t = if f_t.is_finite() { f_t } else { 0.0 };
+            for i in 0..5 {
+                dz[i] = f0[i] + f_t * d[i];
+            }
+            return (mu_n, f_n);
+        }
+        let (f0, d, f_n) = self.friction_split(t, z, rho, contact);
+        let mu = match mode.slip_sign() {
+            Some(s) => {
+                // Eq. (17) with the shared rho.
+                let v_rel = (p.omega + z[5]) * p.r_over_delta + (ex * z[4] - ey * z[3]);
+                p.friction.law.with_sign(s, p.v_scale * v_rel)
+            }
+            None => 0.0,
+        };
+        let f_t = mu * f_n;
+        for i in 0..6 {
+            dz[i] = f0[i] + f_t * d[i];
+        }
+        (mu, f_n)
+    }
 }
 
 /// Settings of an exact stick-slip integration.
@@ -309,6 +479,9 @@ pub struct ExactOptions {
     pub method: Method,
     /// Largest number of segment boundaries (mode switches) before giving up.
     pub max_switches: u64,
+    /// How each mode's right-hand side is evaluated inside the segments' steps (default
+    /// [`ModeFields::Extended`]; module doc, "Mode fields").
+    pub fields: ModeFields,
 }
 
 impl Default for ExactOptions {
@@ -317,8 +490,29 @@ impl Default for ExactOptions {
             ode: Options::default(),
             method: Method::Dop853,
             max_switches: 1_000_000,
+            fields: ModeFields::Extended,
         }
     }
+}
+
+/// How a mode's vector field is evaluated in its segments (module doc, "Mode fields"). All
+/// three give the same mode's field wherever the mode holds (in its domain, up to its
+/// switching surfaces): they differ only outside it, where a trial step may reach, and in
+/// rounding.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModeFields {
+    /// The model's `rhs_mu` with the mode's `mu`, in stick after `stick_friction` (for the
+    /// full model: three evaluations of Eqs. 9-11 per stage), with the model's switch at
+    /// `rho = 1` inside trial steps that cross it. The reference the others are tested
+    /// against.
+    Reference,
+    /// [`StickSlipModel::mode_field`]: the same fields, one evaluation per stage (the full
+    /// model: one `sin_cos`, one `hypot`), still switched at `rho = 1`.
+    Fused,
+    /// [`StickSlipModel::mode_field`] with each mode's field continued smoothly past its own
+    /// contact surface `rho = 1`: no kink inside trial steps that cross it.
+    Extended,
 }
 
 /// How an exact integration ended.
@@ -436,12 +630,23 @@ fn reduce(k: usize, y: &[f64], z: &mut [f64]) {
 pub struct ModeSystem<'m, M: StickSlipModel> {
     model: &'m M,
     mode: Mode,
+    fields: ModeFields,
 }
 
 impl<'m, M: StickSlipModel> ModeSystem<'m, M> {
-    /// The system of `model` in `mode`.
+    /// The system of `model` in `mode` with the [`ModeFields::Reference`] field.
     pub fn new(model: &'m M, mode: Mode) -> Self {
-        ModeSystem { model, mode }
+        ModeSystem {
+            model,
+            mode,
+            fields: ModeFields::Reference,
+        }
+    }
+
+    /// The same with the field evaluated as `fields` says.
+    pub fn with_fields(mut self, fields: ModeFields) -> Self {
+        self.fields = fields;
+        self
     }
 }
 
@@ -455,28 +660,11 @@ impl<M: StickSlipModel> OdeSystem for ModeSystem<'_, M> {
 
     #[inline]
     fn rhs(&self, t: f64, z: &[f64], dz: &mut [f64]) {
-        match self.mode {
-            Mode::Free => {
-                self.model.rhs_mu(t, z, 0.0, dz);
-            }
-            Mode::SlipPositive => {
-                self.model.rhs_mu(t, z, slip_mu(self.model, 1.0, z), dz);
-            }
-            Mode::SlipNegative => {
-                self.model.rhs_mu(t, z, slip_mu(self.model, -1.0, z), dz);
-            }
-            Mode::Stick => {
-                let n = self.model.dim();
-                let mut y = [0.0; MAX_DIM];
-                expand(self.model, z, &mut y[..n]);
-                let (mu, _) = self.model.stick_friction(t, &y[..n]);
-                // mu is infinite only where F_n = 0, which multiplies it.
-                let mu = if mu.is_finite() { mu } else { 0.0 };
-                let mut f = [0.0; MAX_DIM];
-                self.model.rhs_mu(t, &y[..n], mu, &mut f[..n]);
-                reduce(self.model.stick_index(), &f[..n], dz);
-            }
-        }
+        match self.fields {
+            ModeFields::Reference => reference_field(self.model, t, z, self.mode, dz),
+            ModeFields::Fused => self.model.mode_field(t, z, self.mode, false, dz),
+            ModeFields::Extended => self.model.mode_field(t, z, self.mode, true, dz),
+        };
     }
 }
 
@@ -750,11 +938,20 @@ pub fn integrate_observed<M: StickSlipModel>(
                 kinds.push(Switch::VRelZero);
             }
             Mode::Stick => {
+                let fields = opts.fields;
                 evs.push(
                     Event::new("stick-limit", Direction::Falling, move |t, z: &[f64]| {
-                        let mut y = [0.0; MAX_DIM];
-                        full(z, &mut y);
-                        let (mu_n, _) = model.stick_friction(t, &y[..n]);
+                        // The true mode's mu_needed (never the extended field's).
+                        let mu_n = if fields == ModeFields::Reference {
+                            let mut y = [0.0; MAX_DIM];
+                            full(z, &mut y);
+                            model.stick_friction(t, &y[..n]).0
+                        } else {
+                            let mut dz = [0.0; MAX_DIM];
+                            model
+                                .mode_field(t, z, Mode::Stick, false, &mut dz[..n - 1])
+                                .0
+                        };
                         // Finite, so that the driver can locate the root.
                         (mu_o - mu_n.abs()).max(-1e300)
                     })
@@ -861,7 +1058,7 @@ pub fn integrate_observed<M: StickSlipModel>(
                 }
             }
         };
-        let sys = ModeSystem::new(model, mode);
+        let sys = ModeSystem::new(model, mode).with_fields(opts.fields);
         let mut seg_opts = opts.ode.clone();
         let used = stats.steps + stats.rejected;
         seg_opts.max_steps = opts.ode.max_steps.saturating_sub(used).max(1);
@@ -1056,5 +1253,102 @@ mod tests {
         let mut f = [0.0; 6];
         m.rhs_mu(0.3, &y, mu, &mut f);
         assert_eq!(&dz[..], &[f[0], f[1], f[2], f[3], f[4]][..]);
+    }
+
+    /// The full model's one-pass mode fields ([`StickSlipModel::mode_field`]): not extended,
+    /// the reference field (`rhs_mu`, and `stick_friction` first in stick) to rounding, in
+    /// and out of contact, and the same `(mu, F_n)`; extended, the same on each mode's own
+    /// side of `rho = 1`, and past it the analytic continuation of the mode's field: the
+    /// quadratic extrapolation of the reference field from three points on the mode's side
+    /// (`rho = 1 +- h, 2h, 3h` along the ray of `(x, y)`) to `rho = 1 -+ h` and to `rho = 1`,
+    /// which the switched reference field misses by the kink (`F_n = kappa h = 1` at
+    /// `h = 1e-4`).
+    #[test]
+    fn full_mode_fields_fuse_and_extend_the_reference() {
+        let m = FullModel::new(Params::default()).unwrap();
+        let base = [0.6, -0.8, 0.02, 3.0, 1.5, -0.4];
+        let at = |c: f64, mode: Mode| -> Vec<f64> {
+            let mut z = base.to_vec();
+            z[0] *= c;
+            z[1] *= c;
+            if mode == Mode::Stick {
+                z.remove(5);
+            }
+            z
+        };
+        let field = |mode: Mode, z: &[f64], f: ModeFields| -> (Vec<f64>, f64, f64) {
+            let mut dz = vec![0.0; z.len()];
+            let (mu, f_n) = match f {
+                ModeFields::Reference => reference_field(&m, 0.7, z, mode, &mut dz),
+                ModeFields::Fused => m.mode_field(0.7, z, mode, false, &mut dz),
+                ModeFields::Extended => m.mode_field(0.7, z, mode, true, &mut dz),
+            };
+            (dz, mu, f_n)
+        };
+        let dist = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .map(|(u, v)| (u - v).abs() / (1.0 + u.abs().max(v.abs())))
+                .fold(0.0, f64::max)
+        };
+        let modes = [
+            Mode::Free,
+            Mode::SlipPositive,
+            Mode::SlipNegative,
+            Mode::Stick,
+        ];
+        // Fused = Reference at rho = 1.03, 0.97 and exactly 1; Extended too on each mode's
+        // own side.
+        for mode in modes {
+            for c in [1.03, 0.97, 1.0] {
+                let z = at(c, mode);
+                let (fr, mur, fnr) = field(mode, &z, ModeFields::Reference);
+                let (ff, muf, fnf) = field(mode, &z, ModeFields::Fused);
+                assert!(dist(&fr, &ff) < 1e-13, "{mode:?} rho {c}: {fr:?} {ff:?}");
+                assert!(
+                    (fnr - fnf).abs() < 1e-10,
+                    "{mode:?} rho {c}: F_n {fnr} {fnf}"
+                );
+                assert!(
+                    mur == muf || (mur - muf).abs() < 1e-12 * (1.0 + mur.abs()),
+                    "{mode:?} rho {c}: mu {mur} {muf}"
+                );
+                let own_side = if mode == Mode::Free {
+                    c <= 1.0
+                } else {
+                    c > 1.0
+                };
+                if own_side {
+                    let (fe, _, _) = field(mode, &z, ModeFields::Extended);
+                    assert!(dist(&fr, &fe) < 1e-13, "{mode:?} rho {c} extended");
+                }
+            }
+        }
+        // Past the surface (and on it): the continuation, not the switch.
+        let h = 1e-4;
+        for mode in modes {
+            let side = if mode == Mode::Free { -1.0 } else { 1.0 };
+            let r = |k: f64| field(mode, &at(1.0 + side * k * h, mode), ModeFields::Reference).0;
+            let (f1, f2, f3) = (r(1.0), r(2.0), r(3.0));
+            // Lagrange weights of the nodes 1, 2, 3 at -1 and at 0.
+            let lagrange = |w: [f64; 3]| -> Vec<f64> {
+                (0..f1.len())
+                    .map(|i| w[0] * f1[i] + w[1] * f2[i] + w[2] * f3[i])
+                    .collect()
+            };
+            let past = at(1.0 - side * h, mode);
+            let (fe, _, _) = field(mode, &past, ModeFields::Extended);
+            let (fr, _, _) = field(mode, &past, ModeFields::Reference);
+            // Error 4 h^3 |f'''| with f''' of the size of kappa: 4e-8.
+            let want = lagrange([6.0, -8.0, 3.0]);
+            assert!(dist(&fe, &want) < 1e-6, "{mode:?}: {fe:?} vs {want:?}");
+            assert!(dist(&fr, &want) > 1e-3, "{mode:?}: the switch is seen");
+            let (fs, _, _) = field(mode, &at(1.0, mode), ModeFields::Extended);
+            let want = lagrange([3.0, -3.0, 1.0]);
+            assert!(
+                dist(&fs, &want) < 1e-6,
+                "{mode:?} on rho = 1: {fs:?} vs {want:?}"
+            );
+        }
     }
 }

@@ -9,7 +9,7 @@ use jeffcott::dynamics::backward::{backward_cycle, BackwardSettings};
 use jeffcott::model::ContactModel;
 use jeffcott::ode::{Direction, Event, EventAction, OutputTimes};
 use jeffcott::simulate::{simulate, ModelKind, SimError, SimulationSpec};
-use jeffcott::stick_slip::{integrate, End, ExactOptions, Mode, StickSlipError};
+use jeffcott::stick_slip::{integrate, End, ExactOptions, Mode, ModeFields, StickSlipError};
 use jeffcott::{FrictionLaw, FullModel, Params, RigidContactModel, SignModel};
 
 fn w2_params(sign: SignModel) -> Params {
@@ -672,4 +672,107 @@ fn fig4_tangential_exit_cell_settles() {
     spec.output_dt = 0.5;
     let long = simulate(&spec).expect("long run");
     assert_eq!(long.motion, Motion::BackwardWhirl);
+}
+
+/// One exact integration of Fig. 4's full model from `y0` over `[0, t_end]` with the mode
+/// fields `fields` at `rtol` (`atol = rtol / 100`).
+fn fig4_run(
+    y0: &[f64],
+    t_end: f64,
+    rtol: f64,
+    fields: ModeFields,
+) -> jeffcott::stick_slip::StickSlipSolution {
+    let model = FullModel::new(Params::default()).unwrap();
+    let mut o = opts(rtol);
+    o.fields = fields;
+    integrate(&model, 0.0, y0, t_end, &o, &OutputTimes::None, &[]).unwrap()
+}
+
+/// Largest difference of the switch times and of the end states of two runs with the
+/// same mode sequence (asserted).
+fn switch_and_end_diff(
+    a: &jeffcott::stick_slip::StickSlipSolution,
+    b: &jeffcott::stick_slip::StickSlipSolution,
+    label: &str,
+) -> (f64, f64) {
+    let seq = |s: &jeffcott::stick_slip::StickSlipSolution| {
+        s.modes.iter().map(|m| m.mode).collect::<Vec<_>>()
+    };
+    assert_eq!(seq(a), seq(b), "{label}: mode sequences differ");
+    let dt = a
+        .modes
+        .iter()
+        .zip(&b.modes)
+        .map(|(u, v)| (u.t_end - v.t_end).abs())
+        .fold(0.0, f64::max);
+    let dy = a
+        .y_final
+        .iter()
+        .zip(&b.y_final)
+        .map(|(u, v)| (u - v).abs() / (1.0 + u.abs()))
+        .fold(0.0, f64::max);
+    (dt, dy)
+}
+
+/// The mode fields of `ModeFields::Extended` (each mode's field continued smoothly past
+/// `rho = 1`, one evaluation of the model per stage) and of `Fused` against the model's
+/// own field (`Reference`) on bouncing transients of Fig. 4's plane (the rotor thrown on
+/// the stator, slipping, sticking and bouncing off again, tens of switches per time unit):
+/// in every cell the same mode sequence as a tight reference run (rtol 1e-12), and over
+/// the cells every switch time (every located event) and the end state as close to it as
+/// the reference field's own runs at the same tolerance (1e-9) are, to a factor 10 (the
+/// bouncing amplifies every local error: the reference's own runs are up to 2e-5 off in
+/// the switch times and 1e-3 in the end state after 8 time units); the extended fields in
+/// fewer trial steps (the point of them), the fused ones in the reference's to 5 %.
+#[test]
+fn extended_mode_fields_match_the_reference_on_bouncing_transients() {
+    let cells = [
+        [-1.2, 0.0, 0.0, 0.0, -20.0, 0.0],
+        [-1.32, 0.0, 0.0, 0.0, -14.5, 0.0],
+        [0.3, 0.0, 0.0, 0.0, -5.0, 0.0],
+        [1.2, 0.0, 0.0, 0.0, 15.0, 0.0],
+        [1.5, 0.0, 0.0, 0.0, -25.0, 0.0],
+        [-0.6, 0.0, 0.0, 0.0, 22.0, 0.0],
+    ];
+    let (t_end, rtol) = (8.0, 1e-9);
+    let all = [
+        ModeFields::Reference,
+        ModeFields::Fused,
+        ModeFields::Extended,
+    ];
+    // Per field: largest switch-time and end-state error, trial steps, switches.
+    let mut worst = [(0.0f64, 0.0f64); 3];
+    let mut trials = [0u64; 3];
+    let mut switches = 0;
+    for y0 in &cells {
+        let tight = fig4_run(y0, t_end, 1e-12, ModeFields::Reference);
+        switches += tight.switches;
+        for (k, fields) in all.into_iter().enumerate() {
+            let run = fig4_run(y0, t_end, rtol, fields);
+            let label = format!("{fields:?} from {y0:?}");
+            let (dt, dy) = switch_and_end_diff(&run, &tight, &label);
+            println!(
+                "{label}: {} switches; switch times {dt:.2e} off, end state {dy:.2e}; steps {} + {} rejected",
+                run.switches, run.stats.steps, run.stats.rejected
+            );
+            worst[k] = (worst[k].0.max(dt), worst[k].1.max(dy));
+            trials[k] += run.stats.steps + run.stats.rejected;
+        }
+    }
+    println!("{switches} switches; worst {worst:?}; trial steps {trials:?}");
+    assert!(switches > 1000, "bouncing transients: {switches} switches");
+    for k in 1..3 {
+        assert!(
+            worst[k].0 <= 10.0 * worst[0].0 && worst[k].1 <= 10.0 * worst[0].1,
+            "{:?}: {:?} against the reference's {:?}",
+            all[k],
+            worst[k],
+            worst[0]
+        );
+    }
+    assert!(trials[2] < trials[0], "extended {trials:?}");
+    assert!(
+        (trials[1] as f64 - trials[0] as f64).abs() < 0.05 * trials[0] as f64,
+        "fused {trials:?}"
+    );
 }

@@ -56,6 +56,61 @@ impl FullModel {
             + p.m_b / (2.0 * p.m_t) * (bd * bd + p.r * p.r * th * th)
             + 0.5 * (x * x + yy * yy)
     }
+
+    /// Eqs. (9)-(11) split by the friction force: `f(t, y) = f0 + F_t d` with `F_t = mu F_n`
+    /// the friction force, `f0` the field without friction and `d = df/dF_t` (zero in its
+    /// first three components). `rho = hypot(x, y)` is passed in (the caller has it), and
+    /// `contact` says whether the normal force acts: `F_n = kappa (rho - 1)` when it does,
+    /// **whatever the sign of `rho - 1`** (the contact force continued analytically past
+    /// `rho = 1`), 0 when it does not. With `contact = rho > 1` and `F_t = mu F_n` this is
+    /// [`ContactModel::rhs_mu`] (the same equations, summed in another order). Returns
+    /// `(f0, d, F_n)`.
+    #[inline]
+    pub(crate) fn friction_split(
+        &self,
+        t: f64,
+        y: &[f64],
+        rho: f64,
+        contact: bool,
+    ) -> ([f64; 6], [f64; 6], f64) {
+        let p = &self.p;
+        let (x, yy, th, dx, dyy, dth) = (y[0], y[1], y[2], y[3], y[4], y[5]);
+        let beta = p.omega * t + th;
+        let (sb, cb) = beta.sin_cos();
+        let bd = p.omega + dth;
+        let f_n = if contact { p.kappa * (rho - 1.0) } else { 0.0 };
+        // Unit vectors of Eq. (16): the normal force along -(x, y)/rho, the friction force
+        // along (y, -x)/rho.
+        let (ex, ey) = if rho > 0.0 {
+            (x / rho, yy / rho)
+        } else {
+            (0.0, 0.0)
+        };
+        let den = 1.0 - p.m_b * p.m_t;
+        let a = -2.0 * p.zeta_b * dx - x + p.m_b * bd * bd * cb - f_n * ex;
+        let b = -2.0 * p.zeta_b * dyy - yy + p.m_b * bd * bd * sb - f_n * ey;
+        let c = -2.0 * p.zeta_t * dth - p.r * p.r * th;
+        let thdd = (c + p.m_t * (a * sb - b * cb)) / den;
+        let f0 = [
+            dx,
+            dyy,
+            dth,
+            a + p.m_b * sb * thdd,
+            b - p.m_b * cb * thdd,
+            thdd,
+        ];
+        // Per unit friction force: (a, b, c) += (ey, -ex, -m_f).
+        let thdd_t = (-p.m_f + p.m_t * (ey * sb + ex * cb)) / den;
+        let d = [
+            0.0,
+            0.0,
+            0.0,
+            ey + p.m_b * sb * thdd_t,
+            -ex - p.m_b * cb * thdd_t,
+            thdd_t,
+        ];
+        (f0, d, f_n)
+    }
 }
 
 impl ContactModel for FullModel {
