@@ -386,6 +386,16 @@ impl StickSlipModel for FullModel {
         ContactGeometry::Compliant
     }
 
+    /// The default's `mu_needed = -a/b` in one evaluation of Eqs. (9)-(11)
+    /// ([`FullModel::friction_split`]; `y[5]` as given). The stick-limit event and the
+    /// Filippov decision both take this one, so that a located stick exit is decided slip
+    /// (module doc, "Chattering").
+    fn stick_friction(&self, t: f64, y: &[f64]) -> (f64, f64) {
+        let rho = y[0].hypot(y[1]);
+        let (mu_n, f_n, _) = full_stick(self, t, y, rho, rho > 1.0);
+        (mu_n, f_n)
+    }
+
     /// One evaluation of Eqs. (9)-(11) per call, in every mode ([`FullModel::friction_split`]:
     /// one `sin_cos` and one `hypot`, shared by the rolling velocity, `v_rel`, its gradient
     /// and the field). In stick the friction force that holds `d v_rel/d tau = 0` is
@@ -413,8 +423,12 @@ impl StickSlipModel for FullModel {
             _ => extend || rho > 1.0,
         };
         if mode == Mode::Stick {
-            // Eq. (17) with v_rel = 0: the rolling theta'.
-            let whirl = ex * z[4] - ey * z[3];
+            // Eq. (17) with v_rel = 0: the rolling theta' (as `rolling_velocity`).
+            let whirl = if rho > 0.0 {
+                (z[0] * z[4] - z[1] * z[3]) / rho
+            } else {
+                0.0
+            };
             let y = [
                 z[0],
                 z[1],
@@ -423,33 +437,8 @@ impl StickSlipModel for FullModel {
                 z[4],
                 -whirl / p.r_over_delta - p.omega,
             ];
-            let (f0, d, f_n) = self.friction_split(t, &y, rho, contact);
-            // grad v_rel (as grad_v_rel; g[2] = 0) dotted with f0 and d (d[..3] = 0).
-            let g = if rho > 0.0 {
-                [
-                    (z[4] - whirl * ex) / rho,
-                    (-z[3] - whirl * ey) / rho,
-                    -ey,
-                    ex,
-                    p.r_over_delta,
-                ]
-            } else {
-                [0.0, 0.0, 0.0, 0.0, p.r_over_delta]
-            };
-            let a = g[0] * f0[0] + g[1] * f0[1] + g[2] * f0[3] + g[3] * f0[4] + g[4] * f0[5];
-            let b = g[2] * d[3] + g[3] * d[4] + g[4] * d[5];
-            let f_t = if contact { ratio(-a, b) } else { 0.0 };
-            // As Reference: mu_needed = -a / (F_n grad v_rel . d), infinite at F_n = 0.
-            let mu_n = if f_n != 0.0 {
-                ratio(f_t, f_n)
-            } else {
-                ratio(-a, 0.0)
-            };
-            // F_t is infinite only where grad v_rel . d = 0 (Reference: mu infinite -> 0).
-            let f_t = if f_t.is_finite() { f_t } else { 0.0 };
-            for i in 0..5 {
-                dz[i] = f0[i] + f_t * d[i];
-            }
+            let (mu_n, f_n, f) = full_stick(self, t, &y, rho, contact);
+            dz[..5].copy_from_slice(&f[..5]);
             return (mu_n, f_n);
         }
         let (f0, d, f_n) = self.friction_split(t, z, rho, contact);
@@ -467,6 +456,45 @@ impl StickSlipModel for FullModel {
         }
         (mu, f_n)
     }
+}
+
+/// The full model at a state `y` on `v_rel = 0` (`y[5]` given): `(mu_needed, F_n, f)` with
+/// `f = f0 + F_t d` the field with the friction force `F_t = -(g . f0)/(g . d)` that holds
+/// `d v_rel/d tau = g . f = 0` (`g = grad v_rel`, [`FullModel::friction_split`] with
+/// `contact`), `mu_needed = F_t / F_n` (as the default `stick_friction`'s `-a/b`, infinite
+/// where `F_n = 0`). `F_t` is finite across `rho = 1`, so is `f` when `contact` holds there.
+fn full_stick(m: &FullModel, t: f64, y: &[f64], rho: f64, contact: bool) -> (f64, f64, [f64; 6]) {
+    let p = m.params();
+    let (f0, d, f_n) = m.friction_split(t, y, rho, contact);
+    // grad v_rel as `grad_v_rel` (g[2] = 0; d[..3] = 0).
+    let g = if rho > 0.0 {
+        let l = y[0] * y[4] - y[1] * y[3];
+        let r3 = rho * rho * rho;
+        [
+            y[4] / rho - l * y[0] / r3,
+            -y[3] / rho - l * y[1] / r3,
+            -y[1] / rho,
+            y[0] / rho,
+            p.r_over_delta,
+        ]
+    } else {
+        [0.0, 0.0, 0.0, 0.0, p.r_over_delta]
+    };
+    let a = g[0] * f0[0] + g[1] * f0[1] + g[2] * f0[3] + g[3] * f0[4] + g[4] * f0[5];
+    let b = g[2] * d[3] + g[3] * d[4] + g[4] * d[5];
+    let f_t = if contact { ratio(-a, b) } else { 0.0 };
+    let mu_n = if f_n != 0.0 {
+        ratio(f_t, f_n)
+    } else {
+        ratio(-a, 0.0)
+    };
+    // F_t is infinite only where g . d = 0 (the default: mu infinite -> 0).
+    let f_t = if f_t.is_finite() { f_t } else { 0.0 };
+    let mut f = [0.0; 6];
+    for i in 0..6 {
+        f[i] = f0[i] + f_t * d[i];
+    }
+    (mu_n, f_n, f)
 }
 
 /// Settings of an exact stick-slip integration.
@@ -938,20 +966,13 @@ pub fn integrate_observed<M: StickSlipModel>(
                 kinds.push(Switch::VRelZero);
             }
             Mode::Stick => {
-                let fields = opts.fields;
                 evs.push(
                     Event::new("stick-limit", Direction::Falling, move |t, z: &[f64]| {
-                        // The true mode's mu_needed (never the extended field's).
-                        let mu_n = if fields == ModeFields::Reference {
-                            let mut y = [0.0; MAX_DIM];
-                            full(z, &mut y);
-                            model.stick_friction(t, &y[..n]).0
-                        } else {
-                            let mut dz = [0.0; MAX_DIM];
-                            model
-                                .mode_field(t, z, Mode::Stick, false, &mut dz[..n - 1])
-                                .0
-                        };
+                        // The true mode's mu_needed (never an extended field's), and the
+                        // very function `decide` takes at the located point.
+                        let mut y = [0.0; MAX_DIM];
+                        full(z, &mut y);
+                        let (mu_n, _) = model.stick_friction(t, &y[..n]);
                         // Finite, so that the driver can locate the root.
                         (mu_o - mu_n.abs()).max(-1e300)
                     })
@@ -1323,6 +1344,23 @@ mod tests {
                     assert!(dist(&fr, &fe) < 1e-13, "{mode:?} rho {c} extended");
                 }
             }
+        }
+        // The one-pass stick_friction is the default's -a/b (two rhs_mu and the gradient).
+        for c in [1.03, 1.0005] {
+            let mut y = at(c, Mode::Free);
+            y[5] = m.rolling_velocity(&y);
+            let (mut f0, mut f1, mut g) = ([0.0; 6], [0.0; 6], [0.0; 6]);
+            let f_n = m.rhs_mu(0.7, &y, 0.0, &mut f0);
+            m.rhs_mu(0.7, &y, 1.0, &mut f1);
+            m.grad_v_rel(&y, &mut g);
+            let a = dot(&g, &f0);
+            let mu = -a / (dot(&g, &f1) - a);
+            let (mu_n, f_n2) = m.stick_friction(0.7, &y);
+            assert!(
+                (mu - mu_n).abs() < 1e-11 * (1.0 + mu.abs()),
+                "rho {c}: {mu} {mu_n}"
+            );
+            assert!((f_n - f_n2).abs() < 1e-12 * (1.0 + f_n.abs()));
         }
         // Past the surface (and on it): the continuation, not the switch.
         let h = 1e-4;

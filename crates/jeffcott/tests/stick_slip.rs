@@ -719,14 +719,18 @@ fn switch_and_end_diff(
 /// own field (`Reference`) on bouncing transients of Fig. 4's plane (the rotor thrown on
 /// the stator, slipping, sticking and bouncing off again, tens of switches per time unit):
 /// in every cell the same mode sequence as a tight reference run (rtol 1e-12), and over
-/// the cells every switch time (every located event) and the end state as close to it as
-/// the reference field's own runs at the same tolerance (1e-9) are, to a factor 10 (the
+/// the cells (W1 and six of the plane) every switch time (every located event) and the end state as close to it as
+/// the reference field's own runs at the same tolerances (1e-9, 1e-10) are, to a factor 10 (the
 /// bouncing amplifies every local error: the reference's own runs are up to 2e-5 off in
 /// the switch times and 1e-3 in the end state after 8 time units); the extended fields in
 /// fewer trial steps (the point of them), the fused ones in the reference's to 5 %.
 #[test]
 fn extended_mode_fields_match_the_reference_on_bouncing_transients() {
     let cells = [
+        // W1: at rtol 1e-10 a stick exit 3.2e-4 before a contact loss (tau = 0.72847) was
+        // once decided stick again (the event's and the decision's mu_needed summed
+        // differently) and the slip interval lost.
+        [1.001, 0.0, 0.0, 0.0, -20.0, 0.0],
         [-1.2, 0.0, 0.0, 0.0, -20.0, 0.0],
         [-1.32, 0.0, 0.0, 0.0, -14.5, 0.0],
         [0.3, 0.0, 0.0, 0.0, -5.0, 0.0],
@@ -734,7 +738,7 @@ fn extended_mode_fields_match_the_reference_on_bouncing_transients() {
         [1.5, 0.0, 0.0, 0.0, -25.0, 0.0],
         [-0.6, 0.0, 0.0, 0.0, 22.0, 0.0],
     ];
-    let (t_end, rtol) = (8.0, 1e-9);
+    let t_end = 8.0;
     let all = [
         ModeFields::Reference,
         ModeFields::Fused,
@@ -747,9 +751,13 @@ fn extended_mode_fields_match_the_reference_on_bouncing_transients() {
     for y0 in &cells {
         let tight = fig4_run(y0, t_end, 1e-12, ModeFields::Reference);
         switches += tight.switches;
-        for (k, fields) in all.into_iter().enumerate() {
+        for (k, fields, rtol) in all
+            .into_iter()
+            .enumerate()
+            .flat_map(|(k, f)| [(k, f, 1e-9), (k, f, 1e-10)])
+        {
             let run = fig4_run(y0, t_end, rtol, fields);
-            let label = format!("{fields:?} from {y0:?}");
+            let label = format!("{fields:?} at rtol {rtol:e} from {y0:?}");
             let (dt, dy) = switch_and_end_diff(&run, &tight, &label);
             println!(
                 "{label}: {} switches; switch times {dt:.2e} off, end state {dy:.2e}; steps {} + {} rejected",
