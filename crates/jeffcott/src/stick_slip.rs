@@ -113,8 +113,9 @@
 //!   bouncing transients of Fig. 4's plane.
 //!
 //! [`ModeFields::Fused`] (and `Extended`) also evaluates the full model once per stage:
-//! [`ModeFields::Reference`] takes `stick_friction` (two evaluations of Eqs. 9-11) and then
-//! the stick field (a third), each with its own `sin_cos` and `hypot`.
+//! [`ModeFields::Reference`] takes `stick_friction` and then `rhs_mu` for the stick field
+//! (two evaluations of Eqs. 9-11, each with its own `sin_cos` and `hypot`; three before
+//! the full model's `stick_friction` became one pass).
 //!
 //! # Use
 //!
@@ -531,7 +532,7 @@ impl Default for ExactOptions {
 #[serde(rename_all = "kebab-case")]
 pub enum ModeFields {
     /// The model's `rhs_mu` with the mode's `mu`, in stick after `stick_friction` (for the
-    /// full model: three evaluations of Eqs. 9-11 per stage), with the model's switch at
+    /// full model: two evaluations of Eqs. 9-11 per stage), with the model's switch at
     /// `rho = 1` inside trial steps that cross it. The reference the others are tested
     /// against.
     Reference,
