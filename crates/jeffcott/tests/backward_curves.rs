@@ -68,40 +68,24 @@ fn stick_onset_curve_against_the_map_cells() {
             "mu_o {mu}: below {w}"
         );
     }
-    // Up to Omega = 2 the pure-stick cycle on the ordinary flow stays in stick 0.1 % above
-    // the curve's mu_o and leaves it 0.1 % below.
+    // The pure-stick cycle on the ordinary flow stays in stick 0.1 % above the curve's
+    // mu_o and leaves it 0.1 % below, over the whole curve. (Above Omega 2 this failed
+    // while `periodic::orbit` stopped at the minima of v_rel in slip but not at the maxima
+    // of |mu_needed| in stick: the short excursion above the friction limit fell inside
+    // one step and the stick exit was stepped over.)
     let stick = |q: &jeffcott::continuation::backward::curves::CurvePoint, mu: f64| {
         let flow = BackwardFlow::new(exact(q.omega, mu), CycleParam::Omega, run.turns, true);
         newton_fixed_p(&Shooting(flow.clone()), &q.u, q.omega, 1e-10, 12)
             .ok()
             .and_then(|(u, _)| cycle_info(&flow, &u, q.omega).ok())
     };
-    for q in run.points.iter().filter(|q| q.omega <= 2.0).step_by(10) {
-        let pure = |i: &Option<jeffcott::continuation::backward::BackwardInfo>| {
-            i.as_ref().is_some_and(|i| i.motion == Motion::PureStick)
-        };
+    let pure = |i: &Option<jeffcott::continuation::backward::BackwardInfo>| {
+        i.as_ref().is_some_and(|i| i.motion == Motion::PureStick)
+    };
+    for q in run.points.iter().step_by(10) {
         assert!(pure(&stick(q, q.mu_o * 1.001)), "{} {}", q.omega, q.mu_o);
-        assert!(!pure(&stick(q, q.mu_o * 0.999)), "{} {}", q.omega, q.mu_o);
-    }
-    // Above Omega = 2, 0.1 % below the curve's mu_o the ordinary flow sometimes returns a
-    // "pure-stick" cycle whose largest |mu_needed| is 1.001 mu_o: the excursion above the
-    // friction limit is short and falls inside one step of the orbit integrator
-    // (`periodic::orbit` stops at every minimum of v_rel but not at the maxima of
-    // |mu_needed| in stick, so a stick exit inside one step is stepped over there; the
-    // steps are longer at larger Omega). The curve is right and the flow misses the event:
-    // whenever the flow calls such a cycle pure stick, its own mu_needed exceeds mu_o.
-    for q in run.points.iter().filter(|q| q.omega > 2.0).step_by(20) {
-        let above = stick(q, q.mu_o * 1.001).expect("a cycle 0.1 % above the curve");
-        assert_eq!(above.motion, Motion::PureStick, "{} {}", q.omega, q.mu_o);
-        assert!(above.mu_ratio_max < 1.0);
-        if let Some(below) = stick(q, q.mu_o * 0.999) {
-            assert!(
-                below.motion != Motion::PureStick || below.mu_ratio_max > 1.0005,
-                "{} {}: {below:?}",
-                q.omega,
-                q.mu_o
-            );
-        }
+        let below = stick(q, q.mu_o * 0.999);
+        assert!(!pure(&below), "{} {}: {below:?}", q.omega, q.mu_o);
     }
 }
 

@@ -380,11 +380,14 @@ fn branch_locates_stick_slip_onset_and_fold() {
     let flow = BackwardFlow::new(b.base, b.param, b.turns, before.stick_start);
     let w = ss.p + 1e-7 * (before.p - ss.p).signum();
     // Natural continuation in 20 steps from the point before (pure-stick and stick-slip
-    // cycles coexist near SS: a far guess may converge to the other one).
+    // cycles coexist near SS: a far guess may converge to the other one), on the stick
+    // field alone (friction limit 1: a Newton iterate that needs more than mu_o = 0.1
+    // for an instant does not leave stick), then checked on the ordinary flow.
+    let stick_only = BackwardFlow::new(b.base.with_mu_o(1.0), b.param, b.turns, true);
     let mut u = before.u.clone();
     for i in 1..=20 {
         let wi = before.p + (w - before.p) * i as f64 / 20.0;
-        u = newton_fixed_p(&Shooting(flow.clone()), &u, wi, 1e-10, 12)
+        u = newton_fixed_p(&Shooting(stick_only.clone()), &u, wi, 1e-10, 12)
             .unwrap()
             .0;
     }
@@ -417,6 +420,18 @@ fn branch_locates_stick_slip_onset_and_fold() {
         "LPC {} vs smallest Omega {w_min}",
         lpc.p
     );
+    // A fold of cycles has the multiplier +1 (the branch is a saddle-node of cycles there):
+    // an independent check of the fold's location (the multipliers of the monodromy with
+    // saltation, not the tangent). The stick-slip cycle is stable above the fold and
+    // unstable past it.
+    let rho = lpc.info.floquet.max_modulus();
+    assert!(
+        (rho - 1.0).abs() < 1e-6,
+        "largest multiplier {rho} at the LPC"
+    );
+    let k_lpc = b.points.iter().position(|q| q.label == "LPC").unwrap();
+    assert!(b.points[k_lpc - 1].info.floquet.max_modulus() < 1.0);
+    assert!(b.points[k_lpc + 1].info.floquet.max_modulus() > 1.0);
     // Every point is a cycle in contact; before the fold the branch is stable from the
     // start (attracting pure stick, as direct iteration finds).
     assert!(b.points.iter().all(|q| q.info.f_n_min > 0.0));

@@ -223,8 +223,13 @@ pub fn continue_backward(
     let mut points: Vec<BackwardPoint> = Vec::new();
     let mut pieces = Vec::new();
     let mut end = EndReason::MaxPoints;
+    // The direction the branch moves in the parameter at its last point: a new piece goes
+    // on that way (past a fold it is the opposite of `dir`; the first direction would send
+    // the piece back down the branch it came from, to the fold again).
+    let mut moving = dir;
     for piece in 0..max_pieces.max(1) {
         let mut s = set;
+        s.direction = moving;
         s.max_points = set.max_points.saturating_sub(points.len()).max(2);
         let prob = Shooting(flow.clone());
         let raw: Branch = match continue_branch(&prob, &BackwardTests, &start, &s) {
@@ -269,8 +274,12 @@ pub fn continue_backward(
         if !matches!(end, EndReason::StepFailed { .. }) || points.len() >= set.max_points {
             break;
         }
-        // A kink or a change of formulation: pose again at the last point, then step past.
+        // A kink or a change of formulation: pose again at the last point, then step past
+        // (in the direction the branch was moving).
         let last = points.last().expect("a piece has points").clone();
+        if let Some(prev) = points.iter().rev().nth(1).filter(|q| q.p != last.p) {
+            moving = (last.p - prev.p).signum();
+        }
         let mut next = None;
         let (mut fl, mut ul) = (flow.clone(), last.u.clone());
         if let Some((f, u1)) = solve_at(&flow, &last.u, last.p) {
@@ -282,7 +291,7 @@ pub fn continue_backward(
         }
         if next.is_none() {
             for dp in KINK_STEPS {
-                let p = last.p + dir * dp;
+                let p = last.p + moving * dp;
                 if p < set.p_min || p > set.p_max {
                     break;
                 }
@@ -323,9 +332,10 @@ pub fn continue_backward(
 /// coexist near the onset, so the engine's corrector may land on the stick-slip cycle
 /// before the pure-stick one reaches `max |mu_needed| = mu_o`, and its sign change of the
 /// `SS` test is then where it jumped. Bisection in the parameter between the last
-/// pure-stick point and the `SS` point, each trial solved by Newton from the pure-stick
-/// end (a trial whose orbit leaves stick counts as past the onset), to 1e-10: the point is
-/// the last pure-stick cycle, `max |mu_needed| / mu_o = 1` to the bisection's width.
+/// pure-stick point and the `SS` point, each trial the pure-stick cycle solved by Newton
+/// from the pure-stick end ([`stick_trial`]; a trial that needs more than `mu_o` counts as
+/// past the onset), to 1e-10: the point is the last pure-stick cycle, `max |mu_needed| /
+/// mu_o = 1` to the bisection's width.
 fn refine_ss(b: &mut BackwardBranch) {
     for k in 1..b.points.len() {
         if b.points[k].label != "SS" {
@@ -336,24 +346,43 @@ fn refine_ss(b: &mut BackwardBranch) {
         };
         let mut lo = b.points[j].clone();
         let mut hi_p = b.points[k].p;
-        let flow = BackwardFlow::new(b.base, b.param, b.turns, lo.stick_start);
         for _ in 0..60 {
             if (hi_p - lo.p).abs() <= 1e-10 * (1.0 + lo.p.abs()) {
                 break;
             }
             let p = 0.5 * (lo.p + hi_p);
-            let trial = newton_fixed_p(&Shooting(flow.clone()), &lo.u, p, FIXED_TOL, 12)
-                .ok()
-                .and_then(|(u, _)| point(&flow, &u, p, "").ok())
-                .filter(|q| is_pure_stick(q) && q.info.mu_ratio_max < 1.0);
-            match trial {
-                Some(q) => lo = q,
+            match stick_trial(b, &lo.u, p).filter(|&(_, r)| r < 1.0) {
+                Some((u, _)) => {
+                    lo.p = p;
+                    lo.u = u;
+                }
                 None => hi_p = p,
             }
         }
-        lo.label = "SS".into();
-        b.points[k] = lo;
+        let flow = BackwardFlow::new(b.base, b.param, b.turns, true);
+        if let Ok(mut q) = point(&flow, &lo.u, lo.p, "SS") {
+            if is_pure_stick(&q) {
+                q.stick_start = true;
+                b.points[k] = q;
+            }
+        }
     }
+}
+
+/// The pure-stick cycle at parameter `p` by Newton from `u`, integrated with the friction
+/// limit [`super::curves::STICK_MU`] (the stick field does not depend on `mu_o`, so it
+/// never leaves stick, as on the stick-onset curve), and its `max |mu_needed| / mu_o` at
+/// the branch's `mu_o`. On the ordinary flow a Newton iterate whose orbit briefly needs
+/// more than `mu_o` leaves stick, ends in slip and fails, so that next to the onset
+/// (`1 - max |mu_needed| / mu_o` below about 1e-5) the pure-stick cycle would not be found.
+fn stick_trial(b: &BackwardBranch, u: &[f64], p: f64) -> Option<(Vec<f64>, f64)> {
+    let prm = b.param.set(&b.base, p);
+    let base = CycleParam::MuO.set(&prm, super::curves::STICK_MU);
+    let flow = BackwardFlow::new(base, CycleParam::Omega, b.turns, true);
+    let (u1, _) = newton_fixed_p(&Shooting(flow.clone()), u, prm.omega, FIXED_TOL, 12).ok()?;
+    let info = cycle_info(&flow, &u1, prm.omega).ok()?;
+    (info.motion == Motion::PureStick)
+        .then(|| (u1, info.mu_ratio_max * super::curves::STICK_MU / prm.mu_o()))
 }
 
 fn names(m: &[Mode]) -> Vec<&'static str> {

@@ -74,6 +74,16 @@ impl BackwardFlow {
                 if self.stick_start { "sticks" } else { "slips" }
             )));
         }
+        // A section point in stick closes only in stick: its `gamma'(0)` is the rolling
+        // velocity and the unknown `gamma'` only matches `gamma'(T)`, so an orbit ending in
+        // slip (`v_rel(T) != 0`) would satisfy the residual without being closed.
+        if self.stick_start && end.mode_end != Mode::Stick {
+            return Err(ContinuationError::Domain(
+                "the orbit from a section point in stick ends in slip (not closed: the \
+                 section point slips)"
+                    .into(),
+            ));
+        }
         if let (true, Some(phi)) = (self.stick_start, end.phi.as_mut()) {
             project(phi, field.params().r_over_delta);
         }

@@ -170,6 +170,15 @@ impl RigidField {
         let zd = [0, 1, 2, 3].map(|i| Dual::<1> { v: z[i], d: [f[i]] });
         self.eval(mode, &zd).f_n.d[0]
     }
+
+    /// `mu` and `dmu/dtau` at `z` along the given field value `f` (that of `mode` at `z`):
+    /// in stick, the friction the constraint needs and its rate (zero at an extremum of
+    /// `mu_needed`, where a stick exit inside one step would show no sign change).
+    pub fn mu_rate_along(&self, mode: Mode, z: &[f64], f: &[f64; 4]) -> (f64, f64) {
+        let zd = [0, 1, 2, 3].map(|i| Dual::<1> { v: z[i], d: [f[i]] });
+        let mu = self.eval(mode, &zd).mu;
+        (mu.v, mu.d[0])
+    }
 }
 
 #[cfg(test)]

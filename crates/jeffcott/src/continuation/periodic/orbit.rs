@@ -255,7 +255,9 @@ fn run_mode(
 /// through 0): a dip of `v_rel` through 0 and back within one step shows no sign change
 /// at the step ends and would be stepped over. If `s v_rel < 0` at the minimum, the
 /// crossing before it is located by integrating back (the field reversed) to
-/// `s v_rel = 0`, and everything recorded past it is discarded.
+/// `s v_rel = 0`, and everything recorded past it is discarded. A stick segment likewise
+/// stops at every maximum of `|mu_needed|`: an excursion above `mu_o` and back within one
+/// step (a short stick exit, longer steps at larger Omega) is located the same way.
 pub fn integrate_orbit(
     field: &RigidField,
     z0: &[f64; 4],
@@ -342,17 +344,21 @@ pub fn integrate_orbit_any_start(
             memo.set(([x[0], x[1], x[2], x[3]], f));
             f
         };
+        // Rising through 0 at a minimum of `s v_rel` in slip and at a maximum of
+        // `|mu_needed|` in stick: where the switching function has its extremum, so that
+        // a crossing and return within one step is not stepped over.
         let vmin_g = |_: f64, x: &[f64]| {
+            let f = field_at(x);
             if m == Mode::Stick {
-                1.0
+                let (mu, rate) = field.mu_rate_along(m, x, &f);
+                -mu.signum() * rate
             } else {
-                let f = field_at(x);
                 sign * (0..4).map(|i| g[i] * f[i]).sum::<f64>()
             }
         };
         let events = [
             Event::new("switch", Direction::Falling, switch_g).with_action(EventAction::Stop),
-            Event::new("v_rel-min", Direction::Rising, vmin_g).with_action(EventAction::Stop),
+            Event::new("switch-extremum", Direction::Rising, vmin_g).with_action(EventAction::Stop),
             Event::new("f_n-min", Direction::Rising, |_, x: &[f64]| {
                 field.f_n_rate_along(m, x, &field_at(x))
             }),
@@ -370,14 +376,16 @@ pub fn integrate_orbit_any_start(
         // Below -tiny: a real dip (a segment leaving stick starts at v_rel = 0 with
         // d v_rel/dtau = 0 and may sit a rounding error below it at its first minimum).
         let tiny = 1e-10 * (1.0 + (omega * field.params().r_over_delta).abs());
-        if sol.termination == Termination::Event(1) && sign * field.v_rel(&z) < -tiny {
-            // A dip through v_rel = 0 inside one step: back to the crossing.
-            let back = [
-                Event::new("switch-back", Direction::Rising, move |_, x: &[f64]| {
-                    sign * field.v_rel(x)
-                })
-                .with_action(EventAction::Stop),
-            ];
+        let crossed = if m == Mode::Stick {
+            mu_o - field.value(m, &z).2.abs() < -1e-12 * mu_o.max(1e-300)
+        } else {
+            sign * field.v_rel(&z) < -tiny
+        };
+        if sol.termination == Termination::Event(1) && crossed {
+            // A dip through v_rel = 0 (slip), or an excursion of |mu_needed| above mu_o
+            // (stick), inside one step: back to the crossing.
+            let back = [Event::new("switch-back", Direction::Rising, switch_g)
+                .with_action(EventAction::Stop)];
             let bsol = run_mode(
                 field,
                 m,
@@ -391,7 +399,7 @@ pub fn integrate_orbit_any_start(
             )?;
             steps += bsol.stats.steps;
             if bsol.termination != Termination::Event(0) {
-                return Err(format!("lost the slip reversal before tau = {t_new:.9e}"));
+                return Err(format!("lost the switch before tau = {t_new:.9e}"));
             }
             t_new -= bsol.t_final;
             x = bsol.y_final;
@@ -448,7 +456,7 @@ pub fn integrate_orbit_any_start(
         if !at_switch {
             continue; // a minimum of v_rel on the right side: go on in the same mode
         }
-        let next = decide(model, 0.0, &PsiFrame::to_model(&z), m);
+        let next = next_mode(field, m, &z);
         if next == m {
             continue; // touched the surface and stayed (grazing the switch): same mode
         }
@@ -492,6 +500,29 @@ pub fn integrate_orbit_any_start(
         sections,
         f_n_minima: minima,
     })
+}
+
+/// The mode after a located switch from `from` at `z`: the Filippov decision
+/// ([`decide`]), except that a stick segment ended by its switching function (`|mu_needed|`
+/// reached `mu_o`, forward or located by integrating back) leaves stick in the direction of
+/// `mu_needed`. The event watches the field's own `mu_needed`; `decide` computes it again
+/// from the model, and at the located exit the two sit on either side of `mu_o` by a
+/// rounding error (`|mu_o - |mu_needed|| ~ 1e-17`, the bracket's far side being `<= mu_o`
+/// when the crossing was located backwards): `decide` then says stick, the segment would go
+/// on from `|mu_needed| = mu_o` where its switching function is 0 (no sign, so its crossing
+/// is no event) and the exit would be lost. (`crate::stick_slip` uses one `mu_needed` for
+/// both, for the same reason.)
+fn next_mode(field: &RigidField, from: Mode, z: &[f64; 4]) -> Mode {
+    let d = decide(field.model(), 0.0, &PsiFrame::to_model(z), from);
+    if from == Mode::Stick && d == Mode::Stick {
+        if field.value(Mode::Stick, z).2 >= 0.0 {
+            Mode::SlipPositive
+        } else {
+            Mode::SlipNegative
+        }
+    } else {
+        d
+    }
 }
 
 /// The saltation matrix `I + (f+ - f-) grad h^T / (grad h . f-)` of a switch on
