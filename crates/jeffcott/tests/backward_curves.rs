@@ -13,7 +13,6 @@ use jeffcott::continuation::periodic::shooting::{newton_fixed_p, Shooting};
 use jeffcott::continuation::periodic::CycleParam;
 use jeffcott::continuation::ContinuationProblem;
 use jeffcott::dynamics::backward::{backward_cycle, BackwardRegion, BackwardSettings};
-use jeffcott::maps::backward_whirl::{omega_stick, BarthaMass};
 use jeffcott::{Params, SignModel};
 
 fn exact(omega: f64, mu_o: f64) -> Params {
@@ -149,16 +148,16 @@ fn cycle_from(
     (rho, info.f_n_min, info.period)
 }
 
-/// The lift-off curve against the map's cells (issue 13, item 5). Where they agree: below
-/// the curve the map's cell lifts off (no contact where the stick-slip cycle is unstable).
-/// Where they do not, the test asserts why. At mu_o 0.05 and 0.1 the cell `DW` above the
-/// curve lifts off too, while the cycle continued from the curve is attracting there
-/// (largest multiplier inside the unit circle) and in contact (`F_n > 0`), and unstable
-/// `DW / 5` below it: coexistence, the rolling start lies outside that cycle's basin. At mu_o
-/// 0.05 the curve lies below Eq. (28) and the map has no contact just below Eq. (28). At
-/// mu_o 0.25 (beyond the curve's top, where its cycle turns pure stick) the period-1
-/// branch loses stability above the map's boundary: the cell just below is stick-slip on
-/// a cycle of another period (the rolling start settles elsewhere).
+/// The lift-off curve against the map's cells (issue 13, item 5). The curve is the fold of
+/// the stick-slip cycle (its largest multiplier passes 1 there: a saddle-node of cycles).
+/// Below the fold no such cycle exists, and at mu_o 0.07 and 0.1 the map's cells `DW` and
+/// `DW / 5` below the curve lift off. Above it: at mu_o 0.07 the cell `DW / 5` above is
+/// stick-slip; at mu_o 0.1 the cell `DW` above is stick-slip on the curve's cycle (the
+/// period of the cycle continued from the curve, 1e-6), while the cell `DW / 5` above lifts
+/// off although the cycle continued there is attracting and in contact (coexistence next to
+/// the fold: the rolling start lies outside the shrinking basin). At mu_o 0.25 the
+/// curve's point is above the map's boundary: the cell just below is stick-slip on a cycle
+/// of another period (the rolling start settles elsewhere).
 #[test]
 fn lift_off_curve_against_the_map_cells() {
     const DW: f64 = 0.01;
@@ -168,7 +167,7 @@ fn lift_off_curve_against_the_map_cells() {
         .iter()
         .find(|r| r.curve == BoundaryCurve::LiftOff)
         .unwrap_or_else(|| panic!("{:?}", c.failures));
-    for mu in [0.05, 0.1] {
+    for mu in [0.07, 0.1] {
         let q = run
             .points
             .iter()
@@ -176,32 +175,44 @@ fn lift_off_curve_against_the_map_cells() {
             .unwrap();
         assert!((q.mu_o - mu).abs() < 0.01, "no curve point near mu_o {mu}");
         let (w, m) = (q.omega, q.mu_o);
-        assert_eq!(
-            region(w - DW, m),
-            BackwardRegion::LiftOff,
-            "({w}, {m}) below"
-        );
-        assert_eq!(
-            region(w + DW, m),
-            BackwardRegion::LiftOff,
-            "({w}, {m}) above"
-        );
-        let (rho_up, fn_up, _) = cycle_from(q, run.turns, w + DW, m);
+        for d in [DW, 0.2 * DW] {
+            assert_eq!(
+                region(w - d, m),
+                BackwardRegion::LiftOff,
+                "({w}, {m}) {d} below"
+            );
+        }
+        let (rho_up, fn_up, period_up) = cycle_from(q, run.turns, w + 0.2 * DW, m);
         assert!(
             rho_up < 1.0 && fn_up > 0.0,
             "({w}, {m}) above: {rho_up} {fn_up}"
         );
-        // Closer below (Newton from the curve's cycle does not reach DW below at mu_o 0.05).
-        let (rho_dn, _, _) = cycle_from(q, run.turns, w - 0.2 * DW, m);
-        assert!(rho_dn > 1.0, "({w}, {m}) below: {rho_dn}");
+        if mu == 0.07 {
+            assert_eq!(
+                region(w + 0.2 * DW, m),
+                BackwardRegion::StickSlip,
+                "({w}, {m})"
+            );
+        } else {
+            assert_eq!(
+                region(w + 0.2 * DW, m),
+                BackwardRegion::LiftOff,
+                "({w}, {m})"
+            );
+            let cell = backward_cycle(&exact(w + DW, m), &BackwardSettings::default());
+            assert_eq!(
+                cell.region,
+                BackwardRegion::StickSlip,
+                "({w}, {m}) {DW} above"
+            );
+            let (_, _, period) = cycle_from(q, run.turns, w + DW, m);
+            let settled = cell.shooting.expect("the cell's cycle by Newton").period;
+            assert!(
+                (settled - period).abs() < 1e-6 * period,
+                "{settled} {period} {period_up}"
+            );
+        }
     }
-    let p = exact(1.0, 0.05);
-    let eq28 = omega_stick(p.zeta_b, p.r_over_delta, 0.9, BarthaMass::Rotor, 0.05);
-    let w05 = c
-        .omega_at(BoundaryCurve::LiftOff, 0.05)
-        .expect("lift-off at 0.05");
-    assert!(w05 < eq28 - DW, "{w05} {eq28}");
-    assert_eq!(region(eq28 - DW, 0.05), BackwardRegion::LiftOff);
     // mu_o 0.25: the period-1 branch's loss of stability and the map's cell just below.
     let (_, u, w) = lift_off_start(&exact(1.0, 0.25), 0.25, 0.5, 0.1, &boundary_settings())
         .expect("the branch at mu_o 0.25 loses stability");
@@ -209,4 +220,18 @@ fn lift_off_curve_against_the_map_cells() {
     assert_eq!(cell.region, BackwardRegion::StickSlip, "{w}");
     let settled = cell.shooting.expect("the cell's cycle by Newton").period;
     assert!((settled - u[4]).abs() > 0.2 * u[4], "{settled} {}", u[4]);
+    // Two starts agree: the branch's loss of stability at mu_o 0.25 (continued from
+    // Omega 0.5 down) is the curve's point there (continued from mu_o 0.1), and the curve
+    // has a point at mu_o 0.15 (where the branch's start once failed) between them.
+    let w25 = c
+        .omega_at(BoundaryCurve::LiftOff, 0.25)
+        .expect("lift-off at 0.25");
+    assert!((w25 - w).abs() < 1e-6, "{w25} {w}");
+    let w15 = c
+        .omega_at(BoundaryCurve::LiftOff, 0.15)
+        .expect("lift-off at 0.15");
+    let w10 = c
+        .omega_at(BoundaryCurve::LiftOff, 0.1)
+        .expect("lift-off at 0.1");
+    assert!(w25 < w15 && w15 < w10, "{w25} {w15} {w10}");
 }

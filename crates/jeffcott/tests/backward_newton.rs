@@ -437,3 +437,123 @@ fn branch_locates_stick_slip_onset_and_fold() {
     assert!(b.points.iter().all(|q| q.info.f_n_min > 0.0));
     assert!(b.points[0].info.floquet.max_modulus() < 1.0);
 }
+
+/// The stick field alone (never leaves stick: the reference for the stick-exit events).
+struct StickField<'a>(&'a RigidField);
+
+impl jeffcott::ode::OdeSystem for StickField<'_> {
+    fn dim(&self) -> usize {
+        4
+    }
+    fn rhs(&self, _t: f64, z: &[f64], dz: &mut [f64]) {
+        dz.copy_from_slice(&self.0.value(Mode::Stick, z).0);
+    }
+}
+
+/// A stick exit whose excursion above `mu_o` is far shorter than one step is located,
+/// not stepped over (`periodic::orbit` stops at every maximum of `|mu_needed|` in stick).
+/// The pure-stick cycle at `Omega = 3`, `mu_o = 0.3` needs at most `M` (its maxima located
+/// on the stick field alone); on the ordinary flow, with steps up to 1 (ten times the
+/// default's limit of 0.1) and `mu_o = M (1 - eps)`, the orbit must leave stick
+/// just before the largest maximum, at a root of `|mu_needed| = mu_o` of the reference,
+/// and with `mu_o = M (1 + eps)` it must not. Down to `eps = 1e-10` (an excursion of
+/// relative height 1e-10, lasting about 1e-5 of the period).
+#[test]
+fn short_stick_exit_inside_one_step_is_located() {
+    use jeffcott::continuation::periodic::orbit::integrate_orbit_any_start;
+    use jeffcott::ode::{dop853::Dop853, integrate};
+    let p = exact(3.0, 0.3);
+    let c = backward_cycle(&p, &BackwardSettings::default());
+    assert_eq!(c.region, BackwardRegion::PureStick);
+    let z = [c.steady.z[0], c.steady.z[1], c.steady.z[2], c.steady.z[3]];
+    let s = solve_cycle(
+        &p,
+        &z,
+        c.steady.cycle_time,
+        c.steady.period,
+        &OrbitOptions::default(),
+        1e-10,
+    )
+    .unwrap();
+    let field = RigidField::new(p).unwrap();
+    let z0 = field.effective(Mode::Stick, &s.u[..4]);
+    let period = s.u[4];
+    let tight = Options {
+        rtol: 1e-12,
+        atol: 1e-13,
+        ..Options::default()
+    };
+    let stick_to = |t: f64| -> [f64; 4] {
+        let sol = integrate(
+            &mut Dop853::new(),
+            &StickField(&field),
+            0.0,
+            &z0,
+            t,
+            &tight,
+            &OutputTimes::None,
+            &[],
+        )
+        .unwrap();
+        [
+            sol.y_final[0],
+            sol.y_final[1],
+            sol.y_final[2],
+            sol.y_final[3],
+        ]
+    };
+    let rate = Event::new("mu-extremum", Direction::Either, |_, x: &[f64]| {
+        field
+            .mu_rate_along(Mode::Stick, x, &field.value(Mode::Stick, x).0)
+            .1
+    });
+    let sol = integrate(
+        &mut Dop853::new(),
+        &StickField(&field),
+        0.0,
+        &z0,
+        period,
+        &tight,
+        &OutputTimes::None,
+        &[rate],
+    )
+    .unwrap();
+    let mu_of = |x: &[f64]| field.value(Mode::Stick, x).2;
+    let (t_max, mu_max) = sol
+        .events
+        .iter()
+        .map(|e| (e.t, mu_of(&e.y)))
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        .expect("an interior extremum of mu_needed");
+    let m = mu_max.abs();
+    assert!(m > mu_of(&z0).abs() && m < 0.3, "{m}");
+    let mut opts = OrbitOptions::default();
+    opts.ode.h_max = 1.0;
+    for eps in [1e-10, 1e-6, 1e-3] {
+        let below = RigidField::new(exact(3.0, m * (1.0 - eps))).unwrap();
+        let end = integrate_orbit_any_start(&below, &z0, period, false, &opts).unwrap();
+        let sw = end.switches.first().expect("the stick exit");
+        assert_eq!(sw.from, Mode::Stick);
+        let slip = if mu_max > 0.0 {
+            Mode::SlipPositive
+        } else {
+            Mode::SlipNegative
+        };
+        assert_eq!(sw.to, slip, "eps {eps}");
+        assert!(
+            sw.t < t_max && t_max - sw.t < 0.05 * period,
+            "eps {eps}: {sw:?}"
+        );
+        // A root of the reference: |mu_needed| = mu_o there to the reference's accuracy
+        // (the maximum itself exceeds mu_o by eps, which this tells apart from 1e-6 on).
+        let r = mu_of(&stick_to(sw.t)).abs() / (m * (1.0 - eps)) - 1.0;
+        assert!(
+            r.abs() < 1e-9,
+            "eps {eps}: |mu_needed| / mu_o - 1 = {r:e} at the exit"
+        );
+        let above = RigidField::new(exact(3.0, m * (1.0 + eps))).unwrap();
+        let end = integrate_orbit_any_start(&above, &z0, period, false, &opts).unwrap();
+        assert!(end.switches.is_empty(), "eps {eps}: {:?}", end.switches);
+        assert_eq!(end.mode_end, Mode::Stick);
+    }
+}

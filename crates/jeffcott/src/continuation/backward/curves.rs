@@ -16,12 +16,11 @@
 //!   Above the curve in `mu_o` pure stick is admissible.
 //! - **lift-off** ([`BoundaryCurve::LiftOff`], `stability`): the cycle in contact (stick-slip
 //!   in Fig. 9's range) at the edge of stability, `g = rho - 1`, `rho` the largest modulus
-//!   among the non-trivial Floquet multipliers (the trivial one, nearest 1, removed: the
-//!   multipliers `jeffcott cycle` reports, checked against finite differences of the return
-//!   map in `tests/backward_newton.rs`; at `mu_o = 0.1` a complex pair leaves the unit
-//!   circle, so the trivial one is never in doubt there). docs/backward-whirl.md found that at
-//!   `mu_o = 0.1` the branch loses stability above its fold and meets no `F_n = 0`: this is
-//!   the curve of that loss of stability, with `LO` (`F_n` min reaching 0) as a test along it.
+//!   among the multipliers of the section map `psi = 0` ([`section_rho`]: no multiplier has
+//!   to be told from the trivial one). docs/backward-whirl.md found that at `mu_o = 0.1` the
+//!   branch loses stability at its fold (a multiplier through +1) and meets no `F_n = 0`:
+//!   this is the curve of that loss of stability, with `LO` (`F_n` min reaching 0) as a test
+//!   along it.
 //!
 //! The rows of `g` are central differences (steps `1e-5 max(|x|, 1)`, as the cycle curves);
 //! the shooting rows are analytic in `(z0, T)` ([`crate::continuation::periodic::Shooting`]).
@@ -40,7 +39,7 @@ use crate::continuation::arclength::{continue_branch, EndReason, Point, Settings
 use crate::continuation::periodic::floquet;
 use crate::continuation::periodic::rigid::CycleParam;
 use crate::continuation::periodic::shooting::{newton_fixed_p, Shooting};
-use crate::continuation::periodic::OrbitOptions;
+use crate::continuation::periodic::{OrbitEnd, OrbitOptions};
 use crate::continuation::problem::SwapLast;
 use crate::continuation::{ContinuationError, ContinuationProblem};
 use crate::maps::backward_whirl::{omega_stick, BarthaMass};
@@ -117,11 +116,7 @@ impl BoundaryProblem {
         let flow = self.flow(u[5])?;
         match self.curve {
             BoundaryCurve::StickOnset => Ok(stick_mu_max(&flow, p, &u[..4], u[4])? - u[5]),
-            BoundaryCurve::LiftOff => {
-                let end = flow.orbit(p, &u[..4], u[4], true)?;
-                let m = end.phi.ok_or(ContinuationError::Singular)?;
-                Ok(floquet(&m, 4, true).max_modulus() - 1.0)
-            }
+            BoundaryCurve::LiftOff => Ok(section_rho(&flow.orbit(p, &u[..4], u[4], true)?)? - 1.0),
         }
     }
 
@@ -410,8 +405,7 @@ pub fn lift_off_start(
     let b = continue_backward(&p, CycleParam::Omega, omega_hi, omega_lo, &bset, 40)?;
     let rho = |q: &super::branch::BackwardPoint| -> Option<f64> {
         let flow = BackwardFlow::new(b.base, b.param, b.turns, q.stick_start);
-        let end = flow.orbit(q.p, &q.u[..4], q.u[4], true).ok()?;
-        Some(floquet(&end.phi?, 4, true).max_modulus())
+        section_rho(&flow.orbit(q.p, &q.u[..4], q.u[4], true).ok()?).ok()
     };
     let mut prev: Option<(usize, f64)> = None;
     for (k, q) in b.points.iter().enumerate() {
@@ -450,6 +444,30 @@ pub fn lift_off_start(
         "the branch at mu_o = {mu} from Omega = {omega_hi} to {omega_lo} does not lose stability ({:?})",
         b.end
     ))
+}
+
+/// The largest modulus among the eigenvalues of the section map's Jacobian
+/// `(I - f e_psi^T / f_psi) M` (`psi = 0` to `psi = 2 pi q`; `M` the monodromy of `end`, `f`
+/// the field at its end): the non-trivial Floquet multipliers, with 0 in place of the
+/// trivial one, so no multiplier has to be told from the trivial one. (At a fold of cycles
+/// the monodromy has a Jordan block at 1: its two eigenvalues next to 1 split by the square
+/// root of the integration error, about 1e-5, and picking the one nearest 1 as the trivial
+/// one makes `rho - 1` noise of that size: Newton on the curve fails there.) The same
+/// matrix as `shooting::section_jacobian` (the map's capture test).
+pub fn section_rho(end: &OrbitEnd) -> Result<f64, ContinuationError> {
+    let m = end.phi.ok_or(ContinuationError::Singular)?;
+    let f = end.f;
+    if f[0].abs() < 1e-300 {
+        return Err(ContinuationError::Singular);
+    }
+    let mut s = [0.0; 16];
+    for i in 0..4 {
+        for j in 0..4 {
+            s[i * 4 + j] = m[i * 4 + j] - f[i] / f[0] * m[j];
+        }
+    }
+    let (re, im) = floquet(&s, 4, false).multipliers[0];
+    Ok(re.hypot(im))
 }
 
 /// The engine settings of the curves: `ds` 0.05, `ds_max` 0.5 (the arclength is dominated by
