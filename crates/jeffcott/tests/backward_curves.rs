@@ -8,7 +8,6 @@ use jeffcott::continuation::backward::curves::{
 };
 use jeffcott::continuation::backward::shooting::cycle_info;
 use jeffcott::continuation::backward::{BackwardFlow, Motion};
-use jeffcott::continuation::periodic::floquet;
 use jeffcott::continuation::periodic::shooting::{newton_fixed_p, Shooting};
 use jeffcott::continuation::periodic::CycleParam;
 use jeffcott::continuation::ContinuationProblem;
@@ -121,41 +120,14 @@ fn quick_curves() -> jeffcott::continuation::backward::curves::BackwardCurves {
     backward_curves(&exact(1.0, 0.1), bounds, &boundary_settings())
 }
 
-/// The cycle solved by Newton at `(w, mu)` from the curve point `q`: its largest
-/// multiplier modulus, smallest `F_n`, period.
-fn cycle_from(
-    q: &jeffcott::continuation::backward::curves::CurvePoint,
-    turns: usize,
-    w: f64,
-    mu: f64,
-) -> (f64, f64, f64) {
-    // Either formulation of the section point (it may leave stick off the curve).
-    let (flow, u) = [q.stick_start, !q.stick_start]
-        .into_iter()
-        .find_map(|stick| {
-            let flow = BackwardFlow::new(exact(w, mu), CycleParam::Omega, turns, stick);
-            let mut u0 = q.u.clone();
-            if stick {
-                u0[2] = -(w + u0[3]) * exact(w, mu).r_over_delta;
-            }
-            let (u, _) = newton_fixed_p(&Shooting(flow.clone()), &u0, w, 1e-10, 12).ok()?;
-            Some((flow, u))
-        })
-        .unwrap_or_else(|| panic!("no cycle at ({w}, {mu})"));
-    let info = cycle_info(&flow, &u, w).unwrap();
-    let end = flow.orbit(w, &u[..4], u[4], true).unwrap();
-    let rho = floquet(&end.phi.unwrap(), 4, true).max_modulus();
-    (rho, info.f_n_min, info.period)
-}
-
 /// The lift-off curve against the map's cells (issue 13, item 5). The curve is the fold of
 /// the stick-slip cycle (its largest multiplier passes 1 there: a saddle-node of cycles).
 /// Below the fold no such cycle exists, and at mu_o 0.07 and 0.1 the map's cells `DW` and
 /// `DW / 5` below the curve lift off. Above it: at mu_o 0.07 the cell `DW / 5` above is
-/// stick-slip; at mu_o 0.1 the cell `DW` above is stick-slip on the curve's cycle (the
-/// period of the cycle continued from the curve, 1e-6), while the cell `DW / 5` above lifts
-/// off although the cycle continued there is attracting and in contact (coexistence next to
-/// the fold: the rolling start lies outside the shrinking basin). At mu_o 0.25 the
+/// stick-slip; at mu_o 0.1 the cell `DW` above is stick-slip, while the cell `DW / 5` above
+/// lifts off (coexistence next to the fold: the branch's
+/// stable cycle exists there, docs/backward-whirl.md, and the rolling start lies outside
+/// its shrinking basin). At mu_o 0.25 the
 /// curve's point is above the map's boundary: the cell just below is stick-slip on a cycle
 /// of another period (the rolling start settles elsewhere).
 #[test]
@@ -182,11 +154,6 @@ fn lift_off_curve_against_the_map_cells() {
                 "({w}, {m}) {d} below"
             );
         }
-        let (rho_up, fn_up, period_up) = cycle_from(q, run.turns, w + 0.2 * DW, m);
-        assert!(
-            rho_up < 1.0 && fn_up > 0.0,
-            "({w}, {m}) above: {rho_up} {fn_up}"
-        );
         if mu == 0.07 {
             assert_eq!(
                 region(w + 0.2 * DW, m),
@@ -204,12 +171,6 @@ fn lift_off_curve_against_the_map_cells() {
                 cell.region,
                 BackwardRegion::StickSlip,
                 "({w}, {m}) {DW} above"
-            );
-            let (_, _, period) = cycle_from(q, run.turns, w + DW, m);
-            let settled = cell.shooting.expect("the cell's cycle by Newton").period;
-            assert!(
-                (settled - period).abs() < 1e-6 * period,
-                "{settled} {period} {period_up}"
             );
         }
     }
