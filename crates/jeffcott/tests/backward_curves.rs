@@ -8,12 +8,10 @@ use jeffcott::continuation::backward::curves::{
 };
 use jeffcott::continuation::backward::shooting::cycle_info;
 use jeffcott::continuation::backward::{BackwardFlow, Motion};
-use jeffcott::continuation::periodic::floquet;
 use jeffcott::continuation::periodic::shooting::{newton_fixed_p, Shooting};
 use jeffcott::continuation::periodic::CycleParam;
 use jeffcott::continuation::ContinuationProblem;
 use jeffcott::dynamics::backward::{backward_cycle, BackwardRegion, BackwardSettings};
-use jeffcott::maps::backward_whirl::{omega_stick, BarthaMass};
 use jeffcott::{Params, SignModel};
 
 fn exact(omega: f64, mu_o: f64) -> Params {
@@ -68,40 +66,24 @@ fn stick_onset_curve_against_the_map_cells() {
             "mu_o {mu}: below {w}"
         );
     }
-    // Up to Omega = 2 the pure-stick cycle on the ordinary flow stays in stick 0.1 % above
-    // the curve's mu_o and leaves it 0.1 % below.
+    // The pure-stick cycle on the ordinary flow stays in stick 0.1 % above the curve's
+    // mu_o and leaves it 0.1 % below, over the whole curve. (Above Omega 2 this failed
+    // while `periodic::orbit` stopped at the minima of v_rel in slip but not at the maxima
+    // of |mu_needed| in stick: the short excursion above the friction limit fell inside
+    // one step and the stick exit was stepped over.)
     let stick = |q: &jeffcott::continuation::backward::curves::CurvePoint, mu: f64| {
         let flow = BackwardFlow::new(exact(q.omega, mu), CycleParam::Omega, run.turns, true);
         newton_fixed_p(&Shooting(flow.clone()), &q.u, q.omega, 1e-10, 12)
             .ok()
             .and_then(|(u, _)| cycle_info(&flow, &u, q.omega).ok())
     };
-    for q in run.points.iter().filter(|q| q.omega <= 2.0).step_by(10) {
-        let pure = |i: &Option<jeffcott::continuation::backward::BackwardInfo>| {
-            i.as_ref().is_some_and(|i| i.motion == Motion::PureStick)
-        };
+    let pure = |i: &Option<jeffcott::continuation::backward::BackwardInfo>| {
+        i.as_ref().is_some_and(|i| i.motion == Motion::PureStick)
+    };
+    for q in run.points.iter().step_by(10) {
         assert!(pure(&stick(q, q.mu_o * 1.001)), "{} {}", q.omega, q.mu_o);
-        assert!(!pure(&stick(q, q.mu_o * 0.999)), "{} {}", q.omega, q.mu_o);
-    }
-    // Above Omega = 2, 0.1 % below the curve's mu_o the ordinary flow sometimes returns a
-    // "pure-stick" cycle whose largest |mu_needed| is 1.001 mu_o: the excursion above the
-    // friction limit is short and falls inside one step of the orbit integrator
-    // (`periodic::orbit` stops at every minimum of v_rel but not at the maxima of
-    // |mu_needed| in stick, so a stick exit inside one step is stepped over there; the
-    // steps are longer at larger Omega). The curve is right and the flow misses the event:
-    // whenever the flow calls such a cycle pure stick, its own mu_needed exceeds mu_o.
-    for q in run.points.iter().filter(|q| q.omega > 2.0).step_by(20) {
-        let above = stick(q, q.mu_o * 1.001).expect("a cycle 0.1 % above the curve");
-        assert_eq!(above.motion, Motion::PureStick, "{} {}", q.omega, q.mu_o);
-        assert!(above.mu_ratio_max < 1.0);
-        if let Some(below) = stick(q, q.mu_o * 0.999) {
-            assert!(
-                below.motion != Motion::PureStick || below.mu_ratio_max > 1.0005,
-                "{} {}: {below:?}",
-                q.omega,
-                q.mu_o
-            );
-        }
+        let below = stick(q, q.mu_o * 0.999);
+        assert!(!pure(&below), "{} {}: {below:?}", q.omega, q.mu_o);
     }
 }
 
@@ -138,43 +120,16 @@ fn quick_curves() -> jeffcott::continuation::backward::curves::BackwardCurves {
     backward_curves(&exact(1.0, 0.1), bounds, &boundary_settings())
 }
 
-/// The cycle solved by Newton at `(w, mu)` from the curve point `q`: its largest
-/// multiplier modulus, smallest `F_n`, period.
-fn cycle_from(
-    q: &jeffcott::continuation::backward::curves::CurvePoint,
-    turns: usize,
-    w: f64,
-    mu: f64,
-) -> (f64, f64, f64) {
-    // Either formulation of the section point (it may leave stick off the curve).
-    let (flow, u) = [q.stick_start, !q.stick_start]
-        .into_iter()
-        .find_map(|stick| {
-            let flow = BackwardFlow::new(exact(w, mu), CycleParam::Omega, turns, stick);
-            let mut u0 = q.u.clone();
-            if stick {
-                u0[2] = -(w + u0[3]) * exact(w, mu).r_over_delta;
-            }
-            let (u, _) = newton_fixed_p(&Shooting(flow.clone()), &u0, w, 1e-10, 12).ok()?;
-            Some((flow, u))
-        })
-        .unwrap_or_else(|| panic!("no cycle at ({w}, {mu})"));
-    let info = cycle_info(&flow, &u, w).unwrap();
-    let end = flow.orbit(w, &u[..4], u[4], true).unwrap();
-    let rho = floquet(&end.phi.unwrap(), 4, true).max_modulus();
-    (rho, info.f_n_min, info.period)
-}
-
-/// The lift-off curve against the map's cells (issue 13, item 5). Where they agree: below
-/// the curve the map's cell lifts off (no contact where the stick-slip cycle is unstable).
-/// Where they do not, the test asserts why. At mu_o 0.05 and 0.1 the cell `DW` above the
-/// curve lifts off too, while the cycle continued from the curve is attracting there
-/// (largest multiplier inside the unit circle) and in contact (`F_n > 0`), and unstable
-/// `DW / 5` below it: coexistence, the rolling start lies outside that cycle's basin. At mu_o
-/// 0.05 the curve lies below Eq. (28) and the map has no contact just below Eq. (28). At
-/// mu_o 0.25 (beyond the curve's top, where its cycle turns pure stick) the period-1
-/// branch loses stability above the map's boundary: the cell just below is stick-slip on
-/// a cycle of another period (the rolling start settles elsewhere).
+/// The lift-off curve against the map's cells (issue 13, item 5). The curve is the fold of
+/// the stick-slip cycle (its largest multiplier passes 1 there: a saddle-node of cycles).
+/// Below the fold no such cycle exists, and at mu_o 0.07 and 0.1 the map's cells `DW` and
+/// `DW / 5` below the curve lift off. Above it: at mu_o 0.07 the cell `DW / 5` above is
+/// stick-slip; at mu_o 0.1 the cell `DW` above is stick-slip, while the cell `DW / 5` above
+/// lifts off (coexistence next to the fold: the branch's
+/// stable cycle exists there, docs/backward-whirl.md, and the rolling start lies outside
+/// its shrinking basin). At mu_o 0.25 the
+/// curve's point is above the map's boundary: the cell just below is stick-slip on a cycle
+/// of another period (the rolling start settles elsewhere).
 #[test]
 fn lift_off_curve_against_the_map_cells() {
     const DW: f64 = 0.01;
@@ -184,7 +139,7 @@ fn lift_off_curve_against_the_map_cells() {
         .iter()
         .find(|r| r.curve == BoundaryCurve::LiftOff)
         .unwrap_or_else(|| panic!("{:?}", c.failures));
-    for mu in [0.05, 0.1] {
+    for mu in [0.07, 0.1] {
         let q = run
             .points
             .iter()
@@ -192,32 +147,33 @@ fn lift_off_curve_against_the_map_cells() {
             .unwrap();
         assert!((q.mu_o - mu).abs() < 0.01, "no curve point near mu_o {mu}");
         let (w, m) = (q.omega, q.mu_o);
-        assert_eq!(
-            region(w - DW, m),
-            BackwardRegion::LiftOff,
-            "({w}, {m}) below"
-        );
-        assert_eq!(
-            region(w + DW, m),
-            BackwardRegion::LiftOff,
-            "({w}, {m}) above"
-        );
-        let (rho_up, fn_up, _) = cycle_from(q, run.turns, w + DW, m);
-        assert!(
-            rho_up < 1.0 && fn_up > 0.0,
-            "({w}, {m}) above: {rho_up} {fn_up}"
-        );
-        // Closer below (Newton from the curve's cycle does not reach DW below at mu_o 0.05).
-        let (rho_dn, _, _) = cycle_from(q, run.turns, w - 0.2 * DW, m);
-        assert!(rho_dn > 1.0, "({w}, {m}) below: {rho_dn}");
+        for d in [DW, 0.2 * DW] {
+            assert_eq!(
+                region(w - d, m),
+                BackwardRegion::LiftOff,
+                "({w}, {m}) {d} below"
+            );
+        }
+        if mu == 0.07 {
+            assert_eq!(
+                region(w + 0.2 * DW, m),
+                BackwardRegion::StickSlip,
+                "({w}, {m})"
+            );
+        } else {
+            assert_eq!(
+                region(w + 0.2 * DW, m),
+                BackwardRegion::LiftOff,
+                "({w}, {m})"
+            );
+            let cell = backward_cycle(&exact(w + DW, m), &BackwardSettings::default());
+            assert_eq!(
+                cell.region,
+                BackwardRegion::StickSlip,
+                "({w}, {m}) {DW} above"
+            );
+        }
     }
-    let p = exact(1.0, 0.05);
-    let eq28 = omega_stick(p.zeta_b, p.r_over_delta, 0.9, BarthaMass::Rotor, 0.05);
-    let w05 = c
-        .omega_at(BoundaryCurve::LiftOff, 0.05)
-        .expect("lift-off at 0.05");
-    assert!(w05 < eq28 - DW, "{w05} {eq28}");
-    assert_eq!(region(eq28 - DW, 0.05), BackwardRegion::LiftOff);
     // mu_o 0.25: the period-1 branch's loss of stability and the map's cell just below.
     let (_, u, w) = lift_off_start(&exact(1.0, 0.25), 0.25, 0.5, 0.1, &boundary_settings())
         .expect("the branch at mu_o 0.25 loses stability");
@@ -225,4 +181,18 @@ fn lift_off_curve_against_the_map_cells() {
     assert_eq!(cell.region, BackwardRegion::StickSlip, "{w}");
     let settled = cell.shooting.expect("the cell's cycle by Newton").period;
     assert!((settled - u[4]).abs() > 0.2 * u[4], "{settled} {}", u[4]);
+    // Two starts agree: the branch's loss of stability at mu_o 0.25 (continued from
+    // Omega 0.5 down) is the curve's point there (continued from mu_o 0.1), and the curve
+    // has a point at mu_o 0.15 (where the branch's start once failed) between them.
+    let w25 = c
+        .omega_at(BoundaryCurve::LiftOff, 0.25)
+        .expect("lift-off at 0.25");
+    assert!((w25 - w).abs() < 1e-6, "{w25} {w}");
+    let w15 = c
+        .omega_at(BoundaryCurve::LiftOff, 0.15)
+        .expect("lift-off at 0.15");
+    let w10 = c
+        .omega_at(BoundaryCurve::LiftOff, 0.1)
+        .expect("lift-off at 0.1");
+    assert!(w25 < w15 && w15 < w10, "{w25} {w15} {w10}");
 }
