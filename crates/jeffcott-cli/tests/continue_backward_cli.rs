@@ -44,8 +44,10 @@ fn backward_whirl_branch_files_and_columns() {
             ["", "SS", "LO", "PD", "LPC", "EP"].contains(&r[3].as_str()),
             "{r:?}"
         );
+        // Past its fold (LPC at Omega 0.3326) the branch is unstable and its cycles lose
+        // their stick interval at Omega 0.6317: `slip` (docs/backward-whirl.md).
         assert!(
-            ["pure-stick", "stick-slip"].contains(&r[4].as_str()),
+            ["pure-stick", "stick-slip", "slip"].contains(&r[4].as_str()),
             "{r:?}"
         );
         assert_eq!(r[2], "0.1");

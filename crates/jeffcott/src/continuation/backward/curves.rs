@@ -455,17 +455,7 @@ pub fn lift_off_start(
 /// one makes `rho - 1` noise of that size: Newton on the curve fails there.) The same
 /// matrix as `shooting::section_jacobian` (the map's capture test).
 pub fn section_rho(end: &OrbitEnd) -> Result<f64, ContinuationError> {
-    let m = end.phi.ok_or(ContinuationError::Singular)?;
-    let f = end.f;
-    if f[0].abs() < 1e-300 {
-        return Err(ContinuationError::Singular);
-    }
-    let mut s = [0.0; 16];
-    for i in 0..4 {
-        for j in 0..4 {
-            s[i * 4 + j] = m[i * 4 + j] - f[i] / f[0] * m[j];
-        }
-    }
+    let s = super::shooting::section_jacobian(end)?;
     let (re, im) = floquet(&s, 4, false).multipliers[0];
     Ok(re.hypot(im))
 }
@@ -494,12 +484,18 @@ pub fn backward_curves(base: &Params, bounds: CurveBox, set: &Settings) -> Backw
         bounds,
     };
     // The stick-onset start (mu_o = max |mu_needed| at Omega = 1) may lie outside the box
-    // in mu_o: the curve is continued in the box widened to it, then cut to the box.
+    // in mu_o: the curve is continued in the box widened past it (by a tenth of the start's
+    // mu_o, so that the start is not on an edge, where the edge's test function is 0 and
+    // the half that should go into the box may end at once), then cut to the box.
     let w0 = 1.0_f64.clamp(bounds.omega.0, bounds.omega.1);
     let ss = stick_onset_start(base, w0).and_then(|(prob, u)| {
+        let margin = 0.1 * u[5].abs();
         let wide = CurveBox {
             omega: bounds.omega,
-            mu_o: (bounds.mu_o.0.min(u[5]), bounds.mu_o.1.max(u[5])),
+            mu_o: (
+                bounds.mu_o.0.min(u[5] - margin),
+                bounds.mu_o.1.max(u[5] + margin),
+            ),
         };
         let mut run = run_curve(prob, u, w0, wide, set)?;
         cut_to_box(&mut run, &bounds);

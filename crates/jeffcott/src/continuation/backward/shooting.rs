@@ -438,7 +438,7 @@ const CHORD_ERROR: f64 = 0.01;
 /// when the section point sticks) and `f` the field at the end. Its non-trivial
 /// eigenvalues are the Floquet multipliers; it maps a deviation of a section state from
 /// the cycle's to the deviation one period later, to first order.
-fn section_jacobian(end: &OrbitEnd) -> Result<[f64; 16], ContinuationError> {
+pub(crate) fn section_jacobian(end: &OrbitEnd) -> Result<[f64; 16], ContinuationError> {
     let m = end.phi.ok_or(ContinuationError::Singular)?;
     let f = end.f;
     if f[0].abs() < 1e-300 {
