@@ -1219,6 +1219,69 @@ fn touches(points: &[Point], w: f64) -> Option<usize> {
 /// `mu_o`.
 type InMu<'a> = SwapLast<'a, CycleCurveProblem>;
 
+/// The curve's last point and its move `(dOmega, dmu_o)` from the latest earlier point
+/// that lies more than `min_move` away from it (in the larger of the two).
+fn last_move(points: &[Point], min_move: f64) -> Option<(&Point, f64, f64)> {
+    let a = points.last()?;
+    let moved = |q: &Point| (q.p - a.p).abs().max((q.u[5] - a.u[5]).abs());
+    let b = points.iter().rev().find(|q| moved(q) > min_move)?;
+    Some((a, a.p - b.p, a.u[5] - b.u[5]))
+}
+
+/// What [`step_and_solve`] found.
+enum Stepped {
+    /// The stepped parameter left the box.
+    OutOfBox,
+    /// Newton did not converge, or the other parameter it solved for left the box.
+    Failed,
+    /// The point `(u, Omega)`.
+    Solved(Vec<f64>, f64),
+}
+
+/// From the last point `a`, step the parameter `Omega` (`omega_first`) or `mu_o` by `dp`
+/// on in the direction of the last move `(dw, dm)` and solve the defining system for the
+/// rest by Newton at that value (tolerance 1e-9, the curve's: the condition holds the
+/// orbit integration's error): the step of [`jump_curve_kink`] and
+/// [`jump_segment_change`].
+fn step_and_solve(
+    prob: &CycleCurveProblem,
+    a: &Point,
+    (dw, dm): (f64, f64),
+    omega_first: bool,
+    dp: f64,
+    bounds: &ParamBox,
+) -> Stepped {
+    let inside = |w: f64, m: f64| {
+        w >= bounds.omega.0
+            && w <= bounds.omega.1
+            && m > bounds.mu_o.0.max(0.0)
+            && m <= bounds.mu_o.1
+    };
+    let (tol, iters) = (1e-9, 12);
+    let solved = if omega_first {
+        let w = a.p + dw.signum() * dp;
+        if !inside(w, a.u[5]) {
+            return Stepped::OutOfBox;
+        }
+        newton_fixed_p(prob, &a.u, w, tol, iters)
+            .ok()
+            .map(|(u, _)| (u, w))
+    } else {
+        let m = a.u[5] + dm.signum() * dp;
+        if !inside(a.p, m) {
+            return Stepped::OutOfBox;
+        }
+        let (v, _) = InMu::swap(&a.u, a.p);
+        newton_fixed_p(&SwapLast(prob), &v, m, tol, iters)
+            .ok()
+            .map(|(v, _)| InMu::swap(&v, m))
+    };
+    match solved {
+        Some((u, w)) if inside(w, u[5]) => Stepped::Solved(u, w),
+        _ => Stepped::Failed,
+    }
+}
+
 /// A start past a kink (see `continue_half`): the point, which parameter was stepped and
 /// by how much; `None` if no step of [`KINK_STEPS`] converges inside the box.
 fn jump_curve_kink(
@@ -1226,47 +1289,13 @@ fn jump_curve_kink(
     points: &[Point],
     bounds: &ParamBox,
 ) -> Option<(Start, &'static str, f64)> {
-    let a = points.last()?;
-    let moved = |q: &Point| (q.p - a.p).abs().max((q.u[5] - a.u[5]).abs());
-    let b = points.iter().rev().find(|q| moved(q) > 1e-4)?;
-    let (dw, dm) = (a.p - b.p, a.u[5] - b.u[5]);
-    let inside = |w: f64, m: f64| {
-        w >= bounds.omega.0
-            && w <= bounds.omega.1
-            && m > bounds.mu_o.0.max(0.0)
-            && m <= bounds.mu_o.1
-    };
-    // Newton's step tolerance as the curve's (1e-9): the condition holds the orbit
-    // integration's error.
-    let (tol, iters) = (1e-9, 12);
-    let solve = |omega_first: bool, dp: f64| -> Option<(Vec<f64>, f64)> {
-        if omega_first {
-            let w = a.p + dw.signum() * dp;
-            if !inside(w, a.u[5]) {
-                return None;
-            }
-            newton_fixed_p(prob, &a.u, w, tol, iters)
-                .ok()
-                .map(|(u, _)| (u, w))
-        } else {
-            let m = a.u[5] + dm.signum() * dp;
-            if !inside(a.p, m) {
-                return None;
-            }
-            let (v, _) = InMu::swap(&a.u, a.p);
-            let (v, _) = newton_fixed_p(&SwapLast(prob), &v, m, tol, iters).ok()?;
-            let (u, w) = InMu::swap(&v, m);
-            Some((u, w))
-        }
-    };
+    let (a, dw, dm) = last_move(points, 1e-4)?;
     for omega_first in [dw.abs() >= dm.abs(), dw.abs() < dm.abs()] {
         for dp in KINK_STEPS {
-            let Some((u, w)) = solve(omega_first, dp) else {
+            let Stepped::Solved(u, w) = step_and_solve(prob, a, (dw, dm), omega_first, dp, bounds)
+            else {
                 continue;
             };
-            if !inside(w, u[5]) {
-                continue;
-            }
             let mut t: Vec<f64> = u.iter().zip(&a.u).map(|(x, y)| x - y).collect();
             t.push(w - a.p);
             let l = t.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -1306,40 +1335,15 @@ fn jump_segment_change(
     points: &[Point],
     bounds: &ParamBox,
 ) -> Option<(Start, &'static str, f64)> {
-    let a = points.last()?;
-    let moved = |q: &Point| (q.p - a.p).abs().max((q.u[5] - a.u[5]).abs());
-    let b = points.iter().rev().find(|q| moved(q) > 1e-6)?;
-    let (dw, dm) = (a.p - b.p, a.u[5] - b.u[5]);
-    let inside = |w: f64, m: f64| {
-        w >= bounds.omega.0
-            && w <= bounds.omega.1
-            && m > bounds.mu_o.0.max(0.0)
-            && m <= bounds.mu_o.1
-    };
+    let (a, dw, dm) = last_move(points, 1e-6)?;
     let omega_first = dw.abs() >= dm.abs();
-    let (tol, iters) = (1e-9, 12);
     for dp in SEGMENT_STEPS {
-        let (u, w) = if omega_first {
-            let w = a.p + dw.signum() * dp;
-            if !inside(w, a.u[5]) {
-                return None;
-            }
-            let Ok((u, _)) = newton_fixed_p(prob, &a.u, w, tol, iters) else {
-                continue;
-            };
-            (u, w)
-        } else {
-            let m = a.u[5] + dm.signum() * dp;
-            if !inside(a.p, m) {
-                return None;
-            }
-            let (v, _) = InMu::swap(&a.u, a.p);
-            let Ok((v, _)) = newton_fixed_p(&SwapLast(prob), &v, m, tol, iters) else {
-                continue;
-            };
-            InMu::swap(&v, m)
+        let (u, w) = match step_and_solve(prob, a, (dw, dm), omega_first, dp, bounds) {
+            Stepped::OutOfBox => return None,
+            Stepped::Failed => continue,
+            Stepped::Solved(u, w) => (u, w),
         };
-        if !inside(w, u[5]) || !matches!(segment_margin(prob, &u, w), Ok(g) if g > 0.0) {
+        if !matches!(segment_margin(prob, &u, w), Ok(g) if g > 0.0) {
             continue;
         }
         let secant: Vec<f64> = u
