@@ -156,6 +156,7 @@ use crate::friction::FrictionLaw;
 use crate::model::{ContactModel, FullModel, Observables, RigidContactModel};
 use crate::ode::bdf::Bdf;
 use crate::ode::radau::Radau5;
+use crate::ode::taylor::Taylor;
 use crate::ode::{
     dop853::Dop853, integrate_observed as ode_integrate, rosenbrock::Rodas, Direction, Event,
     EventAction, EventRecord, Method, Observer, OdeSystem, Options, OutputTimes, Sample,
@@ -163,6 +164,8 @@ use crate::ode::{
 };
 use serde::Serialize;
 use std::fmt;
+
+mod rigid_taylor;
 
 /// Largest model dimension the stack buffers hold.
 const MAX_DIM: usize = 8;
@@ -279,6 +282,14 @@ pub trait StickSlipModel: ContactModel {
         let _ = extend;
         reference_field(self, t, z, mode, dz)
     }
+
+    /// The Taylor coefficients `0..=order` of `mode`'s solution through `(t, z)` (`z` the
+    /// segment's state, reduced in stick) into `out[k * dim + i]`, for
+    /// [`ExactOptions::taylor_order`]; `false` (the default) when the model has none.
+    fn mode_taylor(&self, t: f64, z: &[f64], mode: Mode, order: usize, out: &mut [f64]) -> bool {
+        let _ = (t, z, mode, order, out);
+        false
+    }
 }
 
 /// [`StickSlipModel::mode_field`] by the model's own `rhs_mu` and `stick_friction`
@@ -345,6 +356,22 @@ impl StickSlipModel for RigidContactModel {
 
     fn contact_geometry(&self) -> ContactGeometry {
         ContactGeometry::Constraint
+    }
+
+    /// Slip and stick by the recurrences of `rigid_taylor` (the same fields as
+    /// [`RigidContactModel::solve`] and the stick constraint below).
+    fn mode_taylor(&self, t: f64, z: &[f64], mode: Mode, order: usize, out: &mut [f64]) -> bool {
+        match mode {
+            Mode::SlipPositive | Mode::SlipNegative => {
+                rigid_taylor::slip(self, mode.slip_sign().expect("slip"), t, z, order, out);
+                true
+            }
+            Mode::Stick => {
+                rigid_taylor::stick(self, t, z, order, out);
+                true
+            }
+            Mode::Free => false,
+        }
     }
 
     /// Rolling constraint in Eqs. (12)-(14): with `gamma'' = -(R/delta) theta''` and the
@@ -511,6 +538,11 @@ pub struct ExactOptions {
     /// How each mode's right-hand side is evaluated inside the segments' steps (default
     /// [`ModeFields::Extended`]; module doc, "Mode fields").
     pub fields: ModeFields,
+    /// `Some(p)`: integrate the segments with the Taylor series method of order `p`
+    /// ([`crate::ode::taylor`]) instead of `method`, for models that provide their mode
+    /// fields' Taylor coefficients ([`StickSlipModel::mode_taylor`]: the rigid model);
+    /// otherwise the integration fails with an invalid-input error. Default `None`.
+    pub taylor_order: Option<usize>,
 }
 
 impl Default for ExactOptions {
@@ -520,6 +552,7 @@ impl Default for ExactOptions {
             method: Method::Dop853,
             max_switches: 1_000_000,
             fields: ModeFields::Extended,
+            taylor_order: None,
         }
     }
 }
@@ -694,6 +727,10 @@ impl<M: StickSlipModel> OdeSystem for ModeSystem<'_, M> {
             ModeFields::Fused => self.model.mode_field(t, z, self.mode, false, dz),
             ModeFields::Extended => self.model.mode_field(t, z, self.mode, true, dz),
         };
+    }
+
+    fn taylor_coefficients(&self, t: f64, z: &[f64], order: usize, out: &mut [f64]) -> bool {
+        self.model.mode_taylor(t, z, self.mode, order, out)
     }
 }
 
@@ -1088,26 +1125,30 @@ pub fn integrate_observed<M: StickSlipModel>(
             // Carry the step size over the switch (saves the starting-step heuristic).
             seg_opts.h0 = Some(h_next);
         }
-        let sol = match opts.method {
-            Method::Dop853 => {
+        let sol = match (opts.taylor_order, opts.method) {
+            (Some(p), _) => {
+                let mut st = Taylor::new(p);
+                ode_integrate(&mut st, &sys, t, &z, t_end, &seg_opts, &out, &evs, &mut obs)
+            }
+            (None, Method::Dop853) => {
                 let mut st = Dop853::new();
                 let r = ode_integrate(&mut st, &sys, t, &z, t_end, &seg_opts, &out, &evs, &mut obs);
                 h_next = st.next_step_size();
                 r
             }
-            Method::Rodas => {
+            (None, Method::Rodas) => {
                 let mut st = Rodas::new();
                 let r = ode_integrate(&mut st, &sys, t, &z, t_end, &seg_opts, &out, &evs, &mut obs);
                 h_next = st.next_step_size();
                 r
             }
-            Method::Radau5 => {
+            (None, Method::Radau5) => {
                 let mut st = Radau5::new();
                 let r = ode_integrate(&mut st, &sys, t, &z, t_end, &seg_opts, &out, &evs, &mut obs);
                 h_next = st.next_step_size();
                 r
             }
-            Method::Bdf => {
+            (None, Method::Bdf) => {
                 let mut st = Bdf::new();
                 let r = ode_integrate(&mut st, &sys, t, &z, t_end, &seg_opts, &out, &evs, &mut obs);
                 h_next = st.next_step_size();

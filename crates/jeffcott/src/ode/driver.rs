@@ -525,7 +525,7 @@ pub fn integrate_observed<M: Stepper, S: OdeSystem>(
 
     let mut records: Vec<EventRecord> = Vec::new();
     let ne = events.len();
-    let m = EVENT_SUBSTEPS;
+    let m = method.event_substeps().max(2);
     // Samples of every event function on the step: gs[i * (m + 1) + k] at ts[k].
     let mut ts = vec![0.0; m + 1];
     let mut gs = vec![0.0; ne * (m + 1)];

@@ -68,6 +68,7 @@ mod driver;
 mod lu;
 pub mod radau;
 pub mod rosenbrock;
+pub mod taylor;
 
 pub use driver::{integrate, integrate_observed, Observer, Sample};
 
@@ -98,6 +99,16 @@ pub trait OdeSystem {
     fn jacobian_rank_one(&self, t: f64, y: &[f64], u: &mut [f64], v: &mut [f64]) -> Option<u64> {
         let _ = (t, y, u, v);
         None
+    }
+
+    /// The Taylor coefficients of the solution through `(t, y)` up to `order`, if the system
+    /// can compute them (by automatic differentiation recurrences): writes
+    /// `coeffs[k * dim + i] = y_i^(k)(t) / k!` for `k = 0..=order` and returns `true`.
+    /// Default: `false` (no coefficients; the [`taylor::Taylor`] method then refuses the
+    /// system).
+    fn taylor_coefficients(&self, t: f64, y: &[f64], order: usize, coeffs: &mut [f64]) -> bool {
+        let _ = (t, y, order, coeffs);
+        false
     }
 
     /// Partial derivative `df/dt` at `(t, y)` (needed by Rosenbrock methods on
@@ -305,6 +316,13 @@ pub trait Stepper {
     /// `interpolate` must still return a (possibly lower-order) interpolant. Default: ignored.
     fn set_dense_output(&mut self, needed: bool) {
         let _ = needed;
+    }
+
+    /// How many equal parts the driver samples each step in when it looks for events (`m`
+    /// in the module doc; at least 2). Default 4; a method whose steps are long compared
+    /// with the event functions' time scales (the Taylor method) asks for more.
+    fn event_substeps(&self) -> usize {
+        driver::EVENT_SUBSTEPS
     }
 }
 
