@@ -5,7 +5,7 @@
 
 use jeffcott::ode::dop853::Dop853;
 use jeffcott::ode::taylor::{div, mul, sin_cos, Taylor};
-use jeffcott::ode::{integrate, OdeSystem, Options, OutputTimes, Stepper};
+use jeffcott::ode::{integrate, Direction, Event, OdeSystem, Options, OutputTimes, Stepper};
 use jeffcott::stick_slip::{self, ExactOptions, Mode, ModeSystem, StickSlipSolution};
 use jeffcott::{Params, RigidContactModel, SignModel};
 
@@ -331,4 +331,52 @@ fn w2_taylor_three_steps_per_switch_with_dop853_accuracy() {
         dt_tay <= dt_dop,
         "switch times {dt_tay:e} against DOP853's {dt_dop:e}"
     );
+}
+
+/// A user event on the Taylor path (the Poincare section `theta' = 0` falling, as the
+/// backward-whirl cycle takes it): on W2 the same crossings as DOP853 at rtol 1e-12, at
+/// times no further from them than DOP853's own at rtol 1e-8.
+#[test]
+fn w2_taylor_user_events_match_the_reference() {
+    let section = |rtol: f64, taylor_order: Option<usize>| -> Vec<f64> {
+        let opts = ExactOptions {
+            ode: Options {
+                rtol,
+                atol: rtol * 1e-2,
+                ..Options::default()
+            },
+            taylor_order,
+            ..ExactOptions::default()
+        };
+        let ev = Event::new("section", Direction::Falling, |_, y: &[f64]| y[3]);
+        let sol = stick_slip::integrate(
+            &w2_model(),
+            0.0,
+            &[0.0, 0.0, -6.6, 0.0],
+            200.0,
+            &opts,
+            &OutputTimes::None,
+            &[ev],
+        )
+        .unwrap();
+        sol.events.iter().map(|e| e.t).collect()
+    };
+    let reference = section(1e-12, None);
+    let dop = section(1e-8, None);
+    let taylor = section(1e-8, Some(24));
+    assert!(reference.len() > 100, "{} crossings", reference.len());
+    assert_eq!(dop.len(), reference.len());
+    assert_eq!(taylor.len(), reference.len());
+    let dev = |v: &[f64]| {
+        v.iter()
+            .zip(&reference)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    let (d_dop, d_tay) = (dev(&dop), dev(&taylor));
+    println!(
+        "{} section crossings; time deviation DOP853 {d_dop:.2e}, Taylor 24 {d_tay:.2e}",
+        reference.len()
+    );
+    assert!(d_tay <= d_dop, "Taylor {d_tay:e} against DOP853 {d_dop:e}");
 }

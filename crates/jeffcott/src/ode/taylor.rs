@@ -47,6 +47,21 @@ pub fn mul(a: &[f64], b: &[f64], k: usize) -> f64 {
         .sum()
 }
 
+/// Coefficient `k` of the two products `a b` and `a c` in one pass.
+#[inline]
+pub fn mul2(a: &[f64], b: &[f64], c: &[f64], k: usize) -> (f64, f64) {
+    let (mut x, mut y) = (0.0, 0.0);
+    for ((a, b), c) in a[..=k]
+        .iter()
+        .zip(b[..=k].iter().rev())
+        .zip(c[..=k].iter().rev())
+    {
+        x += a * b;
+        y += a * c;
+    }
+    (x, y)
+}
+
 /// Coefficient `k` of the quotient `q = num / den`, given `num_k`, `den`'s coefficients
 /// `0..=k` and `q`'s `0..k`: `q_k = (num_k - sum_{j=1..k} den_j q_{k-j}) / den_0`.
 #[inline]
@@ -91,6 +106,8 @@ pub struct Taylor {
     y: Vec<f64>,
     /// The last step's expansion at `t_prev`: `coef[k * n + i]`.
     coef: Vec<f64>,
+    /// The same by component, for the dense output: `poly[i * (order + 1) + k]`.
+    poly: Vec<f64>,
     h: f64,
     rtol: f64,
     atol: f64,
@@ -112,6 +129,7 @@ impl Taylor {
             t_prev: 0.0,
             y: Vec::new(),
             coef: Vec::new(),
+            poly: Vec::new(),
             h: f64::NAN,
             rtol: 0.0,
             atol: 0.0,
@@ -151,6 +169,17 @@ impl Taylor {
         let n = self.n;
         self.coef.iter_mut().for_each(|c| *c = 0.0);
         self.coef[..n].copy_from_slice(&self.y);
+        self.transpose();
+    }
+
+    /// `poly` from `coef`.
+    fn transpose(&mut self) {
+        let (n, l) = (self.n, self.order + 1);
+        for (k, row) in self.coef.chunks_exact(n).enumerate() {
+            for (i, c) in row.iter().enumerate() {
+                self.poly[i * l + k] = *c;
+            }
+        }
     }
 }
 
@@ -182,12 +211,14 @@ impl Stepper for Taylor {
         self.t_prev = t0;
         self.y = y0.to_vec();
         self.coef = vec![0.0; (self.order + 1) * n];
+        self.poly = vec![0.0; (self.order + 1) * n];
         self.rtol = opts.rtol;
         self.atol = opts.atol;
         self.h_max = opts.h_max;
         self.stats = Stats::default();
-        self.constant_dense();
-        if !sys.taylor_coefficients(t0, y0, self.order, &mut self.coef) {
+        // A probe of order 2 (the steps expand again at their own start).
+        let mut probe = vec![0.0; 3 * n];
+        if !sys.taylor_coefficients(t0, y0, 2, &mut probe) {
             return Err(SolverError::InvalidInput(
                 "the Taylor method needs a system that provides the Taylor coefficients of its \
                  solution (OdeSystem::taylor_coefficients)"
@@ -221,6 +252,7 @@ impl Stepper for Taylor {
         let t_new = if last { t_stop } else { self.t + h };
         let hs = t_new - self.t;
         self.t_prev = self.t;
+        self.transpose();
         let mut y = std::mem::take(&mut self.y);
         self.interpolate(t_new, &mut y);
         self.y = y;
@@ -258,13 +290,8 @@ impl Stepper for Taylor {
 
     fn interpolate(&self, t: f64, out: &mut [f64]) {
         let dt = t - self.t_prev;
-        let mut rows = self.coef.chunks_exact(self.n).rev();
-        let top = rows.next().expect("order >= 2");
-        out[..self.n].copy_from_slice(top);
-        for row in rows {
-            for (o, c) in out.iter_mut().zip(row) {
-                *o = *o * dt + c;
-            }
+        for (o, c) in out.iter_mut().zip(self.poly.chunks_exact(self.order + 1)) {
+            *o = c.iter().rev().fold(0.0, |v, c| v * dt + c);
         }
     }
 

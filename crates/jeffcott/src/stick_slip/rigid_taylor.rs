@@ -13,7 +13,7 @@
 //! enters linearly).
 
 use crate::model::{ContactModel, RigidContactModel};
-use crate::ode::taylor::{div, mul, sin_cos, MAX_ORDER};
+use crate::ode::taylor::{div, mul, mul2, sin_cos, MAX_ORDER};
 
 const L: usize = MAX_ORDER + 1;
 
@@ -50,7 +50,8 @@ impl Common {
     }
 
     /// Coefficient `k` of the shared series from those of `gamma`, `theta`, `gamma'`,
-    /// `theta'` (`bd = Omega + theta'`).
+    /// `theta'` (`bd = Omega + theta'`); `rolling`: `gamma' = -(R/delta) bd` (stick), so
+    /// that `gamma'^2 = (R/delta)^2 bd^2`.
     #[allow(clippy::too_many_arguments)]
     fn order(
         &mut self,
@@ -61,6 +62,7 @@ impl Common {
         th: &[f64],
         dg: &[f64],
         bd: &[f64],
+        rolling: bool,
     ) {
         let p = m.params();
         self.psi[k] = match k {
@@ -72,9 +74,13 @@ impl Common {
         self.s[k] = sk;
         self.c[k] = ck;
         self.bd2[k] = mul(bd, bd, k);
-        self.dg2[k] = mul(dg, dg, k);
-        self.bd2c[k] = mul(&self.bd2, &self.c, k);
-        self.bd2s[k] = mul(&self.bd2, &self.s, k);
+        let rd = p.r_over_delta;
+        self.dg2[k] = if rolling {
+            rd * rd * self.bd2[k]
+        } else {
+            mul(dg, dg, k)
+        };
+        (self.bd2c[k], self.bd2s[k]) = mul2(&self.bd2, &self.c, &self.s, k);
         self.dg2s[k] = mul(&self.dg2, &self.s, k);
         let one = if k == 0 { 1.0 } else { 0.0 };
         self.pp[k] = p.m_b * self.bd2c[k] + self.dg2[k] - one;
@@ -115,7 +121,7 @@ pub(super) fn slip(
     dth[0] = y[3];
     for k in 0..order {
         bd[k] = dth[k] + if k == 0 { p.omega } else { 0.0 };
-        cm.order(m, t, k, &g, &th, &dg, &bd);
+        cm.order(m, t, k, &g, &th, &dg, &bd, false);
         if k == 0 || cubic {
             v[k] = p.v_scale * (bd[k] * rd + dg[k]);
             v2[k] = mul(&v, &v, k);
@@ -129,8 +135,7 @@ pub(super) fn slip(
             mus[k] = mu[0] * cm.s[k];
             mupp[k] = mu[0] * cm.pp[k];
         }
-        cc[k] = mul(&cm.c, &cm.c, k);
-        cmus[k] = mul(&cm.c, &mus, k);
+        (cc[k], cmus[k]) = mul2(&cm.c, &cm.c, &mus, k);
         d[k] = -p.m_b * p.m_t * (cc[k] + cmus[k]) + p.m_b * p.m_f * mus[k];
         if k == 0 {
             d[0] += 1.0;
@@ -172,7 +177,7 @@ pub(super) fn stick(m: &RigidContactModel, t: f64, z: &[f64], order: usize, out:
     for k in 0..order {
         bd[k] = dth[k] + if k == 0 { p.omega } else { 0.0 };
         dg[k] = -rd * bd[k];
-        cm.order(m, t, k, &g, &th, &dg, &bd);
+        cm.order(m, t, k, &g, &th, &dg, &bd, true);
         d[k] = -d1 * cm.c[k] + if k == 0 { d0 } else { 0.0 };
         thdd[k] = div(cm.ss[k] - p.m_f * cm.q[k], &d, &thdd, k);
         {
