@@ -117,6 +117,19 @@
 //! (two evaluations of Eqs. 9-11, each with its own `sin_cos` and `hypot`; three before
 //! the full model's `stick_friction` became one pass).
 //!
+//! # The Taylor method for the rigid model
+//!
+//! [`ExactOptions::taylor_order`] integrates the segments with [`crate::ode::taylor`]
+//! instead of DOP853, for models whose mode fields give their Taylor coefficients
+//! ([`StickSlipModel::mode_taylor`]; the rigid model's slip and stick fields, by the
+//! recurrences of `stick_slip/rigid_taylor.rs`). Its step is set by the new mode's own
+//! coefficients from the first step of a segment on, and at order 24 it is about twice
+//! DOP853's at rtol 1e-8: workload W2 takes 2.5 steps per mode switch (DOP853: 5.5) with a
+//! tenth of the error against DOP853 at rtol 1e-12 (`tests/ode_taylor.rs`, README
+//! "Exact friction"), at about the same cost in instructions. Events, switching surfaces
+//! included, are located by the shared driver on the series itself (the dense output),
+//! with 8 samples per step.
+//!
 //! # Use
 //!
 //! [`integrate`] / [`integrate_observed`] take any [`StickSlipModel`] (implemented here for

@@ -45,7 +45,9 @@ fn w2_work_per_switch_and_accuracy_against_rtol_1e12() {
         run.stats, run.switches
     );
     // Issue 16 item 3 asks for at most 3 steps per switch with the accuracy unchanged. Not
-    // reached: the segments are accuracy-limited, not start-limited. DOP853's step inside a
+    // reached with DOP853 (the Taylor method of order 24 reaches it, 2.51 per switch with a
+    // tenth of the error: `tests/ode_taylor.rs`): the segments are accuracy-limited, not
+    // start-limited. DOP853's step inside a
     // segment (the median of the steps that are neither a segment's first nor its last) is
     // 0.085 in both modes, for stick phases of 0.49 (5.8 such steps, median) and slip phases
     // of 0.38 (4.5 steps): about 5 steps per switch at that step, whatever the first step

@@ -4,7 +4,8 @@
 //! The layering follows diffsol: the *problem* ([`OdeSystem`]) is separate from the *method*
 //! (a [`Stepper`]: [`dop853::Dop853`] for non-stiff problems, [`rosenbrock::Rodas`],
 //! [`radau::Radau5`] and [`bdf::Bdf`] for stiff
-//! ones); every method takes one accepted step at a time and offers dense output on the last
+//! ones, [`taylor::Taylor`] for systems that give the Taylor coefficients of their
+//! solution); every method takes one accepted step at a time and offers dense output on the last
 //! step; the *driver* ([`integrate`]) turns steps into output samples and locates events as
 //! roots of user functions on the dense output.
 //!
@@ -15,9 +16,11 @@
 //! On every accepted step `[t_a, t_b]` each event function is seen through the dense
 //! output `u(t)` of the step, as `G(t) = g(t, u(t))`:
 //!
-//! 1. **Samples.** `G` is evaluated at `m + 1 = 5` equally spaced points `t_k = t_a + k
-//!    delta`, `delta = (t_b - t_a) / m` (`t_a` and `t_b` from the step's ends, the three
-//!    interior points from one interpolation each, shared by all events).
+//! 1. **Samples.** `G` is evaluated at `m + 1` equally spaced points `t_k = t_a + k
+//!    delta`, `delta = (t_b - t_a) / m` (`t_a` and `t_b` from the step's ends, the `m - 1`
+//!    interior points from one interpolation each, shared by all events); `m` is the
+//!    method's [`Stepper::event_substeps`]: 4, and 8 for the Taylor method, whose steps
+//!    are longer.
 //! 2. **Dips.** Between samples of one sign `s` a pair of crossings shows no sign change.
 //!    At every sample `j` where `s G` is a discrete local minimum and
 //!    `s G(t_j) <= 2 D`, with `D` the largest second difference
@@ -52,7 +55,7 @@
 //!   (for a grazing root, where `dG/dt` is small, the time is correspondingly less
 //!   certain, but the event is reported).
 //!
-//! Cost: `m - 1 = 3` interpolations and `3` evaluations of every `g` per step, plus a
+//! Cost (`m = 4`): `m - 1 = 3` interpolations and `3` evaluations of every `g` per step, plus a
 //! minimisation (typically 10 to 30 evaluations of `g` on the dense output) only on steps
 //! where some `g` comes within `2 D` of zero, and a root location per crossing.
 //!
