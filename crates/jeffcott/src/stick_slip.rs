@@ -372,8 +372,12 @@ impl StickSlipModel for RigidContactModel {
     }
 
     /// Slip and stick by the recurrences of `rigid_taylor` (the same fields as
-    /// [`RigidContactModel::solve`] and the stick constraint below).
+    /// [`RigidContactModel::solve`] and the stick constraint below), up to order
+    /// [`crate::ode::taylor::MAX_ORDER`] (`false` above it).
     fn mode_taylor(&self, t: f64, z: &[f64], mode: Mode, order: usize, out: &mut [f64]) -> bool {
+        if order > crate::ode::taylor::MAX_ORDER {
+            return false;
+        }
         match mode {
             Mode::SlipPositive | Mode::SlipNegative => {
                 rigid_taylor::slip(self, mode.slip_sign().expect("slip"), t, z, order, out);

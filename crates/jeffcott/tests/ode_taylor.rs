@@ -380,3 +380,45 @@ fn w2_taylor_user_events_match_the_reference() {
     );
     assert!(d_tay <= d_dop, "Taylor {d_tay:e} against DOP853 {d_dop:e}");
 }
+
+/// An order outside 2..=40 is refused, naming the order and the range; through the exact
+/// integration the error reaches the caller, and a model without coefficients (the full
+/// model) is refused too.
+#[test]
+fn taylor_refuses_bad_orders_and_models_without_coefficients() {
+    for order in [0, 1, 41] {
+        let e = Taylor::new(order)
+            .init(&Closed, 0.0, &[0.0, 0.0, 0.5], 1.0, &Options::default())
+            .unwrap_err();
+        let msg = format!("{e}");
+        assert!(
+            msg.contains("order must be in 2..=40") && msg.contains(&format!("got {order}")),
+            "{msg}"
+        );
+    }
+    let start = [0.0, 0.0, -6.6, 0.0];
+    let opts = ExactOptions {
+        taylor_order: Some(1),
+        ..ExactOptions::default()
+    };
+    let e = stick_slip::integrate(
+        &w2_model(),
+        0.0,
+        &start,
+        1.0,
+        &opts,
+        &OutputTimes::None,
+        &[],
+    )
+    .unwrap_err();
+    assert!(format!("{e}").contains("order must be in 2..=40"), "{e}");
+    let full = jeffcott::FullModel::new(Params::default().with_sign(SignModel::Exact)).unwrap();
+    let opts = ExactOptions {
+        taylor_order: Some(24),
+        ..ExactOptions::default()
+    };
+    let w1 = [1.001, 0.0, 0.0, 0.0, -20.0, 0.0];
+    let e =
+        stick_slip::integrate(&full, 0.0, &w1, 1.0, &opts, &OutputTimes::None, &[]).unwrap_err();
+    assert!(format!("{e}").contains("Taylor coefficients"), "{e}");
+}

@@ -117,13 +117,12 @@ pub struct Taylor {
 }
 
 impl Taylor {
-    /// A stepper of order `order` (clamped to `2..=`[`MAX_ORDER`]) with the safety factor
-    /// `exp(-0.7 / (order - 1))` of Jorba and Zou.
+    /// A stepper of order `order` (`2..=`[`MAX_ORDER`]; [`Stepper::init`] refuses others)
+    /// with the safety factor `exp(-0.7 / (order - 1))` of Jorba and Zou.
     pub fn new(order: usize) -> Self {
-        let order = order.clamp(2, MAX_ORDER);
         Taylor {
             order,
-            safety: (-0.7 / (order as f64 - 1.0)).exp(),
+            safety: (-0.7 / (order.max(2) as f64 - 1.0)).exp(),
             n: 0,
             t: 0.0,
             t_prev: 0.0,
@@ -194,6 +193,12 @@ impl Stepper for Taylor {
     ) -> Result<(), SolverError> {
         let n = sys.dim();
         check_state(n, t0, y0)?;
+        if !(2..=MAX_ORDER).contains(&self.order) {
+            return Err(SolverError::InvalidInput(format!(
+                "the Taylor method's order must be in 2..={MAX_ORDER}, got {}",
+                self.order
+            )));
+        }
         if !(opts.rtol >= 0.0 && opts.atol >= 0.0 && opts.rtol + opts.atol > 0.0) {
             return Err(SolverError::InvalidInput(format!(
                 "tolerances must be >= 0 and not both 0, got rtol = {}, atol = {}",
