@@ -422,3 +422,87 @@ fn taylor_refuses_bad_orders_and_models_without_coefficients() {
         stick_slip::integrate(&full, 0.0, &w1, 1.0, &opts, &OutputTimes::None, &[]).unwrap_err();
     assert!(format!("{e}").contains("Taylor coefficients"), "{e}");
 }
+
+/// A Fig. 9 cell with a tangential stick exit (`Omega` 9.7015, `mu_o` 0.0318, the return of
+/// `tests/stick_slip.rs`'s `tangential_stick_exit_leaves_into_slip`, whirl speed about
+/// -100): over 20 time units the Taylor path has the mode sequence of DOP853 at rtol 1e-12,
+/// and its switch times, drive-phase section times and end state are no further from
+/// that reference than DOP853's at rtol 1e-8.
+#[test]
+fn fig9_cell_with_tangential_exits_matches_the_reference() {
+    let mut p = Params::default().with_mu_o(0.005 + 9.0 * 0.295 / 99.0);
+    p.omega = 0.1 + 193.0 * 9.9 / 199.0;
+    p.friction.sign = SignModel::Exact;
+    let m = RigidContactModel::new(p).unwrap();
+    let (th, gd, thd) = (
+        -0.40410451170044426,
+        -100.3607320652562,
+        0.33456566883717753,
+    );
+    let y0 = [th, th, gd, thd];
+    let omega = p.omega;
+    let run = |rtol: f64, taylor_order: Option<usize>| {
+        let section = Event::new("drive-phase", Direction::Rising, move |t, y: &[f64]| {
+            (omega * t - y[0] + y[1]).sin()
+        });
+        let opts = ExactOptions {
+            ode: Options {
+                rtol,
+                atol: rtol * 1e-2,
+                ..Options::default()
+            },
+            taylor_order,
+            ..ExactOptions::default()
+        };
+        stick_slip::integrate(&m, 0.0, &y0, 20.0, &opts, &OutputTimes::None, &[section]).unwrap()
+    };
+    let reference = run(1e-12, None);
+    let dev = |s: &StickSlipSolution| {
+        let modes: Vec<Mode> = s.modes.iter().map(|m| m.mode).collect();
+        let ref_modes: Vec<Mode> = reference.modes.iter().map(|m| m.mode).collect();
+        assert_eq!(modes, ref_modes, "the same mode sequence");
+        assert_eq!(
+            s.events.len(),
+            reference.events.len(),
+            "the same section crossings"
+        );
+        let dt = s
+            .modes
+            .iter()
+            .zip(&reference.modes)
+            .map(|(a, b)| (a.t_end - b.t_end).abs())
+            .chain(
+                s.events
+                    .iter()
+                    .zip(&reference.events)
+                    .map(|(a, b)| (a.t - b.t).abs()),
+            )
+            .fold(0.0, f64::max);
+        let dy = s
+            .y_final
+            .iter()
+            .zip(&reference.y_final)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        (dt, dy)
+    };
+    let dop = run(1e-8, None);
+    let taylor = run(1e-8, Some(24));
+    let ((dt_dop, dy_dop), (dt_tay, dy_tay)) = (dev(&dop), dev(&taylor));
+    println!(
+        "{} switches, {} crossings; DOP853 {:?} times {dt_dop:.2e} end {dy_dop:.2e}; Taylor {:?} times {dt_tay:.2e} end {dy_tay:.2e}",
+        reference.switches,
+        reference.events.len(),
+        dop.stats,
+        taylor.stats
+    );
+    assert!(reference.switches >= 4 && reference.events.len() >= 20);
+    assert!(
+        dt_tay <= dt_dop,
+        "times {dt_tay:e} against DOP853 {dt_dop:e}"
+    );
+    assert!(
+        dy_tay <= dy_dop,
+        "end state {dy_tay:e} against DOP853 {dy_dop:e}"
+    );
+}
