@@ -34,7 +34,7 @@ use super::{check_state, OdeSystem, Options, SolverError, Stats, Stepper};
 pub const MAX_ORDER: usize = 40;
 
 /// Event samples per step of the Taylor method (the other methods take
-/// [`super::driver::EVENT_SUBSTEPS`]).
+/// 4, the default of [`Stepper::event_substeps`]).
 pub const TAYLOR_EVENT_SUBSTEPS: usize = 8;
 
 /// Coefficient `k` of the product of two series `a b`, given their coefficients `0..=k`.
