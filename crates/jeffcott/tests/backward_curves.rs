@@ -196,3 +196,149 @@ fn lift_off_curve_against_the_map_cells() {
         .expect("lift-off at 0.1");
     assert!(w25 < w15 && w15 < w10, "{w25} {w15} {w10}");
 }
+
+/// The lift-off curve is traced once and ends with its reason (issue 13): on main c53cf6f
+/// the restart past its lower end landed on the curve 30 points back and the second half
+/// retraced it to the top of the box (every `mu_o` level crossed twice), both ends reading
+/// `box edge in mu_o`. Now each `mu_o` level is crossed once, one end is the box's top edge
+/// (`EP`) and the other `GS`: the critical cycle's stick interval vanishes there (stick
+/// fraction below 0.02 and falling). Below that point's `mu_o` the fold is not the
+/// boundary: at `mu_o = 0.062` the branch from `Omega = 0.5` down keeps an attracting
+/// stick-slip cycle (no `LPC`, every point stable) until its stick fraction is below 1e-3
+/// (the stable cycle loses its stick interval before any fold), as the codim-2 point where
+/// the fold meets that boundary requires.
+#[test]
+fn lift_off_curve_traced_once_and_ends_where_its_stick_interval_vanishes() {
+    use jeffcott::continuation::arclength::Settings;
+    use jeffcott::continuation::backward::branch::continue_backward;
+    let c = quick_curves();
+    let run = c
+        .curves
+        .iter()
+        .find(|r| r.curve == BoundaryCurve::LiftOff)
+        .unwrap_or_else(|| panic!("{:?}", c.failures));
+    for mu in [0.07, 0.08, 0.1, 0.15, 0.2, 0.25] {
+        let n = run
+            .points
+            .windows(2)
+            .filter(|w| (w[0].mu_o - mu) * (w[1].mu_o - mu) <= 0.0)
+            .count();
+        assert_eq!(n, 1, "mu_o = {mu} crossed {n} times: {:?}", run.ends);
+    }
+    // No point twice in a row (a restart's first point is the walk's last one).
+    for w in run.points.windows(2) {
+        let d = (w[0].omega - w[1].omega).hypot(w[0].mu_o - w[1].mu_o);
+        assert!(d > 1e-7, "repeated point ({}, {})", w[0].omega, w[0].mu_o);
+    }
+    let (first, last) = (run.points.first().unwrap(), run.points.last().unwrap());
+    let (top, gs, gs_end) = if first.label == "EP" {
+        (first, last, &run.ends[1])
+    } else {
+        (last, first, &run.ends[0])
+    };
+    assert_eq!(top.label, "EP", "{:?}", run.ends);
+    assert!((top.mu_o - 0.3).abs() < 1e-9, "{}", top.mu_o);
+    assert_eq!(gs.label, "GS", "{:?}", run.ends);
+    assert!(gs_end.contains("stick interval vanishes"), "{gs_end}");
+    assert!(
+        gs.stick_fraction > 0.0 && gs.stick_fraction < 0.02,
+        "{gs:?}"
+    );
+    assert!(gs.mu_o > 0.06 && gs.mu_o < 0.065, "{gs:?}");
+    // The stick fraction falls towards the GS end over the curve's last points.
+    let tail: Vec<f64> = if std::ptr::eq(gs, last) {
+        run.points
+            .iter()
+            .rev()
+            .take(4)
+            .map(|q| q.stick_fraction)
+            .collect()
+    } else {
+        run.points
+            .iter()
+            .take(4)
+            .map(|q| q.stick_fraction)
+            .collect()
+    };
+    assert!(tail.windows(2).all(|w| w[0] < w[1]), "{tail:?}");
+    // Below the GS point's mu_o: the stable stick-slip cycle loses its stick interval
+    // before it folds.
+    let mu = 0.062;
+    assert!(mu < gs.mu_o);
+    let set = Settings {
+        ds: 0.02,
+        ds_max: 0.1,
+        max_points: 250,
+        newton_tol: 1e-9,
+        step_tol: 1e-9,
+        ..Settings::default()
+    };
+    let b = continue_backward(&exact(0.5, mu), CycleParam::Omega, 0.5, 0.3, &set, 40).unwrap();
+    assert!(b.points.iter().all(|q| q.label != "LPC"), "{:?}", b.end);
+    assert!(
+        b.points.iter().all(|q| q.info.floquet.max_modulus() < 1.0),
+        "an unstable point"
+    );
+    let end = b.points.last().unwrap();
+    assert!(end.info.stick_fraction < 1e-3, "{:?}", end.info);
+    assert!(end.p > gs.omega, "{} {}", end.p, gs.omega);
+}
+
+/// The stick-onset curve's `ST` test (the pure-stick cycle's stability, `rho - 1`) takes
+/// `rho` from the section map's Jacobian (`section_rho`). Oracle: the stick subspace's
+/// 2 x 2 section map `M2` (`stick_cycle::solve_stick_cycle`, Newton on the stick flow in
+/// `psi`, an independent integration), whose eigenvalues are the cycle's non-trivial
+/// multipliers: at every 10th point of the curve the two agree to 1e-8. The old choice (the
+/// monodromy's largest multiplier once the one nearest 1 is taken as trivial) is printed
+/// beside them.
+#[test]
+fn stick_onset_stability_test_uses_the_section_map() {
+    use jeffcott::continuation::arclength::TestFunctions;
+    use jeffcott::continuation::backward::curves::{BoundaryTests, STICK_MU};
+    use jeffcott::continuation::backward::stick_cycle::solve_stick_cycle;
+    use jeffcott::continuation::periodic::{floquet, OrbitOptions};
+    let bounds = CurveBox {
+        omega: (0.1, 10.0),
+        mu_o: (0.03, 0.3),
+    };
+    let c = backward_curves(&exact(1.0, 0.1), bounds, &boundary_settings());
+    let run = c
+        .curves
+        .iter()
+        .find(|r| r.curve == BoundaryCurve::StickOnset)
+        .unwrap_or_else(|| panic!("{:?}", c.failures));
+    let prob = run.problem(true);
+    let tests = BoundaryTests {
+        bounds,
+        curve: BoundaryCurve::StickOnset,
+    };
+    let k = tests.names().iter().position(|n| n == "ST").unwrap();
+    let mut worst_old: f64 = 0.0;
+    for q in run.points.iter().step_by(10) {
+        let mut u = q.u.clone();
+        u.push(q.mu_o);
+        let st = tests.eval(&prob, &u, q.omega, &[]).unwrap()[k] + 1.0;
+        let z = [q.u[0], q.u[1], q.u[2], q.u[3]];
+        let (cyc, _) = solve_stick_cycle(
+            &exact(q.omega, STICK_MU),
+            &z,
+            run.turns,
+            &OrbitOptions::default(),
+            1e-12,
+        )
+        .unwrap_or_else(|e| panic!("{} {}: {e}", q.omega, q.mu_o));
+        let m2 = cyc.info.floquet.max_modulus();
+        let flow = prob.flow(q.mu_o).unwrap();
+        let end = flow.orbit(q.omega, &q.u[..4], q.u[4], true).unwrap();
+        let old = floquet(&end.phi.unwrap(), 4, true).max_modulus();
+        eprintln!(
+            "Omega {:.4} mu_o {:.4}: section {st:.12} M2 {m2:.12} old {old:.12} |old - M2| {:.1e}",
+            q.omega,
+            q.mu_o,
+            (old - m2).abs()
+        );
+        worst_old = worst_old.max((old - m2).abs());
+        assert!((st - m2).abs() < 1e-8, "{} {}: {st} {m2}", q.omega, q.mu_o);
+    }
+    eprintln!("largest |old - M2| {worst_old:.1e}");
+}

@@ -32,8 +32,8 @@
 //! slip) the curve is posed again there and restarted past it ([`continue_half`]).
 
 use super::branch::{continue_backward, start_cycle};
-use super::shooting::{cycle_info, stick_mu_max, BackwardFlow, BackwardInfo};
-use super::walk::{on_curve, walk, walk_param};
+use super::shooting::{cycle_info, info_of_orbit, stick_mu_max, BackwardFlow, BackwardInfo};
+use super::walk::{residual_on_curve, walk, walk_param, walk_steps};
 use crate::continuation::arclength::TestFunctions;
 use crate::continuation::arclength::{continue_branch, EndReason, Point, Settings, Start};
 use crate::continuation::periodic::floquet;
@@ -130,6 +130,18 @@ impl BoundaryProblem {
         }
         Ok(info)
     }
+
+    /// [`Self::info`] and the section map's `rho` ([`section_rho`]) from one variational
+    /// orbit (the same orbit each computes alone: the same numbers).
+    pub fn info_rho(&self, u: &[f64], p: f64) -> Result<(BackwardInfo, f64), ContinuationError> {
+        let flow = self.flow(u[5])?;
+        let end = flow.orbit(p, &u[..4], u[4], true)?;
+        let mut info = info_of_orbit(&flow, &u[..5], p, &end)?;
+        if self.curve == BoundaryCurve::StickOnset {
+            info.mu_ratio_max *= STICK_MU / u[5];
+        }
+        Ok((info, section_rho(&end)?))
+    }
 }
 
 impl ContinuationProblem for BoundaryProblem {
@@ -208,7 +220,9 @@ pub struct CurveBox {
 /// The test functions along a boundary curve: the `mu_o` edges of the box (`EP`,
 /// terminal); `LO`, the cycle's smallest `F_n` (terminal: the rigid model stops holding);
 /// on the stick-onset curve `ST`, the pure-stick cycle's `rho - 1` (its stability; not
-/// terminal); on the lift-off curve `SS`, minus its slip fraction (zero where the cycle at
+/// terminal; `rho` from the section map, [`section_rho`], as on the lift-off curve: until
+/// 2026-12-24 it was the monodromy's largest multiplier once the one nearest 1 was taken as
+/// the trivial one); on the lift-off curve `SS`, minus its slip fraction (zero where the cycle at
 /// the edge of stability becomes pure stick: the curve meets the stick-onset curve;
 /// terminal, the formulation changes there).
 pub struct BoundaryTests {
@@ -233,13 +247,9 @@ impl TestFunctions<BoundaryProblem> for BoundaryTests {
         p: f64,
         _t: &[f64],
     ) -> Result<Vec<f64>, ContinuationError> {
-        let info = prob.info(u, p)?;
+        let (info, rho) = prob.info_rho(u, p)?;
         let last = match prob.curve {
-            BoundaryCurve::StickOnset => {
-                let flow = prob.flow(u[5])?;
-                let end = flow.orbit(p, &u[..4], u[4], true)?;
-                floquet(&end.phi.ok_or(ContinuationError::Singular)?, 4, true).max_modulus() - 1.0
-            }
+            BoundaryCurve::StickOnset => rho - 1.0,
             BoundaryCurve::LiftOff => -(1.0 - info.stick_fraction),
         };
         Ok(vec![
@@ -547,7 +557,25 @@ struct Half {
     points: Vec<(Point, bool, String)>,
     kinks: Vec<(f64, f64)>,
     end: EndReason,
+    /// How the half ended, where [`end_text`] of `end` does not say enough (the `GS` end).
+    note: Option<String>,
 }
+
+impl Half {
+    fn end_text(&self) -> String {
+        self.note.clone().unwrap_or_else(|| end_text(&self.end))
+    }
+}
+
+/// Where a step of the lift-off curve fails with the critical cycle's stick fraction below
+/// this and falling, its stick interval is vanishing: the half ends there (`GS`, see
+/// [`stick_vanishes`]).
+const STICK_VANISHES: f64 = 0.02;
+
+/// A restart past a kink that lands within this distance (in walk steps,
+/// [`super::walk::walk_steps`]) of the part of the half already traced retraces it
+/// ([`retraces`]) and is refused.
+const RETRACE_TOL: f64 = 0.05;
 
 /// At most this many restarts per half (each a walk or a step past a kink).
 const MAX_KINKS: usize = 40;
@@ -611,19 +639,24 @@ pub fn run_curve(
     };
     let (back, fwd) = (half(-1.0)?, half(1.0)?);
     let mut pts: Vec<CurvePoint> = Vec::new();
+    let mut on: Vec<bool> = Vec::new();
     for (q, stick, label) in back.points.iter().rev().chain(fwd.points.iter().skip(1)) {
         let mut pr = prob.clone();
         pr.stick_start = *stick;
-        let mut c = curve_point(&pr, q);
+        let (mut c, ok) = curve_point(&pr, q);
         c.label = label.clone();
         pts.push(c);
+        on.push(ok);
     }
     let n = back.points.len();
     if let Some(q) = pts.get_mut(n.saturating_sub(1)) {
         q.label = "start".into();
     }
+    // EP only where the curve leaves the box (or the point budget is spent); MX (AUTO's
+    // label for no convergence) where a step failed and no restart got past it.
     let end_label = |e: &EndReason| match e {
         EndReason::Terminal { label } => label.clone(),
+        EndReason::StepFailed { .. } => "MX".to_string(),
         _ => "EP".to_string(),
     };
     if let Some(q) = pts.first_mut() {
@@ -635,15 +668,11 @@ pub fn run_curve(
     // A point the engine returned off the curve (a located terminal point where the
     // corrector jumped to another cycle: the lift-off curve's SS end, where the cycle turns
     // pure stick) is dropped; the end point then reads EP, the end's text says why.
-    let keep = |c: &CurvePoint| {
-        let mut u = c.u.clone();
-        u.push(c.mu_o);
-        on_curve(&c_prob(&prob, c.stick_start), &u, c.omega)
-    };
     let n0 = pts.len();
-    let first_off = pts.first().is_some_and(|c| !keep(c));
-    let last_off = pts.last().is_some_and(|c| !keep(c));
-    pts.retain(|c| keep(c));
+    let first_off = on.first().is_some_and(|ok| !ok);
+    let last_off = on.last().is_some_and(|ok| !ok);
+    let mut keep = on.iter();
+    pts.retain(|_| *keep.next().expect("one flag per point"));
     if pts.len() < n0 {
         if let Some(q) = pts.first_mut().filter(|_| first_off) {
             q.label = "EP".into();
@@ -652,13 +681,14 @@ pub fn run_curve(
             q.label = "EP".into();
         }
     }
+    let ends = vec![back.end_text(), fwd.end_text()];
     let mut kinks = back.kinks;
     kinks.extend(fwd.kinks);
     Ok(BoundaryRun {
         curve: prob.curve,
         start: (w, u[5]),
         points: pts,
-        ends: vec![end_text(&back.end), end_text(&fwd.end)],
+        ends,
         kinks,
         base: prob.base,
         turns: prob.turns,
@@ -673,9 +703,23 @@ fn c_prob(prob: &BoundaryProblem, stick: bool) -> BoundaryProblem {
     }
 }
 
-fn curve_point(prob: &BoundaryProblem, q: &Point) -> CurvePoint {
-    let info = prob.info(&q.u, q.p).ok();
-    CurvePoint {
+/// The curve's point at `q`, and whether it solves the defining system to the walk's
+/// residual tolerance ([`residual_on_curve`]; the condition is computed once for both).
+fn curve_point(prob: &BoundaryProblem, q: &Point) -> (CurvePoint, bool) {
+    let ir = prob.info_rho(&q.u, q.p).ok();
+    let condition = match (prob.curve, &ir) {
+        (BoundaryCurve::LiftOff, Some((_, rho))) => rho - 1.0,
+        (BoundaryCurve::LiftOff, None) => f64::NAN,
+        (BoundaryCurve::StickOnset, _) => prob.condition(&q.u, q.p).unwrap_or(f64::NAN),
+    };
+    let mut r = [0.0; 6];
+    r[5] = condition;
+    let shot = prob
+        .flow(q.u[5])
+        .and_then(|f| Shooting(f).residual(&q.u[..5], q.p, &mut r[..5]));
+    let ok = shot.is_ok() && residual_on_curve(&r);
+    let info = ir.map(|(i, _)| i);
+    let c = CurvePoint {
         curve: prob.curve,
         omega: q.p,
         mu_o: q.u[5],
@@ -683,10 +727,11 @@ fn curve_point(prob: &BoundaryProblem, q: &Point) -> CurvePoint {
         label: String::new(),
         u: q.u[..5].to_vec(),
         stick_start: prob.stick_start,
-        condition: prob.condition(&q.u, q.p).unwrap_or(f64::NAN),
+        condition,
         f_n_min: info.as_ref().map_or(f64::NAN, |i| i.f_n_min),
         stick_fraction: info.as_ref().map_or(f64::NAN, |i| i.stick_fraction),
-    }
+    };
+    (c, ok)
 }
 
 /// How a half ended, as text.
@@ -721,11 +766,14 @@ fn continue_half(
         points: Vec::new(),
         kinks: Vec::new(),
         end: EndReason::MaxPoints,
+        note: None,
     };
     let (mut prob, mut start) = (prob.clone(), start.clone());
     let mut walk_len = WALK_STEPS;
     loop {
-        let before = half.points.len();
+        // The piece's points, a restart's repeated first point counted (the walk's length
+        // depends on it, as before that point was merged).
+        let mut piece = 0;
         let s = Settings {
             max_points: set.max_points.saturating_sub(half.points.len()).max(2),
             ..*set
@@ -749,34 +797,45 @@ fn continue_half(
                 .map(|sp| sp.label.clone())
                 .unwrap_or_default();
             // A located point may come twice (as the special point and as the point the
-            // engine continues from): one row, with the label.
-            if let Some(last) = half
-                .points
-                .last_mut()
-                .filter(|l| l.0.p == q.p && l.0.u == q.u)
-            {
+            // engine continues from), and a restart's first point is the walk's last one
+            // solved again (equal to the solve's tolerance): one row, with the label.
+            if let Some(last) = half.points.last_mut().filter(|l| same_point(&l.0, &q)) {
+                if !(last.0.p == q.p && last.0.u == q.u) {
+                    piece += 1;
+                }
                 if last.2.is_empty() {
                     last.2 = label;
                 }
                 continue;
             }
             half.points.push((q, prob.stick_start, label));
+            piece += 1;
         }
         half.end = b.end;
         if !matches!(half.end, EndReason::StepFailed { .. }) || half.kinks.len() >= MAX_KINKS {
             break;
         }
+        if prob.curve == BoundaryCurve::LiftOff {
+            if let Some(note) = stick_vanishes(&prob, &half.points) {
+                half.points.last_mut().expect("a piece has points").2 = "GS".into();
+                half.end = EndReason::Terminal { label: "GS".into() };
+                half.note = Some(note);
+                break;
+            }
+        }
         let a = half.points.last().expect("a piece has points").0.clone();
         half.kinks.push((a.p, a.u[5]));
         let moved = |q: &Point| (q.p - a.p).abs().max((q.u[5] - a.u[5]).abs());
         if let Some(b) = half.points.iter().rev().find(|q| moved(&q.0) > 1e-4) {
-            if half.points.len() - before < RUN && half.kinks.len() > 1 {
+            if piece < RUN && half.kinks.len() > 1 {
                 walk_len = (walk_len * 2).min(MAX_WALK);
             } else {
                 walk_len = WALK_STEPS;
             }
             let (q, h) = walk_param(&a, &b.0, &tests.bounds, WALK_FRAC);
-            if let Some((p2, w)) = walk(&prob, tests, &a, &b.0, q, h, walk_len) {
+            let walked = walk(&prob, tests, &a, &b.0, q, h, walk_len)
+                .filter(|(_, w)| !retraces(&half.points, &w.points[0].0, &tests.bounds));
+            if let Some((p2, w)) = walked {
                 half.points.extend(w.points);
                 if let Some(end) = w.end {
                     half.end = end;
@@ -793,11 +852,88 @@ fn continue_half(
             }
         }
         let Some((p2, next)) = jump_kink(&prob, &half.points, &tests.bounds) else {
+            if let EndReason::StepFailed { reason, .. } = &mut half.end {
+                *reason = format!(
+                    "{reason}; no restart past the kink at (Omega, mu_o) = ({:.5}, {:.5}) \
+                     (none converged, or each landed on the part of the curve already traced)",
+                    a.p, a.u[5]
+                );
+            }
             break;
         };
         (prob, start) = (p2, next);
     }
     Ok(half)
+}
+
+/// Whether the lift-off curve's critical cycle is losing its stick interval at the half's
+/// last point (stick fraction below [`STICK_VANISHES`] and smaller than at the point
+/// before): the fold of the stick-slip cycle meets the boundary where its stick interval
+/// vanishes (the slip cycle grazes `v_rel = 0`: a grazing-sliding point), a codim-2 point,
+/// and the defining system stops being regular there (the stick entry's saltation matrix
+/// divides by `dv_rel/dtau`, which vanishes at the grazing, and the located entry's error
+/// grows as the square root of the integration error: the engine's and the walk's Newton
+/// stall just above the tolerance). Returns the end's text, with the codim-2 point
+/// extrapolated linearly in the stick fraction from the last two points.
+fn stick_vanishes(prob: &BoundaryProblem, points: &[(Point, bool, String)]) -> Option<String> {
+    let (a, sa, _) = points.last()?;
+    let (b, sb) = points
+        .iter()
+        .rev()
+        .find(|q| q.0.p != a.p || q.0.u[5] != a.u[5])
+        .map(|q| (&q.0, &q.1))?;
+    let sf = |q: &Point, stick: bool| c_prob(prob, stick).info(&q.u, q.p).ok();
+    let (fa, fb) = (sf(a, *sa)?.stick_fraction, sf(b, *sb)?.stick_fraction);
+    if !(fa < STICK_VANISHES && fa < fb) {
+        return None;
+    }
+    let s = fa / (fb - fa);
+    let (w, m) = (a.p + s * (a.p - b.p), a.u[5] + s * (a.u[5] - b.u[5]));
+    Some(format!(
+        "GS: the critical cycle's stick interval vanishes (stick fraction {fa:.2e} at the last \
+         point, extrapolated to 0 at (Omega, mu_o) = ({w:.5}, {m:.5})): the fold of the \
+         stick-slip cycle meets the grazing-sliding boundary, where the defining system \
+         stops being regular"
+    ))
+}
+
+/// Whether the point `z` (a restart past the kink at the half's last point `a`) lies on
+/// the part of the half already traced: within [`RETRACE_TOL`] walk steps of a segment
+/// between two of its points that is not wholly nearer to `a` than `z` is (the distances
+/// in walk steps, [`walk_steps`]). Such a restart would trace the curve a second time (on
+/// main c53cf6f the lift-off curve's restart past its lower end, 0.01 lower in `Omega`,
+/// landed on the curve 30 points back and retraced it to the top of the box).
+fn retraces(points: &[(Point, bool, String)], z: &Point, bounds: &CurveBox) -> bool {
+    let Some(a) = points.last() else {
+        return false;
+    };
+    let (hw, hm) = walk_steps(bounds, WALK_FRAC);
+    let s = |q: &Point| (q.p / hw, q.u[5] / hm);
+    let d = |x: (f64, f64), y: (f64, f64)| (x.0 - y.0).hypot(x.1 - y.1);
+    let (za, zz) = (s(&a.0), s(z));
+    let r = d(zz, za);
+    points.windows(2).any(|w| {
+        let (x, y) = (s(&w[0].0), s(&w[1].0));
+        if d(x, za).max(d(y, za)) <= r {
+            return false;
+        }
+        // Distance from zz to the segment x-y.
+        let (ex, ey) = (y.0 - x.0, y.1 - x.1);
+        let l2 = ex * ex + ey * ey;
+        let t = if l2 > 0.0 {
+            (((zz.0 - x.0) * ex + (zz.1 - x.1) * ey) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        d(zz, (x.0 + t * ex, x.1 + t * ey)) < RETRACE_TOL
+    })
+}
+
+/// Whether two points of a half are the same point to the solve's tolerance (`Omega` and
+/// every unknown within `1e-8 (1 + |x|)`).
+fn same_point(a: &Point, b: &Point) -> bool {
+    let near = |x: f64, y: f64| (x - y).abs() <= 1e-8 * (1.0 + x.abs());
+    near(a.p, b.p) && a.u.len() == b.u.len() && a.u.iter().zip(&b.u).all(|(x, y)| near(*x, *y))
 }
 
 /// A restart past a kink (see [`continue_half`]).
@@ -813,6 +949,17 @@ fn jump_kink(
     let inside = |w: f64, m: f64| {
         w >= bounds.omega.0 && w <= bounds.omega.1 && m >= bounds.mu_o.0 && m <= bounds.mu_o.1
     };
+    let fresh = |u: &[f64], w: f64| {
+        let z = Point {
+            u: u.to_vec(),
+            p: w,
+            tangent: Vec::new(),
+            tests: Vec::new(),
+            ds: 0.0,
+            newton_iterations: 0,
+        };
+        !retraces(points, &z, bounds)
+    };
     let mut forms = vec![prob.clone()];
     if prob.curve == BoundaryCurve::LiftOff {
         let mut other = prob.clone();
@@ -827,7 +974,7 @@ fn jump_kink(
                 else {
                     continue;
                 };
-                if !inside(w, u[5]) {
+                if !inside(w, u[5]) || !fresh(&u, w) {
                     continue;
                 }
                 let mut t: Vec<f64> = u.iter().zip(&a.u).map(|(x, y)| x - y).collect();

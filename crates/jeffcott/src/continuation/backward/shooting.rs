@@ -196,7 +196,7 @@ pub fn cycle_info(
 }
 
 /// [`cycle_info`] from the variational orbit `end` over the period from `u`.
-fn info_of_orbit(
+pub(crate) fn info_of_orbit(
     flow: &BackwardFlow,
     u: &[f64],
     p: f64,

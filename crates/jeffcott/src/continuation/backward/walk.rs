@@ -89,7 +89,12 @@ const RES_TOL: f64 = 1e-9;
 /// Whether `(u, Omega = w)` solves the defining system to [`RES_TOL`].
 pub fn on_curve(prob: &BoundaryProblem, u: &[f64], w: f64) -> bool {
     let mut r = [0.0; 6];
-    prob.residual(u, w, &mut r).is_ok() && r.iter().all(|v| v.abs() <= RES_TOL)
+    prob.residual(u, w, &mut r).is_ok() && residual_on_curve(&r)
+}
+
+/// Whether the defining system's residual `r` is below [`RES_TOL`] (NaN is not).
+pub fn residual_on_curve(r: &[f64]) -> bool {
+    r.iter().all(|v| v.abs() <= RES_TOL)
 }
 
 /// The values whose sign changes the walk watches: the curve's tests, then `Omega` minus
@@ -254,19 +259,30 @@ fn locate(
     Some(if glo.abs() < ghi.abs() { lo } else { hi })
 }
 
-/// The parameter that moved most from `b` to `a`, and its step: `frac` of the box's width
-/// in it, signed as the motion.
+/// The widest box the walk's step scales with, `(Omega, mu_o)` widths: the quick figures'
+/// box (`Omega` 0.1 to 2, `mu_o` 0.01 to 0.3). On Fig. 9's box (`Omega` 0.1 to 10) a step
+/// of 1 % of its width (0.099 in `Omega`, halved to 0.05 where Newton failed) jumped from
+/// the lift-off curve at `(0.2157, 0.2165)` to another fold at `(0.2351, 0.1529)` (stick
+/// fraction 0.38 against 0.65), and the half went on along that.
+pub const WALK_WIDTH: (f64, f64) = (1.9, 0.29);
+
+/// The walk's steps `(Omega, mu_o)` on `bounds`: `frac` of the box's width in each, the
+/// widths at most [`WALK_WIDTH`].
+pub fn walk_steps(bounds: &CurveBox, frac: f64) -> (f64, f64) {
+    (
+        frac * (bounds.omega.1 - bounds.omega.0).min(WALK_WIDTH.0),
+        frac * (bounds.mu_o.1 - bounds.mu_o.0).min(WALK_WIDTH.1),
+    )
+}
+
+/// The parameter that moved most from `b` to `a`, and its step ([`walk_steps`]), signed
+/// as the motion.
 pub fn walk_param(a: &Point, b: &Point, bounds: &CurveBox, frac: f64) -> (WalkParam, f64) {
     let (dw, dm) = (a.p - b.p, a.u[5] - b.u[5]);
+    let (hw, hm) = walk_steps(bounds, frac);
     if dw.abs() >= dm.abs() {
-        (
-            WalkParam::Omega,
-            frac * (bounds.omega.1 - bounds.omega.0) * dw.signum(),
-        )
+        (WalkParam::Omega, hw * dw.signum())
     } else {
-        (
-            WalkParam::MuO,
-            frac * (bounds.mu_o.1 - bounds.mu_o.0) * dm.signum(),
-        )
+        (WalkParam::MuO, hm * dm.signum())
     }
 }
