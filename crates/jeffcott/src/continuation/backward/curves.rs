@@ -29,7 +29,11 @@
 //! unstable point of the branch at `mu_o = 0.1`) and is continued both ways until it leaves
 //! the box, meets a terminal test or a step fails; where a step fails at a kink (the mode
 //! sequence of the critical cycle changes, or its section point moves between stick and
-//! slip) the curve is posed again there and restarted past it ([`continue_half`]).
+//! slip) the curve is posed again there and restarted past it ([`continue_half`]). Where a
+//! step of the lift-off curve fails as its critical cycle's stick interval vanishes, the
+//! half ends there, labelled `GS` ([`stick_vanishes`]: the fold meets the grazing-sliding
+//! boundary, a codim-2 point); a restart that would retrace the curve is refused
+//! ([`retraces`]); a half that finds no way past a failed step ends labelled `MX`.
 
 use super::branch::{continue_backward, start_cycle};
 use super::shooting::{cycle_info, info_of_orbit, stick_mu_max, BackwardFlow, BackwardInfo};
