@@ -79,6 +79,13 @@ fn main() {
         show("rule-c", &p.decides);
         show("rule-l", &p.lifts_off);
         show("stable", &p.stable_cycles);
+        for d in &p.stable_doubled {
+            let s = &d.stretch;
+            println!(
+                "  stable-x{} {}..{} (pd {}, hopf {})",
+                d.multiple, s.lo, s.hi, d.pd_omega, s.hopf_omega
+            );
+        }
     }
     eprintln!("{} row plans in {dt:.2} s", plans.len());
 }

@@ -61,7 +61,8 @@ use super::torsion::{hopf_in_omega, torsion_cell, TorsionOptions, TorsionRegion}
 use super::{Grid, MapBase};
 use crate::continuation::equilibria::{hopf_coefficient, EqModel, EqParam, Equilibria};
 use crate::continuation::periodic::branch::{
-    continue_cycles, continue_cycles_kinks, start_at_hopf, CycleBranch, CyclePoint, CycleTests,
+    continue_cycles, continue_cycles_kinks, start_at_hopf, start_at_pd, CycleBranch, CyclePoint,
+    CycleTests,
 };
 use crate::continuation::periodic::hopf::hopf_at;
 use crate::continuation::periodic::{
@@ -144,6 +145,9 @@ pub struct RowPlan {
     pub stable_cycles: Vec<Stretch>,
     /// Rule L's stretches: cells there with one unstable pair are `hopf-lift-off`.
     pub lifts_off: Vec<Stretch>,
+    /// Stretches with a stable period-doubled orbit in contact, continued from a `PD` of a
+    /// period-1 branch ([`doubled_stretches`]).
+    pub stable_doubled: Vec<DoubledStretch>,
 }
 
 impl RowPlan {
@@ -157,9 +161,17 @@ impl RowPlan {
         self.lifts_off.iter().find(|s| s.contains(omega))
     }
 
-    /// Whether a stable continued cycle in contact exists at `omega`.
+    /// Whether a stable continued cycle in contact exists at `omega`: a period-1 one
+    /// (`stable_cycles`) or a period-doubled one (`stable_doubled`).
     pub fn stable_cycle_at(&self, omega: f64) -> bool {
-        self.stable_cycles.iter().any(|s| s.contains(omega))
+        self.stable_cycles.iter().any(|s| s.contains(omega)) || self.doubled_at(omega).is_some()
+    }
+
+    /// The stretch of a stable period-doubled orbit in contact at `omega`, if any.
+    pub fn doubled_at(&self, omega: f64) -> Option<&DoubledStretch> {
+        self.stable_doubled
+            .iter()
+            .find(|d| d.stretch.contains(omega))
     }
 }
 
@@ -552,6 +564,7 @@ pub fn row_plan(base: &MapBase, mu_o: f64, omega: &[f64]) -> RowPlan {
             &mut plan.decides,
             &mut plan.stable_cycles,
             &mut plan.lifts_off,
+            &mut plan.stable_doubled,
         ));
     }
     plan
@@ -569,6 +582,7 @@ fn branch_at(
     decides: &mut Vec<Stretch>,
     stable: &mut Vec<Stretch>,
     lifts: &mut Vec<Stretch>,
+    doubled: &mut Vec<DoubledStretch>,
 ) -> RowHopf {
     let mut h = RowHopf {
         omega: wh,
@@ -627,6 +641,7 @@ fn branch_at(
     h.branch_points = b.points.len();
     h.branch_end = branch_end(&b);
     stable.extend(stable_runs(&b, wh).into_iter().map(|(s, _)| s));
+    doubled.extend(doubled_stretches(&sys, &b, (lo, hi), omega, wh));
     let supercritical = h.l1.is_some_and(|l| l < 0.0);
     let into_unstable = b.points.first().is_some_and(|q| (q.p - wh) * dir > 0.0);
     if !supercritical {
@@ -786,4 +801,144 @@ pub fn row_plans(base: &MapBase, grid: &Grid) -> Vec<RowPlan> {
 /// The plan of the row of cell `k` of `grid` (omega runs fastest).
 pub fn plan_of_cell<'a>(plans: &'a [RowPlan], grid: &Grid, k: usize) -> Option<&'a RowPlan> {
     plans.get(k / grid.omega.n)
+}
+
+// ---- Coexistence with period-doubled orbits (issue 18 item 2) ----
+
+/// A stretch of a row on which a period-doubled orbit, continued from a `PD` of a row's
+/// cycle branch, is stable and in contact ([`doubled_stretches`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct DoubledStretch {
+    /// Where, and the Hopf point of the period-1 branch it descends from.
+    pub stretch: Stretch,
+    /// The `PD` the orbit was born at (on the period-1 branch, or on a doubled one for
+    /// period 4).
+    pub pd_omega: f64,
+    /// Its period in units of the period-1 cycle's: 2 or 4.
+    pub multiple: u32,
+}
+
+/// Points of all the doubled branches continued from one period-1 branch
+/// ([`doubled_stretches`]): a bound on the cost (fewer points only leave fewer
+/// `coexisting_cycle = true` cells; nothing else reads them).
+const DOUBLED_POINTS: usize = 120;
+
+/// Largest period multiple continued ([`doubled_stretches`]): from a `PD` of a doubled
+/// branch the period-4 orbit, no further.
+const DOUBLED_MAX_MULTIPLE: u32 = 4;
+
+/// Amplitude of the first doubled orbit at a `PD` ([`start_at_pd`]; as `jeffcott continue
+/// cycles --from-branch --at PD`).
+const DOUBLED_START_AMPLITUDE: f64 = 0.02;
+
+/// The stretches of the row where a period-doubled orbit is stable (every non-trivial
+/// multiplier of its own monodromy, saltation included, inside the unit circle) and in
+/// contact (`F_n > 0` over its whole period): from each located `PD` of the period-1
+/// branch `b` the doubled orbit's branch ([`start_at_pd`], then the engine as for `b`,
+/// `GR` terminal) over `range` (the row's branch range), and from each `PD` of a doubled
+/// branch the period-4 one, at most [`DOUBLED_POINTS`] points in all. A stretch is a run
+/// of stable points in contact within one smooth piece; its ends are decided at the grid
+/// nodes `nodes` ([`reach_nodes`]: the orbit solved at each node between the run's end
+/// point and its neighbour, kept while its own multipliers are inside the circle and its
+/// `F_n` positive), so the special points that end it (the orbit's `NS` or `PD`, located
+/// by the engine; its grazing `GR`, which ends the branch) and the step positions between
+/// are resolved at the cells themselves. A run that starts at the branch's first point
+/// is refined towards the `PD` (the period-1 orbit traversed twice: the doubled branch
+/// emanates from it). Only `coexisting_cycle` reads these stretches: no region depends on
+/// them (rule "P", docs/maps.md: the perturbed equilibrium's orbit does not follow the
+/// doubled orbit a few cells past the `PD`).
+fn doubled_stretches(
+    sys: &RigidCycles,
+    b: &CycleBranch,
+    (lo, hi): (f64, f64),
+    nodes: &[f64],
+    hopf_omega: f64,
+) -> Vec<DoubledStretch> {
+    let pds = |br: &CycleBranch, m: u32| -> Vec<(CyclePoint, u32)> {
+        br.points
+            .iter()
+            .enumerate()
+            .filter(|(k, q)| *k > 0 && q.label == "PD" && q.p > lo && q.p < hi)
+            .map(|(_, q)| (q.clone(), m))
+            .collect()
+    };
+    let mut todo = pds(b, 2);
+    let mut out = Vec::new();
+    let mut budget = DOUBLED_POINTS;
+    let mut i = 0;
+    while i < todo.len() && budget >= 2 {
+        let (pd, m) = todo[i].clone();
+        i += 1;
+        let Ok(start) = start_at_pd(sys, &pd.u, pd.p, DOUBLED_START_AMPLITUDE) else {
+            continue;
+        };
+        let mut set = settings(lo, hi, 1.0);
+        set.max_points = budget;
+        let Ok(d) = continue_cycles(sys, &start, &set) else {
+            continue;
+        };
+        budget = budget.saturating_sub(d.points.len());
+        out.extend(
+            doubled_runs(sys, &d, &pd, nodes)
+                .into_iter()
+                .map(|(lo, hi)| DoubledStretch {
+                    stretch: stretch((lo, hi), hopf_omega),
+                    pd_omega: pd.p,
+                    multiple: m,
+                }),
+        );
+        if 2 * m <= DOUBLED_MAX_MULTIPLE {
+            todo.extend(pds(&d, 2 * m));
+        }
+    }
+    out
+}
+
+/// The stable-in-contact runs of the doubled branch `d` born at `pd`, their ends refined
+/// at the grid nodes ([`doubled_stretches`]): `(lo, hi)` in `Omega`.
+fn doubled_runs(
+    sys: &RigidCycles,
+    d: &CycleBranch,
+    pd: &CyclePoint,
+    nodes: &[f64],
+) -> Vec<(f64, f64)> {
+    let good = |i: &CycleInfo| i.floquet.n_unstable() == 0 && i.f_n_min > 0.0;
+    let ok = |_: f64, i: &CycleInfo| good(i);
+    let pts = &d.points;
+    // The doubled branch's limit at the PD: the period-1 orbit traversed twice.
+    let mut twice = pd.clone();
+    twice.u[4] *= 2.0;
+    let reach = |from: &CyclePoint, to: &CyclePoint| reach_nodes(sys, nodes, from, to, &ok);
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    for (k, q) in pts.iter().enumerate() {
+        let extend = good(&q.info)
+            && runs
+                .last()
+                .is_some_and(|&(_, last)| last + 1 == k && !d.kinks.contains(&k));
+        if extend {
+            runs.last_mut().unwrap().1 = k;
+        } else if good(&q.info) {
+            runs.push((k, k));
+        }
+    }
+    runs.into_iter()
+        .map(|(first, last)| {
+            let (mut a, mut z) = (pts[first].p.min(pts[last].p), pts[first].p.max(pts[last].p));
+            let mut widen = |w: Option<f64>| {
+                if let Some(w) = w {
+                    a = a.min(w);
+                    z = z.max(w);
+                }
+            };
+            if first == 0 {
+                widen(reach(&pts[0], &twice));
+            } else if !d.kinks.contains(&first) {
+                widen(reach(&pts[first], &pts[first - 1]));
+            }
+            if last + 1 < pts.len() && !d.kinks.contains(&(last + 1)) {
+                widen(reach(&pts[last], &pts[last + 1]));
+            }
+            (a, z)
+        })
+        .collect()
 }
