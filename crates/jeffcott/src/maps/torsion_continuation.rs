@@ -641,7 +641,8 @@ fn branch_at(
     h.branch_points = b.points.len();
     h.branch_end = branch_end(&b);
     stable.extend(stable_runs(&b, wh).into_iter().map(|(s, _)| s));
-    doubled.extend(doubled_stretches(&sys, &b, (lo, hi), omega, wh));
+    let d = doubled_stretches(&sys, &b, (lo, hi), omega, wh, doubled);
+    doubled.extend(d);
     let supercritical = h.l1.is_some_and(|l| l < 0.0);
     let into_unstable = b.points.first().is_some_and(|q| (q.p - wh) * dir > 0.0);
     if !supercritical {
@@ -820,8 +821,15 @@ pub struct DoubledStretch {
 
 /// Points of all the doubled branches continued from one period-1 branch
 /// ([`doubled_stretches`]): a bound on the cost (fewer points only leave fewer
-/// `coexisting_cycle = true` cells; nothing else reads them).
-const DOUBLED_POINTS: usize = 120;
+/// `coexisting_cycle = true` cells; nothing else reads them). Fig. 6(b) at 100 x 100: a
+/// simple doubled branch from its `PD` to the row's range end takes 21 to 41 points; a
+/// doubled branch that closes on itself (mu_o 0.22, 0.23, where two Hopf points of the
+/// row share a period-1 branch) over 100.
+const DOUBLED_POINTS: usize = 60;
+
+/// Two `PD` points closer than this in `Omega` are the same ([`doubled_stretches`]; the
+/// engine locates them to 1e-9).
+const PD_SAME: f64 = 1e-6;
 
 /// Largest period multiple continued ([`doubled_stretches`]): from a `PD` of a doubled
 /// branch the period-4 orbit, no further.
@@ -853,6 +861,7 @@ fn doubled_stretches(
     (lo, hi): (f64, f64),
     nodes: &[f64],
     hopf_omega: f64,
+    known: &[DoubledStretch],
 ) -> Vec<DoubledStretch> {
     let pds = |br: &CycleBranch, m: u32| -> Vec<(CyclePoint, u32)> {
         br.points
@@ -863,12 +872,19 @@ fn doubled_stretches(
             .collect()
     };
     let mut todo = pds(b, 2);
-    let mut out = Vec::new();
+    let mut out: Vec<DoubledStretch> = Vec::new();
+    let mut done: Vec<f64> = known.iter().map(|d| d.pd_omega).collect();
     let mut budget = DOUBLED_POINTS;
     let mut i = 0;
     while i < todo.len() && budget >= 2 {
         let (pd, m) = todo[i].clone();
         i += 1;
+        // The same PD met again (a branch that passes it twice, or two Hopf points of the
+        // row joined by one branch): its doubled branch is known.
+        if done.iter().any(|&w| (w - pd.p).abs() < PD_SAME) {
+            continue;
+        }
+        done.push(pd.p);
         let Ok(start) = start_at_pd(sys, &pd.u, pd.p, DOUBLED_START_AMPLITUDE) else {
             continue;
         };
