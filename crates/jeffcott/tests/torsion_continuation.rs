@@ -271,3 +271,277 @@ fn a_stable_cycle_in_contact_coexists_with_lift_off_in_fig_6a() {
     );
     println!("coexisting cycle at Omega = {w}, mu_o = {m}: period {period}, F_n min {f_n_min}, closure {gap}; the perturbed equilibrium lifts off at tau = {}", c.cycle.unwrap().t_end);
 }
+
+/// Fig. 6(b)'s row mu_o = 0.1010 (row 10 of 100), exact friction: the supercritical Hopf
+/// point near Omega = 2.06 and the `PD` of its cycle near 2.2066 (docs/maps.md, "Rule
+/// P"). The row plan on the nodes 40..=90 of the 100 x 100 grid (Omega 1.91 to 3.77:
+/// they hold the Hopf point and both stretches of the doubled orbit).
+fn fig_6b_row_10() -> (MapBase, Vec<f64>, f64) {
+    let g = grid();
+    let nodes: Vec<f64> = (40..=90).map(|k| g.omega.value(k)).collect();
+    (base(0.01, false), nodes, g.mu_o.value(10))
+}
+
+/// The period-2 orbit `(z0, T2)` of the rigid model at `(w, m)`, by shooting at the cell's
+/// own parameters: the Hopf-born branch from the Hopf point `wh` continued as `jeffcott
+/// continue cycles --from-hopf` does (ds 0.02, ds_max 0.1, to Omega 4), the doubled
+/// branch from its first `PD` as `--from-branch --at PD` does, then Newton at Omega = `w`
+/// (tolerance 1e-11) from the doubled branch's point nearest `w`. Not the row plan's
+/// branches (other steps and range) nor its node solves.
+fn doubled_orbit_at(b: &MapBase, m: f64, wh: f64, w: f64) -> Vec<f64> {
+    use jeffcott::continuation::periodic::branch::{continue_cycles, start_at_hopf, start_at_pd};
+    use jeffcott::continuation::periodic::hopf::hopf_at;
+    use jeffcott::continuation::periodic::{
+        newton_fixed_p, CycleParam, OrbitOptions, RigidCycles, Shooting,
+    };
+    use jeffcott::continuation::Settings;
+    let sys = RigidCycles {
+        base: b.at(wh, m),
+        param: CycleParam::Omega,
+        opts: OrbitOptions::default(),
+    };
+    let opt = TorsionOptions {
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    let root = torsion_cell(b, wh, m, &opt)
+        .unwrap()
+        .primary_root()
+        .unwrap()
+        .whirl
+        .branch;
+    let hp = hopf_at(&sys, wh, root).unwrap();
+    let set = |lo: f64| Settings {
+        ds: 0.02,
+        ds_max: 0.1,
+        max_points: 300,
+        p_min: lo,
+        p_max: 4.0,
+        direction: 1.0,
+        ..Settings::default()
+    };
+    let p1 = continue_cycles(&sys, &start_at_hopf(&sys, &hp, 0.05).unwrap(), &set(wh)).unwrap();
+    let pd = p1.points.iter().find(|q| q.label == "PD").unwrap();
+    let start = start_at_pd(&sys, &pd.u, pd.p, 0.02).unwrap();
+    let p2 = continue_cycles(&sys, &start, &set(pd.p)).unwrap();
+    let q = p2
+        .points
+        .iter()
+        .min_by(|a, b| (a.p - w).abs().total_cmp(&(b.p - w).abs()))
+        .unwrap();
+    let (u, _) = newton_fixed_p(&Shooting(sys.clone()), &q.u, w, 1e-11, 30).unwrap();
+    assert!(
+        (u[4] - 2.0 * pd.info.period).abs() < 0.1 * pd.info.period,
+        "period {} against the PD's {}",
+        u[4],
+        pd.info.period
+    );
+    u
+}
+
+/// What the stick-slip integrator (the map's transient engine, not the shooting's orbit
+/// integrator) says about the orbit `u = (z0, T2)` at `(w, m)`: the largest non-trivial
+/// multiplier of the finite-difference monodromy over `T2` (central differences, step
+/// 1e-6, rtol 1e-12; checked by the trivial multiplier's distance from 1, about 1e-9 here), the trivial one's distance from 1, the state's distance after half the period
+/// (how far from period 1), after 100 periods (closure), the smallest `F_n` over them, and
+/// whether it lifted off.
+struct Integrated {
+    max_multiplier: f64,
+    trivial_error: f64,
+    half_period_gap: f64,
+    closure: f64,
+    f_n_min: f64,
+    lifted_off: bool,
+}
+
+fn integrate_orbit(b: &MapBase, w: f64, m: f64, u: &[f64]) -> Integrated {
+    use jeffcott::dynamics::frame::PsiFrame;
+    use jeffcott::ode::{Options, OutputTimes};
+    use jeffcott::stick_slip::{self, End};
+    use jeffcott::{ExactOptions, RigidContactModel};
+    let p = b.at(w, m);
+    let model = RigidContactModel::new(p).unwrap();
+    let frame = PsiFrame::new(p).unwrap();
+    let opts = ExactOptions {
+        ode: Options {
+            rtol: 1e-12,
+            atol: 1e-14,
+            ..Options::default()
+        },
+        ..ExactOptions::default()
+    };
+    let t2 = u[4];
+    let flow = |z0: &[f64], t: f64| {
+        let y0 = PsiFrame::to_model(z0);
+        let s =
+            stick_slip::integrate(&model, 0.0, &y0, t, &opts, &OutputTimes::Steps, &[]).unwrap();
+        (frame.from_model(s.t_final, &s.y_final), s)
+    };
+    let h = 1e-6;
+    let mut mono = vec![0.0; 16];
+    for j in 0..4 {
+        let (mut zp, mut zm) = (u[..4].to_vec(), u[..4].to_vec());
+        zp[j] += h;
+        zm[j] -= h;
+        let (a, _) = flow(&zp, t2);
+        let (c, _) = flow(&zm, t2);
+        for i in 0..4 {
+            mono[i * 4 + j] = (a[i] - c[i]) / (2.0 * h);
+        }
+    }
+    let e = jeffcott::stability::eigenvalues(&mono, 4);
+    let mut mu: Vec<(f64, f64)> = e.re.into_iter().zip(e.im).collect();
+    let k = (0..4)
+        .min_by(|&i, &j| {
+            let d = |k: usize| (mu[k].0 - 1.0).hypot(mu[k].1);
+            d(i).total_cmp(&d(j))
+        })
+        .unwrap();
+    let trivial = mu.remove(k);
+    let max_multiplier = mu.iter().map(|(re, im)| re.hypot(*im)).fold(0.0, f64::max);
+    let (z_half, _) = flow(&u[..4], 0.5 * t2);
+    let half_period_gap = (0..4).map(|i| (z_half[i] - u[i]).abs()).fold(0.0, f64::max);
+    let n_periods = 100.0;
+    let (z_end, sol) = flow(&u[..4], n_periods * t2);
+    let f_n_min = sol
+        .t
+        .iter()
+        .zip(&sol.y)
+        .map(|(t, y)| stick_slip::observables(&model, *t, y).f_n)
+        .fold(f64::INFINITY, f64::min);
+    Integrated {
+        max_multiplier,
+        trivial_error: (trivial.0 - 1.0).hypot(trivial.1),
+        half_period_gap,
+        closure: (0..4).map(|i| (z_end[i] - u[i]).abs()).fold(0.0, f64::max),
+        f_n_min,
+        lifted_off: sol.end == End::LiftOff,
+    }
+}
+
+/// Issue 18 item 2: a stable period-2 orbit in contact coexists with the lift-off of the
+/// perturbed equilibrium in Fig. 6(b)'s cells past the `PD` (docs/maps.md,
+/// "Coexistence"). At two cells of row 10 that the plan marks `coexisting_cycle = true`
+/// through a doubled orbit (Omega = 2.4798, inside the stretch, and 2.7273, its last
+/// node before the orbit's `NS` near 2.7371), with no stable period-1 cycle there: the
+/// perturbed equilibrium lifts off (the map's transient), while the period-2 orbit solved
+/// by shooting at the cell's parameters, integrated by the stick-slip integrator for 100
+/// periods, stays in contact and closes on itself, is not a period-1 orbit, and has its
+/// finite-difference multipliers inside the unit circle.
+#[test]
+fn a_stable_doubled_orbit_in_contact_coexists_with_lift_off_in_fig_6b() {
+    use jeffcott::maps::torsion::torsion_cell_planned;
+    use jeffcott::maps::torsion_continuation::row_plan;
+    let (b, nodes, m) = fig_6b_row_10();
+    let plan = row_plan(&b, m, &nodes);
+    let opt = TorsionOptions {
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    let g = grid();
+    for k in [56, 63] {
+        let w = g.omega.value(k);
+        let c = torsion_cell_planned(&b, w, m, &opt, Some(&plan)).unwrap();
+        assert_eq!(c.region, TorsionRegion::HopfLiftOff, "Omega {w}");
+        assert_eq!(c.coexisting_cycle, Some(true), "Omega {w}: plan {plan:?}");
+        assert!(
+            !plan.stable_cycles.iter().any(|s| s.contains(w)),
+            "Omega {w}: a period-1 stretch, not the doubled orbit's"
+        );
+        let d = plan.doubled_at(w).unwrap();
+        assert_eq!(d.multiple, 2);
+        let u = doubled_orbit_at(&b, m, d.stretch.hopf_omega, w);
+        let r = integrate_orbit(&b, w, m, &u);
+        println!(
+            "Omega {w}, mu_o {m}: doubled orbit (PD at {}, stretch {}..{}) period {}, FD \
+             multiplier max {} (trivial off 1 by {}), half-period gap {}, closure after 100 \
+             periods {}, F_n min {}; the perturbed equilibrium lifts off at tau = {}",
+            d.pd_omega,
+            d.stretch.lo,
+            d.stretch.hi,
+            u[4],
+            r.max_multiplier,
+            r.trivial_error,
+            r.half_period_gap,
+            r.closure,
+            r.f_n_min,
+            c.cycle.unwrap().t_end
+        );
+        assert!(!r.lifted_off, "Omega {w}: the orbit lifts off");
+        assert!(r.f_n_min > 0.0, "Omega {w}: F_n min {}", r.f_n_min);
+        // 1e-4: far above the shooting's 1e-11 and rtol 1e-12 over 100 periods, far below
+        // the orbit's amplitude (a drift onto another motion shows at that level).
+        assert!(r.closure < 1e-4, "Omega {w}: closure {}", r.closure);
+        // Period 2, not period 1 traversed twice: half a period away it is elsewhere.
+        assert!(r.half_period_gap > 1e-2, "Omega {w}: {}", r.half_period_gap);
+        assert!(
+            r.trivial_error < 1e-6,
+            "Omega {w}: FD monodromy {}",
+            r.trivial_error
+        );
+        assert!(
+            r.max_multiplier < 1.0,
+            "Omega {w}: multiplier {}",
+            r.max_multiplier
+        );
+        // Two methods agree: the shooting's monodromy (variational equations with
+        // saltation) and the integrator's finite differences.
+        let sys = jeffcott::continuation::periodic::RigidCycles {
+            base: b.at(w, m),
+            param: jeffcott::continuation::periodic::CycleParam::Omega,
+            opts: Default::default(),
+        };
+        let info = jeffcott::continuation::periodic::cycle_info(&sys, &u, w).unwrap();
+        let shooting = info.floquet.max_modulus();
+        assert!(
+            (shooting - r.max_multiplier).abs() < 1e-5,
+            "Omega {w}: shooting {shooting}, finite differences {}",
+            r.max_multiplier
+        );
+    }
+}
+
+/// The cells of row 10 next to the doubled orbit's stretches that the plan leaves
+/// `coexisting_cycle = false`: Omega = 2.7626 (the first node past the orbit's `NS` near
+/// 2.7371) and 3.3636 (the last node before its second `NS` near 3.3777, where it turns
+/// stable again). At their own parameters the period-2 orbit exists and stays in contact,
+/// but a multiplier of its finite-difference monodromy (stick-slip integrator) lies
+/// outside the unit circle (and the plan has no stable period-1 stretch there).
+#[test]
+fn no_stable_doubled_orbit_at_the_false_cells_next_to_fig_6b_stretch() {
+    use jeffcott::maps::torsion::torsion_cell_planned;
+    use jeffcott::maps::torsion_continuation::row_plan;
+    let (b, nodes, m) = fig_6b_row_10();
+    let plan = row_plan(&b, m, &nodes);
+    let opt = TorsionOptions {
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    let g = grid();
+    let wh = plan.stable_doubled[0].stretch.hopf_omega;
+    for k in [64, 81] {
+        let w = g.omega.value(k);
+        let c = torsion_cell_planned(&b, w, m, &opt, Some(&plan)).unwrap();
+        assert_eq!(c.region, TorsionRegion::HopfLiftOff, "Omega {w}");
+        assert_eq!(c.coexisting_cycle, Some(false), "Omega {w}: plan {plan:?}");
+        assert!(!plan.stable_cycles.iter().any(|s| s.contains(w)));
+        let u = doubled_orbit_at(&b, m, wh, w);
+        let r = integrate_orbit(&b, w, m, &u);
+        println!(
+            "Omega {w}, mu_o {m}: doubled orbit period {}, FD multiplier max {} (trivial off \
+             1 by {}), F_n min {}",
+            u[4], r.max_multiplier, r.trivial_error, r.f_n_min
+        );
+        assert!(
+            r.trivial_error < 1e-6,
+            "Omega {w}: FD monodromy {}",
+            r.trivial_error
+        );
+        assert!(
+            r.max_multiplier > 1.0 || r.f_n_min < 0.0,
+            "Omega {w}: a stable doubled orbit in contact (multiplier {}, F_n min {})",
+            r.max_multiplier,
+            r.f_n_min
+        );
+    }
+}
