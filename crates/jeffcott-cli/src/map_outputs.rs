@@ -286,7 +286,7 @@ fn torsion_outputs(
     if d.coexisting_counts.0 > 0 {
         map.outline = Some(Hatch {
             cells: d.coexisting.clone(),
-            label: "lift-off, a stable cycle in contact coexists".into(),
+            label: "lift-off, a stable cycle (period 1 or doubled) in contact coexists".into(),
             color: (0, 110, 255),
         });
     }

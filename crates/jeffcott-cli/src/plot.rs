@@ -1914,12 +1914,14 @@ fn draw_region_map<DB: DrawingBackend>(
         draw_hatch(&chart, &cells, rgb(h.color), m)?;
     }
     if let Some(o) = outline {
+        // The outline of the set of marked cells (a lone cell framed, a block of cells by
+        // its boundary only), so the region colours inside stay visible.
         let style = rgb(o.color).stroke_width(m.px(1.5).max(1.0) as u32);
-        let frames = (0..map.cells.len()).filter(|&k| o.cells[k]).map(|k| {
-            let (i, j) = (k % nx, k / nx);
-            Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], style)
-        });
-        chart.draw_series(frames)?;
+        chart.draw_series(
+            outline_edges(&o.cells, nx, &ex, &ey)
+                .into_iter()
+                .map(|e| PathElement::new(e.to_vec(), style)),
+        )?;
     }
 
     let view = View {
@@ -2360,5 +2362,54 @@ mod tests {
         assert_eq!(grid((0, 0), 0), (1, 1));
         assert_eq!(grid((1, 2), 5), (3, 2));
         assert_eq!(grid((2, 2), 3), (2, 2));
+    }
+}
+
+/// The sides of the marked cells `on` (row-major, `nx` columns, cell edges `ex`, `ey`)
+/// that border an unmarked cell or the grid's edge: the outline of the marked set.
+fn outline_edges(on: &[bool], nx: usize, ex: &[f64], ey: &[f64]) -> Vec<[(f64, f64); 2]> {
+    let ny = on.len() / nx.max(1);
+    let at = |i: usize, j: usize| on[j * nx + i];
+    let mut out = Vec::new();
+    for k in (0..on.len()).filter(|&k| on[k]) {
+        let (i, j) = (k % nx, k / nx);
+        let (x0, x1, y0, y1) = (ex[i], ex[i + 1], ey[j], ey[j + 1]);
+        if i == 0 || !at(i - 1, j) {
+            out.push([(x0, y0), (x0, y1)]);
+        }
+        if i + 1 == nx || !at(i + 1, j) {
+            out.push([(x1, y0), (x1, y1)]);
+        }
+        if j == 0 || !at(i, j - 1) {
+            out.push([(x0, y0), (x1, y0)]);
+        }
+        if j + 1 == ny || !at(i, j + 1) {
+            out.push([(x0, y1), (x1, y1)]);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod outline_tests {
+    use super::outline_edges;
+
+    /// A lone cell is framed by its four sides; a 2 x 2 block by its 8 boundary sides
+    /// (none of the 4 inner ones), on a 3 x 3 grid.
+    #[test]
+    fn outline_is_the_boundary_of_the_marked_set() {
+        let (ex, ey) = ([0.0, 1.0, 2.0, 3.0], [0.0, 1.0, 2.0, 3.0]);
+        let mut one = vec![false; 9];
+        one[4] = true;
+        let e = outline_edges(&one, 3, &ex, &ey);
+        assert_eq!(e.len(), 4);
+        let block: Vec<bool> = (0..9).map(|k| k % 3 < 2 && k / 3 < 2).collect();
+        let e = outline_edges(&block, 3, &ex, &ey);
+        assert_eq!(e.len(), 8);
+        // No side lies inside the block (x = 1 or y = 1 between 0 and 2 on both sides).
+        let inner = |s: &[(f64, f64); 2]| {
+            (s[0].0 == 1.0 && s[1].0 == 1.0) || (s[0].1 == 1.0 && s[1].1 == 1.0)
+        };
+        assert!(!e.iter().any(inner), "{e:?}");
     }
 }

@@ -442,6 +442,7 @@ pub fn fig6_8() -> Vec<Claim> {
         fig6_grazing("a", 0.0, 0.35, (2.0, 3.0)),
         fig6_grazing("b", 0.01, 0.1, (1.5, 3.0)),
         fig6_coexistence(),
+        fig6b_doubled_coexistence(),
         claim(
             8,
             "Fig. 8 (cubic, v_m = 1, mu_m = mu_o/1.5) shows Hopf regions; the caption says zeta_t = 0.01, the text zeta_t = 0.1",
@@ -496,6 +497,59 @@ fn fig6_coexistence() -> Claim {
         ),
         coexists,
         Some("no coexistence found at this cell"),
+    )
+}
+
+/// Fig. 6(b), beyond the paper: a cell of the 100 x 100 map (Omega 0.5..4, mu_o 0..1, exact
+/// friction, zeta_t = 0.01) past the `PD` of the row's Hopf-born cycle, where the perturbed
+/// equilibrium lifts off while the period-2 orbit born at the `PD` is stable and in contact
+/// (`coexisting_cycle = true` through a doubled orbit), decided as `jeffcott map
+/// --lc-method continuation` decides it: the row's plan
+/// ([`crate::maps::torsion_continuation::row_plan`], here on the row's nodes 40..=70 only,
+/// which hold the Hopf point, the `PD` and the doubled orbit's first stretch) and the
+/// cell's transient. The test `a_stable_doubled_orbit_in_contact_coexists_with_lift_off_in_fig_6b`
+/// confirms the orbit at this cell independently (stick-slip integrator, finite-difference
+/// multipliers).
+fn fig6b_doubled_coexistence() -> Claim {
+    use crate::maps::torsion::torsion_cell_planned;
+    use crate::maps::torsion_continuation::row_plan;
+    use crate::maps::GridAxis;
+    let (w_axis, m_axis) = (GridAxis::new(0.5, 4.0, 100), GridAxis::new(0.0, 1.0, 100));
+    let (Ok(w_axis), Ok(m_axis)) = (w_axis, m_axis) else {
+        unreachable!("fixed axes")
+    };
+    let (w, m) = (w_axis.value(56), m_axis.value(10));
+    let b = MapBase::new(Params {
+        zeta_t: 0.01,
+        ..exact_params()
+    });
+    let nodes: Vec<f64> = (40..=70).map(|k| w_axis.value(k)).collect();
+    let plan = row_plan(&b, m, &nodes);
+    let opt = TorsionOptions {
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    let cell = torsion_cell_planned(&b, w, m, &opt, Some(&plan));
+    let doubled = plan.doubled_at(w);
+    let (region, t_end) = match &cell {
+        Ok(c) => (c.region.name(), c.cycle.map_or(f64::NAN, |r| r.t_end)),
+        Err(_) => ("error", f64::NAN),
+    };
+    let coexists = doubled.is_some()
+        && cell
+            .as_ref()
+            .is_ok_and(|c| c.coexisting_cycle == Some(true));
+    claim(
+        6,
+        "(beyond the paper) past the period doubling of Fig. 6(b)'s Hopf-born cycle, a stable period-2 motion in contact can coexist with the lift-off of the perturbed equilibrium",
+        format!(
+            "zeta_t = 0.01, (Omega, mu_o) = ({w:.4}, {m:.4}), a cell of the 100 x 100 map: the perturbed equilibrium is {region} (F_n = 0 at tau = {t_end:.0}, exact friction), while the period-{} orbit born at the PD at Omega = {} is stable and in contact for Omega {} (its own multipliers, F_n > 0; the stretch's ends at the grid nodes); coexisting_cycle = true there",
+            doubled.map_or(0, |d| d.multiple),
+            doubled.map_or("-".into(), |d| format!("{:.5}", d.pd_omega)),
+            doubled.map_or("-".into(), |d| format!("{:.5}..{:.5}", d.stretch.lo, d.stretch.hi)),
+        ),
+        coexists,
+        Some("no doubled orbit found at this cell"),
     )
 }
 
