@@ -52,10 +52,12 @@
 //!    regions not bordering a stable cell, a row whose continuation fails) is simulated
 //!    ([`super::limit_cycle`]).
 //! 7. **Coexistence**: a stretch of the row where some continued period-1 branch is stable
-//!    and in contact (any point of any branch of step 2, not only the first stretch). A
-//!    simulated cell that lifts off inside such a stretch has `coexisting_cycle = true`;
-//!    one outside has `false` ("no stable continued period-1 cycle in contact"; orbits not
-//!    connected to a Hopf point of the row, and period-doubled ones, are not searched).
+//!    and in contact (any point of any branch of step 2, not only the first stretch), or
+//!    a period-doubled orbit born at a `PD` of one (period 2, and period 4 from a `PD` of
+//!    a doubled branch; [`doubled_stretches`], its ends decided at the grid nodes). A cell
+//!    that lifts off (`hopf-lift-off`, simulated or rule L's) inside such a stretch has
+//!    `coexisting_cycle = true`; one outside has `false` ("no stable continued cycle in
+//!    contact"; orbits not connected to a Hopf point of the row are not searched).
 
 use super::torsion::{hopf_in_omega, torsion_cell, TorsionOptions, TorsionRegion};
 use super::{Grid, MapBase};
