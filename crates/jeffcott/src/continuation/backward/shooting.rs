@@ -51,6 +51,19 @@ impl BackwardFlow {
             .map_err(|e| ContinuationError::Domain(e.to_string()))
     }
 
+    /// One period from `z0` without the variational equations and without the checks of
+    /// [`BackwardFlow::orbit`] on the modes at its ends (`gamma'` rolling if the section
+    /// point sticks).
+    fn orbit_unchecked(&self, p: f64, z0: &[f64], t: f64) -> Result<OrbitEnd, ContinuationError> {
+        let field = self.field(p)?;
+        let mut z = [z0[0], z0[1], z0[2], z0[3]];
+        if self.stick_start {
+            z[2] = field.rolling(z[3]);
+        }
+        integrate_orbit_any_start(&field, &z, t, false, &self.opts)
+            .map_err(ContinuationError::Solver)
+    }
+
     /// One period from `z0` (with `gamma'` replaced by the rolling velocity when the
     /// section point sticks), with `Phi P` if `variational`.
     pub fn orbit(
@@ -368,6 +381,7 @@ fn newton_one_run(
     let mut last_res = f64::NAN;
     let mut ju: Option<[f64; 25]> = None;
     let mut prev_du = f64::INFINITY;
+    let t0 = u0[4];
     for it in 1..=max_iter {
         let t = u[4];
         if !(t > 0.0 && t.is_finite()) {
@@ -375,8 +389,22 @@ fn newton_one_run(
                 "the period must be positive and finite, got {t}"
             )));
         }
+        if !(t >= t0 / PERIOD_RANGE && t <= t0 * PERIOD_RANGE) {
+            return Err(ContinuationError::Domain(format!(
+                "the period left [{:.6e}, {:.6e}]: {t:.6e}",
+                t0 / PERIOD_RANGE,
+                t0 * PERIOD_RANGE
+            )));
+        }
         let fresh = ju.is_none();
-        let fm = flow.flow(p, &u[..4], t, fresh)?;
+        let end = flow.orbit(p, &u[..4], t, fresh)?;
+        if end.extrema.f_n_min < 0.0 {
+            return Err(ContinuationError::Domain(format!(
+                "an iterate's orbit lifts off (F_n min {:.6e})",
+                end.extrema.f_n_min
+            )));
+        }
+        let fm = flow_map(flow, end);
         if fresh {
             let phi = fm.phi.as_ref().ok_or(ContinuationError::Singular)?;
             let mut j = [0.0; 25];
@@ -424,6 +452,53 @@ fn newton_one_run(
     })
 }
 
+/// [`PeriodicFlow::flow`] from the orbit `end`: the end state with `psi` less `2 pi q`.
+fn flow_map(flow: &BackwardFlow, end: OrbitEnd) -> FlowMap {
+    let mut z = end.z;
+    z[0] -= TAU * flow.turns as f64;
+    FlowMap {
+        z: z.to_vec(),
+        phi: end.phi.map(|m| m.to_vec()),
+        f_end: end.f.to_vec(),
+    }
+}
+
+/// A section state in slip near the orbit from `z0` (section point in stick) over
+/// `t_guess`: its end if that is in slip; otherwise, when its last switch is a stick
+/// entry, its state [`SLIP_GUESS_BACK`] of the last slip segment before that entry; `psi`
+/// less `2 pi q` (near 0: Newton's phase condition moves it onto the section).
+fn slip_guess(flow: &BackwardFlow, p: f64, z0: &[f64; 4], t_guess: f64) -> Option<[f64; 4]> {
+    let end = flow.orbit_unchecked(p, z0, t_guess).ok()?;
+    let mut ze = if end.mode_end != Mode::Stick {
+        end.z
+    } else {
+        let n = end.switches.len();
+        let last = end.switches.last()?;
+        if last.from == Mode::Stick {
+            return None;
+        }
+        let t_prev = if n >= 2 { end.switches[n - 2].t } else { 0.0 };
+        let t_g = last.t - SLIP_GUESS_BACK * (last.t - t_prev);
+        flow.orbit_unchecked(p, z0, t_g).ok()?.z
+    };
+    ze[0] -= TAU * flow.turns as f64;
+    let field = flow.field(p).ok()?;
+    let slips = initial_mode(field.model(), 0.0, &PsiFrame::to_model(&ze)) != Mode::Stick;
+    slips.then_some(ze)
+}
+
+/// See [`slip_guess`].
+const SLIP_GUESS_BACK: f64 = 0.02;
+
+/// The map's Newton ([`newton_one_run`]) gives up once an iterate's period leaves
+/// `[T0/PERIOD_RANGE, T0 PERIOD_RANGE]` (`T0` the guess: the trajectory's own return
+/// times) or its orbit lifts off (`F_n < 0` somewhere: the rigid model does not hold
+/// there, and a cell whose trajectory lifts off has no cycle in contact to find). Either
+/// way the trajectory goes on by direct iteration, so the cell's region is unchanged; what
+/// is saved is the walk of a diverging Newton through long orbits (up to `max_time` = 100
+/// with hundreds of switches: over a second at some lift-off cells of Fig. 9).
+const PERIOD_RANGE: f64 = 2.0;
+
 /// Largest ratio of a chord step to the step before that keeps the Jacobian
 /// ([`newton_one_run`]).
 const CHORD_CONTRACTION: f64 = 0.25;
@@ -470,7 +545,21 @@ pub fn solve_cycle_at(
     let mut flow = BackwardFlow::new(*p, CycleParam::Omega, turns.max(1), stick_start);
     flow.opts = opts.clone();
     let u0 = [z0[0], z0[1], z0[2], z0[3], t_guess];
-    let (u, iterations) = newton_one_run(&flow, &u0, p.omega, tol, 24)?;
+    let (u, iterations) = match newton_one_run(&flow, &u0, p.omega, tol, 24) {
+        Ok(r) => r,
+        Err(e) if stick_start => {
+            // The section state sticks, but the cycle's section point may slip: stick entry
+            // just after the section on the cycle, just before it on the transient (Fig.
+            // 9's stick-slip cells at mu_o ~ 0.026, Omega 6-8), where Newton with the
+            // section point held in stick fails. Newton with the section point in slip,
+            // from the orbit's state shortly before its last stick entry.
+            let ze = slip_guess(&flow, p.omega, &z0, t_guess).ok_or(e)?;
+            flow.stick_start = false;
+            let u0 = [ze[0], ze[1], ze[2], ze[3], t_guess];
+            newton_one_run(&flow, &u0, p.omega, tol, 24)?
+        }
+        Err(e) => return Err(e),
+    };
     let end = flow.orbit(p.omega, &u[..4], u[4], true)?;
     let info = info_of_orbit(&flow, &u, p.omega, &end)?;
     let jac = section_jacobian(&end)?;
