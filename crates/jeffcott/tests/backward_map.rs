@@ -76,9 +76,25 @@ fn newton_and_direct_iteration_give_the_same_regions() {
 /// 1e-3). Both at rtol 1e-12 with section states repeating to 1e-11: the two cycles are the
 /// same fixed point to about 1e-10 (the repetition test over 1 - |mu| ~ 5e-3), so 1e-8
 /// leaves two orders for the period and the stick time located as events.
+///
+/// Also at two cells of Fig. 9's grid (`Omega` 5.6221 and 6.8160, `mu_o` 0.025859) whose
+/// transient sticks at the section while the cycle's section point slips (stick entry just
+/// after it): Newton from the stuck section state fails there, and the map's Newton shoots
+/// again with the section point in slip from the orbit's return. The cycle it finds after
+/// the short transient, verified and accepted by the capture test, is the one direct
+/// iteration alone ends on (thousands of returns at these tolerances), and it is found
+/// early (within 20 returns, against 329 and 419 in main c53cf6f's map, where it waited
+/// for the 1e-3 repetition).
 #[test]
 fn captured_cycle_matches_direct_iteration() {
-    for (w, mu) in [(9.8, 0.0288), (0.66, 0.054), (5.0, 0.2), (6.816, 0.0258)] {
+    let slip_restart = [
+        (5.622110552763819, 0.02585858585858586),
+        (6.8160804020100505, 0.02585858585858586),
+    ];
+    for (w, mu) in [(9.8, 0.0288), (0.66, 0.054), (5.0, 0.2), (6.816, 0.0258)]
+        .into_iter()
+        .chain(slip_restart)
+    {
         let p = exact(w, mu);
         let a = run(&p, true, true);
         let b = run(&p, false, true);
@@ -97,6 +113,18 @@ fn captured_cycle_matches_direct_iteration() {
             sa.stick_fraction,
             sb.stick_fraction
         );
+        if slip_restart.contains(&(w, mu)) {
+            assert!(
+                a.steady.returns <= 20,
+                "{w} {mu}: {} returns",
+                a.steady.returns
+            );
+            let map = run(&p, true, false);
+            assert!(
+                map.steady.newton && map.steady.returns <= 20,
+                "{w} {mu}: map settings"
+            );
+        }
     }
 }
 

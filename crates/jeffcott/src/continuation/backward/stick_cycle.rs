@@ -245,18 +245,14 @@ pub fn solve_stick_cycle(
     let mut x = [z[1], z[3]];
     let mut iterations = 0;
     let mut converged = false;
-    // Chord steps as in the full shooting: `M2` kept while each step is at most
-    // CHORD_CONTRACTION of the one before, formed again otherwise.
-    let mut m: Option<[f64; 4]> = None;
-    let mut prev = f64::INFINITY;
+    // Newton steps, `M2` formed at every iterate: from a map's short transient, 4 orbits
+    // of 7 equations against 9-10 for chord steps with `M2` kept while each step is at
+    // most a quarter of the one before (Fig. 9's pure-stick cells; the chord's linear
+    // rate is too slow for 2 x 2 variational equations to be worth saving).
     while iterations < MAX_ITER {
         iterations += 1;
-        let fresh = m.is_none();
-        let end = stick_orbit(&field, x, turns, fresh, false, opts)?;
-        if fresh {
-            m = end.m2;
-        }
-        let mm = m.expect("variational");
+        let end = stick_orbit(&field, x, turns, true, false, opts)?;
+        let mm = end.m2.expect("variational");
         let r = [end.x[0] - x[0], end.x[1] - x[1]];
         // (M2 - I) dx = -r
         let (a, b, c, d) = (mm[0] - 1.0, mm[1], mm[2], mm[3] - 1.0);
@@ -269,19 +265,11 @@ pub fn solve_stick_cycle(
         if !ndx.is_finite() {
             break;
         }
-        let ratio = ndx / prev;
-        if !fresh && ratio > CHORD_CONTRACTION {
-            m = None;
-            prev = f64::INFINITY;
-            continue;
-        }
         x = [x[0] + dx[0], x[1] + dx[1]];
-        let bound = tol * (1.0 + x[0].hypot(x[1]));
-        if ndx <= bound && (fresh || ratio / (1.0 - ratio) * ndx <= CHORD_ERROR * bound) {
+        if ndx <= tol * (1.0 + x[0].hypot(x[1])) {
             converged = true;
             break;
         }
-        prev = ndx;
     }
     if !converged {
         return Err(ContinuationError::NoConvergence {
@@ -324,12 +312,5 @@ pub fn solve_stick_cycle(
     ))
 }
 
-/// Orbits (Newton and chord steps) before the stick solve gives up.
+/// Newton steps before the stick solve gives up.
 const MAX_ITER: usize = 24;
-
-/// Largest ratio of a chord step to the step before that keeps `M2`.
-const CHORD_CONTRACTION: f64 = 0.25;
-
-/// A chord iteration stops when its error estimate is below this fraction of the Newton
-/// tolerance.
-const CHORD_ERROR: f64 = 0.01;
