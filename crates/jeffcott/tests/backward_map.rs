@@ -15,6 +15,14 @@ fn exact(omega: f64, mu_o: f64) -> Params {
     p
 }
 
+/// A cell of `jeffcott map backward-whirl` with its default parameters: exact friction,
+/// `mu_m = mu_o/1.5` (the map's friction family; [`exact`] keeps the default `mu_m`).
+fn map_cell(omega: f64, mu_o: f64) -> Params {
+    let mut p = Params::default();
+    p.friction.sign = SignModel::Exact;
+    jeffcott::map::map_base(p, None).at(omega, mu_o)
+}
+
 fn run(p: &Params, shooting: bool, tight: bool) -> BackwardCycle {
     let mut s = BackwardSettings::default();
     s.steady.shooting = shooting;
@@ -77,14 +85,14 @@ fn newton_and_direct_iteration_give_the_same_regions() {
 /// same fixed point to about 1e-10 (the repetition test over 1 - |mu| ~ 5e-3), so 1e-8
 /// leaves two orders for the period and the stick time located as events.
 ///
-/// Also at two cells of Fig. 9's grid (`Omega` 5.6221 and 6.8160, `mu_o` 0.025859) whose
-/// transient sticks at the section while the cycle's section point slips (stick entry just
-/// after it): Newton from the stuck section state fails there, and the map's Newton shoots
-/// again with the section point in slip from the orbit's return. The cycle it finds after
-/// the short transient, verified and accepted by the capture test, is the one direct
-/// iteration alone ends on (thousands of returns at these tolerances), and it is found
-/// early (within 20 returns, against 329 and 419 in main c53cf6f's map, where it waited
-/// for the 1e-3 repetition).
+/// Also at two cells of Fig. 9's grid (`Omega` 5.6221 and 6.8160, `mu_o` 0.025859, with the
+/// map's parameters: [`map_cell`]) whose transient sticks at the section while the cycle's
+/// section point slips (stick entry just after it): Newton from the stuck section state
+/// fails there, and the map's Newton shoots again with the section point in slip from the
+/// orbit's return. The cycle it finds after the short transient, verified and accepted by
+/// the capture test, is the one direct iteration alone ends on, and it is found early
+/// (within 20 returns, at these tolerances and at the map's; 329 and 419 returns in main
+/// c53cf6f's map, which waited for the 1e-3 repetition).
 #[test]
 fn captured_cycle_matches_direct_iteration() {
     let slip_restart = [
@@ -95,7 +103,11 @@ fn captured_cycle_matches_direct_iteration() {
         .into_iter()
         .chain(slip_restart)
     {
-        let p = exact(w, mu);
+        let p = if slip_restart.contains(&(w, mu)) {
+            map_cell(w, mu)
+        } else {
+            exact(w, mu)
+        };
         let a = run(&p, true, true);
         let b = run(&p, false, true);
         assert!(a.steady.newton, "Omega {w} mu_o {mu}: Newton not used");
@@ -193,4 +205,32 @@ fn stick_subspace_solve_refuses_a_cycle_that_would_slip() {
     let z = [0.0, 0.0, -15.0, 0.0];
     let e = solve_stick_cycle(&p, &z, 1, &OrbitOptions::default(), 1e-12).unwrap_err();
     assert!(e.to_string().contains("not pure stick"), "{e}");
+}
+
+/// The map's Newton gives up at once where the trajectory heads for lift-off: at Fig. 9's
+/// cell `Omega` 0.5477, `mu_o` 0.005 the Newton iterates from the short transient's section
+/// state walked to periods of 18 (the trajectory's return time is 1.45) through orbits up to
+/// `max_time = 100` (1.5 s of Newton at a load of 10) before it failed; now the first
+/// iterate whose period leaves `[T0/2, 2 T0]` ends it. The cell is lift-off both with Newton and by direct iteration.
+#[test]
+fn map_newton_gives_up_on_a_diverging_period() {
+    use jeffcott::continuation::backward::shooting::solve_cycle_at;
+    use jeffcott::continuation::periodic::orbit::OrbitOptions;
+    let p = map_cell(0.5477386934673367, 0.005);
+    let a = run(&p, true, false);
+    let b = run(&p, false, false);
+    assert_eq!(a.region, BackwardRegion::LiftOff);
+    assert_eq!(b.region, BackwardRegion::LiftOff);
+    // The map's state after its 2-return transient (the rolling start's second return).
+    let z = [
+        0.0,
+        -0.011405933833196507,
+        -3.375206016084909,
+        0.09610642530386981,
+    ];
+    let mut opts = OrbitOptions::default();
+    opts.ode.rtol = 1e-8;
+    opts.ode.atol = 1e-10;
+    let e = solve_cycle_at(&p, &z, 1.4509274947400315, 1, &opts, 1e-7).unwrap_err();
+    assert!(e.to_string().contains("period left"), "{e}");
 }
