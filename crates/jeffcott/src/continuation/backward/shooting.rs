@@ -529,8 +529,10 @@ pub(crate) fn section_jacobian(end: &OrbitEnd) -> Result<[f64; 16], Continuation
 }
 
 /// [`solve_cycle`] for one cell of a map (the parameter fixed): Newton and chord steps
-/// ([`newton_one_run`]), and the section map's Jacobian at
-/// the cycle ([`section_jacobian`]) for the capture test of [`crate::dynamics::backward`].
+/// ([`newton_one_run`], which gives up on a diverging period or an iterate that lifts off:
+/// [`PERIOD_RANGE`]), and the section map's Jacobian at the cycle ([`section_jacobian`])
+/// for the capture test of [`crate::dynamics::backward`]. A section state in stick whose
+/// Newton fails is shot once more with the section point in slip ([`slip_guess`]).
 pub fn solve_cycle_at(
     p: &Params,
     z: &[f64; 4],
