@@ -403,39 +403,64 @@ struct Accumulator {
     stick_entries: u64,
 }
 
-/// An event function `g(y)` of the state alone with its last value kept: the rising and
-/// the falling crossings of one function are two events (two names), which the driver
-/// samples one after the other at the same points, so the second sample is a look-up of
-/// the first (the same number, bit for bit, for half the evaluations).
-struct LastValue<F> {
-    g: F,
-    /// The state (up to 6 components, bit patterns) and `g` there.
-    last: Cell<Option<([u64; 6], f64)>>,
+/// The two event functions of the regularised run, `rho - 1` (contact) and
+/// `|v_rel| - stick_tol` (stick), evaluated together (one `hypot` for both) with the last
+/// state and values kept: the rising and the falling crossings of one function are two
+/// events (two names), which the driver samples one after the other at the same points,
+/// so every sample after the first at a point is a look-up (the same numbers, bit for
+/// bit, as evaluating each function on its own).
+struct EventGeometry<'m, M> {
+    model: &'m M,
+    stick_tol: f64,
+    /// The last state (up to 6 components, bit patterns; `valid` once set) and
+    /// `(rho - 1, |v_rel| - stick_tol)` there, in scalar cells (a cell of the whole
+    /// record is copied by a library call on every access).
+    key: [Cell<u64>; 6],
+    valid: Cell<bool>,
+    g: [Cell<f64>; 2],
 }
 
-impl<F: Fn(&[f64]) -> f64> LastValue<F> {
-    fn new(g: F) -> Self {
-        LastValue {
-            g,
-            last: Cell::new(None),
+impl<'m, M: ContactModel> EventGeometry<'m, M> {
+    fn new(model: &'m M, stick_tol: f64) -> Self {
+        EventGeometry {
+            model,
+            stick_tol,
+            key: Default::default(),
+            valid: Cell::new(false),
+            g: Default::default(),
         }
     }
 
-    fn eval(&self, y: &[f64]) -> f64 {
-        let mut key = [0u64; 6];
-        if y.len() > key.len() {
-            return (self.g)(y);
+    #[inline]
+    fn compute(&self, y: &[f64]) -> (f64, f64) {
+        let (rho, v_rel) = self.model.rho_and_v_rel(y);
+        (rho - 1.0, v_rel.abs() - self.stick_tol)
+    }
+
+    /// `(rho - 1, |v_rel| - stick_tol)` at `y`.
+    #[inline]
+    fn eval(&self, y: &[f64]) -> (f64, f64) {
+        if y.len() > self.key.len() {
+            return self.compute(y);
         }
-        for (k, v) in key.iter_mut().zip(y) {
-            *k = v.to_bits();
-        }
-        if let Some((k, g)) = self.last.get() {
-            if k == key {
-                return g;
+        if self.valid.get() {
+            // Branch-free comparison of the bit patterns (the state's length is fixed).
+            let diff = self
+                .key
+                .iter()
+                .zip(y)
+                .fold(0u64, |acc, (k, v)| acc | (k.get() ^ v.to_bits()));
+            if diff == 0 {
+                return (self.g[0].get(), self.g[1].get());
             }
         }
-        let g = (self.g)(y);
-        self.last.set(Some((key, g)));
+        let g = self.compute(y);
+        for (k, v) in self.key.iter().zip(y) {
+            k.set(v.to_bits());
+        }
+        self.valid.set(true);
+        self.g[0].set(g.0);
+        self.g[1].set(g.1);
         g
     }
 }
@@ -453,21 +478,22 @@ fn run_with<M: ContactModel, S: Stepper>(
     let times = sample_times(spec, dt);
     let stick_tol = spec.stick_tol;
     let rigid = model.dim() == 4;
-    let contact_g = LastValue::new(|y: &[f64]| y[0].hypot(y[1]) - 1.0);
-    let stick_g = LastValue::new(|y: &[f64]| model.v_rel(y).abs() - stick_tol);
+    let geometry = EventGeometry::new(model, stick_tol);
+    let contact_g = |y: &[f64]| geometry.eval(y).0;
+    let stick_g = |y: &[f64]| geometry.eval(y).1;
     let mut events: Vec<Event<'_>> = Vec::new();
     let mut names: Vec<&'static str> = Vec::new();
     if !rigid {
         events.push(
             Event::new("contact-onset", Direction::Rising, |_, y: &[f64]| {
-                contact_g.eval(y)
+                contact_g(y)
             })
             .with_action(EventAction::Restart),
         );
         names.push("contact-onset");
         events.push(
             Event::new("contact-loss", Direction::Falling, |_, y: &[f64]| {
-                contact_g.eval(y)
+                contact_g(y)
             })
             .with_action(EventAction::Restart),
         );
@@ -487,13 +513,13 @@ fn run_with<M: ContactModel, S: Stepper>(
     events.push(Event::new(
         "stick-entry",
         Direction::Falling,
-        |_, y: &[f64]| stick_g.eval(y),
+        |_, y: &[f64]| stick_g(y),
     ));
     names.push("stick-entry");
     events.push(Event::new(
         "stick-exit",
         Direction::Rising,
-        |_, y: &[f64]| stick_g.eval(y),
+        |_, y: &[f64]| stick_g(y),
     ));
     names.push("stick-exit");
     let idx = |name: &str| names.iter().position(|n| *n == name);

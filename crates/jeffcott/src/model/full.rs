@@ -192,19 +192,31 @@ impl ContactModel for FullModel {
         self.v_rel_rho(y, y[0].hypot(y[1]))
     }
 
+    /// One `hypot` for both.
+    #[inline]
+    fn rho_and_v_rel(&self, y: &[f64]) -> (f64, f64) {
+        let rho = y[0].hypot(y[1]);
+        (rho, self.v_rel_rho(y, rho))
+    }
+
     fn grad_v_rel(&self, y: &[f64], g: &mut [f64]) {
-        let (x, yy, dx, dy) = (y[0], y[1], y[3], y[4]);
-        let rho = x.hypot(yy);
-        g.iter_mut().for_each(|v| *v = 0.0);
-        g[5] = self.p.r_over_delta;
-        if rho > 0.0 {
-            let l = x * dy - yy * dx;
-            let r3 = rho * rho * rho;
-            g[0] = dy / rho - l * x / r3;
-            g[1] = -dx / rho - l * yy / r3;
-            g[3] = -yy / rho;
-            g[4] = x / rho;
+        self.grad_v_rel_rho(y, y[0].hypot(y[1]), g);
+    }
+
+    /// One `hypot` for the contact test and the three factors; `df/dmu` in closed form
+    /// (no `mu` needed). The same numbers as the default.
+    fn law_rank_one(&self, t: f64, y: &[f64], u: &mut [f64], v: &mut [f64]) -> u64 {
+        let rho = y[0].hypot(y[1]);
+        if !(rho > 1.0) {
+            u[..6].iter_mut().for_each(|x| *x = 0.0);
+            v[..6].iter_mut().for_each(|x| *x = 0.0);
+            return 0;
         }
+        let dmu = self.p.dmu_dv_rel(self.v_rel_rho(y, rho));
+        self.grad_v_rel_rho(y, rho, v);
+        self.dfdmu_rho(t, y, rho, u);
+        u[..6].iter_mut().for_each(|x| *x *= dmu);
+        0
     }
 
     #[inline]
@@ -234,9 +246,36 @@ impl ContactModel for FullModel {
     /// `dC/dmu = -m_f F_n`, carried through the elimination of `theta''`), no evaluation
     /// of the right-hand side.
     fn dfdmu(&self, t: f64, y: &[f64], _mu: f64, out: &mut [f64]) {
+        self.dfdmu_rho(t, y, y[0].hypot(y[1]), out);
+    }
+
+    fn dfdmu_evals(&self) -> u64 {
+        0
+    }
+}
+
+impl FullModel {
+    /// [`ContactModel::grad_v_rel`] with `rho = |(x, y)|` given.
+    #[inline]
+    fn grad_v_rel_rho(&self, y: &[f64], rho: f64, g: &mut [f64]) {
+        let (x, yy, dx, dy) = (y[0], y[1], y[3], y[4]);
+        g[..6].iter_mut().for_each(|v| *v = 0.0);
+        g[5] = self.p.r_over_delta;
+        if rho > 0.0 {
+            let l = x * dy - yy * dx;
+            let r3 = rho * rho * rho;
+            g[0] = dy / rho - l * x / r3;
+            g[1] = -dx / rho - l * yy / r3;
+            g[3] = -yy / rho;
+            g[4] = x / rho;
+        }
+    }
+
+    /// [`ContactModel::dfdmu`] with `rho = |(x, y)|` given.
+    #[inline]
+    fn dfdmu_rho(&self, t: f64, y: &[f64], rho: f64, out: &mut [f64]) {
         let p = &self.p;
         out[..6].iter_mut().for_each(|v| *v = 0.0);
-        let rho = y[0].hypot(y[1]);
         if rho <= 1.0 {
             return;
         }
@@ -249,9 +288,5 @@ impl ContactModel for FullModel {
         out[3] = da + p.m_b * sb * dthdd;
         out[4] = db - p.m_b * cb * dthdd;
         out[5] = dthdd;
-    }
-
-    fn dfdmu_evals(&self) -> u64 {
-        0
     }
 }

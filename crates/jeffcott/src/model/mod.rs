@@ -62,6 +62,12 @@ pub trait ContactModel: Sync {
     }
     /// Eq. (17): non-dimensional slip speed of the rotor surface over the stator.
     fn v_rel(&self, y: &[f64]) -> f64;
+    /// `(rho, v_rel)` at `y`: [`ContactModel::rho`] and [`ContactModel::v_rel`], the same
+    /// numbers (a model may share their geometry).
+    #[inline]
+    fn rho_and_v_rel(&self, y: &[f64]) -> (f64, f64) {
+        (self.rho(y), self.v_rel(y))
+    }
     /// Gradient of [`ContactModel::v_rel`] with respect to the state.
     fn grad_v_rel(&self, y: &[f64], grad: &mut [f64]);
     /// Whether the rotor touches the stator at `y` (friction acts only then).
@@ -89,6 +95,25 @@ pub trait ContactModel: Sync {
     /// difference; 0 for a closed form).
     fn dfdmu_evals(&self) -> u64 {
         2
+    }
+
+    /// The regularised law's rank-one Jacobian term at `(t, y)`
+    /// ([`crate::ode::OdeSystem::jacobian_rank_one`] of [`Regularised`]):
+    /// `u = (df/dmu) (dmu/dv_rel)`, `v = grad v_rel` in contact, both zero off the stator.
+    /// Returns the right-hand-side evaluations spent ([`ContactModel::dfdmu_evals`] in
+    /// contact). A model may share the geometry of the three factors (the same numbers).
+    fn law_rank_one(&self, t: f64, y: &[f64], u: &mut [f64], v: &mut [f64]) -> u64 {
+        if !self.in_contact(y) {
+            u.iter_mut().for_each(|x| *x = 0.0);
+            v.iter_mut().for_each(|x| *x = 0.0);
+            return 0;
+        }
+        let v_rel = self.v_rel(y);
+        let dmu = self.params().dmu_dv_rel(v_rel);
+        self.grad_v_rel(y, v);
+        self.dfdmu(t, y, self.params().mu_at(v_rel), u);
+        u.iter_mut().for_each(|x| *x *= dmu);
+        self.dfdmu_evals()
     }
 
     /// Observables at `(t, y)` with the friction coefficient of the parameters' law

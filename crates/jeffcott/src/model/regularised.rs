@@ -103,16 +103,6 @@ impl<'m, M: ContactModel> OdeSystem for Regularised<'m, M> {
     /// The rank-one friction term of [`OdeSystem::jacobian`]:
     /// `u = (df/dmu) (dmu/dv_rel)`, `v = grad v_rel` in contact, zero off the stator.
     fn jacobian_rank_one(&self, t: f64, y: &[f64], u: &mut [f64], v: &mut [f64]) -> Option<u64> {
-        if !self.model.in_contact(y) {
-            u.iter_mut().for_each(|x| *x = 0.0);
-            v.iter_mut().for_each(|x| *x = 0.0);
-            return Some(0);
-        }
-        let v_rel = self.model.v_rel(y);
-        let dmu = self.model.params().dmu_dv_rel(v_rel);
-        self.model.grad_v_rel(y, v);
-        self.model.dfdmu(t, y, self.model.params().mu_at(v_rel), u);
-        u.iter_mut().for_each(|x| *x *= dmu);
-        Some(self.model.dfdmu_evals())
+        Some(self.model.law_rank_one(t, y, u, v))
     }
 }

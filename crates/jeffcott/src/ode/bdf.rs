@@ -117,25 +117,64 @@ fn compute_r(order: usize, factor: f64) -> [[f64; MAX_ORDER + 1]; MAX_ORDER + 1]
     r
 }
 
+/// `U = R(k, 1)` for every order `k` (constants of the method; [`compute_r`]'s products
+/// in its order, evaluated at compile time: the same numbers).
+const U_TABLES: [[[f64; MAX_ORDER + 1]; MAX_ORDER + 1]; MAX_ORDER + 1] = {
+    let mut u = [[[0.0; MAX_ORDER + 1]; MAX_ORDER + 1]; MAX_ORDER + 1];
+    let mut k = 0;
+    while k <= MAX_ORDER {
+        let mut j = 0;
+        while j <= k {
+            u[k][0][j] = 1.0;
+            j += 1;
+        }
+        let mut i = 1;
+        while i <= k {
+            let mut j = 1;
+            while j <= k {
+                u[k][i][j] = u[k][i - 1][j] * ((i - 1) as f64 - 1.0 * j as f64) / i as f64;
+                j += 1;
+            }
+            i += 1;
+        }
+        k += 1;
+    }
+    u
+};
+
 /// Re-express the differences `D_0..=D_order` (rows of `n` in `d`) for the step
 /// `factor * h`: `D <- (R(factor) U)^T D`, `U = R(1)`. The interpolating polynomial is the
-/// same; `D_0` is unchanged.
+/// same; `D_0` is unchanged. (`U` from [`U_TABLES`]; every sum in the order of its index.)
+#[allow(clippy::needless_range_loop)]
 fn change_d(d: &mut [f64], n: usize, order: usize, factor: f64) {
+    const M: usize = MAX_ORDER + 1;
     let r = compute_r(order, factor);
-    let u = compute_r(order, 1.0);
-    let mut ru = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
-    for i in 0..=order {
-        for j in 0..=order {
-            ru[i][j] = (0..=order).map(|l| r[i][l] * u[l][j]).sum();
+    let u = &U_TABLES[order.min(MAX_ORDER)];
+    // Full 6 x 6 products (unrolled): the entries past `order` are zeros, whose products
+    // add nothing.
+    let mut ru = [[0.0; M]; M];
+    for i in 0..M {
+        for j in 0..M {
+            let mut s = r[i][0] * u[0][j];
+            for l in 1..M {
+                s += r[i][l] * u[l][j];
+            }
+            ru[i][j] = s;
         }
     }
-    let mut old = [0.0; MAX_ORDER + 1];
+    let rows = order + 1;
+    let d = &mut d[..rows * n];
+    let mut old = [0.0; M];
     for c in 0..n {
-        for (j, o) in old.iter_mut().enumerate().take(order + 1) {
-            *o = d[j * n + c];
+        for j in 0..rows {
+            old[j] = d[j * n + c];
         }
-        for j in 0..=order {
-            d[j * n + c] = (0..=order).map(|i| ru[i][j] * old[i]).sum();
+        for j in 0..rows {
+            let mut s = ru[0][j] * old[0];
+            for i in 1..M {
+                s += ru[i][j] * old[i];
+            }
+            d[j * n + c] = s;
         }
     }
 }
@@ -306,6 +345,46 @@ impl Bdf {
         self.lu_valid = false;
         self.fixed = true;
         Ok(())
+    }
+
+    /// [`Stepper::interpolate`] for `n = N`.
+    #[inline(always)]
+    fn interpolate_n<const N: usize>(&self, t: f64, out: &mut [f64]) {
+        let out: &mut [f64; N] = (&mut out[..N]).try_into().expect("n = N");
+        let d0: &[f64; N] = self.dense[..N].try_into().expect("n = N");
+        *out = *d0;
+        let h = self.h_last;
+        if h <= 0.0 {
+            return;
+        }
+        let mut p = 1.0;
+        for j in 1..=self.dense_order {
+            p *= (t - self.t + (j - 1) as f64 * h) / (j as f64 * h);
+            let row: &[f64; N] = self.dense[j * N..(j + 1) * N].try_into().expect("n = N");
+            for c in 0..N {
+                out[c] += p * row[c];
+            }
+        }
+    }
+
+    /// [`Stepper::interpolate`] for any `n`: the Newton form on the grid `t_n - i h`,
+    /// `p_j = prod_{i<j} (t - t_n + i h) / ((i + 1) h)`.
+    fn interpolate_any(&self, t: f64, out: &mut [f64]) {
+        let n = self.n;
+        let out = &mut out[..n];
+        out.copy_from_slice(&self.dense[..n]);
+        let h = self.h_last;
+        if h <= 0.0 {
+            return;
+        }
+        let mut p = 1.0;
+        let rows = self.dense[n..(self.dense_order + 1) * n].chunks_exact(n);
+        for (j, row) in (1..).zip(rows) {
+            p *= (t - self.t + (j - 1) as f64 * h) / (j as f64 * h);
+            for (o, &d) in out.iter_mut().zip(row) {
+                *o += p * d;
+            }
+        }
     }
 
     /// Weighted RMS norm of `v` with the weights in `self.scale`.
@@ -848,23 +927,13 @@ impl Stepper for Bdf {
         &self.d[..self.n]
     }
 
-    #[allow(clippy::needless_range_loop)]
     fn interpolate(&self, t: f64, out: &mut [f64]) {
-        let n = self.n;
-        let out = &mut out[..n];
-        out.copy_from_slice(&self.dense[..n]);
-        let h = self.h_last;
-        if h <= 0.0 {
-            return;
-        }
-        // Newton form on the grid t_n - i h: p_j = prod_{i<j} (t - t_n + i h) / ((i + 1) h).
-        let mut p = 1.0;
-        let rows = self.dense[n..(self.dense_order + 1) * n].chunks_exact(n);
-        for (j, row) in (1..).zip(rows) {
-            p *= (t - self.t + (j - 1) as f64 * h) / (j as f64 * h);
-            for (o, &d) in out.iter_mut().zip(row) {
-                *o += p * d;
-            }
+        // The models' sizes with `n` a constant (unrolled, no bounds checks, no library
+        // copy): the same operations in the same order, the same numbers to the bit.
+        match self.n {
+            4 => self.interpolate_n::<4>(t, out),
+            6 => self.interpolate_n::<6>(t, out),
+            _ => self.interpolate_any(t, out),
         }
     }
 

@@ -351,6 +351,33 @@ fn find_dips<F: FnMut(f64) -> Result<f64, SolverError>>(
     Ok(())
 }
 
+/// The step's samples `gs` of one event function from the sign state `start`, when they
+/// certainly hold nothing: every sample with the sign `s` of the state (nonzero, not at a
+/// zero), and no sample where [`find_dips`] would search (a discrete local minimum of
+/// `s g` at most `DIP_GATE` times the largest second difference: here `s g` exceeds that
+/// at every sample, or the second differences vanish). Then [`find_dips`] finds no dip and
+/// [`walk`] no crossing and ends in the state `(s, not zero)`: returns `Some(s)`.
+/// Otherwise `None` (the full treatment).
+fn quiet(gs: &[f64], start: EventState) -> Option<i8> {
+    let s = start.sign;
+    if s == 0 || start.zero {
+        return None;
+    }
+    let sf = s as f64;
+    let mut v_min = f64::INFINITY;
+    for &g in gs {
+        if sgn(g) != s {
+            return None;
+        }
+        v_min = v_min.min(sf * g);
+    }
+    let m = gs.len() - 1;
+    let d2 = (1..m)
+        .map(|k| (gs[k + 1] - 2.0 * gs[k] + gs[k - 1]).abs())
+        .fold(0.0, f64::max);
+    (d2 == 0.0 || v_min > DIP_GATE * d2).then_some(s)
+}
+
 /// Walk the samples `(t, g)` of one event function on a step (sorted, the first at the
 /// step's start), from the sign state at the start: every sign change is a crossing,
 /// located by [`locate`] between the samples around it (or reported at the last exact zero
@@ -578,6 +605,16 @@ pub fn integrate_observed<M: Stepper, S: OdeSystem>(
         }
         for (i, ev) in events.iter().enumerate() {
             let g_i = &gs[i * (m + 1)..(i + 1) * (m + 1)];
+            if let Some(s) = quiet(g_i, state[i]) {
+                // No sign change and no dip search (what `find_dips` and `walk` would
+                // conclude, without building the point list).
+                crossings[i].clear();
+                end_state[i] = EventState {
+                    sign: s,
+                    zero: false,
+                };
+                continue;
+            }
             let m_ref: &M = method;
             let yb = &mut ybuf;
             let mut g_at = |t: f64| {
