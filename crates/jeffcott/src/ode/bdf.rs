@@ -389,12 +389,28 @@ impl Bdf {
 
     /// Weighted RMS norm of `v` with the weights in `self.scale`.
     fn norm(&self, v: &[f64]) -> f64 {
+        if self.n == 6 {
+            return self.norm_n::<6>(v);
+        }
         let s: f64 = v
             .iter()
             .zip(&self.scale)
             .map(|(x, s)| (x / s) * (x / s))
             .sum();
         (s / self.n as f64).sqrt()
+    }
+
+    /// [`Bdf::norm`] for `n = N` (the same sum in the same order).
+    #[inline(always)]
+    fn norm_n<const N: usize>(&self, v: &[f64]) -> f64 {
+        let v: &[f64; N] = v[..N].try_into().expect("n = N");
+        let sc: &[f64; N] = self.scale[..N].try_into().expect("n = N");
+        let mut s = -0.0;
+        for c in 0..N {
+            let q = v[c] / sc[c];
+            s += q * q;
+        }
+        (s / N as f64).sqrt()
     }
 
     fn set_scale(&mut self, w: &[f64]) {
@@ -632,6 +648,35 @@ impl Bdf {
 
     /// Predictor `y_pred = sum_{j<=k} D_j` and `psi = sum_{j=1..=k} gamma_j D_j / alpha_k`.
     fn predict(&mut self) {
+        match self.n {
+            4 => self.predict_n::<4>(),
+            6 => self.predict_n::<6>(),
+            _ => self.predict_any(),
+        }
+    }
+
+    /// [`Bdf::predict`] for `n = N` (unrolled: the same sums in the same order).
+    #[inline(always)]
+    fn predict_n<const N: usize>(&mut self) {
+        let k = self.order;
+        let mut yp = [0.0; N];
+        let mut ps = [0.0; N];
+        for j in 0..=k {
+            let row: &[f64; N] = self.d[j * N..(j + 1) * N].try_into().expect("n = N");
+            let g = self.coef.gamma[j];
+            for c in 0..N {
+                yp[c] += row[c];
+                ps[c] += g * row[c];
+            }
+        }
+        let alpha = self.coef.alpha[k];
+        for c in 0..N {
+            self.y_pred[c] = yp[c];
+            self.psi[c] = ps[c] / alpha;
+        }
+    }
+
+    fn predict_any(&mut self) {
         // Row by row (the same sums, in the same order of j, as component by component).
         let (n, k) = (self.n, self.order);
         self.y_pred.iter_mut().for_each(|x| *x = 0.0);
@@ -649,6 +694,46 @@ impl Bdf {
     /// Accept the step to `t_new` (iterate in `y_new`, correction in `corr`): update the
     /// differences and keep the dense output.
     fn accept(&mut self, t_new: f64, h: f64) {
+        match self.n {
+            6 => self.update_differences_n::<6>(),
+            _ => self.update_differences_any(),
+        }
+        let k = self.order;
+        self.dense_order = k;
+        self.t_prev = self.t;
+        self.t = t_new;
+        self.h_last = h;
+        self.h = h;
+        self.n_equal_steps += 1;
+        self.stats.steps += 1;
+    }
+
+    /// [`Bdf::update_differences_any`] for `n = N` (unrolled: the same operations).
+    #[inline(always)]
+    fn update_differences_n<const N: usize>(&mut self) {
+        let k = self.order;
+        let corr: [f64; N] = self.corr[..N].try_into().expect("n = N");
+        // D_{k+2} = corr - D_{k+1}, D_{k+1} = corr, then D_j += D_{j+1} downwards.
+        let mut next = [0.0; N];
+        for c in 0..N {
+            let a = self.d[(k + 1) * N + c];
+            self.d[(k + 2) * N + c] = corr[c] - a;
+            self.d[(k + 1) * N + c] = corr[c];
+            next[c] = corr[c];
+        }
+        for j in (0..=k).rev() {
+            for c in 0..N {
+                let x = self.d[j * N + c] + next[c];
+                self.d[j * N + c] = x;
+                self.dense[j * N + c] = x;
+                next[c] = x;
+            }
+        }
+    }
+
+    /// The differences of the new point: `D_{k+1}` is the correction, `D_j += D_{j+1}`
+    /// downwards; the dense output keeps `D_0..=D_k`.
+    fn update_differences_any(&mut self) {
         let (n, k) = (self.n, self.order);
         // D_{k+1} of the new point is the correction; D_j += D_{j+1} downwards.
         {
@@ -666,13 +751,6 @@ impl Bdf {
             }
         }
         self.dense[..(k + 1) * n].copy_from_slice(&self.d[..(k + 1) * n]);
-        self.dense_order = k;
-        self.t_prev = self.t;
-        self.t = t_new;
-        self.h_last = h;
-        self.h = h;
-        self.n_equal_steps += 1;
-        self.stats.steps += 1;
     }
 
     /// After `k + 1` equal steps: the order (k - 1, k or k + 1) with the largest step, and
