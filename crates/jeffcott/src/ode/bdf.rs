@@ -221,6 +221,8 @@ pub struct Bdf {
     sm_denom: f64,
     lu: Vec<f64>,
     piv: Vec<usize>,
+    /// `1 / U_ii` of the factors in `lu` (the back substitution multiplies by them).
+    inv_diag: Vec<f64>,
     // Work arrays.
     y_pred: Vec<f64>,
     psi: Vec<f64>,
@@ -230,6 +232,9 @@ pub struct Bdf {
     f_pred: Vec<f64>,
     dy: Vec<f64>,
     scale: Vec<f64>,
+    inv_scale: Vec<f64>,
+    /// `1 / (j h)` of the last accepted step, `j = 1..=k` (the dense output's basis).
+    inv_jh: [f64; MAX_ORDER + 1],
     /// Dense output of the last accepted step: its differences `D_0..=D_k` at its end, its
     /// order and step.
     dense: Vec<f64>,
@@ -282,6 +287,7 @@ impl Bdf {
             sm_denom: 1.0,
             lu: Vec::new(),
             piv: Vec::new(),
+            inv_diag: Vec::new(),
             y_pred: Vec::new(),
             psi: Vec::new(),
             y_new: Vec::new(),
@@ -290,6 +296,8 @@ impl Bdf {
             f_pred: Vec::new(),
             dy: Vec::new(),
             scale: Vec::new(),
+            inv_scale: Vec::new(),
+            inv_jh: [0.0; MAX_ORDER + 1],
             dense: Vec::new(),
             dense_order: 0,
             stats: Stats::default(),
@@ -359,7 +367,7 @@ impl Bdf {
         }
         let mut p = 1.0;
         for j in 1..=self.dense_order {
-            p *= (t - self.t + (j - 1) as f64 * h) / (j as f64 * h);
+            p *= (t - self.t + (j - 1) as f64 * h) * self.inv_jh[j];
             let row: &[f64; N] = self.dense[j * N..(j + 1) * N].try_into().expect("n = N");
             for c in 0..N {
                 out[c] += p * row[c];
@@ -368,7 +376,8 @@ impl Bdf {
     }
 
     /// [`Stepper::interpolate`] for any `n`: the Newton form on the grid `t_n - i h`,
-    /// `p_j = prod_{i<j} (t - t_n + i h) / ((i + 1) h)`.
+    /// `p_j = prod_{i<j} (t - t_n + i h) / ((i + 1) h)` (the reciprocals `1 / (j h)` kept
+    /// from the step's acceptance).
     fn interpolate_any(&self, t: f64, out: &mut [f64]) {
         let n = self.n;
         let out = &mut out[..n];
@@ -380,42 +389,47 @@ impl Bdf {
         let mut p = 1.0;
         let rows = self.dense[n..(self.dense_order + 1) * n].chunks_exact(n);
         for (j, row) in (1..).zip(rows) {
-            p *= (t - self.t + (j - 1) as f64 * h) / (j as f64 * h);
+            p *= (t - self.t + (j - 1) as f64 * h) * self.inv_jh[j];
             for (o, &d) in out.iter_mut().zip(row) {
                 *o += p * d;
             }
         }
     }
 
-    /// Weighted RMS norm of `v` with the weights in `self.scale`.
+    /// Weighted RMS norm of `v` with the weights in `self.scale` (multiplied by their
+    /// reciprocals `inv_scale`).
     fn norm(&self, v: &[f64]) -> f64 {
         if self.n == 6 {
             return self.norm_n::<6>(v);
         }
         let s: f64 = v
             .iter()
-            .zip(&self.scale)
-            .map(|(x, s)| (x / s) * (x / s))
+            .zip(&self.inv_scale)
+            .map(|(x, s)| (x * s) * (x * s))
             .sum();
         (s / self.n as f64).sqrt()
     }
 
-    /// [`Bdf::norm`] for `n = N` (the same sum in the same order).
+    /// [`Bdf::norm`] for `n = N`.
     #[inline(always)]
     fn norm_n<const N: usize>(&self, v: &[f64]) -> f64 {
         let v: &[f64; N] = v[..N].try_into().expect("n = N");
-        let sc: &[f64; N] = self.scale[..N].try_into().expect("n = N");
+        let sc: &[f64; N] = self.inv_scale[..N].try_into().expect("n = N");
         let mut s = -0.0;
         for c in 0..N {
-            let q = v[c] / sc[c];
+            let q = v[c] * sc[c];
             s += q * q;
         }
         (s / N as f64).sqrt()
     }
 
+    /// The weights `atol + rtol |w_i|` of the error norm and their reciprocals (the norms,
+    /// four or five per attempt, multiply by them: one division per weight and attempt
+    /// instead of one per norm).
     fn set_scale(&mut self, w: &[f64]) {
-        for (s, wi) in self.scale.iter_mut().zip(w) {
+        for ((s, is), wi) in self.scale.iter_mut().zip(&mut self.inv_scale).zip(w) {
             *s = self.opts.atol + self.opts.rtol * wi.abs();
+            *is = 1.0 / *s;
         }
     }
 
@@ -554,19 +568,74 @@ impl Bdf {
     /// `lu`): `w = B^-1 u` and `1 - c v^T w` for the Sherman-Morrison solve in
     /// [`Bdf::solve`]. `false` if `I - c J` is singular (the denominator is 0).
     fn prepare_rank_one(&mut self, c: f64) -> bool {
-        let n = self.n;
         self.sm_w.copy_from_slice(&self.ru);
-        lu::solve(&self.lu, n, &self.piv, &mut self.sm_w);
+        let mut w = std::mem::take(&mut self.sm_w);
+        self.lu_solve(&mut w);
+        self.sm_w = w;
         let vw: f64 = self.rv.iter().zip(&self.sm_w).map(|(v, w)| v * w).sum();
         self.sm_denom = 1.0 - c * vw;
         self.sm_valid = self.sm_denom != 0.0 && self.sm_denom.is_finite();
         self.sm_valid
     }
 
+    /// `x = B^-1 b` in place from the factors `P B = L U` in `lu`: [`lu::solve`] with the
+    /// back substitution's divisions by `U_ii` replaced by products with `1 / U_ii`
+    /// (`inv_diag`), which do not wait on each other (the divisions, one latency each in
+    /// a chain, were a sixth of W1's process time); the result differs from the divisions'
+    /// by rounding only.
+    fn lu_solve(&self, b: &mut [f64]) {
+        match self.n {
+            6 => self.lu_solve_n::<6>(b),
+            n => {
+                for (k, &p) in self.piv.iter().enumerate().take(n) {
+                    b.swap(k, p);
+                }
+                let a = &self.lu;
+                for i in 1..n {
+                    let mut s = b[i];
+                    for j in 0..i {
+                        s -= a[i * n + j] * b[j];
+                    }
+                    b[i] = s;
+                }
+                for i in (0..n).rev() {
+                    let mut s = b[i];
+                    for j in i + 1..n {
+                        s -= a[i * n + j] * b[j];
+                    }
+                    b[i] = s * self.inv_diag[i];
+                }
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn lu_solve_n<const N: usize>(&self, b: &mut [f64]) {
+        let b: &mut [f64; N] = (&mut b[..N]).try_into().expect("n = N");
+        let a: &[f64] = &self.lu[..N * N];
+        for k in 0..N {
+            b.swap(k, self.piv[k].min(N - 1));
+        }
+        for i in 1..N {
+            let mut s = b[i];
+            for j in 0..i {
+                s -= a[i * N + j] * b[j];
+            }
+            b[i] = s;
+        }
+        for i in (0..N).rev() {
+            let mut s = b[i];
+            for j in i + 1..N {
+                s -= a[i * N + j] * b[j];
+            }
+            b[i] = s * self.inv_diag[i];
+        }
+    }
+
     /// `x = (I - c J)^-1 b` in place: the LU factors, and with a rank-one part the
     /// Sherman-Morrison correction `x = z + c (v^T z) / (1 - c v^T w) w`, `z = B^-1 b`.
     fn solve(&self, c: f64, b: &mut [f64]) {
-        lu::solve(&self.lu, self.n, &self.piv, b);
+        self.lu_solve(b);
         if self.rank_one {
             let vz: f64 = self.rv.iter().zip(b.iter()).map(|(v, z)| v * z).sum();
             let a = c * vz / self.sm_denom;
@@ -595,6 +664,11 @@ impl Bdf {
         }
         self.stats.lu_decomps += 1;
         self.lu_valid = lu::factor(&mut self.lu, n, &mut self.piv);
+        if self.lu_valid {
+            for (i, d) in self.inv_diag.iter_mut().enumerate() {
+                *d = 1.0 / self.lu[i * n + i];
+            }
+        }
         self.lu_valid
     }
 
@@ -703,6 +777,9 @@ impl Bdf {
         self.t_prev = self.t;
         self.t = t_new;
         self.h_last = h;
+        for (j, v) in self.inv_jh.iter_mut().enumerate().skip(1) {
+            *v = 1.0 / (j as f64 * h);
+        }
         self.h = h;
         self.n_equal_steps += 1;
         self.stats.steps += 1;
@@ -836,6 +913,7 @@ impl Stepper for Bdf {
         self.sm_valid = false;
         self.lu = vec![0.0; n * n];
         self.piv = vec![0; n];
+        self.inv_diag = vec![0.0; n];
         for v in [
             &mut self.y_pred,
             &mut self.psi,
@@ -845,6 +923,7 @@ impl Stepper for Bdf {
             &mut self.f_pred,
             &mut self.dy,
             &mut self.scale,
+            &mut self.inv_scale,
         ] {
             *v = vec![0.0; n];
         }
@@ -1007,7 +1086,7 @@ impl Stepper for Bdf {
 
     fn interpolate(&self, t: f64, out: &mut [f64]) {
         // The models' sizes with `n` a constant (unrolled, no bounds checks, no library
-        // copy): the same operations in the same order, the same numbers to the bit.
+        // copy): the same operations in the same order as `interpolate_any`.
         match self.n {
             4 => self.interpolate_n::<4>(t, out),
             6 => self.interpolate_n::<6>(t, out),
