@@ -786,6 +786,67 @@ mod tests {
         (t, count)
     }
 
+    /// `quiet` says "nothing here" only where `find_dips` finds no dip and `walk` no
+    /// crossing and ends in `quiet`'s state: on a million pseudo-random sample sets
+    /// (quadratics and cubics near zero, rounding noise, both signs, states of every kind),
+    /// among them dips that come and go between two samples.
+    #[test]
+    fn quiet_agrees_with_the_full_treatment() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let ts: Vec<f64> = (0..=EVENT_SUBSTEPS).map(|k| k as f64 * 0.25).collect();
+        let (mut quiet_count, mut dip_count) = (0, 0);
+        for _ in 0..1_000_000 {
+            // g(t) = c0 + c1 (t - t1) + c2 (t - t1)^2 + c3 (t - t1)^3 on [0, 1].
+            let t1 = rnd();
+            let scale = 10f64.powf(-6.0 * rnd());
+            // Mostly near zero (crossings and dips), sometimes well clear of it.
+            let lift = if rnd() < 0.5 { 1.0 } else { 30.0 };
+            let c = [
+                scale * lift * (rnd() - 0.3),
+                scale * 4.0 * (rnd() - 0.5),
+                scale * 40.0 * (rnd() - 0.3),
+                scale * 40.0 * (rnd() - 0.5) * (rnd() < 0.5) as u8 as f64,
+            ];
+            let g = |t: f64| {
+                let u = t - t1;
+                c[0] + u * (c[1] + u * (c[2] + u * c[3]))
+            };
+            let gs: Vec<f64> = ts.iter().map(|&t| g(t)).collect();
+            let start = EventState {
+                sign: [sgn(gs[0]), sgn(gs[0]), sgn(gs[0]), -sgn(gs[0]), 0]
+                    [(rnd() * 5.0) as usize % 5],
+                zero: rnd() < 0.05,
+            };
+            let mut dips = Vec::new();
+            find_dips(&ts, &gs, |t| Ok(g(t)), &mut dips).unwrap();
+            let mut pts: Vec<(f64, f64)> = ts.iter().copied().zip(gs.iter().copied()).collect();
+            pts.extend(dips.iter().copied());
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut out = Vec::new();
+            let end = walk(&pts, start, Direction::Either, |t| Ok(g(t)), &mut out).unwrap();
+            dip_count += !dips.is_empty() as usize;
+            if let Some(s) = quiet(&gs, start) {
+                quiet_count += 1;
+                assert!(
+                    dips.is_empty() && out.is_empty(),
+                    "{c:?} t1 {t1}: {dips:?} {out:?}"
+                );
+                assert!(end.sign == s && !end.zero, "{c:?} t1 {t1}: {end:?} vs {s}");
+            }
+        }
+        // Both kinds are well represented.
+        assert!(
+            quiet_count > 10_000 && dip_count > 10_000,
+            "{quiet_count} {dip_count}"
+        );
+    }
+
     #[test]
     fn locate_reaches_machine_precision_on_the_far_side() {
         type Case = (Box<dyn Fn(f64) -> f64>, f64, f64, f64);
