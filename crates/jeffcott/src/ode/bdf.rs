@@ -117,25 +117,64 @@ fn compute_r(order: usize, factor: f64) -> [[f64; MAX_ORDER + 1]; MAX_ORDER + 1]
     r
 }
 
+/// `U = R(k, 1)` for every order `k` (constants of the method; [`compute_r`]'s products
+/// in its order, evaluated at compile time: the same numbers).
+const U_TABLES: [[[f64; MAX_ORDER + 1]; MAX_ORDER + 1]; MAX_ORDER + 1] = {
+    let mut u = [[[0.0; MAX_ORDER + 1]; MAX_ORDER + 1]; MAX_ORDER + 1];
+    let mut k = 0;
+    while k <= MAX_ORDER {
+        let mut j = 0;
+        while j <= k {
+            u[k][0][j] = 1.0;
+            j += 1;
+        }
+        let mut i = 1;
+        while i <= k {
+            let mut j = 1;
+            while j <= k {
+                u[k][i][j] = u[k][i - 1][j] * ((i - 1) as f64 - 1.0 * j as f64) / i as f64;
+                j += 1;
+            }
+            i += 1;
+        }
+        k += 1;
+    }
+    u
+};
+
 /// Re-express the differences `D_0..=D_order` (rows of `n` in `d`) for the step
 /// `factor * h`: `D <- (R(factor) U)^T D`, `U = R(1)`. The interpolating polynomial is the
-/// same; `D_0` is unchanged.
+/// same; `D_0` is unchanged. (`U` from [`U_TABLES`]; every sum in the order of its index.)
+#[allow(clippy::needless_range_loop)]
 fn change_d(d: &mut [f64], n: usize, order: usize, factor: f64) {
+    const M: usize = MAX_ORDER + 1;
     let r = compute_r(order, factor);
-    let u = compute_r(order, 1.0);
-    let mut ru = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
-    for i in 0..=order {
-        for j in 0..=order {
-            ru[i][j] = (0..=order).map(|l| r[i][l] * u[l][j]).sum();
+    let u = &U_TABLES[order.min(MAX_ORDER)];
+    // Full 6 x 6 products (unrolled): the entries past `order` are zeros, whose products
+    // add nothing.
+    let mut ru = [[0.0; M]; M];
+    for i in 0..M {
+        for j in 0..M {
+            let mut s = r[i][0] * u[0][j];
+            for l in 1..M {
+                s += r[i][l] * u[l][j];
+            }
+            ru[i][j] = s;
         }
     }
-    let mut old = [0.0; MAX_ORDER + 1];
+    let rows = order + 1;
+    let d = &mut d[..rows * n];
+    let mut old = [0.0; M];
     for c in 0..n {
-        for (j, o) in old.iter_mut().enumerate().take(order + 1) {
-            *o = d[j * n + c];
+        for j in 0..rows {
+            old[j] = d[j * n + c];
         }
-        for j in 0..=order {
-            d[j * n + c] = (0..=order).map(|i| ru[i][j] * old[i]).sum();
+        for j in 0..rows {
+            let mut s = ru[0][j] * old[0];
+            for i in 1..M {
+                s += ru[i][j] * old[i];
+            }
+            d[j * n + c] = s;
         }
     }
 }
@@ -182,6 +221,8 @@ pub struct Bdf {
     sm_denom: f64,
     lu: Vec<f64>,
     piv: Vec<usize>,
+    /// `1 / U_ii` of the factors in `lu` (the back substitution multiplies by them).
+    inv_diag: Vec<f64>,
     // Work arrays.
     y_pred: Vec<f64>,
     psi: Vec<f64>,
@@ -191,6 +232,9 @@ pub struct Bdf {
     f_pred: Vec<f64>,
     dy: Vec<f64>,
     scale: Vec<f64>,
+    inv_scale: Vec<f64>,
+    /// `1 / (j h)` of the last accepted step, `j = 1..=k` (the dense output's basis).
+    inv_jh: [f64; MAX_ORDER + 1],
     /// Dense output of the last accepted step: its differences `D_0..=D_k` at its end, its
     /// order and step.
     dense: Vec<f64>,
@@ -243,6 +287,7 @@ impl Bdf {
             sm_denom: 1.0,
             lu: Vec::new(),
             piv: Vec::new(),
+            inv_diag: Vec::new(),
             y_pred: Vec::new(),
             psi: Vec::new(),
             y_new: Vec::new(),
@@ -251,6 +296,8 @@ impl Bdf {
             f_pred: Vec::new(),
             dy: Vec::new(),
             scale: Vec::new(),
+            inv_scale: Vec::new(),
+            inv_jh: [0.0; MAX_ORDER + 1],
             dense: Vec::new(),
             dense_order: 0,
             stats: Stats::default(),
@@ -308,19 +355,81 @@ impl Bdf {
         Ok(())
     }
 
-    /// Weighted RMS norm of `v` with the weights in `self.scale`.
+    /// [`Stepper::interpolate`] for `n = N`.
+    #[inline(always)]
+    fn interpolate_n<const N: usize>(&self, t: f64, out: &mut [f64]) {
+        let out: &mut [f64; N] = (&mut out[..N]).try_into().expect("n = N");
+        let d0: &[f64; N] = self.dense[..N].try_into().expect("n = N");
+        *out = *d0;
+        let h = self.h_last;
+        if h <= 0.0 {
+            return;
+        }
+        let mut p = 1.0;
+        for j in 1..=self.dense_order {
+            p *= (t - self.t + (j - 1) as f64 * h) * self.inv_jh[j];
+            let row: &[f64; N] = self.dense[j * N..(j + 1) * N].try_into().expect("n = N");
+            for c in 0..N {
+                out[c] += p * row[c];
+            }
+        }
+    }
+
+    /// [`Stepper::interpolate`] for any `n`: the Newton form on the grid `t_n - i h`,
+    /// `p_j = prod_{i<j} (t - t_n + i h) / ((i + 1) h)` (the reciprocals `1 / (j h)` kept
+    /// from the step's acceptance).
+    fn interpolate_any(&self, t: f64, out: &mut [f64]) {
+        let n = self.n;
+        let out = &mut out[..n];
+        out.copy_from_slice(&self.dense[..n]);
+        let h = self.h_last;
+        if h <= 0.0 {
+            return;
+        }
+        let mut p = 1.0;
+        let rows = self.dense[n..(self.dense_order + 1) * n].chunks_exact(n);
+        for (j, row) in (1..).zip(rows) {
+            p *= (t - self.t + (j - 1) as f64 * h) * self.inv_jh[j];
+            for (o, &d) in out.iter_mut().zip(row) {
+                *o += p * d;
+            }
+        }
+    }
+
+    /// Weighted RMS norm of `v` with the weights in `self.scale` (multiplied by their
+    /// reciprocals `inv_scale`).
     fn norm(&self, v: &[f64]) -> f64 {
+        if self.n == 6 {
+            return self.norm_n::<6>(v);
+        }
         let s: f64 = v
             .iter()
-            .zip(&self.scale)
-            .map(|(x, s)| (x / s) * (x / s))
+            .zip(&self.inv_scale)
+            .map(|(x, s)| (x * s) * (x * s))
             .sum();
         (s / self.n as f64).sqrt()
     }
 
+    /// [`Bdf::norm`] for `n = N`.
+    #[inline(always)]
+    fn norm_n<const N: usize>(&self, v: &[f64]) -> f64 {
+        let v: &[f64; N] = v[..N].try_into().expect("n = N");
+        let sc: &[f64; N] = self.inv_scale[..N].try_into().expect("n = N");
+        let mut s = -0.0;
+        for c in 0..N {
+            let q = v[c] * sc[c];
+            s += q * q;
+        }
+        (s / N as f64).sqrt()
+    }
+
+    /// The weights `atol + rtol |w_i|` of the error norm and their reciprocals (the norms,
+    /// four or five per attempt, multiply by them: one division per weight and attempt
+    /// instead of one per norm).
     fn set_scale(&mut self, w: &[f64]) {
-        for (s, wi) in self.scale.iter_mut().zip(w) {
+        for ((s, is), wi) in self.scale.iter_mut().zip(&mut self.inv_scale).zip(w) {
             *s = self.opts.atol + self.opts.rtol * wi.abs();
+            *is = 1.0 / *s;
         }
     }
 
@@ -459,19 +568,74 @@ impl Bdf {
     /// `lu`): `w = B^-1 u` and `1 - c v^T w` for the Sherman-Morrison solve in
     /// [`Bdf::solve`]. `false` if `I - c J` is singular (the denominator is 0).
     fn prepare_rank_one(&mut self, c: f64) -> bool {
-        let n = self.n;
         self.sm_w.copy_from_slice(&self.ru);
-        lu::solve(&self.lu, n, &self.piv, &mut self.sm_w);
+        let mut w = std::mem::take(&mut self.sm_w);
+        self.lu_solve(&mut w);
+        self.sm_w = w;
         let vw: f64 = self.rv.iter().zip(&self.sm_w).map(|(v, w)| v * w).sum();
         self.sm_denom = 1.0 - c * vw;
         self.sm_valid = self.sm_denom != 0.0 && self.sm_denom.is_finite();
         self.sm_valid
     }
 
+    /// `x = B^-1 b` in place from the factors `P B = L U` in `lu`: [`lu::solve`] with the
+    /// back substitution's divisions by `U_ii` replaced by products with `1 / U_ii`
+    /// (`inv_diag`), which do not wait on each other (the divisions, one latency each in
+    /// a chain, were a sixth of W1's process time); the result differs from the divisions'
+    /// by rounding only.
+    fn lu_solve(&self, b: &mut [f64]) {
+        match self.n {
+            6 => self.lu_solve_n::<6>(b),
+            n => {
+                for (k, &p) in self.piv.iter().enumerate().take(n) {
+                    b.swap(k, p);
+                }
+                let a = &self.lu;
+                for i in 1..n {
+                    let mut s = b[i];
+                    for j in 0..i {
+                        s -= a[i * n + j] * b[j];
+                    }
+                    b[i] = s;
+                }
+                for i in (0..n).rev() {
+                    let mut s = b[i];
+                    for j in i + 1..n {
+                        s -= a[i * n + j] * b[j];
+                    }
+                    b[i] = s * self.inv_diag[i];
+                }
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn lu_solve_n<const N: usize>(&self, b: &mut [f64]) {
+        let b: &mut [f64; N] = (&mut b[..N]).try_into().expect("n = N");
+        let a: &[f64] = &self.lu[..N * N];
+        for k in 0..N {
+            b.swap(k, self.piv[k].min(N - 1));
+        }
+        for i in 1..N {
+            let mut s = b[i];
+            for j in 0..i {
+                s -= a[i * N + j] * b[j];
+            }
+            b[i] = s;
+        }
+        for i in (0..N).rev() {
+            let mut s = b[i];
+            for j in i + 1..N {
+                s -= a[i * N + j] * b[j];
+            }
+            b[i] = s * self.inv_diag[i];
+        }
+    }
+
     /// `x = (I - c J)^-1 b` in place: the LU factors, and with a rank-one part the
     /// Sherman-Morrison correction `x = z + c (v^T z) / (1 - c v^T w) w`, `z = B^-1 b`.
     fn solve(&self, c: f64, b: &mut [f64]) {
-        lu::solve(&self.lu, self.n, &self.piv, b);
+        self.lu_solve(b);
         if self.rank_one {
             let vz: f64 = self.rv.iter().zip(b.iter()).map(|(v, z)| v * z).sum();
             let a = c * vz / self.sm_denom;
@@ -500,6 +664,11 @@ impl Bdf {
         }
         self.stats.lu_decomps += 1;
         self.lu_valid = lu::factor(&mut self.lu, n, &mut self.piv);
+        if self.lu_valid {
+            for (i, d) in self.inv_diag.iter_mut().enumerate() {
+                *d = 1.0 / self.lu[i * n + i];
+            }
+        }
         self.lu_valid
     }
 
@@ -553,6 +722,35 @@ impl Bdf {
 
     /// Predictor `y_pred = sum_{j<=k} D_j` and `psi = sum_{j=1..=k} gamma_j D_j / alpha_k`.
     fn predict(&mut self) {
+        match self.n {
+            4 => self.predict_n::<4>(),
+            6 => self.predict_n::<6>(),
+            _ => self.predict_any(),
+        }
+    }
+
+    /// [`Bdf::predict`] for `n = N` (unrolled: the same sums in the same order).
+    #[inline(always)]
+    fn predict_n<const N: usize>(&mut self) {
+        let k = self.order;
+        let mut yp = [0.0; N];
+        let mut ps = [0.0; N];
+        for j in 0..=k {
+            let row: &[f64; N] = self.d[j * N..(j + 1) * N].try_into().expect("n = N");
+            let g = self.coef.gamma[j];
+            for c in 0..N {
+                yp[c] += row[c];
+                ps[c] += g * row[c];
+            }
+        }
+        let alpha = self.coef.alpha[k];
+        for c in 0..N {
+            self.y_pred[c] = yp[c];
+            self.psi[c] = ps[c] / alpha;
+        }
+    }
+
+    fn predict_any(&mut self) {
         // Row by row (the same sums, in the same order of j, as component by component).
         let (n, k) = (self.n, self.order);
         self.y_pred.iter_mut().for_each(|x| *x = 0.0);
@@ -570,6 +768,49 @@ impl Bdf {
     /// Accept the step to `t_new` (iterate in `y_new`, correction in `corr`): update the
     /// differences and keep the dense output.
     fn accept(&mut self, t_new: f64, h: f64) {
+        match self.n {
+            6 => self.update_differences_n::<6>(),
+            _ => self.update_differences_any(),
+        }
+        let k = self.order;
+        self.dense_order = k;
+        self.t_prev = self.t;
+        self.t = t_new;
+        self.h_last = h;
+        for (j, v) in self.inv_jh.iter_mut().enumerate().skip(1) {
+            *v = 1.0 / (j as f64 * h);
+        }
+        self.h = h;
+        self.n_equal_steps += 1;
+        self.stats.steps += 1;
+    }
+
+    /// [`Bdf::update_differences_any`] for `n = N` (unrolled: the same operations).
+    #[inline(always)]
+    fn update_differences_n<const N: usize>(&mut self) {
+        let k = self.order;
+        let corr: [f64; N] = self.corr[..N].try_into().expect("n = N");
+        // D_{k+2} = corr - D_{k+1}, D_{k+1} = corr, then D_j += D_{j+1} downwards.
+        let mut next = [0.0; N];
+        for c in 0..N {
+            let a = self.d[(k + 1) * N + c];
+            self.d[(k + 2) * N + c] = corr[c] - a;
+            self.d[(k + 1) * N + c] = corr[c];
+            next[c] = corr[c];
+        }
+        for j in (0..=k).rev() {
+            for c in 0..N {
+                let x = self.d[j * N + c] + next[c];
+                self.d[j * N + c] = x;
+                self.dense[j * N + c] = x;
+                next[c] = x;
+            }
+        }
+    }
+
+    /// The differences of the new point: `D_{k+1}` is the correction, `D_j += D_{j+1}`
+    /// downwards; the dense output keeps `D_0..=D_k`.
+    fn update_differences_any(&mut self) {
         let (n, k) = (self.n, self.order);
         // D_{k+1} of the new point is the correction; D_j += D_{j+1} downwards.
         {
@@ -587,13 +828,6 @@ impl Bdf {
             }
         }
         self.dense[..(k + 1) * n].copy_from_slice(&self.d[..(k + 1) * n]);
-        self.dense_order = k;
-        self.t_prev = self.t;
-        self.t = t_new;
-        self.h_last = h;
-        self.h = h;
-        self.n_equal_steps += 1;
-        self.stats.steps += 1;
     }
 
     /// After `k + 1` equal steps: the order (k - 1, k or k + 1) with the largest step, and
@@ -679,6 +913,7 @@ impl Stepper for Bdf {
         self.sm_valid = false;
         self.lu = vec![0.0; n * n];
         self.piv = vec![0; n];
+        self.inv_diag = vec![0.0; n];
         for v in [
             &mut self.y_pred,
             &mut self.psi,
@@ -688,6 +923,7 @@ impl Stepper for Bdf {
             &mut self.f_pred,
             &mut self.dy,
             &mut self.scale,
+            &mut self.inv_scale,
         ] {
             *v = vec![0.0; n];
         }
@@ -848,23 +1084,13 @@ impl Stepper for Bdf {
         &self.d[..self.n]
     }
 
-    #[allow(clippy::needless_range_loop)]
     fn interpolate(&self, t: f64, out: &mut [f64]) {
-        let n = self.n;
-        let out = &mut out[..n];
-        out.copy_from_slice(&self.dense[..n]);
-        let h = self.h_last;
-        if h <= 0.0 {
-            return;
-        }
-        // Newton form on the grid t_n - i h: p_j = prod_{i<j} (t - t_n + i h) / ((i + 1) h).
-        let mut p = 1.0;
-        let rows = self.dense[n..(self.dense_order + 1) * n].chunks_exact(n);
-        for (j, row) in (1..).zip(rows) {
-            p *= (t - self.t + (j - 1) as f64 * h) / (j as f64 * h);
-            for (o, &d) in out.iter_mut().zip(row) {
-                *o += p * d;
-            }
+        // The models' sizes with `n` a constant (unrolled, no bounds checks, no library
+        // copy): the same operations in the same order as `interpolate_any`.
+        match self.n {
+            4 => self.interpolate_n::<4>(t, out),
+            6 => self.interpolate_n::<6>(t, out),
+            _ => self.interpolate_any(t, out),
         }
     }
 
