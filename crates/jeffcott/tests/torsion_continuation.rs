@@ -16,7 +16,7 @@ use jeffcott::friction::FrictionLaw;
 use jeffcott::maps::torsion::{
     decided_by_plan, lift_off_by_plan, torsion_cell, TorsionOptions, TorsionRegion,
 };
-use jeffcott::maps::torsion_continuation::{row_plan, row_plans, LcMethod, RowPlan};
+use jeffcott::maps::torsion_continuation::{row_plans, LcMethod, RowPlan};
 use jeffcott::maps::{Grid, GridAxis, LawFamily, MapBase, MuM};
 use jeffcott::{Params, SignModel};
 use rayon::prelude::*;
@@ -270,49 +270,4 @@ fn a_stable_cycle_in_contact_coexists_with_lift_off_in_fig_6a() {
         "after {n_periods} periods the state is {gap} from the start"
     );
     println!("coexisting cycle at Omega = {w}, mu_o = {m}: period {period}, F_n min {f_n_min}, closure {gap}; the perturbed equilibrium lifts off at tau = {}", c.cycle.unwrap().t_end);
-}
-
-/// Rule L past a kink of the branch continued through grazing (docs/maps.md, "Rule L past a
-/// kink"): Fig. 6(b), row 71 of the 100 x 100 grid (mu_o = 0.7172). The cycle born at the
-/// Hopf point near Omega = 1.666 grazes at 1.620, and at Omega = 1.61335 (`F_n` min -0.141)
-/// starts to reverse its slip: a kink of the branch, which the row plan's continuation past
-/// grazing used to end on. Rule L's stretch now goes on past it, and every Hopf-unstable
-/// cell it decides there lifts off when simulated (an independent decision: the transient
-/// from the perturbed equilibrium).
-#[test]
-fn rule_l_goes_on_past_a_kink_of_the_branch_in_fig_6b() {
-    let b = base(0.01, false);
-    let g = grid();
-    let m = g.mu_o.value(71);
-    let omega = g.omega.values();
-    let plan = row_plan(&b, m, &omega);
-    let eig_only = TorsionOptions {
-        limit_cycles: false,
-        compliant: false,
-        ..TorsionOptions::default()
-    };
-    let simulate = TorsionOptions {
-        compliant: false,
-        method: LcMethod::Simulate,
-        ..TorsionOptions::default()
-    };
-    let past_kink: Vec<f64> = omega
-        .iter()
-        .copied()
-        .filter(|&w| w < 1.6133)
-        .filter(|&w| {
-            let c = torsion_cell(&b, w, m, &eig_only).unwrap();
-            c.region == TorsionRegion::Hopf
-                && lift_off_by_plan(&plan, w, &c.primary_root().unwrap().eig).is_some()
-        })
-        .collect();
-    assert!(
-        !past_kink.is_empty(),
-        "rule L decides no cell past the kink: {:?}",
-        plan.lifts_off
-    );
-    for w in past_kink {
-        let s = torsion_cell(&b, w, m, &simulate).unwrap();
-        assert_eq!(s.region, TorsionRegion::HopfLiftOff, "Omega = {w}");
-    }
 }

@@ -61,8 +61,7 @@ use super::torsion::{hopf_in_omega, torsion_cell, TorsionOptions, TorsionRegion}
 use super::{Grid, MapBase};
 use crate::continuation::equilibria::{hopf_coefficient, EqModel, EqParam, Equilibria};
 use crate::continuation::periodic::branch::{
-    continue_cycles, continue_cycles_kinks, jump_kink, start_at_hopf, CycleBranch, CyclePoint,
-    CycleTests,
+    continue_cycles, continue_cycles_kinks, start_at_hopf, CycleBranch, CyclePoint, CycleTests,
 };
 use crate::continuation::periodic::hopf::hopf_at;
 use crate::continuation::periodic::{
@@ -681,14 +680,8 @@ const PAST_GRAZING_POINTS: usize = 80;
 /// of [`PAST_GRAZING_CHUNK`] points from the last point and its tangent, until rule L's
 /// stretch is over: a point with a multiplier outside the unit circle, a special point
 /// other than `GR`, a point back above `-GRAZING_MARGIN` of the equilibrium's `F_n` after
-/// some below it, the end of the range or a failed step that no kink jump passes, or
-/// [`PAST_GRAZING_POINTS`] points. A piece that ends on a failed step is jumped past as
-/// [`continue_cycles_kinks`] jumps a kink in one run, but with the whole branch's points
-/// (its jump steps from the last point in the branch's direction, which it takes from a
-/// point `1e-4` away in Omega: where the step control crept up to the kink, all of a
-/// piece's points can lie closer than that, and the piece alone could not jump; Fig. 6(b),
-/// mu_o = 0.7172: the cycle starts to reverse its slip at Omega = 1.61335, `F_n` min
-/// -0.141). (Continued in one run to the end of the range, a branch joining two Hopf
+/// some below it, the end of the range or a failed step, or [`PAST_GRAZING_POINTS`]
+/// points. (Continued in one run to the end of the range, a branch joining two Hopf
 /// points of the row goes round its loop until its point budget is spent.) `b` itself if
 /// it did not end at `GR`.
 fn past_grazing(
@@ -706,63 +699,42 @@ fn past_grazing(
     };
     let n0 = b.points.len();
     let mut was_below = false;
-    // A start past a kink the last piece ended on, with its direction in Omega.
-    let mut jumped: Option<(Start, f64)> = None;
     while b.points.len() < n0 + PAST_GRAZING_POINTS {
-        let after_jump = jumped.is_some();
-        let (start, mut set) = match jumped.take() {
-            Some((start, dir)) => (start, settings(lo, hi, dir)),
-            None => {
-                let Some(last) = b.pieces.last().and_then(|r| r.points.last()).cloned() else {
-                    break;
-                };
-                let dir = last.tangent.last().copied().unwrap_or(0.0).signum();
-                let mut set = settings(lo, hi, dir);
-                if last.ds > 0.0 {
-                    set.ds = last.ds.min(set.ds_max);
-                }
-                let start = Start {
-                    u: last.u.clone(),
-                    p: last.p,
-                    tangent: Some(last.tangent.clone()),
-                };
-                (start, set)
-            }
+        let Some(last) = b.pieces.last().and_then(|r| r.points.last()).cloned() else {
+            break;
         };
+        let dir = last.tangent.last().copied().unwrap_or(0.0).signum();
+        let mut set = settings(lo, hi, dir);
         set.max_points = PAST_GRAZING_CHUNK + 1;
+        if last.ds > 0.0 {
+            set.ds = last.ds.min(set.ds_max);
+        }
+        let start = Start {
+            u: last.u.clone(),
+            p: last.p,
+            tangent: Some(last.tangent.clone()),
+        };
         let Ok(c) = continue_cycles_kinks(sys, &start, &set, 8, through) else {
             break;
         };
-        let failed = matches!(c.end, crate::continuation::EndReason::StepFailed { .. });
-        let mut over = !matches!(c.end, crate::continuation::EndReason::MaxPoints) && !failed;
-        // After a jump the chunk's first point is new (a kink); otherwise it is `b`'s last.
-        let skip = usize::from(!after_jump);
-        for (k, q) in c.points.iter().enumerate().skip(skip) {
+        let offset = b.points.len() - 1;
+        let mut over = !matches!(c.end, crate::continuation::EndReason::MaxPoints);
+        for (k, q) in c.points.iter().enumerate().skip(1) {
             let below =
                 q.info.f_n_min < 0.0 && q.info.f_n_min <= -GRAZING_MARGIN * f_n_eq(q.p).abs();
             over |= q.info.floquet.n_unstable() != 0
                 || (!q.label.is_empty() && q.label != "GR")
                 || (was_below && !below);
             was_below |= below;
-            if c.kinks.contains(&k) || (after_jump && k == 0) {
-                b.kinks.push(b.points.len());
+            if c.kinks.contains(&k) {
+                b.kinks.push(offset + k);
             }
             b.points.push(q.clone());
         }
-        let n_chunk = c.points.len();
         b.pieces.extend(c.pieces);
         b.end = c.end;
-        if over || n_chunk < 2 {
+        if over || c.points.len() < 2 {
             break;
-        }
-        if failed {
-            // The chunk's own kink jump needs a point 1e-4 away in Omega among the
-            // chunk's points; where the step control crept up to the kink, all of a chunk
-            // lies closer than that: jump with the whole branch, as one run would.
-            match jump_kink(&Shooting(sys.clone()), &b.points, &set) {
-                Some(j) => jumped = Some(j),
-                None => break,
-            }
         }
     }
     b

@@ -223,10 +223,8 @@ pub fn continue_cycles_kinks(
 /// A start past a kink: the parameter stepped by [`KINK_STEPS`] beyond the last point, in
 /// the direction the branch was going (from the last point at least `1e-4` away in `p`),
 /// and the cycle there solved by Newton at fixed `p` from the last point; the first that
-/// converges inside the bounds. Returns the start and the direction of `p`. (Also used by
-/// the torsion map's row plans past grazing, `maps::torsion_continuation`, with the whole
-/// branch's points.)
-pub(crate) fn jump_kink(
+/// converges inside the bounds. Returns the start and the direction of `p`.
+fn jump_kink(
     prob: &Shooting<RigidCycles>,
     points: &[CyclePoint],
     set: &Settings,
