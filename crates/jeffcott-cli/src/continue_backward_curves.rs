@@ -202,7 +202,22 @@ pub fn curve_series(c: &BackwardCurves) -> Vec<Series> {
             );
         }
     }
+    one_legend_entry_per_text(&mut out);
     out
+}
+
+/// Keep only the first series of each legend text in the legend: a curve's two halves, and
+/// both ends labelled `EP`, would otherwise list the same entry twice (an empty label keeps
+/// a series out of the legend; the series themselves are all drawn).
+fn one_legend_entry_per_text(series: &mut [Series]) {
+    let mut seen: Vec<String> = Vec::new();
+    for s in series.iter_mut().filter(|s| !s.label.is_empty()) {
+        if seen.contains(&s.label) {
+            s.label.clear();
+        } else {
+            seen.push(s.label.clone());
+        }
+    }
 }
 
 fn plot_curves(dir: &Path, c: &BackwardCurves, job: &CurvesJob) -> Result<(), String> {
@@ -240,4 +255,24 @@ fn plot_curves(dir: &Path, c: &BackwardCurves, job: &CurvesJob) -> Result<(), St
     save_figure(&fig, &dir.join("curves"))
         .map(|_| ())
         .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_repeated_legend_text_is_listed_once() {
+        let pt = |l: &str| Series::points(l, vec![1.0], vec![0.1]);
+        let mut s = vec![
+            pt("stick-onset EP"),
+            pt("lift-off GS"),
+            pt("stick-onset EP"),
+            pt(""),
+        ];
+        one_legend_entry_per_text(&mut s);
+        let labels: Vec<&str> = s.iter().map(|s| s.label.as_str()).collect();
+        assert_eq!(labels, ["stick-onset EP", "lift-off GS", "", ""]);
+        assert_eq!(s.len(), 4, "every series is still drawn");
+    }
 }
