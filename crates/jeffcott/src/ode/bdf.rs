@@ -585,50 +585,15 @@ impl Bdf {
     /// by rounding only.
     fn lu_solve(&self, b: &mut [f64]) {
         match self.n {
-            6 => self.lu_solve_n::<6>(b),
-            n => {
-                for (k, &p) in self.piv.iter().enumerate().take(n) {
-                    b.swap(k, p);
-                }
-                let a = &self.lu;
-                for i in 1..n {
-                    let mut s = b[i];
-                    for j in 0..i {
-                        s -= a[i * n + j] * b[j];
-                    }
-                    b[i] = s;
-                }
-                for i in (0..n).rev() {
-                    let mut s = b[i];
-                    for j in i + 1..n {
-                        s -= a[i * n + j] * b[j];
-                    }
-                    b[i] = s * self.inv_diag[i];
-                }
-            }
-        }
-    }
-
-    #[inline(always)]
-    fn lu_solve_n<const N: usize>(&self, b: &mut [f64]) {
-        let b: &mut [f64; N] = (&mut b[..N]).try_into().expect("n = N");
-        let a: &[f64] = &self.lu[..N * N];
-        for k in 0..N {
-            b.swap(k, self.piv[k].min(N - 1));
-        }
-        for i in 1..N {
-            let mut s = b[i];
-            for j in 0..i {
-                s -= a[i * N + j] * b[j];
-            }
-            b[i] = s;
-        }
-        for i in (0..N).rev() {
-            let mut s = b[i];
-            for j in i + 1..N {
-                s -= a[i * N + j] * b[j];
-            }
-            b[i] = s * self.inv_diag[i];
+            // A literal size: the inlined loops are unrolled for the full model.
+            6 => substitute(
+                &self.lu[..36],
+                &self.piv[..6],
+                &self.inv_diag[..6],
+                6,
+                &mut b[..6],
+            ),
+            n => substitute(&self.lu, &self.piv, &self.inv_diag, n, b),
         }
     }
 
@@ -1096,6 +1061,31 @@ impl Stepper for Bdf {
 
     fn stats(&self) -> Stats {
         self.stats
+    }
+}
+
+/// Forward and back substitution with the row-pivoted LU factors `a` (`n x n`, row-major,
+/// the unit lower triangle below the diagonal) and the diagonal's reciprocals `inv_diag`:
+/// `b` becomes the solution, in place. Inlined, so that a literal `n` unrolls the loops.
+#[inline(always)]
+fn substitute(a: &[f64], piv: &[usize], inv_diag: &[f64], n: usize, b: &mut [f64]) {
+    let (a, b) = (&a[..n * n], &mut b[..n]);
+    for k in 0..n {
+        b.swap(k, piv[k].min(n - 1));
+    }
+    for i in 1..n {
+        let mut s = b[i];
+        for j in 0..i {
+            s -= a[i * n + j] * b[j];
+        }
+        b[i] = s;
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for j in i + 1..n {
+            s -= a[i * n + j] * b[j];
+        }
+        b[i] = s * inv_diag[i];
     }
 }
 
