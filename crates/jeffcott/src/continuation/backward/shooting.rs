@@ -3,7 +3,6 @@
 //! `psi(0) = 0` (the drive-phase section), through the generic [`Shooting`] problem, so the
 //! pseudo-arclength engine continues it as it does the Hopf-born cycles.
 
-use crate::continuation::periodic::dual::Dual;
 use crate::continuation::periodic::field::RigidField;
 use crate::continuation::periodic::floquet::{floquet, Floquet};
 use crate::continuation::periodic::orbit::{integrate_orbit_any_start, OrbitEnd, OrbitOptions};
@@ -273,11 +272,10 @@ impl OdeSystem for StickValue<'_> {
     }
 }
 
-/// `d mu_needed / d tau` along the stick field at `z`.
+/// `d mu_needed / d tau` along the stick field at `z` ([`RigidField::mu_rate_along`]).
 pub(crate) fn mu_rate(field: &RigidField, z: &[f64]) -> f64 {
     let (f, _, _) = field.value(Mode::Stick, z);
-    let zd = [0, 1, 2, 3].map(|i| Dual::<1> { v: z[i], d: [f[i]] });
-    field.eval(Mode::Stick, &zd).mu.d[0]
+    field.mu_rate_along(Mode::Stick, z, &f).1
 }
 
 /// Largest `|mu_needed|` over a stick orbit from `z0` over `[0, t]`, its extrema located
