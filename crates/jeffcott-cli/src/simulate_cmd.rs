@@ -38,6 +38,8 @@ pub enum MethodArg {
     Radau5,
     /// Stiff variable-order BDF/NDF (orders 1-5, as ode15s).
     Bdf,
+    /// Taylor series of order --taylor-order per mode segment (rigid model, exact friction)
+    Taylor,
 }
 
 impl MethodArg {
@@ -49,6 +51,7 @@ impl MethodArg {
             MethodArg::Rodas => MethodChoice::Rodas,
             MethodArg::Radau5 => MethodChoice::Radau5,
             MethodArg::Bdf => MethodChoice::Bdf,
+            MethodArg::Taylor => MethodChoice::Taylor,
         }
     }
 }
@@ -88,6 +91,9 @@ pub struct SimulateArgs {
     /// |v_rel| below which contact counts as stick [default 1e-4]
     #[arg(long = "stick-tol")]
     pub stick_tol: Option<f64>,
+    /// Order of --method taylor, 2 to 40 [default 24]
+    #[arg(long = "taylor-order")]
+    pub taylor_order: Option<usize>,
     /// Output directory
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -117,6 +123,7 @@ struct SimulateConfig {
     atol: Option<f64>,
     method: Option<MethodArg>,
     stick_tol: Option<f64>,
+    taylor_order: Option<usize>,
     #[serde(flatten)]
     params: ParamConfig,
 }
@@ -142,6 +149,7 @@ pub fn spec_from_args(a: &SimulateArgs) -> Result<SimulationSpec, String> {
         atol: a.atol.or(cfg.atol),
         method: a.method.or(cfg.method).map(MethodArg::choice),
         stick_tol: a.stick_tol.or(cfg.stick_tol),
+        taylor_order: a.taylor_order.or(cfg.taylor_order),
         params: a.params.options().over(&cfg.params.options()),
     }
     .spec()

@@ -57,8 +57,19 @@ pub fn method(option: &str, v: &str) -> PyResult<MethodChoice> {
             ("rodas", MethodChoice::Rodas),
             ("radau5", MethodChoice::Radau5),
             ("bdf", MethodChoice::Bdf),
+            ("taylor", MethodChoice::Taylor),
         ],
     )
+}
+
+/// `taylor_order` as the library's (a negative one is refused with the library's range).
+pub fn taylor_order(p: i64) -> PyResult<usize> {
+    use jeffcott::ode::taylor::{MAX_ORDER, MIN_ORDER};
+    usize::try_from(p).map_err(|_| {
+        value_error(format!(
+            "invalid taylor_order: must be a whole number in {MIN_ORDER}..={MAX_ORDER}, got {p}"
+        ))
+    })
 }
 
 pub fn section(option: &str, v: &str) -> PyResult<PoincareSection> {

@@ -38,7 +38,7 @@ fn json<T: serde::Serialize>(v: &T) -> PyResult<String> {
 /// trajectory.csv's.
 #[pyfunction]
 #[pyo3(signature = (*, model=None, state=None, t_end=None, transient=None, dt=None,
-    rtol=None, atol=None, method=None, stick_tol=None, **params))]
+    rtol=None, atol=None, method=None, stick_tol=None, taylor_order=None, **params))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -51,6 +51,7 @@ fn simulate<'py>(
     atol: Option<f64>,
     method: Option<&str>,
     stick_tol: Option<f64>,
+    taylor_order: Option<i64>,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Bound<'py, PyDict>, String)> {
     let opts = SimulateOptions {
@@ -63,6 +64,7 @@ fn simulate<'py>(
         atol,
         method: pick(method, "method", convert::method)?,
         stick_tol,
+        taylor_order: taylor_order.map(convert::taylor_order).transpose()?,
         params: param_options("simulate", params)?,
     };
     let spec = opts.spec().map_err(value_error)?;

@@ -161,6 +161,8 @@ pub struct SimulateOptions {
     pub atol: Option<f64>,
     pub method: Option<MethodChoice>,
     pub stick_tol: Option<f64>,
+    /// `--taylor-order` (with `--method taylor`).
+    pub taylor_order: Option<usize>,
     pub params: ParamOptions,
 }
 
@@ -181,6 +183,7 @@ impl SimulateOptions {
         spec.atol = self.atol.unwrap_or(spec.atol);
         spec.stick_tol = self.stick_tol.unwrap_or(spec.stick_tol);
         spec.method = self.method.unwrap_or(spec.method);
+        spec.taylor_order = self.taylor_order;
         validate(&spec).map_err(|e| e.to_string())?;
         Ok(spec)
     }
@@ -217,6 +220,7 @@ pub fn method_name(m: MethodChoice) -> &'static str {
         MethodChoice::Rodas => "rodas",
         MethodChoice::Radau5 => "radau5",
         MethodChoice::Bdf => "bdf",
+        MethodChoice::Taylor => "taylor",
     }
 }
 
@@ -229,9 +233,23 @@ pub fn section_name(x: PoincareSection) -> &'static str {
     }
 }
 
+/// `--method taylor` where it does not apply: the steady-state detection (cycles,
+/// bifurcation sweeps, maps) integrates with DOP853 or a stiff method.
+fn refuse_taylor(m: Option<MethodChoice>) -> Result<(), String> {
+    if m == Some(MethodChoice::Taylor) {
+        return Err(
+            "--method taylor applies to simulate and basins (rigid model, exact \
+                    friction) only; here use auto, dop853, rodas, radau5 or bdf"
+                .into(),
+        );
+    }
+    Ok(())
+}
+
 impl SteadyOptions {
     /// The options applied over `s`, validated.
     pub fn apply(&self, mut s: SteadySettings) -> Result<SteadySettings, String> {
+        refuse_taylor(self.method)?;
         if let Some(x) = self.section {
             s.section = x;
         }
@@ -241,7 +259,7 @@ impl SteadyOptions {
                 MethodChoice::Rodas => Method::Rodas,
                 MethodChoice::Radau5 => Method::Radau5,
                 MethodChoice::Bdf => Method::Bdf,
-                MethodChoice::Auto => s.method,
+                MethodChoice::Taylor | MethodChoice::Auto => s.method,
             };
         }
         if let Some(v) = self.rtol {
@@ -285,6 +303,7 @@ impl SteadyOptions {
         exact: bool,
     ) -> Result<BackwardSettings, String> {
         let mut s = BackwardSettings::default();
+        refuse_taylor(self.method)?;
         if exact {
             if let Some(m) = self
                 .method

@@ -154,6 +154,9 @@ pub struct SolverRecord {
     pub mode_switches: u64,
     /// Wall-clock time of the run, measured by the caller, s.
     pub wall_time_s: f64,
+    /// The Taylor method's order (`method` `taylor` only; absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub taylor_order: Option<usize>,
 }
 
 /// The summary of a simulation (summary.json).
@@ -219,6 +222,7 @@ impl SimulationSummary {
                 lu_decomps,
                 mode_switches: sim.mode_switches,
                 wall_time_s,
+                taylor_order: sim.taylor_order,
             },
             motion: sim.motion.name(),
             whirl_ratio: s.whirl_ratio,

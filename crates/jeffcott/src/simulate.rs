@@ -4,9 +4,9 @@
 use crate::model::{ContactModel, FullModel, Observables, Regularised, RigidContactModel};
 use crate::motion::{classify, Motion, MotionStats};
 use crate::ode::{
-    bdf::Bdf, dop853::Dop853, integrate_observed, radau::Radau5, rosenbrock::Rodas, Direction,
-    Event, EventAction, Method, Options, OutputTimes, Sample, SolverError, Stats, Stepper,
-    Termination,
+    bdf::Bdf, dop853::Dop853, integrate_observed, radau::Radau5, rosenbrock::Rodas, taylor,
+    Direction, Event, EventAction, Method, Options, OutputTimes, Sample, SolverError, Stats,
+    Stepper, Termination,
 };
 use crate::params::{ParamError, Params};
 use crate::stick_slip::{self, End, ExactOptions, Mode, StickSlipError, StickSlipModel};
@@ -73,6 +73,10 @@ pub enum MethodChoice {
     Radau5,
     /// The variable-order BDF/NDF.
     Bdf,
+    /// The Taylor series method ([`crate::ode::taylor`]) on the mode segments of the
+    /// **rigid** model with **exact** friction (the only model that gives its fields'
+    /// Taylor coefficients), of order [`SimulationSpec::taylor_order`].
+    Taylor,
 }
 
 impl MethodChoice {
@@ -84,6 +88,7 @@ impl MethodChoice {
             MethodChoice::Rodas => Method::Rodas,
             MethodChoice::Radau5 => Method::Radau5,
             MethodChoice::Bdf => Method::Bdf,
+            MethodChoice::Taylor => Method::Taylor,
             MethodChoice::Auto => match (p.friction.sign, model) {
                 (SignModel::Regularised { delta_f }, m) if delta_f * p.v_scale >= 1e3 => match m {
                     ModelKind::Full => Method::Bdf,
@@ -120,6 +125,10 @@ pub struct SimulationSpec {
     pub stick_tol: f64,
     /// Step limit.
     pub max_steps: u64,
+    /// The order of the Taylor method ([`MethodChoice::Taylor`] only; `None`:
+    /// [`taylor::DEFAULT_ORDER`]), in `taylor::MIN_ORDER..=taylor::MAX_ORDER`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub taylor_order: Option<usize>,
 }
 
 impl SimulationSpec {
@@ -158,7 +167,15 @@ impl SimulationSpec {
             method: MethodChoice::Auto,
             stick_tol: Self::DEFAULT_STICK_TOL,
             max_steps: Self::DEFAULT_MAX_STEPS,
+            taylor_order: None,
         }
+    }
+
+    /// The Taylor method's order this simulation runs with: `Some` when its method
+    /// resolves to [`Method::Taylor`].
+    pub fn resolved_taylor_order(&self) -> Option<usize> {
+        (self.method.resolve(self.model, &self.params) == Method::Taylor)
+            .then(|| self.taylor_order.unwrap_or(taylor::DEFAULT_ORDER))
     }
 }
 
@@ -266,6 +283,8 @@ pub struct Simulation {
     pub modes: Vec<stick_slip::ModeInterval>,
     /// Exact friction: the number of mode switches; 0 when regularised.
     pub mode_switches: u64,
+    /// The Taylor method's order ([`Method::Taylor`] only).
+    pub taylor_order: Option<usize>,
 }
 
 fn setting(name: &'static str, message: String) -> SimError {
@@ -341,9 +360,52 @@ pub fn validate(spec: &SimulationSpec) -> Result<(), SimError> {
         return Err(setting(
             "method",
             "rodas, radau5 and bdf are for the stiff regularised friction; friction_mode exact \
-             integrates its mode segments with dop853 (use --method auto or dop853)"
+             integrates its mode segments with dop853 or, on the rigid model, taylor (use \
+             --method auto, dop853 or taylor)"
                 .into(),
         ));
+    }
+    validate_taylor(spec)
+}
+
+/// The Taylor method's settings: the rigid model with exact friction, an order in range,
+/// and an order only where the method is the Taylor method.
+fn validate_taylor(spec: &SimulationSpec) -> Result<(), SimError> {
+    if spec.method == MethodChoice::Taylor {
+        if spec.model != ModelKind::Rigid {
+            return Err(setting(
+                "method",
+                "taylor needs the rigid model (--model rigid), whose mode fields give their \
+                 Taylor coefficients; the full model takes auto or dop853 with exact friction"
+                    .into(),
+            ));
+        }
+        if spec.params.friction.sign != SignModel::Exact {
+            return Err(setting(
+                "method",
+                "taylor needs exact friction (--friction-mode exact); the regularised law \
+                 takes auto, dop853, rodas, radau5 or bdf"
+                    .into(),
+            ));
+        }
+    }
+    if let Some(p) = spec.taylor_order {
+        if !(taylor::MIN_ORDER..=taylor::MAX_ORDER).contains(&p) {
+            return Err(setting(
+                "taylor_order",
+                format!(
+                    "must be a whole number in {}..={}, got {p}",
+                    taylor::MIN_ORDER,
+                    taylor::MAX_ORDER
+                ),
+            ));
+        }
+        if spec.resolved_taylor_order().is_none() {
+            return Err(setting(
+                "taylor_order",
+                "applies to --method taylor only (with the rigid model and exact friction)".into(),
+            ));
+        }
     }
     Ok(())
 }
@@ -374,6 +436,11 @@ fn run<M: StickSlipModel>(model: &M, spec: &SimulationSpec) -> Result<Simulation
         Method::Rodas => run_with(model, spec, &mut Rodas::new(), method),
         Method::Radau5 => run_with(model, spec, &mut Radau5::new(), method),
         Method::Bdf => run_with(model, spec, &mut Bdf::new(), method),
+        // Refused by `validate` (the regularised system has no Taylor coefficients).
+        Method::Taylor => Err(setting(
+            "method",
+            "taylor needs exact friction (--friction-mode exact)".into(),
+        )),
     }
 }
 
@@ -685,6 +752,7 @@ fn run_with<M: ContactModel, S: Stepper>(
         t_final: sol.t_final,
         modes: Vec::new(),
         mode_switches: 0,
+        taylor_order: None,
     })
 }
 
@@ -750,6 +818,7 @@ fn run_exact<M: StickSlipModel>(model: &M, spec: &SimulationSpec) -> Result<Simu
         }
         sample_count += 1;
     };
+    let taylor_order = spec.resolved_taylor_order();
     let opts = ExactOptions {
         ode: Options {
             rtol: spec.rtol,
@@ -757,6 +826,7 @@ fn run_exact<M: StickSlipModel>(model: &M, spec: &SimulationSpec) -> Result<Simu
             max_steps: spec.max_steps,
             ..Options::default()
         },
+        taylor_order,
         ..ExactOptions::default()
     };
     let sol = stick_slip::integrate_observed(
@@ -851,7 +921,11 @@ fn run_exact<M: StickSlipModel>(model: &M, spec: &SimulationSpec) -> Result<Simu
     };
     let motion = classify(&statistics, p.r_over_delta, lifted);
     Ok(Simulation {
-        method: Method::Dop853,
+        method: if taylor_order.is_some() {
+            Method::Taylor
+        } else {
+            Method::Dop853
+        },
         t: out_t,
         states: out_y,
         observables: out_obs,
@@ -862,5 +936,6 @@ fn run_exact<M: StickSlipModel>(model: &M, spec: &SimulationSpec) -> Result<Simu
         t_final: sol.t_final,
         modes: sol.modes,
         mode_switches: sol.switches,
+        taylor_order,
     })
 }

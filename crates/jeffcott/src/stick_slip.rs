@@ -548,7 +548,8 @@ pub struct ExactOptions {
     /// Tolerances and step limits of every segment (`max_steps` bounds the total).
     pub ode: Options,
     /// The integrator of the segments: DOP853 (default; without the regularisation the
-    /// problem is not stiff) or Rodas.
+    /// problem is not stiff), a stiff one, or [`Method::Taylor`] (of `taylor_order`, else
+    /// [`crate::ode::taylor::DEFAULT_ORDER`]).
     pub method: Method,
     /// Largest number of segment boundaries (mode switches) before giving up.
     pub max_switches: u64,
@@ -1143,7 +1144,10 @@ pub fn integrate_observed<M: StickSlipModel>(
             seg_opts.h0 = Some(h_next);
         }
         let sol = match (opts.taylor_order, opts.method) {
-            (Some(p), _) => {
+            (Some(_), _) | (None, Method::Taylor) => {
+                let p = opts
+                    .taylor_order
+                    .unwrap_or(crate::ode::taylor::DEFAULT_ORDER);
                 let mut st = Taylor::new(p);
                 ode_integrate(&mut st, &sys, t, &z, t_end, &seg_opts, &out, &evs, &mut obs)
             }

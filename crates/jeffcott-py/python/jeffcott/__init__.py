@@ -174,7 +174,9 @@ def simulate(config=None, **kwargs):
 
     Keywords (all optional, defaults as the command line's): ``model`` ("full" or
     "rigid"), ``state`` (list), ``t_end``, ``transient``, ``dt``, ``rtol``, ``atol``,
-    ``method`` ("auto", "dop853", "rodas", "radau5"), ``stick_tol``, and every parameter:
+    ``method`` ("auto", "dop853", "rodas", "radau5", "bdf", "taylor": the rigid model with
+    exact friction only), ``stick_tol``, ``taylor_order`` (with ``method="taylor"``, 2 to
+    40, default 24), and every parameter:
     ``omega, friction ("coulomb"/"cubic"), mu_o, mu_m, v_m, friction_mode
     ("exact"/"regularised"), delta_f, zeta_b, zeta_t, r, m_b, m_t, m_f, r_over_delta,
     kappa, v_scale``. Returns a :class:`Simulation`.

@@ -1,4 +1,4 @@
-//! A method chosen at run time: one type for DOP853 and Rodas so that the analyses need not
+//! A method chosen at run time: one type for every method so that the analyses need not
 //! be generic over the stepper; and [`exact_section_return`], the section-to-section step
 //! of the rigid model with exact set-valued friction.
 
@@ -7,6 +7,7 @@ use crate::ode::bdf::Bdf;
 use crate::ode::dop853::Dop853;
 use crate::ode::radau::Radau5;
 use crate::ode::rosenbrock::Rodas;
+use crate::ode::taylor::{self, Taylor};
 use crate::ode::{
     Direction, Event, EventAction, Method, OdeSystem, Options, OutputTimes, SolverError, Stats,
     Stepper,
@@ -14,7 +15,7 @@ use crate::ode::{
 use crate::stick_slip::{self, End, ExactOptions, StickSlipError};
 use crate::ContactModel;
 
-/// DOP853 or Rodas, chosen at run time.
+/// A method chosen at run time.
 pub enum AnyStepper {
     /// Explicit DOP853.
     Dop853(Box<Dop853>),
@@ -24,6 +25,9 @@ pub enum AnyStepper {
     Radau5(Box<Radau5>),
     /// Variable-order BDF/NDF.
     Bdf(Box<Bdf>),
+    /// The Taylor series method of [`taylor::DEFAULT_ORDER`] (systems with Taylor
+    /// coefficients only; others are refused by its `init`).
+    Taylor(Box<Taylor>),
 }
 
 impl AnyStepper {
@@ -34,6 +38,7 @@ impl AnyStepper {
             Method::Rodas => AnyStepper::Rodas(Box::new(Rodas::new())),
             Method::Radau5 => AnyStepper::Radau5(Box::new(Radau5::new())),
             Method::Bdf => AnyStepper::Bdf(Box::new(Bdf::new())),
+            Method::Taylor => AnyStepper::Taylor(Box::new(Taylor::new(taylor::DEFAULT_ORDER))),
         }
     }
 
@@ -44,6 +49,7 @@ impl AnyStepper {
             AnyStepper::Rodas(s) => s.next_step_size(),
             AnyStepper::Radau5(s) => s.next_step_size(),
             AnyStepper::Bdf(s) => s.next_step_size(),
+            AnyStepper::Taylor(s) => s.next_step_size(),
         }
     }
 }
@@ -55,6 +61,7 @@ macro_rules! delegate {
             AnyStepper::Rodas($s) => $e,
             AnyStepper::Radau5($s) => $e,
             AnyStepper::Bdf($s) => $e,
+            AnyStepper::Taylor($s) => $e,
         }
     };
 }
@@ -93,6 +100,9 @@ impl Stepper for AnyStepper {
     }
     fn set_dense_output(&mut self, needed: bool) {
         delegate!(self, s => s.set_dense_output(needed))
+    }
+    fn event_substeps(&self) -> usize {
+        delegate!(self, s => s.event_substeps())
     }
 }
 

@@ -448,4 +448,8 @@ pub enum Method {
     Radau5,
     /// Variable-order BDF/NDF of orders 1-5 (stiff), as MATLAB's `ode15s`.
     Bdf,
+    /// The Taylor series method ([`taylor::Taylor`]), for systems that give their Taylor
+    /// coefficients ([`OdeSystem::taylor_coefficients`]: the rigid model's mode fields with
+    /// exact friction); of order [`taylor::DEFAULT_ORDER`] where no order is given.
+    Taylor,
 }

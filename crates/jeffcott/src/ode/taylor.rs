@@ -33,6 +33,18 @@ use super::{check_state, OdeSystem, Options, SolverError, Stats, Stepper};
 /// Highest order a [`Taylor`] stepper accepts.
 pub const MAX_ORDER: usize = 40;
 
+/// Lowest order a [`Taylor`] stepper accepts.
+pub const MIN_ORDER: usize = 2;
+
+/// The order of [`crate::ode::Method::Taylor`] where none is given (`jeffcott simulate
+/// --method taylor`), chosen by measurement on workload W2 at rtol 1e-8 (README, "The
+/// Taylor method on the rigid model's segments"): 2.51 steps per mode switch (order 20:
+/// 3.50, 22: 3.00; higher orders stay at 2.5, a segment's steps being at least its length
+/// over the step, rounded up) with a tenth of DOP853's error. Jorba and Zou's order for
+/// the least work on smooth solutions, `-ln(tol) / 2 + 1` (11 at 1e-8), takes 7.5 steps per
+/// switch there: the segments are too short for the cheaper, shorter steps.
+pub const DEFAULT_ORDER: usize = 24;
+
 /// Event samples per step of the Taylor method (the other methods take
 /// 4, the default of [`Stepper::event_substeps`]).
 pub const TAYLOR_EVENT_SUBSTEPS: usize = 8;
@@ -193,9 +205,9 @@ impl Stepper for Taylor {
     ) -> Result<(), SolverError> {
         let n = sys.dim();
         check_state(n, t0, y0)?;
-        if !(2..=MAX_ORDER).contains(&self.order) {
+        if !(MIN_ORDER..=MAX_ORDER).contains(&self.order) {
             return Err(SolverError::InvalidInput(format!(
-                "the Taylor method's order must be in 2..={MAX_ORDER}, got {}",
+                "the Taylor method's order must be in {MIN_ORDER}..={MAX_ORDER}, got {}",
                 self.order
             )));
         }

@@ -285,7 +285,18 @@ pub fn validate(p: &BasinProblem) -> Result<(), SimError> {
         return Err(bad(
             "method",
             "rodas, radau5 and bdf are for the regularised friction; exact friction integrates \
-             its mode segments with dop853 (use auto or dop853)"
+             its mode segments with dop853 or, on the rigid model, taylor (use auto, dop853 or \
+             taylor)"
+                .into(),
+        ));
+    }
+    if s.method == MethodChoice::Taylor
+        && (p.model != ModelKind::Rigid || p.params.friction.sign != crate::SignModel::Exact)
+    {
+        return Err(bad(
+            "method",
+            "taylor needs the rigid model (--model rigid) with exact friction (--friction-mode \
+             exact); otherwise use auto or dop853 (or, regularised, rodas, radau5 or bdf)"
                 .into(),
         ));
     }

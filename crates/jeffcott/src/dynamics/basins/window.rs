@@ -190,6 +190,8 @@ fn window_exact<M: StickSlipModel>(
             max_steps: o.max_steps,
             ..Options::default()
         },
+        // DOP853 (auto, dop853) or the Taylor method per mode segment.
+        method: o.method,
         ..ExactOptions::default()
     };
     let sol = stick_slip::integrate_observed(
