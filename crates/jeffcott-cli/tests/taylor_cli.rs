@@ -104,6 +104,41 @@ fn w2_taylor_takes_at_most_three_steps_per_switch_and_beats_dop853_against_the_r
     // DOP853 at the same tolerances, over the whole run and at its end.
     assert!(t_all < d_all, "taylor {t_all:e} against dop853 {d_all:e}");
     assert!(t_end < d_end, "taylor {t_end:e} against dop853 {d_end:e}");
+    // README's rows are these runs (the counts are deterministic).
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md"))
+            .unwrap();
+    for row in [
+        format!(
+            "| W2 (`--mu-o 0.054 --omega 0.66 --zeta-t 0.01`) | {switches} | {} ({}) | {d_all:.1e} \
+             | {} | {t_all:.1e} |",
+            grouped(solver(&ds, "steps")),
+            grouped(solver(&ds, "rejected")),
+            grouped(solver(&ts, "steps")),
+        ),
+        format!(
+            "| W2, exact friction, `--method taylor` (order 24) | Taylor per mode | {} | {} | \
+             {:.1} k |",
+            grouped(solver(&ts, "steps")),
+            solver(&ts, "rejected"),
+            solver(&ts, "rhs_evals") as f64 / 1e3
+        ),
+    ] {
+        assert!(readme.contains(&row), "README.md lacks the row {row}");
+    }
+}
+
+/// `1234567` as `1 234 567` (the README's digit groups).
+fn grouped(n: u64) -> String {
+    let s = n.to_string();
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if i > 0 && (s.len() - i) % 3 == 0 {
+            out.push(' ');
+        }
+        out.push(c);
+    }
+    out
 }
 
 /// `--taylor-order` is the order run and recorded; the summary says so.
@@ -176,7 +211,7 @@ fn taylor_is_refused_where_it_does_not_apply() {
 
 /// `basins --method taylor` (rigid model, exact friction) runs the windows' mode segments
 /// by the Taylor method: on a 3 x 3 plane the same attractor in every cell as DOP853, and
-/// the settling times within the basins' tolerance (rtol 1e-6: within 1e-5 relative).
+/// the end times (lift-off, settling, the cap) within 1e-5 relative (the basins' rtol 1e-6).
 #[test]
 fn basins_taylor_finds_dop853s_attractors() {
     let tmp = tempfile::tempdir().unwrap();
@@ -215,7 +250,7 @@ fn basins_taylor_finds_dop853s_attractors() {
             .skip(1)
             .map(|l| {
                 let f: Vec<&str> = l.split(',').collect();
-                (f[2].to_string(), f[3].parse::<f64>().unwrap())
+                (f[2].to_string(), f[4].parse::<f64>().unwrap())
             })
             .collect::<Vec<_>>()
     };
