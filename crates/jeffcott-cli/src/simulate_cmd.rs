@@ -56,6 +56,17 @@ impl MethodArg {
     }
 }
 
+/// `--taylor-order`: a whole number in the Taylor method's range (the error, which clap
+/// prints after the option's name, says the range, also for a negative value).
+fn taylor_order(v: &str) -> Result<usize, String> {
+    use jeffcott::ode::taylor::{MAX_ORDER, MIN_ORDER};
+    v.trim()
+        .parse::<usize>()
+        .ok()
+        .filter(|p| (MIN_ORDER..=MAX_ORDER).contains(p))
+        .ok_or_else(|| format!("must be a whole number in {MIN_ORDER}..={MAX_ORDER}"))
+}
+
 /// Options of `jeffcott simulate`.
 #[derive(Args, Clone, Debug)]
 #[command(allow_negative_numbers = true)]
@@ -92,7 +103,7 @@ pub struct SimulateArgs {
     #[arg(long = "stick-tol")]
     pub stick_tol: Option<f64>,
     /// Order of --method taylor, 2 to 40 [default 24]
-    #[arg(long = "taylor-order")]
+    #[arg(long = "taylor-order", value_parser = taylor_order)]
     pub taylor_order: Option<usize>,
     /// Output directory
     #[arg(long)]

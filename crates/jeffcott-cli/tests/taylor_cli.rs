@@ -179,15 +179,18 @@ fn taylor_is_refused_where_it_does_not_apply() {
         ),
         (
             [&rigid[..], &["--method", "taylor", "--taylor-order", "41"]].concat(),
-            "invalid taylor_order: must be a whole number in 2..=40, got 41",
+            "invalid value '41' for '--taylor-order <TAYLOR_ORDER>': must be a whole number in \
+             2..=40",
         ),
         (
             [&rigid[..], &["--method", "taylor", "--taylor-order", "1"]].concat(),
-            "invalid taylor_order: must be a whole number in 2..=40, got 1",
+            "invalid value '1' for '--taylor-order <TAYLOR_ORDER>': must be a whole number in \
+             2..=40",
         ),
         (
             [&rigid[..], &["--method", "taylor", "--taylor-order", "-3"]].concat(),
-            "--taylor-order",
+            "invalid value '-3' for '--taylor-order <TAYLOR_ORDER>': must be a whole number in \
+             2..=40",
         ),
         (
             [&rigid[..], &["--method", "dop853", "--taylor-order", "20"]].concat(),
