@@ -28,7 +28,7 @@ pub enum ModelArg {
 #[serde(rename_all = "kebab-case")]
 pub enum MethodArg {
     /// For stiff regularised friction the BDF on the full model, Rodas5P on the rigid
-    /// model; DOP853 otherwise.
+    /// model; DOP853 otherwise (exact friction included).
     Auto,
     /// Explicit DOP853.
     Dop853,

@@ -63,7 +63,10 @@ pub enum MethodChoice {
     ///   takes twice the steps and is 1.15 times slower, its order and history restarting
     ///   at every transition);
     /// - otherwise (exact friction, whose mode segments are not stiff, or a mild
-    ///   regularisation) **DOP853**.
+    ///   regularisation) **DOP853**; also on the rigid model with exact friction, where
+    ///   [`MethodChoice::Taylor`] costs the same and is ten times more accurate through
+    ///   stick-slip (W2, a Fig. 9 cell) but eight times less accurate in pure stick at
+    ///   rtol 1e-8 (Fig. 10(c); README, "The Taylor method on the rigid model's segments").
     Auto,
     /// DOP853.
     Dop853,

@@ -506,3 +506,145 @@ fn fig9_cell_with_tangential_exits_matches_the_reference() {
         "end state {dy_tay:e} against DOP853 {dy_dop:e}"
     );
 }
+
+/// `MethodChoice::Taylor` through `simulate` (the command line's and Python's path) is the
+/// stick-slip integration with `taylor_order` (24 by default): the same states, bit for
+/// bit, and the simulation records the method and the order; `auto` stays DOP853 on the
+/// rigid model with exact friction.
+#[test]
+fn simulate_with_method_taylor_is_the_taylor_stick_slip_run() {
+    use jeffcott::ode::Method;
+    use jeffcott::simulate::{simulate, MethodChoice, ModelKind, SimulationSpec};
+    use jeffcott::ContactModel;
+    let p = *w2_model().params();
+    let mut spec = SimulationSpec::new(ModelKind::Rigid, p, vec![0.0, 0.0, -6.6, 0.0]);
+    spec.t_end = 20.0;
+    spec.transient = 0.0;
+    spec.output_dt = 0.5;
+    assert_eq!(spec.method, MethodChoice::Auto);
+    assert_eq!(spec.method.resolve(spec.model, &p), Method::Dop853);
+    let auto = simulate(&spec).unwrap();
+    assert_eq!((auto.method, auto.taylor_order), (Method::Dop853, None));
+    for (order, want) in [(None, 24), (Some(30), 30)] {
+        spec.method = MethodChoice::Taylor;
+        spec.taylor_order = order;
+        let sim = simulate(&spec).unwrap();
+        assert_eq!((sim.method, sim.taylor_order), (Method::Taylor, Some(want)));
+        let opts = ExactOptions {
+            ode: Options {
+                rtol: spec.rtol,
+                atol: spec.atol,
+                max_steps: spec.max_steps,
+                ..Options::default()
+            },
+            taylor_order: Some(want),
+            ..ExactOptions::default()
+        };
+        let times = OutputTimes::Times(sim.t.clone());
+        let direct =
+            stick_slip::integrate(&w2_model(), 0.0, &spec.state, 20.0, &opts, &times, &[]).unwrap();
+        assert_eq!(sim.states, direct.y, "order {want}");
+        assert_eq!(sim.solver, direct.stats);
+        assert_eq!(sim.mode_switches, direct.switches);
+    }
+}
+
+/// Where the Taylor method does not apply the library's options refuse it, naming the
+/// setting and the valid choices: the full model, the regularised law, an order out of
+/// range or without the method, the steady-state detection, the basins of the full model.
+#[test]
+fn method_taylor_is_refused_where_it_does_not_apply() {
+    use jeffcott::dynamics::basins::{validate, BasinProblem, BasinSettings};
+    use jeffcott::options::{
+        BasinOptions, FrictionMode, ParamOptions, SimulateOptions, SteadyOptions,
+    };
+    use jeffcott::simulate::{MethodChoice, ModelKind};
+    use jeffcott::ContactModel;
+    let taylor = SimulateOptions {
+        model: Some(ModelKind::Rigid),
+        method: Some(MethodChoice::Taylor),
+        ..SimulateOptions::default()
+    };
+    assert!(taylor.spec().is_ok());
+    let cases = [
+        (
+            SimulateOptions {
+                model: None,
+                ..taylor.clone()
+            },
+            "invalid method: taylor needs the rigid model (--model rigid)",
+        ),
+        (
+            SimulateOptions {
+                params: ParamOptions {
+                    friction_mode: Some(FrictionMode::Regularised),
+                    ..ParamOptions::default()
+                },
+                ..taylor.clone()
+            },
+            "invalid method: taylor needs exact friction (--friction-mode exact)",
+        ),
+        (
+            SimulateOptions {
+                taylor_order: Some(41),
+                ..taylor.clone()
+            },
+            "invalid taylor_order: must be a whole number in 2..=40, got 41",
+        ),
+        (
+            SimulateOptions {
+                taylor_order: Some(1),
+                ..taylor.clone()
+            },
+            "invalid taylor_order: must be a whole number in 2..=40, got 1",
+        ),
+        (
+            SimulateOptions {
+                method: None,
+                taylor_order: Some(20),
+                ..taylor.clone()
+            },
+            "invalid taylor_order: applies to --method taylor only",
+        ),
+    ];
+    for (o, says) in cases {
+        let e = o.spec().unwrap_err();
+        assert!(e.contains(says), "{e}");
+    }
+    let steady = SteadyOptions {
+        method: Some(MethodChoice::Taylor),
+        ..SteadyOptions::default()
+    };
+    let e = steady.apply(Default::default()).unwrap_err();
+    assert!(
+        e.contains("--method taylor applies to simulate and basins"),
+        "{e}"
+    );
+    let e = steady.backward(None, None, true).unwrap_err();
+    assert!(
+        e.contains("--method taylor applies to simulate and basins"),
+        "{e}"
+    );
+    let settings: BasinSettings = BasinOptions {
+        method: Some(MethodChoice::Taylor),
+        ..BasinOptions::default()
+    }
+    .settings()
+    .unwrap();
+    let p = *w2_model().params();
+    let rigid = BasinProblem {
+        model: ModelKind::Rigid,
+        params: p,
+        settings,
+    };
+    assert!(validate(&rigid).is_ok());
+    let full = BasinProblem {
+        model: ModelKind::Full,
+        ..rigid
+    };
+    let e = validate(&full).unwrap_err().to_string();
+    assert!(
+        e.contains("taylor needs the rigid model (--model rigid) with exact friction"),
+        "{e}"
+    );
+}
