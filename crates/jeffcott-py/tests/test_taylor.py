@@ -67,3 +67,8 @@ def test_taylor_is_the_command_lines_run(cli, tmp_path):
 def test_taylor_where_it_does_not_apply_is_a_value_error(kwargs, says):
     with pytest.raises(ValueError, match=says):
         jeffcott.simulate(**kwargs)
+
+
+def test_taylor_in_the_steady_state_commands_is_a_value_error():
+    with pytest.raises(ValueError, match="--method taylor applies to simulate and basins"):
+        jeffcott.cycle(omega=0.66, mu_o=0.054, method="taylor")
