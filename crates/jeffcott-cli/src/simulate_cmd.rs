@@ -38,7 +38,8 @@ pub enum MethodArg {
     Radau5,
     /// Stiff variable-order BDF/NDF (orders 1-5, as ode15s).
     Bdf,
-    /// Taylor series of order --taylor-order per mode segment (rigid model, exact friction)
+    /// Taylor series per mode segment: simulate and basins, rigid model, exact friction
+    /// (simulate: of order --taylor-order)
     Taylor,
 }
 
