@@ -1,7 +1,9 @@
 //! `jeffcott continue backward-whirl-curves`: Fig. 9's boundaries (`stick-onset`,
 //! `lift-off`) as two-parameter curves in `(Omega, mu_o)`, each a defining system continued
 //! by the pseudo-arclength engine (`jeffcott::continuation::backward::curves`); writes
-//! `curves.csv`, `curves.json` and `curves.png`/`.svg`.
+//! `curves.csv` (`curve`, `omega`, `mu_o`, `how`: the defining condition of the point's
+//! stretch, `SS` on the stick-onset curve, `stability` on the lift-off curve's fold stretch,
+//! `grazing-sliding` below its `GS` point), `curves.json` and `curves.png`/`.svg`.
 
 use crate::continue_cmd::{parse_range, CommonArgs};
 use crate::grid_args::GridParamArgs;
@@ -138,13 +140,14 @@ pub fn run(a: &CurvesArgs) -> Result<(), String> {
 
 fn write_curves(dir: &Path, c: &BackwardCurves, job: &CurvesJob) -> Result<(), String> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(["curve", "omega", "mu_o"])
+    w.write_record(["curve", "omega", "mu_o", "how"])
         .map_err(|e| e.to_string())?;
     for p in c.points() {
         w.write_record([
             p.curve.name().to_string(),
             p.omega.to_string(),
             p.mu_o.to_string(),
+            p.how.to_string(),
         ])
         .map_err(|e| e.to_string())?;
     }
@@ -182,7 +185,7 @@ pub fn curve_series(c: &BackwardCurves) -> Vec<Series> {
         };
         let how = match run.curve {
             BoundaryCurve::StickOnset => "max |μ_needed| = μ₀",
-            BoundaryCurve::LiftOff => "Floquet |ρ| = 1",
+            BoundaryCurve::LiftOff => "fold |ρ| = 1, below GS grazing-sliding min v_rel = 0",
         };
         let (x, y): (Vec<f64>, Vec<f64>) = run.points.iter().map(|p| (p.omega, p.mu_o)).unzip();
         out.push(Series::line(format!("{} ({how})", run.curve.name()), x, y).color(color));

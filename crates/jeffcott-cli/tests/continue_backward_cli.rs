@@ -111,10 +111,16 @@ fn backward_whirl_curves_files_and_columns() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let csv = std::fs::read_to_string(d.join("curves.csv")).unwrap();
     let mut lines = csv.lines();
-    assert_eq!(lines.next().unwrap(), "curve,omega,mu_o");
+    assert_eq!(lines.next().unwrap(), "curve,omega,mu_o,how");
     let rows: Vec<Vec<f64>> = lines
         .filter(|l| l.starts_with("stick-onset"))
-        .map(|l| l.split(',').skip(1).map(|v| v.parse().unwrap()).collect())
+        .map(|l| {
+            l.split(',')
+                .skip(1)
+                .take(2)
+                .map(|v| v.parse().unwrap())
+                .collect()
+        })
         .collect();
     // The stick-onset curve (started at Omega = 1, mu_o about 0.053) is cut to the box in
     // mu_o: every row lies in [0.1, 0.15] (the cut ends are curve points, not located edges).

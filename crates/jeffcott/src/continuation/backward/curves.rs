@@ -36,6 +36,8 @@
 //! ([`retraces`]); a half that finds no way past a failed step ends labelled `MX`.
 
 use super::branch::{continue_backward, start_cycle};
+use super::grazing::GrazingProblem;
+use super::grazing_curve::grazing_stretch;
 use super::shooting::{cycle_info, info_of_orbit, stick_mu_max, BackwardFlow, BackwardInfo};
 use super::walk::{residual_on_curve, walk, walk_param, walk_steps};
 use crate::continuation::arclength::TestFunctions;
@@ -48,6 +50,7 @@ use crate::continuation::problem::SwapLast;
 use crate::continuation::{ContinuationError, ContinuationProblem};
 use crate::maps::backward_whirl::{omega_stick, BarthaMass};
 use crate::params::Params;
+use crate::stick_slip::Mode;
 use serde::Serialize;
 
 /// The friction limit with which the pure-stick cycle of the stick-onset curve is
@@ -311,6 +314,8 @@ pub struct BoundaryRun {
     pub base: Params,
     /// Turns of the drive phase per period.
     pub turns: usize,
+    /// The slip mode of the lift-off curve's grazing-sliding stretch (`None` without one).
+    pub slip_mode: Option<Mode>,
 }
 
 impl BoundaryRun {
@@ -324,7 +329,35 @@ impl BoundaryRun {
             opts: OrbitOptions::default(),
         }
     }
+
+    /// The grazing-sliding stretch's defining system ([`GrazingProblem`]), if there is one.
+    pub fn grazing_problem(&self) -> Option<GrazingProblem> {
+        Some(GrazingProblem {
+            base: self.base,
+            turns: self.turns,
+            mode: self.slip_mode?,
+            opts: OrbitOptions::default(),
+        })
+    }
+
+    /// The defining system's residual at the curve point `q` (the system of its stretch:
+    /// `q.how`), `u = (z0, T, mu_o)`, `Omega = q.omega`.
+    pub fn residual_at(&self, q: &CurvePoint) -> Result<[f64; 6], ContinuationError> {
+        let mut u = q.u.clone();
+        u.push(q.mu_o);
+        let mut r = [0.0; 6];
+        if q.how == GRAZING {
+            let g = self.grazing_problem().ok_or(ContinuationError::Singular)?;
+            g.residual(&u, q.omega, &mut r)?;
+        } else {
+            self.problem(q.stick_start).residual(&u, q.omega, &mut r)?;
+        }
+        Ok(r)
+    }
 }
+
+/// `CurvePoint::how` on the lift-off curve's grazing-sliding stretch.
+pub const GRAZING: &str = "grazing-sliding";
 
 /// Both curves (or why one failed).
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -357,10 +390,15 @@ impl BackwardCurves {
                     return None;
                 }
                 let w0 = a.omega + (b.omega - a.omega) * (mu_o - a.mu_o) / (b.mu_o - a.mu_o);
-                let prob = c.problem(a.stick_start);
                 let mut v = a.u.clone();
                 v.push(w0);
-                let (v, _) = newton_fixed_p(&SwapLast(&prob), &v, mu_o, 1e-10, 12).ok()?;
+                let (v, _) = if a.how == GRAZING && b.how == GRAZING {
+                    let g = c.grazing_problem()?;
+                    newton_fixed_p(&SwapLast(&g), &v, mu_o, 1e-10, 12).ok()?
+                } else {
+                    let prob = c.problem(a.stick_start);
+                    newton_fixed_p(&SwapLast(&prob), &v, mu_o, 1e-10, 12).ok()?
+                };
                 Some(v[5])
             })
             .fold(None, |m: Option<f64>, w| Some(m.map_or(w, |m| m.max(w))))
@@ -520,7 +558,11 @@ pub fn backward_curves(base: &Params, bounds: CurveBox, set: &Settings) -> Backw
         .max(0.5)
         .min(bounds.omega.1);
     let lo = lift_off_start(base, mu, w_hi, bounds.omega.0.max(0.05), set)
-        .and_then(|(prob, u, w)| run_curve(prob, u, w, bounds, set));
+        .and_then(|(prob, u, w)| run_curve(prob, u, w, bounds, set))
+        .map(|mut run| {
+            grazing_stretch(&mut run, bounds, set);
+            run
+        });
     for (c, r) in [
         (BoundaryCurve::StickOnset, ss),
         (BoundaryCurve::LiftOff, lo),
@@ -696,6 +738,7 @@ pub fn run_curve(
         kinks,
         base: prob.base,
         turns: prob.turns,
+        slip_mode: None,
     })
 }
 

@@ -27,6 +27,8 @@
 
 pub mod branch;
 pub mod curves;
+pub mod grazing;
+pub mod grazing_curve;
 pub mod saltation;
 pub mod shooting;
 pub mod stick_cycle;
