@@ -6,7 +6,10 @@
 //!   pure-stick cycle, minus the slip fraction on a stick-slip one);
 //! - `LO`: lift-off, the orbit's smallest `F_n` (terminal: the rigid model stops holding);
 //! - `PD`: `prod (1 + mu_i)` over the non-trivial multipliers;
-//! - `LPC`: `dp/ds`.
+//! - `LPC`: `dp/ds`;
+//! - `GS` (not an engine test): grazing-sliding, the stick-slip cycle's stick interval
+//!   vanishes and it meets a pure-slip cycle ([`super::grazing_branch`]: located on the slip
+//!   cycle, `min s v_rel = 0`; the branch goes on on the admissible slip cycle).
 //!
 //! # Changes of the segment sequence
 //!
@@ -22,6 +25,7 @@
 //! whose test changed sign across a piece boundary is located by bisection in the
 //! parameter, each trial solved at fixed parameter.
 
+use super::grazing_branch::{at_grazing, insert_gs_rows, through_gs};
 use super::shooting::{cycle_info, solve_cycle, BackwardFlow, BackwardInfo, Motion};
 use crate::continuation::arclength::{
     continue_branch, Branch, EndReason, Settings, Start, TestFunctions,
@@ -280,6 +284,27 @@ pub fn continue_backward(
         if let Some(prev) = points.iter().rev().nth(1).filter(|q| q.p != last.p) {
             moving = (last.p - prev.p).signum();
         }
+        // The stick interval vanishing: through the grazing-sliding point onto the slip
+        // cycle (super::grazing_branch).
+        if at_grazing(&points) {
+            if let Some((gs, f, u1, p, side)) =
+                through_gs(base, param, turns, &last, (set.p_min, set.p_max))
+            {
+                points.push(gs);
+                if side == 0.0 {
+                    end = EndReason::Terminal { label: "GS".into() };
+                    break;
+                }
+                flow = f;
+                start = Start {
+                    u: u1,
+                    p,
+                    tangent: None,
+                };
+                moving = side;
+                continue;
+            }
+        }
         let mut next = None;
         let (mut fl, mut ul) = (flow.clone(), last.u.clone());
         if let Some((f, u1)) = solve_at(&flow, &last.u, last.p) {
@@ -324,6 +349,7 @@ pub fn continue_backward(
     };
     locate_across_pieces(&mut b);
     refine_ss(&mut b);
+    insert_gs_rows(&mut b);
     b.sequence_changes = sequence_changes(&b.points);
     Ok(b)
 }
@@ -491,7 +517,7 @@ pub struct BackwardRow {
     pub omega: f64,
     /// Friction coefficient.
     pub mu_o: f64,
-    /// Empty or `SS`, `LO`, `PD`, `LPC`, `EP`.
+    /// Empty or `SS`, `LO`, `PD`, `LPC`, `GS`, `EP`.
     #[serde(rename = "type")]
     pub kind: String,
     /// `pure-stick` or `stick-slip` (or `slip`).

@@ -64,7 +64,7 @@ impl TestFunctions<GrazingProblem> for GrazingTests {
 
 /// The slip mode next to the vanishing stick interval of the critical cycle `info`: the
 /// mode before its stick entry.
-fn slip_mode(modes: &[Mode]) -> Option<Mode> {
+pub(crate) fn slip_mode(modes: &[Mode]) -> Option<Mode> {
     let n = modes.len();
     (0..n)
         .find(|&k| modes[k] == Mode::Stick)

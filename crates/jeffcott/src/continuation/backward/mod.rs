@@ -28,6 +28,7 @@
 pub mod branch;
 pub mod curves;
 pub mod grazing;
+pub mod grazing_branch;
 pub mod grazing_curve;
 pub mod saltation;
 pub mod shooting;
