@@ -215,9 +215,14 @@ pub fn continue_backward(
     let (mut flow, u) = start_cycle(base, param, p0)?;
     let turns = flow.turns;
     let mut set = *set;
-    set.p_min = p0.min(p1);
-    set.p_max = p0.max(p1);
     let dir = if p1 >= p0 { 1.0 } else { -1.0 };
+    // The start's side of the range widened by a rounding margin: the engine's correction
+    // of the start at fixed parameter can leave it an ulp outside (Omega 1.1800000000000002
+    // for `--range 1.18:1`), and the bound's crossing on the first step then ended the
+    // branch at once (two points, `EP` both).
+    let margin = 1e-12 * (1.0 + p0.abs());
+    set.p_min = p0.min(p1) - if dir > 0.0 { margin } else { 0.0 };
+    set.p_max = p0.max(p1) + if dir < 0.0 { margin } else { 0.0 };
     set.direction = dir;
     let mut start = Start {
         u,
