@@ -41,11 +41,11 @@ fn backward_whirl_branch_files_and_columns() {
     assert!(rows.len() > 10);
     for r in &rows {
         assert!(
-            ["", "SS", "LO", "PD", "LPC", "EP"].contains(&r[3].as_str()),
+            ["", "SS", "LO", "PD", "LPC", "GS", "EP"].contains(&r[3].as_str()),
             "{r:?}"
         );
         // Past its fold (LPC at Omega 0.3326) the branch is unstable and its cycles lose
-        // their stick interval at Omega 0.6317: `slip` (docs/backward-whirl.md).
+        // their stick interval at Omega 0.6317 (the row GS): `slip` (docs/backward-whirl.md).
         assert!(
             ["pure-stick", "stick-slip", "slip"].contains(&r[4].as_str()),
             "{r:?}"
@@ -56,6 +56,9 @@ fn backward_whirl_branch_files_and_columns() {
     assert!((rows[0][1].parse::<f64>().unwrap() - 2.0).abs() < 1e-12);
     assert_eq!(rows[0][4], "pure-stick");
     assert!(rows.iter().any(|r| r[3] == "SS"), "no SS row");
+    let gs: Vec<&Vec<String>> = rows.iter().filter(|r| r[3] == "GS").collect();
+    assert_eq!(gs.len(), 1, "one GS row");
+    assert_eq!((gs[0][4].as_str(), gs[0][7].as_str()), ("slip", "0"));
     for f in ["branch.json", "branch.png", "branch.svg"] {
         assert!(d.join(f).exists(), "{f}");
     }

@@ -10,7 +10,6 @@ use jeffcott::continuation::backward::shooting::cycle_info;
 use jeffcott::continuation::backward::{BackwardFlow, Motion};
 use jeffcott::continuation::periodic::shooting::{newton_fixed_p, Shooting};
 use jeffcott::continuation::periodic::CycleParam;
-use jeffcott::continuation::ContinuationProblem;
 use jeffcott::dynamics::backward::{backward_cycle, BackwardRegion, BackwardSettings};
 use jeffcott::{Params, SignModel};
 
@@ -97,13 +96,9 @@ fn curve_points_solve_their_defining_system() {
     for run in &c.curves {
         assert!(run.points.len() > 10, "{:?}: {:?}", run.curve, run.ends);
         for q in &run.points {
-            let mut u = q.u.clone();
-            u.push(q.mu_o);
-            let mut r = [0.0; 6];
-            let ok = run
-                .problem(q.stick_start)
-                .residual(&u, q.omega, &mut r)
-                .is_ok_and(|_| r.iter().all(|v| v.abs() < 1e-8));
+            // Each point on its stretch's system (the grazing-sliding stretch's below GS).
+            let r = run.residual_at(q).unwrap_or([f64::NAN; 6]);
+            let ok = r.iter().all(|v| v.abs() < 1e-8);
             if !ok {
                 bad.push((run.curve, q.omega, q.mu_o, q.label.clone(), r));
             }
@@ -200,26 +195,29 @@ fn lift_off_curve_against_the_map_cells() {
 /// The lift-off curve is traced once and ends with its reason (issue 13): on main c53cf6f
 /// the restart past its lower end landed on the curve 30 points back and the second half
 /// retraced it to the top of the box (every `mu_o` level crossed twice), both ends reading
-/// `box edge in mu_o`. Now each `mu_o` level is crossed once, one end is the box's top edge
-/// (`EP`) and the other `GS`: the critical cycle's stick interval vanishes there (stick
-/// fraction below 0.02 and falling). Below that point's `mu_o` the fold is not the
-/// boundary: at `mu_o = 0.062` the branch from `Omega = 0.5` down keeps an attracting
-/// stick-slip cycle (no `LPC`, every point stable) until its stick fraction is below 1e-3
+/// `box edge in mu_o`. Now each `mu_o` level of the fold stretch is crossed once, one end is
+/// the box's top edge (`EP`) and the fold stretch's other end is where the critical cycle's
+/// stick interval vanishes (stick fraction below 0.02 and falling), followed by the
+/// grazing-sliding stretch from its first point `GS` (the codim-2 point; the stretch itself
+/// in `backward_curves_gs.rs`). Below that point's `mu_o` the fold is not the boundary: at
+/// `mu_o = 0.062` the branch from `Omega = 0.5` down keeps an attracting stick-slip cycle
+/// (no `LPC`, every point stable) until its stick fraction is below 1e-3 and it meets `GS`
 /// (the stable cycle loses its stick interval before any fold), as the codim-2 point where
 /// the fold meets that boundary requires.
 #[test]
 fn lift_off_curve_traced_once_and_ends_where_its_stick_interval_vanishes() {
     use jeffcott::continuation::arclength::Settings;
     use jeffcott::continuation::backward::branch::continue_backward;
+    use jeffcott::continuation::backward::curves::GRAZING;
     let c = quick_curves();
     let run = c
         .curves
         .iter()
         .find(|r| r.curve == BoundaryCurve::LiftOff)
         .unwrap_or_else(|| panic!("{:?}", c.failures));
+    let fold: Vec<_> = run.points.iter().filter(|q| q.how != GRAZING).collect();
     for mu in [0.07, 0.08, 0.1, 0.15, 0.2, 0.25] {
-        let n = run
-            .points
+        let n = fold
             .windows(2)
             .filter(|w| (w[0].mu_o - mu) * (w[1].mu_o - mu) <= 0.0)
             .count();
@@ -230,37 +228,33 @@ fn lift_off_curve_traced_once_and_ends_where_its_stick_interval_vanishes() {
         let d = (w[0].omega - w[1].omega).hypot(w[0].mu_o - w[1].mu_o);
         assert!(d > 1e-7, "repeated point ({}, {})", w[0].omega, w[0].mu_o);
     }
-    let (first, last) = (run.points.first().unwrap(), run.points.last().unwrap());
-    let (top, gs, gs_end) = if first.label == "EP" {
-        (first, last, &run.ends[1])
-    } else {
-        (last, first, &run.ends[0])
-    };
+    let k = run
+        .points
+        .iter()
+        .position(|q| q.how == GRAZING)
+        .unwrap_or_else(|| panic!("no grazing-sliding stretch: {:?}", run.ends));
+    let top = run.points.first().unwrap();
     assert_eq!(top.label, "EP", "{:?}", run.ends);
     assert!((top.mu_o - 0.3).abs() < 1e-9, "{}", top.mu_o);
+    let gs = &run.points[k];
     assert_eq!(gs.label, "GS", "{:?}", run.ends);
-    assert!(gs_end.contains("stick interval vanishes"), "{gs_end}");
     assert!(
-        gs.stick_fraction > 0.0 && gs.stick_fraction < 0.02,
-        "{gs:?}"
+        run.ends[1].contains("stick interval vanishes"),
+        "{}",
+        run.ends[1]
+    );
+    let end = &run.points[k - 1];
+    assert!(
+        end.stick_fraction > 0.0 && end.stick_fraction < 0.02,
+        "{end:?}"
     );
     assert!(gs.mu_o > 0.06 && gs.mu_o < 0.065, "{gs:?}");
-    // The stick fraction falls towards the GS end over the curve's last points.
-    let tail: Vec<f64> = if std::ptr::eq(gs, last) {
-        run.points
-            .iter()
-            .rev()
-            .take(4)
-            .map(|q| q.stick_fraction)
-            .collect()
-    } else {
-        run.points
-            .iter()
-            .take(4)
-            .map(|q| q.stick_fraction)
-            .collect()
-    };
-    assert!(tail.windows(2).all(|w| w[0] < w[1]), "{tail:?}");
+    // The stick fraction falls towards the fold stretch's end over its last points.
+    let tail: Vec<f64> = run.points[k - 4..k]
+        .iter()
+        .map(|q| q.stick_fraction)
+        .collect();
+    assert!(tail.windows(2).all(|w| w[0] > w[1]), "{tail:?}");
     // Below the GS point's mu_o: the stable stick-slip cycle loses its stick interval
     // before it folds.
     let mu = 0.062;
@@ -275,11 +269,18 @@ fn lift_off_curve_traced_once_and_ends_where_its_stick_interval_vanishes() {
     };
     let b = continue_backward(&exact(0.5, mu), CycleParam::Omega, 0.5, 0.3, &set, 40).unwrap();
     assert!(b.points.iter().all(|q| q.label != "LPC"), "{:?}", b.end);
+    let j = b
+        .points
+        .iter()
+        .position(|q| q.label == "GS")
+        .unwrap_or_else(|| panic!("no GS at mu_o {mu}: {:?}", b.end));
     assert!(
-        b.points.iter().all(|q| q.info.floquet.max_modulus() < 1.0),
+        b.points[..j]
+            .iter()
+            .all(|q| q.info.floquet.max_modulus() < 1.0),
         "an unstable point"
     );
-    let end = b.points.last().unwrap();
+    let end = &b.points[j - 1];
     assert!(end.info.stick_fraction < 1e-3, "{:?}", end.info);
     assert!(end.p > gs.omega, "{} {}", end.p, gs.omega);
 }

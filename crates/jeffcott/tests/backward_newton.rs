@@ -436,6 +436,24 @@ fn branch_locates_stick_slip_onset_and_fold() {
     // start (attracting pure stick, as direct iteration finds).
     assert!(b.points.iter().all(|q| q.info.f_n_min > 0.0));
     assert!(b.points[0].info.floquet.max_modulus() < 1.0);
+    // Past the fold the unstable stick-slip cycle loses its stick interval at GS (located
+    // on the slip cycle, min v_rel = 0, between the two points the engine stepped across)
+    // and the branch goes on the same way as an unstable slip cycle (both sides unstable:
+    // persistence, not the non-smooth fold of the stable cycle below mu_o 0.063).
+    let g = b
+        .points
+        .iter()
+        .position(|q| q.label == "GS")
+        .expect("a GS point");
+    let (a, gs, c) = (&b.points[g - 1], &b.points[g], &b.points[g + 1]);
+    assert!(g > k_lpc);
+    assert_eq!(
+        (a.info.motion, gs.info.motion, c.info.motion),
+        (Motion::StickSlip, Motion::Slip, Motion::Slip)
+    );
+    assert!(a.p < gs.p && gs.p < c.p, "{} {} {}", a.p, gs.p, c.p);
+    assert!((gs.p - 0.63173).abs() < 1e-4, "{}", gs.p);
+    assert!(a.info.floquet.max_modulus() > 1.0 && c.info.floquet.max_modulus() > 1.0);
 }
 
 /// The stick field alone (never leaves stick: the reference for the stick-exit events).
