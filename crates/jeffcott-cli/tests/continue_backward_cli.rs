@@ -58,7 +58,8 @@ fn backward_whirl_branch_files_and_columns() {
     assert!(rows.iter().any(|r| r[3] == "SS"), "no SS row");
     let gs: Vec<&Vec<String>> = rows.iter().filter(|r| r[3] == "GS").collect();
     assert_eq!(gs.len(), 1, "one GS row");
-    assert_eq!((gs[0][4].as_str(), gs[0][7].as_str()), ("slip", "0"));
+    assert_eq!(gs[0][4], "slip");
+    assert_eq!(gs[0][7].parse::<f64>().unwrap(), 0.0);
     for f in ["branch.json", "branch.png", "branch.svg"] {
         assert!(d.join(f).exists(), "{f}");
     }
