@@ -185,7 +185,7 @@ pub fn curve_series(c: &BackwardCurves) -> Vec<Series> {
         };
         let how = match run.curve {
             BoundaryCurve::StickOnset => "max |μ_needed| = μ₀",
-            BoundaryCurve::LiftOff => "fold |ρ| = 1, below GS grazing-sliding min v_rel = 0",
+            BoundaryCurve::LiftOff => "fold |ρ| = 1; below GS: min v_rel = 0",
         };
         let (x, y): (Vec<f64>, Vec<f64>) = run.points.iter().map(|p| (p.omega, p.mu_o)).unzip();
         out.push(Series::line(format!("{} ({how})", run.curve.name()), x, y).color(color));

@@ -59,10 +59,7 @@ fn curves(path: &Path, omega_max: f64) -> Result<Vec<Series>, String> {
         let name = c["curve"].as_str().unwrap_or("?");
         let (color, how) = match name {
             "stick-onset" => ((0, 114, 178), "max |μ_needed| = μ₀"),
-            _ => (
-                (213, 94, 0),
-                "fold |ρ| = 1, below GS grazing-sliding min v_rel = 0",
-            ),
+            _ => ((213, 94, 0), "fold |ρ| = 1; below GS: min v_rel = 0"),
         };
         let pts: Vec<(f64, f64, String)> = c["points"]
             .as_array()

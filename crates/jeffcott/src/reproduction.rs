@@ -994,7 +994,7 @@ fn fig9_scan(mu: f64) -> (Option<f64>, usize) {
 /// Fig. 9's two boundary curves (`continue backward-whirl-curves` over the quick figures'
 /// box, `Omega` 0.1 to 2, `mu_o` 0.01 to 0.3): the stick-onset curve and the lift-off
 /// curve (the attracting stick-slip cycle's loss of stability, continued from `mu_o =
-/// 0.1`), and where the period-1 stick-slip branch at `mu_o = 0.25` loses stability (the
+/// 0.1`, and below its `GS` point the grazing-sliding boundary: the row at `mu_o = 0.05`), and where the period-1 stick-slip branch at `mu_o = 0.25` loses stability (the
 /// lift-off curve does not reach it: docs/backward-whirl.md).
 struct Fig9Curves {
     curves: BackwardCurves,
@@ -1097,7 +1097,7 @@ pub fn fig9() -> Vec<Claim> {
             "Eq. (28) underestimates the true lower boundary (minimum drive speed) of backward whirl",
             format!("{}{failed}", rows.join("; ")),
             underestimates && failures.is_empty(),
-            Some("at mu_o = 0.05 an attracting stick-slip cycle in contact exists below Eq. (28) (down to the lift-off curve, where it loses stability); the rolling start lifts off there (coexistence), so only the map's boundary, where the rolling start leaves that cycle's basin, lies above Eq. (28)"),
+            Some("the lift-off curve is the attracting stick-slip cycle's fold above its codim-2 point GS (mu_o about 0.063) and the grazing-sliding boundary below it: at mu_o = 0.05 the cycle's stick interval vanishes there and it ends together with an unstable pure-slip cycle (a non-smooth fold), next to the map's first contact cell"),
         ),
         claim(
             9,

@@ -34,6 +34,10 @@
 //! half ends there, labelled `GS` ([`stick_vanishes`]: the fold meets the grazing-sliding
 //! boundary, a codim-2 point); a restart that would retrace the curve is refused
 //! ([`retraces`]); a half that finds no way past a failed step ends labelled `MX`.
+//! Below that `GS` point the lift-off curve goes on as the grazing-sliding boundary
+//! ([`super::grazing_curve`], points with `how` = [`GRAZING`]): there the attracting
+//! stick-slip cycle does not fold but loses its stick interval and ends with an unstable
+//! slip cycle (a non-smooth fold).
 
 use super::branch::{continue_backward, start_cycle};
 use super::grazing::GrazingProblem;
@@ -280,10 +284,11 @@ pub struct CurvePoint {
     pub omega: f64,
     /// Friction coefficient.
     pub mu_o: f64,
-    /// The condition followed: `SS` or `stability`.
+    /// The condition followed: `SS`, `stability` or [`GRAZING`].
     pub how: &'static str,
     /// Empty, a special point (`LO`, `ST` on the stick-onset curve, `SS` on the lift-off
-    /// curve), `EP` at an end or `start`.
+    /// curve; `GS`, the codim-2 point where the grazing-sliding stretch begins, and `PD`
+    /// on that stretch), `EP` at an end or `start`.
     pub label: String,
     /// `(z0, T)` of the critical cycle.
     pub u: Vec<f64>,
