@@ -234,9 +234,10 @@ def test_backward_whirl_curves_are_the_command_lines(cli, tmp_path):
         "--out", out, "--no-plots")
     header, rows = read_csv(out / "curves.csv")
     c = jeffcott.continue_backward_whirl_curves(mu_o="0.08:0.12", omega="0.2:2")
-    assert list(c.columns) == header == ["curve", "omega", "mu_o"]
+    assert list(c.columns) == header == ["curve", "omega", "mu_o", "how"]
     assert len(rows) > 0
     assert list(c.curve) == [r[0] for r in rows]
+    assert list(c.how) == [r[3] for r in rows]
     assert same(c.omega, [float(r[1]) for r in rows])
     assert same(c.mu_o, [float(r[2]) for r in rows])
     assert c.failures == read_json(out / "curves.json")["failures"]

@@ -74,7 +74,8 @@ class BackwardCurves(_Columns):
     (``jeffcott continue backward-whirl-curves``).
 
     ``columns``: curves.csv's (``curve`` ("stick-onset" or "lift-off"), ``omega``,
-    ``mu_o``), also attributes; ``curves``: curves.json's curves (each with its points,
+    ``mu_o``, ``how``: "SS", "stability" or, below the lift-off curve's GS point,
+    "grazing-sliding"), also attributes; ``curves``: curves.json's curves (each with its points,
     labels and ends); ``failures``: the curves that could not be continued, with the
     reason; ``summary``: the rest of curves.json.
     """
@@ -82,7 +83,7 @@ class BackwardCurves(_Columns):
     def __init__(self, raw):
         self.curves = raw.pop("curves")
         pts = [p for c in self.curves for p in c["points"]]
-        self.columns = _table(pts, ["curve", "omega", "mu_o"])
+        self.columns = _table(pts, ["curve", "omega", "mu_o", "how"])
         self.failures = raw.pop("failures")
         self.summary = raw
 
