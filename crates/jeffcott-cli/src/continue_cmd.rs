@@ -371,7 +371,7 @@ fn write_branch(dir: &Path, b: &EqBranch, job: &EqJob) -> Result<(), String> {
 
 const STABLE: (u8, u8, u8) = (31, 119, 180);
 /// The special points of every branch kind (equilibria, then cycles) and their colours.
-const SPECIAL: [(&str, (u8, u8, u8)); 11] = [
+const SPECIAL: [(&str, (u8, u8, u8)); 12] = [
     ("HB", (214, 39, 40)),
     ("SS", (23, 190, 207)),
     ("LP", (44, 160, 44)),
@@ -382,6 +382,7 @@ const SPECIAL: [(&str, (u8, u8, u8)); 11] = [
     ("NS", (255, 127, 14)),
     ("LPC", (44, 160, 44)),
     ("GR", (148, 103, 189)),
+    ("GS", (188, 189, 34)),
     ("EP", (90, 90, 90)),
 ];
 
