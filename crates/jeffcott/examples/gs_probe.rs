@@ -1,4 +1,10 @@
-//! Probe: the grazing-sliding point of the backward-whirl branch at one mu_o.
+//! Probe of the grazing-sliding point `GS` of the backward-whirl branch at one `mu_o`
+//! (docs/backward-whirl.md, "Below `GS`"): the branch from `OMEGA0` towards `OMEGA1`, `GS`
+//! located on the slip cycle from its last point, and the slip cycle solved on the slip
+//! field either side of it (`min v_rel`, its multipliers, the sliding side's limit, and
+//! the Filippov flow's view of the same state).
+//!
+//! `cargo run --release -p jeffcott --example gs_probe -- MU_O OMEGA0 OMEGA1`
 use jeffcott::continuation::backward::branch::continue_backward;
 use jeffcott::continuation::backward::grazing::{grazing_info, slip_shooting, GrazingProblem};
 use jeffcott::continuation::backward::shooting::{cycle_info, BackwardFlow};

@@ -339,7 +339,6 @@ impl GrazingInfo {
             let (c, d) = (x - a, -b);
             (re, im) = (re * c - im * d, re * d + im * c);
         }
-        let _ = im;
         re
     }
 }
@@ -590,4 +589,35 @@ pub fn slip_shooting(
         turns,
         mode,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn info(m: Vec<(f64, f64)>) -> GrazingInfo {
+        GrazingInfo {
+            period: 1.0,
+            v_rel_min: 0.0,
+            t_min: 0.5,
+            mu_ratio_at_min: 1.0,
+            f_n_min: 1.0,
+            floquet: floquet(&[1.0, 0.0, 0.0, 1.0], 2, false),
+            rho_slip: 0.0,
+            rho_sliding: 0.0,
+            sliding_multipliers: m,
+        }
+    }
+
+    /// `prod (x - lambda_i)` in closed form: two real multipliers, and a complex pair
+    /// (`|x - lambda|^2`, positive whatever its modulus).
+    #[test]
+    fn sliding_test_is_the_product_over_the_two_multipliers() {
+        let r = info(vec![(0.5, 0.0), (-2.0, 0.0)]);
+        assert!((r.sliding_test(1.0) - 0.5 * 3.0).abs() < 1e-15);
+        assert!((r.sliding_test(-1.0) - (-1.5 * 1.0)).abs() < 1e-15);
+        let c = info(vec![(-0.9, 0.6), (-0.9, -0.6)]);
+        assert!((c.sliding_test(1.0) - (1.9f64.powi(2) + 0.36)).abs() < 1e-14);
+        assert!((c.sliding_test(-1.0) - (0.01 + 0.36)).abs() < 1e-14);
+    }
 }
