@@ -140,6 +140,65 @@ fn captured_cycle_matches_direct_iteration() {
     }
 }
 
+/// Fig. 9's slowly contracting stick-slip cells (multipliers of modulus 0.99-0.994), with
+/// the map's parameters ([`map_cell`]) and settings: where Newton from the short transient
+/// keeps no cycle (`Omega` 7.6618, `mu_o` 0.025859: its iterates' section point enters
+/// stick; `Omega` 6.4678, `mu_o` 0.034798: the orbit from the section point in stick ends
+/// in slip), the early retries after 6 and 12 returns find the cycle; where the exact
+/// section map repeats Newton's fixed point only to about 1.5e-6 (`Omega` 9.1045, `mu_o`
+/// 0.028838), the verification's correction towards the exact map's fixed point passes the
+/// repetition test at once. All within 20 returns (main ad9c1fa's map: 494, 574 and 401
+/// returns), on the cycle direct iteration alone ends on: the same region at the map's
+/// settings, and period and stick fraction to 1e-8 at rtol 1e-12 (as
+/// [`captured_cycle_matches_direct_iteration`]); at the map's settings the stick fraction
+/// is direct iteration's to 1e-6 (section states repeating to 1e-7 over `1 - |mu|` ~
+/// 6e-3; both differ from the rtol 1e-12 value by up to 1.7e-6, the integration's error at
+/// the map's rtol 1e-8).
+#[test]
+fn slow_cells_are_found_early_on_the_direct_iterations_cycle() {
+    for (w, mu) in [
+        (7.66180904522613, 0.02585858585858586),
+        (6.467839195979899, 0.03479797979797979),
+        (9.104522613065327, 0.02883838383838384),
+    ] {
+        let p = map_cell(w, mu);
+        let map = run(&p, true, false);
+        let direct = run(&p, false, false);
+        assert!(
+            map.steady.newton && map.steady.returns <= 20,
+            "{w} {mu}: newton {} returns {}",
+            map.steady.newton,
+            map.steady.returns
+        );
+        assert_eq!(map.region, BackwardRegion::StickSlip, "{w} {mu}");
+        assert_eq!(map.region, direct.region, "{w} {mu}");
+        let a = run(&p, true, true);
+        let b = run(&p, false, true);
+        assert!(a.steady.newton, "{w} {mu}: Newton not used (tight)");
+        assert_eq!(a.region, b.region);
+        let (sa, sb) = (a.stats.unwrap(), b.stats.unwrap());
+        assert!(
+            (sa.period - sb.period).abs() < 1e-8,
+            "{w} {mu}: {} {}",
+            sa.period,
+            sb.period
+        );
+        assert!(
+            (sa.stick_fraction - sb.stick_fraction).abs() < 1e-8,
+            "{w} {mu}: {} {}",
+            sa.stick_fraction,
+            sb.stick_fraction
+        );
+        let (sm, sd) = (map.stats.unwrap(), direct.stats.unwrap());
+        assert!(
+            (sm.stick_fraction - sd.stick_fraction).abs() < 1e-6,
+            "{w} {mu}: map {} direct {}",
+            sm.stick_fraction,
+            sd.stick_fraction
+        );
+    }
+}
+
 /// The pure-stick cycle solved in the stick subspace (`stick_cycle`: the 2-d section map in
 /// `theta, theta'` over the drive phase, 2 x 2 variational equations) against the full
 /// shooting (`solve_cycle_at`: 4 states, monodromy with the projection onto the surface),
@@ -150,7 +209,9 @@ fn captured_cycle_matches_direct_iteration() {
 #[test]
 fn stick_subspace_cycle_matches_full_shooting() {
     use jeffcott::continuation::backward::shooting::solve_cycle_at;
-    use jeffcott::continuation::backward::stick_cycle::solve_stick_cycle;
+    use jeffcott::continuation::backward::stick_cycle::{
+        solve_stick_cycle, solve_stick_cycle_unlocated,
+    };
     use jeffcott::continuation::periodic::orbit::OrbitOptions;
     for (w, mu) in [(5.0, 0.2), (7.0, 0.25), (2.0, 0.3)] {
         let p = exact(w, mu);
@@ -191,6 +252,28 @@ fn stick_subspace_cycle_matches_full_shooting() {
         assert!(a.info.mu_ratio_max < 1.0 && a.info.f_n_min > 0.0);
         assert!((a.info.mu_ratio_max - b.info.mu_ratio_max).abs() < 1e-8);
         assert!((a.info.f_n_min - b.info.f_n_min).abs() < 1e-8 * b.info.f_n_min);
+        // The map's solve (no final orbit, loose early orbits): the same fixed point; its
+        // multipliers and Jacobian from the last Newton orbit, one step (below 1e-12)
+        // before the fixed point; the extrema not located.
+        let (c, jc) = solve_stick_cycle_unlocated(&p, &z, 1, &opts, 1e-12).expect("map solve");
+        for i in 1..5 {
+            assert!(
+                (c.u[i] - a.u[i]).abs() < 1e-9 * (1.0 + a.u[i].abs()),
+                "{w} {mu} u[{i}]: {} {}",
+                c.u[i],
+                a.u[i]
+            );
+        }
+        for (x, y) in c.info.floquet.nontrivial().iter().zip(&ma) {
+            assert!((x.0 - y.0).hypot(x.1 - y.1) < 1e-8, "{w} {mu}");
+        }
+        for k in 0..16 {
+            assert!(
+                (jc[k] - ja[k]).abs() < 1e-8 * (1.0 + ja[k].abs()),
+                "{w} {mu} J {k}"
+            );
+        }
+        assert!(c.info.f_n_min.is_nan() && c.info.mu_ratio_max.is_nan());
     }
 }
 
@@ -199,12 +282,37 @@ fn stick_subspace_cycle_matches_full_shooting() {
 /// in full there.
 #[test]
 fn stick_subspace_solve_refuses_a_cycle_that_would_slip() {
-    use jeffcott::continuation::backward::stick_cycle::solve_stick_cycle;
+    use jeffcott::continuation::backward::stick_cycle::{
+        solve_stick_cycle, solve_stick_cycle_unlocated,
+    };
     use jeffcott::continuation::periodic::orbit::OrbitOptions;
     let p = exact(1.5, 0.008);
     let z = [0.0, 0.0, -15.0, 0.0];
     let e = solve_stick_cycle(&p, &z, 1, &OrbitOptions::default(), 1e-12).unwrap_err();
     assert!(e.to_string().contains("not pure stick"), "{e}");
+    // The map's solve does not locate `mu_needed`: the same stick cycle, which the exact
+    // integrator (the map's verification return) takes out of stick within one period.
+    let (c, _) = solve_stick_cycle_unlocated(&p, &z, 1, &OrbitOptions::default(), 1e-12)
+        .expect("the stick-subspace fixed point");
+    let m = jeffcott::RigidContactModel::new(p).unwrap();
+    let y0 = [c.u[1], c.u[1], c.u[2], c.u[3]];
+    let sol = jeffcott::stick_slip::integrate(
+        &m,
+        0.0,
+        &y0,
+        c.u[4],
+        &jeffcott::ExactOptions::default(),
+        &jeffcott::ode::OutputTimes::None,
+        &[],
+    )
+    .unwrap();
+    assert!(
+        sol.modes
+            .iter()
+            .any(|iv| iv.mode != jeffcott::stick_slip::Mode::Stick),
+        "{:?}",
+        sol.modes
+    );
 }
 
 /// The map's Newton gives up at once where the trajectory heads for lift-off: at Fig. 9's

@@ -38,12 +38,13 @@ use super::section::PoincareSection;
 use super::steady::{find_steady, Steady, SteadyKind, SteadySettings};
 use super::stepper::{exact_section_return, ExactHit};
 use crate::continuation::backward::shooting::solve_cycle_at;
-use crate::continuation::backward::stick_cycle::solve_stick_cycle;
+use crate::continuation::backward::stick_cycle::solve_stick_cycle_unlocated;
 use crate::continuation::backward::{solve_cycle, BackwardInfo, Motion};
 use crate::continuation::periodic::orbit::OrbitOptions;
 use crate::model::{ContactModel, RigidContactModel};
-use crate::ode::{Method, Options, OutputTimes, Stats};
+use crate::ode::{Method, Options, OutputTimes, Sample, Stats};
 use crate::params::Params;
+use crate::stability::solve_dense;
 use crate::stick_slip::{self, ExactOptions, Mode, StickSlipModel};
 use crate::SignModel;
 use serde::Serialize;
@@ -273,25 +274,34 @@ fn section_dist(a: &[f64; 4], b: &[f64; 4]) -> f64 {
 }
 
 /// With the capture test, when Newton shooting is tried (at most one try per trigger, in
-/// this order): after [`EARLY_RETURNS`] section returns (one turn: a short transient gives
-/// the mode sequence; the slow approach of a weakly damped cycle is left to Newton), then
-/// when the last `q` section states repeat to 1e-3 and to 1e-6 (in [`section_dist`]); three
-/// returns in a row wholly in stick make the first try at once, with one turn. A try runs
-/// while the previous candidate waits for the capture test no more.
-const NEWTON_TRIGGERS: [f64; 3] = [f64::INFINITY, 1e-3, 1e-6];
+/// this order): after [`EARLY_RETURNS`] section returns (a short transient gives the mode
+/// sequence; the slow approach of a weakly damped cycle is left to Newton; the later two
+/// where the first found no cycle to keep), then when the last `q` section states repeat
+/// to 1e-3 and to 1e-6 (in [`section_dist`]); three returns in a row wholly in stick make
+/// the first try at once, with one turn. A try runs while the previous candidate waits for
+/// the capture test no more.
+const NEWTON_TRIGGERS: [f64; 5] = [f64::INFINITY, f64::INFINITY, f64::INFINITY, 1e-3, 1e-6];
 
 /// Without the capture test: Newton when the section states repeat to these (or after
 /// three returns wholly in stick), its attracting cycle accepted at once.
 const DIRECT_TRIGGERS: [f64; 2] = [1e-3, 1e-6];
 
-/// Section returns after the transient before the first Newton try.
-const EARLY_RETURNS: usize = 2;
+/// Section returns after the transient before each of the early Newton tries
+/// ([`NEWTON_TRIGGERS`]): the first after two; where it keeps no cycle, again after 6 and
+/// 12. At Fig. 9's stick-slip cells of row `mu_o` 0.025859, `Omega` 7.4-7.7, and
+/// `Omega` 6.468, `mu_o` 0.0348 (multipliers of modulus 0.993-0.994), Newton from the
+/// second return fails (its iterates' section point enters stick, or the orbit from the
+/// section point in stick ends in slip) but succeeds from the 5th or 3rd; the next try was
+/// the 1e-3 repetition, 480-570 returns in.
+const EARLY_RETURNS: [usize; 3] = [2, 6, 12];
 
 /// Newton shooting from the section state `z` over `q` turns with the period guess
-/// `t_guess` ([`solve_cycle_at`]): `Some((fixed point, what it reports, section map
-/// Jacobian))` for an attracting cycle in contact, `None` otherwise (no convergence,
-/// lift-off on the cycle, a multiplier outside the unit circle). `in_stick`: the last `q`
-/// returns were wholly in stick ([`solve_stick_cycle`] is tried first).
+/// `t_guess`: `Ok(Some(candidate))` for an attracting cycle in contact, `Ok(None)` for a
+/// cycle that is not (lift-off on the cycle, a multiplier outside the unit circle: no
+/// other solve is tried), `Err` where Newton fails. With the capture test (Fig. 9's map),
+/// `stick` solves in the stick subspace ([`solve_stick_cycle_unlocated`]: the verification
+/// decides whether the cycle stays in stick and in contact) and otherwise shoots in full
+/// ([`solve_cycle_at`]); without it, [`solve_cycle`].
 #[allow(clippy::too_many_arguments)]
 fn newton_cycle(
     p: &Params,
@@ -301,35 +311,38 @@ fn newton_cycle(
     opts: &OrbitOptions,
     tol: f64,
     capture: bool,
-    in_stick: bool,
-) -> Option<Candidate> {
-    let (c, jac) = if capture {
-        // A trajectory wholly in stick: the cycle in the stick subspace first (2 x 2
-        // variational equations in the drive phase), the full shooting where that fails.
-        in_stick
-            .then(|| solve_stick_cycle(p, z, q, opts, tol).ok())
-            .flatten()
-            .map_or_else(|| solve_cycle_at(p, z, t_guess, q, opts, tol), Ok)
-            .ok()?
+    stick: bool,
+) -> Result<Option<Candidate>, ()> {
+    let (c, jac) = if !capture {
+        (
+            solve_cycle(p, z, t_guess, q, opts, tol).map_err(|_| ())?,
+            [0.0; 16],
+        )
+    } else if stick {
+        solve_stick_cycle_unlocated(p, z, q, opts, tol).map_err(|_| ())?
     } else {
-        (solve_cycle(p, z, t_guess, q, opts, tol).ok()?, [0.0; 16])
+        solve_cycle_at(p, z, t_guess, q, opts, tol).map_err(|_| ())?
     };
     let info = c.info;
-    let ok = info.f_n_min > 0.0 && info.floquet.max_modulus() < 1.0;
+    let unlocated = capture && stick;
+    let ok = (unlocated || info.f_n_min > 0.0) && info.floquet.max_modulus() < 1.0;
     let mut zf = [0.0, c.u[1], c.u[2], c.u[3]];
-    if c.flow.stick_start {
+    let stick_start = c.flow.stick_start;
+    if stick_start {
         zf[2] = -(p.omega + zf[3]) * p.r_over_delta;
     }
-    ok.then_some(Candidate {
+    Ok(ok.then_some(Candidate {
         zf,
         info,
         jac,
         q,
+        stick_start,
+        unlocated,
         returns: 0,
         e_prev: None,
         passes: 0,
         image: Vec::new(),
-    })
+    }))
 }
 
 /// An attracting cycle found by Newton, waiting for the trajectory to be captured by it.
@@ -342,6 +355,11 @@ struct Candidate {
     jac: [f64; 16],
     /// Turns per period.
     q: usize,
+    /// Its section point sticks (`gamma'` the rolling velocity).
+    stick_start: bool,
+    /// From the stick solve without located extrema ([`solve_stick_cycle_unlocated`]):
+    /// kept only if its exact return is wholly in stick.
+    unlocated: bool,
     /// Returns of the trajectory since it was found.
     returns: usize,
     /// The trajectory's deviation from `zf` one period ago.
@@ -429,26 +447,112 @@ impl Candidate {
 /// images serve as that test's first period.
 const VERIFY_DIST: f64 = 1e-5;
 
-/// [`VERIFY_DIST`]: the images of `c.zf` over one period (`q` returns) stored in `c`;
-/// `false` (the candidate dropped) if they miss it or leave the section.
+/// What [`verify_candidate`] says.
+#[derive(PartialEq)]
+enum Verdict {
+    /// Its images repeat it ([`VERIFY_DIST`]).
+    Kept,
+    /// They do not, or leave the section (lift-off).
+    Dropped,
+    /// A cycle of the stick solve ([`Candidate::unlocated`]) whose exact return leaves
+    /// stick: no pure-stick cycle (the located stick solve refused those: the full
+    /// shooting is tried instead).
+    LeftStick,
+}
+
+/// The exact section map's images of `z` over `q` returns with their return times, and
+/// whether they were wholly in stick; `None` if a return leaves the section.
+fn exact_images(
+    model: &RigidContactModel,
+    z: &[f64; 4],
+    q: usize,
+    window: f64,
+    opts: &ExactOptions,
+    stats: &mut Stats,
+) -> Result<Option<(Vec<([f64; 4], f64)>, bool)>, String> {
+    let mut y = *z;
+    let mut image = Vec::with_capacity(q);
+    let mut all_stick = true;
+    for _ in 0..q {
+        let r = exact_section_return(model, &y, window, opts).map_err(|e| e.to_string())?;
+        *stats += r.stats;
+        if r.hit != ExactHit::Section {
+            return Ok(None);
+        }
+        all_stick &= r.all_stick;
+        y = r.z;
+        image.push((y, r.dt));
+    }
+    Ok(Some((image, all_stick)))
+}
+
+/// [`VERIFY_DIST`]: the images of `c.zf` over one period (`q` returns) stored in `c`
+/// (`returns` counts them). Where they repeat it to within [`VERIFY_DIST`] but not to the
+/// repetition test's `tol`, `c.zf` is corrected once towards the exact section map's own
+/// fixed point, `zf + (I - J)^-1 (P(zf) - zf)` with `J` the candidate's section-map
+/// Jacobian (the two integrations' cycles differ by up to 1.5e-6 at Fig. 9's cells `Omega`
+/// 9.1045, `mu_o` 0.028838 and `Omega` 9.3533, `mu_o` 0.022879, multipliers of modulus
+/// 0.99: the repetition test then waited some 300-400 returns for the iteration to cross
+/// that distance), and the corrected state kept if its images repeat it better.
+#[allow(clippy::too_many_arguments)]
 fn verify_candidate(
     model: &RigidContactModel,
     c: &mut Candidate,
     window: f64,
     opts: &ExactOptions,
+    tol: f64,
     stats: &mut Stats,
-) -> Result<bool, String> {
-    let mut y = c.zf;
-    for _ in 0..c.q {
-        let r = exact_section_return(model, &y, window, opts).map_err(|e| e.to_string())?;
-        *stats += r.stats;
-        if r.hit != ExactHit::Section {
-            return Ok(false);
-        }
-        y = r.z;
-        c.image.push((y, r.dt));
+    returns: &mut usize,
+) -> Result<Verdict, String> {
+    *returns += c.q;
+    let Some((mut image, all_stick)) = exact_images(model, &c.zf, c.q, window, opts, stats)? else {
+        return Ok(Verdict::Dropped);
+    };
+    if c.unlocated && !all_stick {
+        return Ok(Verdict::LeftStick);
     }
-    Ok(section_dist(&y, &c.zf) <= VERIFY_DIST)
+    let mut dist = section_dist(&image[c.q - 1].0, &c.zf);
+    if dist > VERIFY_DIST {
+        return Ok(Verdict::Dropped);
+    }
+    if dist > tol {
+        if let Some(zc) = exact_fixed_point(model, c, &image[c.q - 1].0) {
+            *returns += c.q;
+            if let Some((im, st)) = exact_images(model, &zc, c.q, window, opts, stats)? {
+                let d = section_dist(&im[c.q - 1].0, &zc);
+                if d < dist && (st || !c.unlocated) {
+                    (c.zf, image, dist) = (zc, im, d);
+                }
+            }
+        }
+    }
+    debug_assert!(dist <= VERIFY_DIST);
+    c.image = image;
+    Ok(Verdict::Kept)
+}
+
+/// One Newton step on the exact section map `P` from the candidate's section state:
+/// `zf + (I - J)^-1 (y - zf)`, `y = P(zf)` (the last of its `q` images), `J` the section
+/// map's Jacobian of the candidate (components `theta, gamma', theta'`); `gamma'` the
+/// rolling velocity again if the section point sticks.
+fn exact_fixed_point(model: &RigidContactModel, c: &Candidate, y: &[f64; 4]) -> Option<[f64; 4]> {
+    let mut a = [0.0; 9];
+    for i in 0..3 {
+        for j in 0..3 {
+            a[i * 3 + j] = if i == j { 1.0 } else { 0.0 } - c.jac[(i + 1) * 4 + j + 1];
+        }
+    }
+    let r: Vec<f64> = (1..4).map(|i| y[i] - c.zf[i]).collect();
+    let d = solve_dense(&a, &r, 3)?;
+    let mut zc = c.zf;
+    for i in 0..3 {
+        zc[i + 1] += d[i];
+    }
+    if c.stick_start {
+        let p = model.params();
+        zc[2] = -(p.omega + zc[3]) * p.r_over_delta;
+    }
+    zc.iter().all(|v| v.is_finite()).then_some(zc)
 }
 
 /// A captured candidate: the history restarts at the cycle's own section state followed by
@@ -622,7 +726,8 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
             let trigger = triggers[newton_tries];
             let early = trigger.is_infinite();
             let cand = if early {
-                (stick_run >= 3 || n >= EARLY_RETURNS).then_some(1)
+                ((stick_run >= 3 && newton_tries == 0) || n >= EARLY_RETURNS[newton_tries])
+                    .then_some(1)
             } else if stick_run >= 3 && !s.capture {
                 Some(1)
             } else {
@@ -636,21 +741,38 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
             if let Some(q) = cand.filter(|&q| n >= q) {
                 newton_tries += 1;
                 let t_guess: f64 = dts[n - q..].iter().sum();
-                candidate = newton_cycle(
-                    p,
-                    &z,
-                    t_guess,
-                    q,
-                    &orbit_opts,
-                    newton_tol,
-                    s.capture,
-                    stick_run >= q,
-                );
-                if let (true, Some(c)) = (s.capture, candidate.as_mut()) {
-                    returns += c.q;
-                    let window = st.window.min(st.t_max - t).max(1e-9);
-                    if !verify_candidate(&model, c, window, &opts, &mut stats)? {
-                        candidate = None;
+                let window = st.window.min(st.t_max - t).max(1e-9);
+                let verify = |c: &mut Candidate, stats: &mut Stats, returns: &mut usize| {
+                    verify_candidate(&model, c, window, &opts, st.tol, stats, returns)
+                };
+                // With the capture test, a trajectory wholly in stick: the cycle in the
+                // stick subspace first (2 x 2 variational equations in the drive phase),
+                // the full shooting where that fails or its cycle leaves stick.
+                let mut full = !(s.capture && stick_run >= q);
+                candidate = None;
+                if !full {
+                    let solve = |stick| {
+                        newton_cycle(p, &z, t_guess, q, &orbit_opts, newton_tol, true, stick)
+                    };
+                    match solve(true) {
+                        Err(()) => full = true,
+                        Ok(None) => {}
+                        Ok(Some(mut c)) => match verify(&mut c, &mut stats, &mut returns)? {
+                            Verdict::Kept => candidate = Some(c),
+                            Verdict::Dropped => {}
+                            Verdict::LeftStick => full = true,
+                        },
+                    }
+                }
+                if full {
+                    candidate =
+                        newton_cycle(p, &z, t_guess, q, &orbit_opts, newton_tol, s.capture, false)
+                            .ok()
+                            .flatten();
+                    if let (true, Some(c)) = (s.capture, candidate.as_mut()) {
+                        if verify(c, &mut stats, &mut returns)? != Verdict::Kept {
+                            candidate = None;
+                        }
                     }
                 }
                 let pure = candidate
@@ -721,7 +843,15 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
     let times: Vec<f64> = (0..m)
         .map(|k| (cycle_time * k as f64 / (m - 1) as f64).min(cycle_time))
         .collect();
-    let sol = stick_slip::integrate(
+    // The samples as fixed-size states (what `stick_slip::integrate` stores, without one
+    // allocation per sample).
+    let mut states: Vec<(f64, [f64; 4])> = Vec::with_capacity(m);
+    let mut store = |x: Sample<'_>| {
+        if x.event.is_none() {
+            states.push((x.t, [x.y[0], x.y[1], x.y[2], x.y[3]]));
+        }
+    };
+    let sol = stick_slip::integrate_observed(
         &model,
         0.0,
         &y0,
@@ -729,6 +859,7 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
         &opts,
         &OutputTimes::Times(times),
         &[],
+        &mut store,
     )
     .map_err(|e| e.to_string())?;
     steady.stats += sol.stats;
@@ -739,13 +870,10 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
             .or(sol.modes.last())
             .map_or(Mode::SlipPositive, |iv| iv.mode)
     };
-    let samples: Vec<CycleSample> = sol
-        .t
+    let samples: Vec<CycleSample> = states
         .iter()
-        .zip(&sol.y)
-        .map(|(&tau, y)| {
+        .map(|&(tau, mut y)| {
             let mode = mode_at(tau);
-            let mut y = y.clone();
             if mode == Mode::Stick {
                 y[model.stick_index()] = model.rolling_velocity(&y);
             }

@@ -240,19 +240,65 @@ pub fn solve_stick_cycle(
     opts: &OrbitOptions,
     tol: f64,
 ) -> Result<(SolvedCycle, [f64; 16]), ContinuationError> {
+    stick_cycle(p, z, turns, opts, tol, true)
+}
+
+/// [`solve_stick_cycle`] for one cell of Fig. 9's map: Newton alone, without the final
+/// orbit. The multipliers, the section map's Jacobian and the period are those of the last
+/// Newton orbit (at the iterate before the last step, which is below `tol`: they differ
+/// from the fixed point's by `O(tol)`), and the extrema of `F_n` and `mu_needed` are not
+/// located (`f_n_min` and `mu_ratio_max` are `NaN`): the map's verification by the exact
+/// section map ([`crate::dynamics::backward`]) locates stick exit and lift-off itself and
+/// keeps the cycle only if that return is wholly in stick.
+pub fn solve_stick_cycle_unlocated(
+    p: &Params,
+    z: &[f64; 4],
+    turns: usize,
+    opts: &OrbitOptions,
+    tol: f64,
+) -> Result<(SolvedCycle, [f64; 16]), ContinuationError> {
+    stick_cycle(p, z, turns, opts, tol, false)
+}
+
+/// [`solve_stick_cycle`] (`locate`: the final orbit) or [`solve_stick_cycle_unlocated`].
+fn stick_cycle(
+    p: &Params,
+    z: &[f64; 4],
+    turns: usize,
+    opts: &OrbitOptions,
+    tol: f64,
+    locate: bool,
+) -> Result<(SolvedCycle, [f64; 16]), ContinuationError> {
     let field = RigidField::new(*p).map_err(|e| ContinuationError::Domain(e.to_string()))?;
     let turns = turns.max(1);
     let mut x = [z[1], z[3]];
     let mut iterations = 0;
     let mut converged = false;
+    // The last Newton orbit's period and `M2` (at the iterate before the last step).
+    let mut last: Option<(f64, [f64; 4])> = None;
     // Newton steps, `M2` formed at every iterate: from a map's short transient, 4 orbits
     // of 7 equations against 9-10 for chord steps with `M2` kept while each step is at
     // most a quarter of the one before (Fig. 9's pure-stick cells; the chord's linear
     // rate is too slow for 2 x 2 variational equations to be worth saving).
+    // Without the final orbit (the map), the early iterates' orbits are integrated at a
+    // tolerance of 1 % of the square of the step before (at most LOOSE_RTOL): a Newton step
+    // from `x` is off by `O(|x - x*|^2)` anyway (inexact Newton); only a step from an
+    // orbit at `opts`' own tolerance can end the iteration.
+    let mut prev_step = f64::INFINITY;
+    let mut loose = opts.clone();
     while iterations < MAX_ITER {
         iterations += 1;
-        let end = stick_orbit(&field, x, turns, true, false, opts)?;
+        let rtol = if locate {
+            opts.ode.rtol
+        } else {
+            (0.01 * prev_step * prev_step).clamp(opts.ode.rtol, LOOSE_RTOL.max(opts.ode.rtol))
+        };
+        loose.ode.rtol = rtol;
+        loose.ode.atol = opts.ode.atol * (rtol / opts.ode.rtol);
+        let exact = rtol == opts.ode.rtol;
+        let end = stick_orbit(&field, x, turns, true, false, &loose)?;
         let mm = end.m2.expect("variational");
+        last = Some((end.tau, mm));
         let r = [end.x[0] - x[0], end.x[1] - x[1]];
         // (M2 - I) dx = -r
         let (a, b, c, d) = (mm[0] - 1.0, mm[1], mm[2], mm[3] - 1.0);
@@ -266,10 +312,11 @@ pub fn solve_stick_cycle(
             break;
         }
         x = [x[0] + dx[0], x[1] + dx[1]];
-        if ndx <= tol * (1.0 + x[0].hypot(x[1])) {
+        if exact && ndx <= tol * (1.0 + x[0].hypot(x[1])) {
             converged = true;
             break;
         }
+        prev_step = ndx / (1.0 + x[0].hypot(x[1]));
     }
     if !converged {
         return Err(ContinuationError::NoConvergence {
@@ -277,20 +324,25 @@ pub fn solve_stick_cycle(
             residual: f64::NAN,
         });
     }
-    let end = stick_orbit(&field, x, turns, true, true, opts)?;
-    let m2 = end.m2.expect("variational");
-    let (f_n_min, mu_max) = end.extrema.expect("extrema");
-    let mu_ratio_max = mu_max / p.mu_o();
-    if !(mu_ratio_max < 1.0) {
-        return Err(ContinuationError::Domain(format!(
-            "the stick cycle needs |mu_needed| = {mu_ratio_max:.6} mu_o: not pure stick"
-        )));
-    }
+    let (tau, m2, f_n_min, mu_ratio_max) = if locate {
+        let end = stick_orbit(&field, x, turns, true, true, opts)?;
+        let (f_n_min, mu_max) = end.extrema.expect("extrema");
+        let mu_ratio_max = mu_max / p.mu_o();
+        if !(mu_ratio_max < 1.0) {
+            return Err(ContinuationError::Domain(format!(
+                "the stick cycle needs |mu_needed| = {mu_ratio_max:.6} mu_o: not pure stick"
+            )));
+        }
+        (end.tau, end.m2.expect("variational"), f_n_min, mu_ratio_max)
+    } else {
+        let (tau, m2) = last.expect("a Newton orbit");
+        (tau, m2, f64::NAN, f64::NAN)
+    };
     let mut flow = BackwardFlow::new(*p, CycleParam::Omega, turns, true);
     flow.opts = opts.clone();
-    let u = vec![0.0, x[0], field.rolling(x[1]), x[1], end.tau];
+    let u = vec![0.0, x[0], field.rolling(x[1]), x[1], tau];
     let info = BackwardInfo {
-        period: end.tau,
+        period: tau,
         turns,
         motion: Motion::PureStick,
         stick_fraction: 1.0,
@@ -314,3 +366,7 @@ pub fn solve_stick_cycle(
 
 /// Newton steps before the stick solve gives up.
 const MAX_ITER: usize = 24;
+
+/// The loosest relative tolerance of an early Newton orbit of
+/// [`solve_stick_cycle_unlocated`].
+const LOOSE_RTOL: f64 = 1e-5;
