@@ -140,6 +140,70 @@ fn captured_cycle_matches_direct_iteration() {
     }
 }
 
+/// The seeded capture of a pure-stick cell counts the trajectory's start on the section (the
+/// rolling start, `psi = 0`) as its 0th section state: at four pure-stick cells of Fig. 9's
+/// grid (map parameters and settings) the candidate from the stick solve after two returns
+/// is accepted at once (the start and the two returns: two periods whose deviations follow
+/// the linearised section map), with 3 returns in all (the two and the verification; 4
+/// before, the capture waiting for a third). Oracle: direct iteration alone from the same
+/// start, until its section states repeat (1000-3000 returns: multipliers of modulus
+/// 0.987-0.996), ends on the same cycle: the same region; at the map's settings period and
+/// `theta_mean` within `2e-7/(1 - |mu|)` (each fixed point within `1e-7/(1 - |mu|)` of the
+/// exact map's), and at rtol 1e-12 with repetition to 1e-11 within 1e-8 (as
+/// [`captured_cycle_matches_direct_iteration`]).
+#[test]
+fn pure_stick_capture_from_the_start_matches_direct_iteration() {
+    let omega = |i: usize| 0.1 + i as f64 * 9.9 / 199.0;
+    let mu = |j: usize| 0.005 + j as f64 * 0.295 / 99.0;
+    for (i, j) in [(120, 50), (180, 80), (60, 90), (199, 20)] {
+        let p = map_cell(omega(i), mu(j));
+        let a = run(&p, true, false);
+        let b = run(&p, false, false);
+        assert_eq!(a.region, BackwardRegion::PureStick, "{i} {j}");
+        assert_eq!(b.region, BackwardRegion::PureStick, "{i} {j}");
+        assert!(
+            a.steady.newton && a.steady.returns == 3,
+            "{i} {j}: {} returns",
+            a.steady.returns
+        );
+        assert!(
+            b.steady.returns > 300,
+            "{i} {j}: direct {}",
+            b.steady.returns
+        );
+        let m = a.shooting.as_ref().unwrap().floquet.max_modulus();
+        let bound = 2e-7 / (1.0 - m);
+        let (sa, sb) = (a.stats.unwrap(), b.stats.unwrap());
+        assert!(
+            (sa.period - sb.period).abs() < bound * sb.period,
+            "{i} {j}: {} {}",
+            sa.period,
+            sb.period
+        );
+        assert!(
+            (sa.theta_mean - sb.theta_mean).abs() < bound * (1.0 + sb.theta_mean.abs()),
+            "{i} {j}: {} {}",
+            sa.theta_mean,
+            sb.theta_mean
+        );
+        let (a, b) = (run(&p, true, true), run(&p, false, true));
+        assert!(a.steady.newton && a.region == b.region, "{i} {j} (tight)");
+        let (sa, sb) = (a.stats.unwrap(), b.stats.unwrap());
+        assert!(
+            (sa.period - sb.period).abs() < 1e-8,
+            "{i} {j}: {} {}",
+            sa.period,
+            sb.period
+        );
+        assert!(
+            (sa.theta_mean - sb.theta_mean).abs() < 1e-8,
+            "{i} {j}: {} {}",
+            sa.theta_mean,
+            sb.theta_mean
+        );
+    }
+}
+
 /// Fig. 9's slowly contracting stick-slip cells (multipliers of modulus 0.99-0.994), with
 /// the map's parameters ([`map_cell`]) and settings: where Newton from the short transient
 /// keeps no cycle (`Omega` 7.6618, `mu_o` 0.025859: its iterates' section point enters

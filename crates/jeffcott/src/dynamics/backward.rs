@@ -600,6 +600,10 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
         return Err(format!("the rigid model needs 4 values, got {}", z0.len()));
     }
     let mut z = [z0[0], z0[1], z0[2], z0[3]];
+    // A start on the section (`psi = 0`, as the rolling start) is the trajectory's 0th
+    // section state, while no window without a crossing has cleared the history.
+    let start = z;
+    let mut from_start = z0[0] == 0.0;
     let mut t = 0.0;
     let mut stats = Stats::default();
     let mut returns = 0usize;
@@ -698,6 +702,7 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
             }
             ExactHit::Window => {
                 candidate = None;
+                from_start = false;
                 hist.clear();
                 dts.clear();
                 continue;
@@ -782,13 +787,20 @@ fn exact_cycle_from(p: &Params, z0: &[f64], s: &BackwardSettings) -> Result<Back
                     (s.capture, pure && stick_run >= n, candidate.as_mut())
                 {
                     // A pure-stick cycle and a trajectory wholly in stick (the smooth
-                    // stick flow): the trajectory's last returns, one period apart, are
-                    // its first deviations from the cycle. (Not so for stick-slip: there
-                    // the early returns captured cells whose trajectories later lift off.)
-                    let k = (n / q).min(CAPTURE_PASSES + 1);
+                    // stick flow): the trajectory's section states so far, its start on
+                    // the section included, one period apart, are its first deviations
+                    // from the cycle. (Not so for stick-slip: there the early returns
+                    // captured cells whose trajectories later lift off.)
+                    let seq: Vec<[f64; 4]> = from_start
+                        .then_some(start)
+                        .into_iter()
+                        .chain(hist.iter().copied())
+                        .collect();
+                    let m = seq.len();
+                    let k = (m / q).min(CAPTURE_PASSES + 1);
                     let seeded = (0..k)
                         .rev()
-                        .map(|j| c.period(&hist[n - 1 - j * q]))
+                        .map(|j| c.period(&seq[m - 1 - j * q]))
                         .any(|r| r == Capture::Captured);
                     if seeded {
                         let c = candidate.take().expect("candidate");
