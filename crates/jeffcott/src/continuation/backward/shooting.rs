@@ -497,6 +497,15 @@ const SLIP_GUESS_BACK: f64 = 0.02;
 /// with hundreds of switches: over a second at some lift-off cells of Fig. 9).
 const PERIOD_RANGE: f64 = 2.0;
 
+/// Newton and chord steps of the map's Newton ([`solve_cycle_at`]) before it gives up
+/// (24 until 2026-12-24). At Fig. 9's lift-off cells (`Omega` 0.9457, `mu_o` 0.022879;
+/// `Omega` 2.687, `mu_o` 0.00798; `Omega` 4.3286, `mu_o` 0.005) Newton from the
+/// trajectory's section states stalls at a residual of 1e-2 to 1e-1 and used all 24 (3-15
+/// ms a try); the cycles the map keeps converge within 5-9. A solve that gives up leaves
+/// the cell to the trajectory (the next trigger, direct iteration), so the region is the
+/// same.
+const MAP_MAX_ITER: usize = 12;
+
 /// Largest ratio of a chord step to the step before that keeps the Jacobian
 /// ([`newton_one_run`]).
 const CHORD_CONTRACTION: f64 = 0.25;
@@ -545,7 +554,7 @@ pub fn solve_cycle_at(
     let mut flow = BackwardFlow::new(*p, CycleParam::Omega, turns.max(1), stick_start);
     flow.opts = opts.clone();
     let u0 = [z0[0], z0[1], z0[2], z0[3], t_guess];
-    let (u, iterations) = match newton_one_run(&flow, &u0, p.omega, tol, 24) {
+    let (u, iterations) = match newton_one_run(&flow, &u0, p.omega, tol, MAP_MAX_ITER) {
         Ok(r) => r,
         Err(e) if stick_start => {
             // The section state sticks, but the cycle's section point may slip: stick entry
@@ -556,7 +565,7 @@ pub fn solve_cycle_at(
             let ze = slip_guess(&flow, p.omega, &z0, t_guess).ok_or(e)?;
             flow.stick_start = false;
             let u0 = [ze[0], ze[1], ze[2], ze[3], t_guess];
-            newton_one_run(&flow, &u0, p.omega, tol, 24)?
+            newton_one_run(&flow, &u0, p.omega, tol, MAP_MAX_ITER)?
         }
         Err(e) => return Err(e),
     };
