@@ -501,7 +501,8 @@ const PERIOD_RANGE: f64 = 2.0;
 /// (24 until 2026-12-24). At Fig. 9's lift-off cells (`Omega` 0.9457, `mu_o` 0.022879;
 /// `Omega` 2.687, `mu_o` 0.00798; `Omega` 4.3286, `mu_o` 0.005) Newton from the
 /// trajectory's section states stalls at a residual of 1e-2 to 1e-1 and used all 24 (3-15
-/// ms a try); the cycles the map keeps converge within 5-9. A solve that gives up leaves
+/// ms a try); the cycles found at the slow stick-slip cells of
+/// `docs/backward-whirl.md` converged in 5-9. A solve that gives up leaves
 /// the cell to the trajectory (the next trigger, direct iteration), so the region is the
 /// same.
 const MAP_MAX_ITER: usize = 12;
