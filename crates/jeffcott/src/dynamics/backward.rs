@@ -460,6 +460,9 @@ enum Verdict {
     LeftStick,
 }
 
+/// Section states with their return times.
+type Images = Vec<([f64; 4], f64)>;
+
 /// The exact section map's images of `z` over `q` returns with their return times, and
 /// whether they were wholly in stick; `None` if a return leaves the section.
 fn exact_images(
@@ -469,7 +472,7 @@ fn exact_images(
     window: f64,
     opts: &ExactOptions,
     stats: &mut Stats,
-) -> Result<Option<(Vec<([f64; 4], f64)>, bool)>, String> {
+) -> Result<Option<(Images, bool)>, String> {
     let mut y = *z;
     let mut image = Vec::with_capacity(q);
     let mut all_stick = true;
