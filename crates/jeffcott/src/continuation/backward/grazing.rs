@@ -254,8 +254,7 @@ pub struct SlipCycles {
 impl SlipCycles {
     /// The mode fields at parameter value `p`.
     pub fn field(&self, p: f64) -> Result<RigidField, ContinuationError> {
-        RigidField::new(self.param.set(&self.base, p))
-            .map_err(|e| ContinuationError::Domain(e.to_string()))
+        self.param.field(&self.base, p)
     }
 
     /// One period of the slip field from `z0` at `p`.
@@ -456,13 +455,8 @@ pub struct GrazingProblem {
 impl GrazingProblem {
     /// The slip cycles at `mu_o`, parameter `Omega`.
     pub fn cycles(&self, mu_o: f64) -> Result<SlipCycles, ContinuationError> {
-        if !(mu_o > 0.0 && mu_o.is_finite()) {
-            return Err(ContinuationError::Domain(format!(
-                "mu_o must be positive, got {mu_o}"
-            )));
-        }
         Ok(SlipCycles {
-            base: CycleParam::MuO.set(&self.base, mu_o),
+            base: CycleParam::at_mu_o(&self.base, mu_o)?,
             param: CycleParam::Omega,
             opts: self.opts.clone(),
             turns: self.turns,

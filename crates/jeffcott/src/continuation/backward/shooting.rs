@@ -46,8 +46,7 @@ impl BackwardFlow {
 
     /// The mode fields at parameter value `p`.
     pub fn field(&self, p: f64) -> Result<RigidField, ContinuationError> {
-        RigidField::new(self.param.set(&self.base, p))
-            .map_err(|e| ContinuationError::Domain(e.to_string()))
+        self.param.field(&self.base, p)
     }
 
     /// One period from `z0` without the variational equations and without the checks of

@@ -123,13 +123,8 @@ impl CycleCurveProblem {
 
     /// The one-parameter cycles in `Omega` at `mu_o`.
     pub fn at_mu(&self, mu_o: f64) -> Result<RigidCycles, ContinuationError> {
-        if !(mu_o > 0.0 && mu_o.is_finite()) {
-            return Err(ContinuationError::Domain(format!(
-                "mu_o must be positive, got {mu_o}"
-            )));
-        }
         Ok(RigidCycles {
-            base: CycleParam::MuO.set(&self.base, mu_o),
+            base: CycleParam::at_mu_o(&self.base, mu_o)?,
             param: CycleParam::Omega,
             opts: self.opts.clone(),
         })

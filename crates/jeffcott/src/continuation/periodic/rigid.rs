@@ -36,6 +36,22 @@ impl CycleParam {
         p
     }
 
+    /// The rigid model's mode fields with this parameter set to `v`.
+    pub fn field(&self, base: &Params, v: f64) -> Result<RigidField, ContinuationError> {
+        RigidField::new(self.set(base, v)).map_err(|e| ContinuationError::Domain(e.to_string()))
+    }
+
+    /// `base` with `mu_o` set to a two-parameter curve's unknown `mu_o`, which must be
+    /// positive and finite.
+    pub fn at_mu_o(base: &Params, mu_o: f64) -> Result<Params, ContinuationError> {
+        if !(mu_o > 0.0 && mu_o.is_finite()) {
+            return Err(ContinuationError::Domain(format!(
+                "mu_o must be positive, got {mu_o}"
+            )));
+        }
+        Ok(CycleParam::MuO.set(base, mu_o))
+    }
+
     /// The value of this parameter in `p`.
     pub fn get(&self, p: &Params) -> f64 {
         match self {
@@ -67,8 +83,7 @@ pub struct RigidCycles {
 impl RigidCycles {
     /// The mode fields at parameter value `p`.
     pub fn field(&self, p: f64) -> Result<RigidField, ContinuationError> {
-        RigidField::new(self.param.set(&self.base, p))
-            .map_err(|e| ContinuationError::Domain(e.to_string()))
+        self.param.field(&self.base, p)
     }
 
     /// One period from `z0` with the monodromy.
