@@ -29,7 +29,8 @@
 //! the stiff accuracy of the ESDIRK with exact rationals).
 //!
 //! `cargo run --release -p jeffcott --example imex_w1 -- T_END RTOL ATOL FILTER VARIANT
-//! H_FIXED STAGES` (defaults `20 1e-8 1e-10 0 0 0 8`): `FILTER` 1 passes the error estimate
+//! H_FIXED STAGES` (defaults `20 1e-8 1e-10 0 0 0 8`; `IMEX_TRACE=N` in the environment
+//! prints the scaled error estimate of every N-th step): `FILTER` 1 passes the error estimate
 //! through `(I - h gamma mu' d grad_v_rel^T)^-1` (Sherman-Morrison); `VARIANT` 1 takes the
 //! next step's first implicit stage as `mu_s d(y_{n+1})` (the last stage's `mu`), 2 moves
 //! `y_{n+1}` along `d` onto `v_rel(Y_s)`; `H_FIXED > 0` takes constant steps (and reports
@@ -369,6 +370,11 @@ fn main() {
     let variant = arg(4, 0.0) as i32;
     let h_fixed = arg(5, 0.0);
     let tab = pair(arg(6, 8.0) as usize);
+    // IMEX_TRACE=N prints the scaled error components of every N-th accepted step.
+    let trace: u64 = std::env::var("IMEX_TRACE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
     let ns = tab.b.len();
     let mut p = Params::default().with_mu_o(0.6);
     p.omega = 2.0;
@@ -470,6 +476,18 @@ fn main() {
             err += (ev[q] / sc).powi(2);
         }
         let err = (err / 6.0).sqrt();
+        if trace > 0 && steps % trace == 0 && err <= 1.0 {
+            let comp: Vec<String> = (0..6)
+                .map(|q| {
+                    let sc = atol + rtol * y[q].abs().max(yn[q].abs());
+                    format!("{:.2}", ev[q] / sc)
+                })
+                .collect();
+            eprintln!(
+                "tau {t:.3} h {h:.2e} err {err:.2e} scaled components [{}]",
+                comp.join(", ")
+            );
+        }
         if h_fixed > 0.0 {
             err_max = err_max.max(err);
         }
