@@ -8,7 +8,7 @@
 //! failure rows); the outputs are written from the rows alone ([`write_outputs`], also
 //! used by `jeffcott merge`).
 
-use crate::map_rows::{f, num};
+use crate::map_rows::{num, text};
 use crate::output::write_atomic;
 use crate::params_args::{build_params, params_json, read_config, ParamArgs, ParamConfig};
 use crate::plot::{save_region_map, RegionMap, Series};
@@ -16,15 +16,13 @@ use crate::simulate_cmd::{MethodArg, ModelArg};
 use crate::sweep::{self, OutMode, Outcome, Shard, Sweep};
 use clap::Args;
 use jeffcott::dynamics::basins::{
-    attractor_trace, settle, state_names, window_length, Attractor, BasinPlane, BasinProblem,
-    BasinSettings,
+    attractor_trace, basin_request, row_fields, settle_cell, state_names, window_length, Attractor,
+    AxisOption, BasinPlane, BasinProblem, BasinTally, PlaneOptions, FIRST_END_COLUMN,
 };
-use jeffcott::maps::GridAxis;
 use jeffcott::options::BasinOptions;
 use jeffcott::simulate::ModelKind;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -137,33 +135,16 @@ impl BasinSpec {
     }
 }
 
-/// The default grid of a component.
-pub fn default_axis(name: &str) -> &'static str {
-    match name {
-        "x" | "y" => "-1.5:1.5:51",
-        "theta" => "-0.5:0.5:51",
-        "dx" | "dy" => "-25:25:51",
-        "dtheta" => "-5:5:51",
-        "gamma" => "-3.1416:3.1416:51",
-        _ => "-30:30:51",
-    }
-}
-
-fn grid_options(a: &BasinsArgs) -> [(&'static str, &Option<String>); 8] {
+/// The grid options in [`jeffcott::dynamics::basins::GRID_OPTIONS`]' order.
+fn grid_options(a: &BasinsArgs) -> [Option<AxisOption>; 8] {
     [
-        ("x", &a.x),
-        ("y", &a.y),
-        ("theta", &a.theta),
-        ("dx", &a.dx),
-        ("dy", &a.dy),
-        ("dtheta", &a.dtheta),
-        ("gamma", &a.gamma),
-        ("dgamma", &a.dgamma),
+        &a.x, &a.y, &a.theta, &a.dx, &a.dy, &a.dtheta, &a.gamma, &a.dgamma,
     ]
+    .map(|o| o.clone().map(AxisOption::Text))
 }
 
 /// The settings as the library's options ([`BasinOptions`], which validates them).
-fn settings(a: &BasinsArgs) -> Result<BasinSettings, String> {
+fn settings(a: &BasinsArgs) -> BasinOptions {
     BasinOptions {
         t_max: a.t_max,
         window_periods: a.window_periods,
@@ -176,10 +157,11 @@ fn settings(a: &BasinsArgs) -> Result<BasinSettings, String> {
         max_steps: a.max_steps,
         method: a.method.map(|m| m.choice()),
     }
-    .settings()
 }
 
 /// Parse and validate every option (no files touched): the spec, and the shard if any.
+/// The plane and the settings are checked by the library ([`basin_request`]), as for
+/// Python's `jeffcott.basins`.
 pub fn prepare(a: &BasinsArgs) -> Result<(BasinSpec, Option<Shard>), String> {
     let shard = a.shard.as_deref().map(Shard::parse).transpose()?;
     let cfg: ParamConfig = match &a.config {
@@ -191,137 +173,35 @@ pub fn prepare(a: &BasinsArgs) -> Result<(BasinSpec, Option<Shard>), String> {
         ModelArg::Full => ModelKind::Full,
         ModelArg::Rigid => ModelKind::Rigid,
     };
-    let names: Vec<&str> = a.plane.split(',').map(str::trim).collect();
-    let [n0, n1] = names[..] else {
-        return Err(format!(
-            "invalid --plane '{}': give two state components separated by a comma, e.g. x,dy ({})",
-            a.plane,
-            state_names(model).join(", ")
-        ));
+    let plane = PlaneOptions {
+        plane: a.plane.clone(),
+        state: a.state.clone(),
+        grids: grid_options(a),
     };
-    let valid = state_names(model);
-    for (name, opt) in grid_options(a) {
-        if opt.is_some() && !(name == n0 || name == n1) {
-            let why = if valid.contains(&name) {
-                format!("it is not in the plane {n0},{n1}")
-            } else {
-                "it is not a state component of this model".to_string()
-            };
-            return Err(format!(
-                "--{name} gives a grid, but {why} (--plane {n0},{n1})"
-            ));
-        }
-    }
-    let axis = |name: &str| -> Result<GridAxis, String> {
-        let given = grid_options(a)
-            .into_iter()
-            .find(|(n, _)| *n == name)
-            .and_then(|(_, o)| o.clone());
-        let text = given.unwrap_or_else(|| default_axis(name).to_string());
-        GridAxis::parse(&text).map_err(|e| format!("invalid --{name}: {e}"))
-    };
-    let base = a.state.clone().unwrap_or_else(|| model.default_state());
-    if let Some(v) = base.iter().find(|v| !v.is_finite()) {
-        return Err(format!("invalid --state: values must be finite, got {v}"));
-    }
-    let plane = BasinPlane::new(
-        model,
-        base,
-        [n0, n1],
-        axis_checked(n0, valid, &axis)?,
-        axis_checked(n1, valid, &axis)?,
-    )
-    .map_err(|e| format!("invalid --plane / --state: {e}"))?;
-    let problem = BasinProblem {
-        model,
-        params,
-        settings: settings(a)?,
-    };
-    jeffcott::dynamics::basins::validate(&problem).map_err(|e| e.to_string())?;
+    let (problem, plane) = basin_request(model, params, &plane, &settings(a))?;
     Ok((BasinSpec { problem, plane }, shard))
 }
 
-fn axis_checked(
-    name: &str,
-    valid: &[&str],
-    axis: &dyn Fn(&str) -> Result<GridAxis, String>,
-) -> Result<GridAxis, String> {
-    if !valid.contains(&name) {
-        return Err(format!(
-            "invalid --plane: unknown state component '{name}': must be one of {}",
-            valid.join(", ")
-        ));
-    }
-    axis(name)
-}
-
-/// The CSV header of a row.
+/// The CSV header of a row (the library's [`jeffcott::dynamics::basins::columns`]).
 pub fn columns(spec: &BasinSpec) -> Vec<String> {
-    let [a, b] = spec.axis_names();
-    let mut c: Vec<String> = [
-        a,
-        b,
-        "attractor",
-        "t_settle",
-        "t_end",
-        "rule",
-        "whirl_ratio",
-    ]
-    .iter()
-    .chain(&[
-        "contact_fraction",
-        "stick_fraction",
-        "rho_min",
-        "rho_max",
-        "windows",
-        "steps",
-    ])
-    .map(|s| s.to_string())
-    .collect();
-    c.extend(
-        state_names(spec.problem.model)
-            .iter()
-            .map(|n| format!("end_{n}")),
-    );
-    c.push("error".into());
-    c
+    jeffcott::dynamics::basins::columns(&spec.problem, &spec.plane)
 }
 
-fn opt(v: Option<f64>) -> String {
-    v.map_or(String::new(), f)
-}
-
-/// The row of cell `k`.
+/// The row of cell `k` (a failure is an error row, through [`error_row`]).
 pub fn cell_row(spec: &BasinSpec, k: usize) -> Result<Vec<String>, String> {
-    let (u, v) = spec.plane.coords(k);
-    let c = settle(&spec.problem, &spec.plane.state(k)).map_err(|e| e.to_string())?;
-    let mut r = vec![
-        f(u),
-        f(v),
-        c.attractor.name().to_string(),
-        opt(c.t_settle),
-        f(c.t_end),
-    ];
-    r.push(c.rule.name().to_string());
-    r.push(opt(c.whirl_ratio));
-    for x in [c.contact_fraction, c.stick_fraction, c.rho_min, c.rho_max] {
-        r.push(if x.is_finite() { f(x) } else { String::new() });
+    let c = settle_cell(&spec.problem, &spec.plane, k);
+    if let Err(m) = &c {
+        return Err(m.clone());
     }
-    r.push(c.windows.to_string());
-    r.push(c.steps.to_string());
-    r.extend(c.state_end.iter().map(|x| f(*x)));
-    r.push(String::new());
-    Ok(r)
+    Ok(row_fields(&spec.plane, k, &c).iter().map(text).collect())
 }
 
 /// The row of a cell that failed: its coordinates, `error`, the message last.
 pub fn error_row(spec: &BasinSpec, k: usize, message: &str) -> Vec<String> {
-    let (u, v) = spec.plane.coords(k);
-    let n = columns(spec).len();
-    let mut r = vec![f(u), f(v), "error".to_string()];
-    r.resize(n - 1, String::new());
-    r.push(message.to_string());
-    r
+    row_fields(&spec.plane, k, &Err(message.to_string()))
+        .iter()
+        .map(text)
+        .collect()
 }
 
 /// The final files of a basins sweep.
@@ -427,7 +307,7 @@ fn dark(a: Attractor) -> (u8, u8, u8) {
 /// from the cell's end state, projected on the plane's components).
 fn traces(spec: &BasinSpec, rows: &[Vec<String>]) -> Vec<(Attractor, usize, Vec<f64>, Vec<f64>)> {
     let n_state = state_names(spec.problem.model).len();
-    let first_end = 13;
+    let first_end = FIRST_END_COLUMN;
     let mut out = Vec::new();
     for a in Attractor::ALL {
         if matches!(a, Attractor::LiftOff | Attractor::Unsettled) {
@@ -495,39 +375,14 @@ pub fn write_outputs(
         &out.join("basins.csv"),
         &sweep::csv_file(&header, rows.iter())?,
     )?;
-    let mut counts: BTreeMap<String, u64> = BTreeMap::new();
-    for a in Attractor::ALL {
-        counts.insert(a.name().into(), 0);
-    }
-    counts.insert("error".into(), 0);
-    for r in rows {
-        *counts.entry(r[2].clone()).or_default() += 1;
-    }
-    let n = rows.len().max(1) as f64;
-    let fractions: BTreeMap<&String, f64> =
-        counts.iter().map(|(k, v)| (k, *v as f64 / n)).collect();
-    let mut settle: BTreeMap<String, Vec<f64>> = BTreeMap::new();
-    for r in rows {
-        let t = num(&r[3]);
-        if t.is_finite() {
-            settle.entry(r[2].clone()).or_default().push(t);
-        }
-    }
-    let settle_json: BTreeMap<String, serde_json::Value> = settle
-        .into_iter()
-        .map(|(k, mut v)| {
-            v.sort_by(f64::total_cmp);
-            let med = v[v.len() / 2];
-            (k, json!({"median": med, "max": v[v.len() - 1]}))
-        })
-        .collect();
+    let tally = BasinTally::new(rows.iter().map(|r| (r[2].as_str(), num(&r[3]))));
     let traces = if no_plots {
         Vec::new()
     } else {
         traces(spec, rows)
     };
     let [na, nb] = spec.axis_names();
-    let failures: Vec<usize> = (0..rows.len()).filter(|&k| rows[k][2] == "error").collect();
+    let failures = &tally.failures;
     let summary = json!({
         "model": match spec.problem.model { ModelKind::Full => "full", ModelKind::Rigid => "rigid" },
         "parameters": params_json(&spec.problem.params),
@@ -540,9 +395,9 @@ pub fn write_outputs(
         },
         "settings": spec.problem.settings,
         "window_length": window_length(spec.problem.params.omega, spec.problem.settings.window_periods),
-        "counts": counts,
-        "fractions": fractions,
-        "t_settle": settle_json,
+        "counts": tally.counts,
+        "fractions": tally.fractions,
+        "t_settle": tally.t_settle,
         "failures": {"count": failures.len(), "first": failures.iter().take(20).collect::<Vec<_>>()},
         "attractor_cells": traces.iter().map(|(a, k, _, _)| json!({"attractor": a.name(), "cell": k})).collect::<Vec<_>>(),
         "threads": rayon::current_num_threads(),

@@ -30,7 +30,15 @@
 //! stopped. The early decision is tested against long runs of
 //! [`crate::simulate::simulate`] (`tests/basins.rs`).
 
+mod request;
+mod table;
 mod window;
+
+pub use request::{basin_request, default_axis, AxisOption, PlaneOptions, GRID_OPTIONS};
+pub use table::{
+    columns, row_fields, settle_cell, settle_plane, BasinTally, CellOutcome, SettleTimes, ERROR,
+    FIRST_END_COLUMN,
+};
 
 use crate::maps::GridAxis;
 use crate::model::{FullModel, RigidContactModel};
