@@ -5,7 +5,9 @@
 //! pictures are the pure-Python layer (`python/jeffcott/__init__.py`).
 
 mod backward;
+mod basins;
 mod convert;
+mod interrupt;
 mod maps;
 
 use convert::{arrays, param_options, pick, value_error};
@@ -590,5 +592,6 @@ fn _jeffcott(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(continue_cycles, m)?)?;
     maps::register(m)?;
     backward::register(m)?;
+    basins::register(m)?;
     Ok(())
 }

@@ -1,9 +1,10 @@
 //! `jeffcott.map`: the library's whole-map entry point ([`jeffcott::map::compute_map`]) on
-//! every core, the GIL released, interruptible: the computation runs as a job of rayon's pool
-//! while the calling (main) thread checks Python's signals every 20 ms and raises the
-//! flag that stops it (`KeyboardInterrupt` on Ctrl-C).
+//! every core, the GIL released, interruptible ([`crate::interrupt`]: the computation runs
+//! as a job of rayon's pool while the calling thread checks Python's signals every 20 ms
+//! and raises the flag that stops it, `KeyboardInterrupt` on Ctrl-C).
 
 use crate::convert::{self, param_options, pick, value_error};
+use crate::interrupt::run_interruptible;
 use jeffcott::map::{
     compute_map, map_base, Control, Field, LcOptions, MapError, MapKind, MapRequest, MapResult,
 };
@@ -14,65 +15,25 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
 
-/// Run `req` as a job of rayon's pool; the caller's thread polls signals (with the GIL) and
-/// cancels on an exception.
-fn run_interruptible(py: Python<'_>, req: &MapRequest) -> PyResult<(MapResult, f64)> {
-    let cancel = AtomicBool::new(false);
-    let mut signal: Option<PyErr> = None;
-    let (tx, rx) = std::sync::mpsc::channel();
-    // A Mutex makes the receiver shareable with the GIL-free closure below.
-    let rx = std::sync::Mutex::new(rx);
-    // The computation is a job of rayon's pool (whose threads compute the cells), not a
-    // thread of its own: no thread to start, and one hand-over at the end as when Rust calls
-    // compute_map directly. The calling thread meanwhile polls signals.
-    let out = rayon::in_place_scope(|s| {
-        s.spawn(|_| {
-            let t0 = std::time::Instant::now();
-            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                // The continuation's row plans (as the command line's default
-                // `--lc-method continuation`), interruptible between rows like the cells.
-                let mut req = req.clone();
-                if req.plan_rows_until(Some(&cancel)) {
-                    compute_map(
-                        &req,
-                        &Control {
-                            progress: None,
-                            cancel: Some(&cancel),
-                        },
-                    )
-                } else {
-                    Err(MapError::Cancelled { done: 0 })
-                }
-            }));
-            if let Ok(r) = r {
-                let _ = tx.send((r, t0.elapsed().as_secs_f64()));
-            }
-        });
-        loop {
-            // Wait for the result without the GIL, at most 20 ms between signal checks.
-            match py.detach(|| {
-                rx.lock()
-                    .expect("receiver")
-                    .recv_timeout(Duration::from_millis(20))
-            }) {
-                Ok(r) => break Some(r),
-                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break None,
-                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
-            }
-            if signal.is_none() {
-                if let Err(e) = py.check_signals() {
-                    signal = Some(e);
-                    cancel.store(true, Ordering::Relaxed);
-                }
-            }
+/// Run `req` as a job of rayon's pool, interruptible ([`run_interruptible`]).
+fn run_map(py: Python<'_>, req: &MapRequest) -> PyResult<(MapResult, f64)> {
+    let out = run_interruptible(py, |cancel| {
+        // The continuation's row plans (as the command line's default
+        // `--lc-method continuation`), interruptible between rows like the cells.
+        let mut req = req.clone();
+        if req.plan_rows_until(Some(cancel)) {
+            compute_map(
+                &req,
+                &Control {
+                    progress: None,
+                    cancel: Some(cancel),
+                },
+            )
+        } else {
+            Err(MapError::Cancelled { done: 0 })
         }
-    });
-    if let Some(e) = signal {
-        return Err(e);
-    }
+    })?;
     match out {
         Some((Ok(m), wall)) => Ok((m, wall)),
         Some((Err(MapError::Cancelled { done }), _)) => Err(PyRuntimeError::new_err(format!(
@@ -185,7 +146,7 @@ fn map<'py>(
             .backward(stick_tol, None, exact)
             .map_err(value_error)?;
     }
-    let (m, wall) = run_interruptible(py, &req)?;
+    let (m, wall) = run_map(py, &req)?;
     let d = result_dict(py, m)?;
     d.set_item("wall_time_s", wall)?;
     Ok(d)
@@ -195,13 +156,13 @@ fn map<'py>(
 /// appearance: no Python object per cell (the Python layer indexes an array of the
 /// labels with the codes).
 #[derive(Default)]
-struct Words<'a> {
-    codes: Vec<u32>,
-    labels: Vec<&'a str>,
+pub(crate) struct Words<'a> {
+    pub(crate) codes: Vec<u32>,
+    pub(crate) labels: Vec<&'a str>,
 }
 
 impl<'a> Words<'a> {
-    fn push(&mut self, w: &'a str) {
+    pub(crate) fn push(&mut self, w: &'a str) {
         // A column has a handful of distinct words: a linear search beats hashing.
         let c = match self.labels.iter().position(|l| *l == w) {
             Some(c) => c,
@@ -213,7 +174,7 @@ impl<'a> Words<'a> {
         self.codes.push(c as u32);
     }
 
-    fn to_py<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+    pub(crate) fn to_py<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let codes = PyArray1::from_slice(py, &self.codes);
         let labels = PyList::new(py, self.labels.iter().copied())?;
         (codes, labels).into_pyobject(py)

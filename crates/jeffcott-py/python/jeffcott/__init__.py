@@ -35,6 +35,7 @@ __all__ = [
     "ns_curve",
     "continue_backward_whirl",
     "continue_backward_whirl_curves",
+    "basins",
     "MAP_KINDS",
 ]
 
@@ -525,3 +526,4 @@ from ._backward import (  # noqa: E402
     continue_backward_whirl,
     continue_backward_whirl_curves,
 )
+from ._basins import Basins, basins  # noqa: E402

@@ -127,3 +127,50 @@ pub fn basin_request(
     validate(&problem).map_err(|e| e.to_string())?;
     Ok((problem, plane))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn opts(plane: &str, grids: &[(&str, AxisOption)]) -> PlaneOptions {
+        let mut o = PlaneOptions {
+            plane: plane.into(),
+            ..PlaneOptions::default()
+        };
+        for (name, g) in grids {
+            let i = GRID_OPTIONS.iter().position(|n| n == name).unwrap();
+            o.grids[i] = Some(g.clone());
+        }
+        o
+    }
+
+    #[test]
+    fn text_and_values_give_the_same_plane_and_the_same_errors() {
+        let t = opts("x, dy", &[("x", AxisOption::Text("-0.6:0.9:4".into()))]);
+        let v = opts("x,dy", &[("x", AxisOption::Values(-0.6, 0.9, 4))]);
+        let (pt, pv) = (t.plane(ModelKind::Full), v.plane(ModelKind::Full));
+        assert_eq!(pt, pv);
+        let p = pt.unwrap();
+        assert_eq!(p.components, [0, 4]);
+        // y' takes its default grid, the other components the default start.
+        assert_eq!(p.b, GridAxis::parse(default_axis("dy")).unwrap());
+        assert_eq!(p.base, ModelKind::Full.default_state());
+        for (text, n) in [("-1:1:0", 0), ("1:2:1", 1)] {
+            let t = opts("x,dy", &[("x", AxisOption::Text(text.into()))]);
+            let (a, b) = text.split_once(':').unwrap();
+            let b: f64 = b.split(':').next().unwrap().parse().unwrap();
+            let v = opts(
+                "x,dy",
+                &[("x", AxisOption::Values(a.parse().unwrap(), b, n))],
+            );
+            let e = t.plane(ModelKind::Full).unwrap_err();
+            assert!(e.starts_with("invalid --x: N "), "{e}");
+            assert_eq!(v.plane(ModelKind::Full).unwrap_err(), e);
+        }
+        let neg = opts("x,dy", &[("x", AxisOption::Values(-1.0, 1.0, -2))]);
+        assert_eq!(
+            neg.plane(ModelKind::Full).unwrap_err(),
+            "invalid --x: N must be at least 1, got -2"
+        );
+    }
+}
