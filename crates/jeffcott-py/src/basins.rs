@@ -45,15 +45,15 @@ fn whole(option: &str, v: Option<i64>, min: i64) -> PyResult<Option<usize>> {
     .transpose()
 }
 
-/// The problem of a computed plane, kept for drawing its attractors ([`Plane::trace`]).
+/// The problem of a computed plane, kept for drawing its attractors ([`BasinsPlane::trace`]).
 #[pyclass(frozen, module = "jeffcott._jeffcott")]
-pub struct Plane {
+pub struct BasinsPlane {
     problem: BasinProblem,
     plane: BasinPlane,
 }
 
 #[pymethods]
-impl Plane {
+impl BasinsPlane {
     /// One window of the attractor reached from `state` (a cell's end state, at a whole
     /// window), sampled every window / 2000 as the command line's picture draws it:
     /// `(u, v)`, the states projected on the plane's two components.
@@ -80,7 +80,7 @@ impl Plane {
 /// components' names), `names` (basins.csv's columns), `a`, `b` (their values), `columns` (basins.csv's numeric columns as
 /// 2-D float arrays, shape `(len(b), len(a))`, NaN where a cell has no value), `words`
 /// (`attractor`, `rule`, `error` as (codes, labels)), `summary` (basins.json's keys but
-/// `sweep` and `attractor_cells`, as JSON text) and `plane` (a [`Plane`]).
+/// `sweep` and `attractor_cells`, as JSON text) and `plane` (a [`BasinsPlane`]).
 #[pyfunction]
 #[pyo3(signature = (*, plane, model=None, state=None, x=None, y=None, theta=None, dx=None,
     dy=None, dtheta=None, gamma=None, dgamma=None, t_max=None, window_periods=None,
@@ -149,7 +149,7 @@ fn basins<'py>(
         None => return Err(PyRuntimeError::new_err("basins: the computation panicked")),
     };
     let d = result_dict(py, &problem, &plane, &cells, wall)?;
-    d.set_item("plane", Bound::new(py, Plane { problem, plane })?)?;
+    d.set_item("plane", Bound::new(py, BasinsPlane { problem, plane })?)?;
     Ok(d)
 }
 
@@ -240,6 +240,6 @@ fn summary(
 /// Register `basins`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(basins, m)?)?;
-    m.add_class::<Plane>()?;
+    m.add_class::<BasinsPlane>()?;
     Ok(())
 }
