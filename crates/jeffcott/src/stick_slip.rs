@@ -1176,7 +1176,14 @@ pub fn integrate_observed<M: StickSlipModel>(
                 r
             }
         };
-        let sol = sol?;
+        // A segment runs on what is left of the limit; a failure names the caller's limit.
+        let sol = sol.map_err(|e| match e {
+            SolverError::MaxSteps { t, .. } => SolverError::MaxSteps {
+                t,
+                max_steps: opts.ode.max_steps,
+            },
+            e => e,
+        })?;
         segments += 1;
         emitted += emitted_here;
         records.append(&mut seg_records);

@@ -784,3 +784,45 @@ fn extended_mode_fields_match_the_reference_on_bouncing_transients() {
         "fused {trials:?}"
     );
 }
+
+/// A step limit reached in a later segment is reported as the caller's limit: each
+/// segment runs on what is left of it, and the error named that remainder (`jeffcott
+/// basins --max-steps 5` said "step limit of 1 steps").
+#[test]
+fn step_limit_error_names_the_callers_limit() {
+    let belt = belt_at_half(FrictionLaw::Coulomb { mu_o: 0.3 });
+    let whole = integrate(
+        &belt,
+        0.0,
+        &[0.0, belt.v_b],
+        30.0,
+        &opts(1e-9),
+        &times(30.0, 0.5),
+        &[],
+    )
+    .unwrap();
+    assert!(whole.segments >= 3, "{} segments", whole.segments);
+    let all = whole.stats.steps + whole.stats.rejected;
+    let mut o = opts(1e-9);
+    // Half the whole run's steps: reached after some of its segments.
+    o.ode.max_steps = all / 2;
+    let err = integrate(
+        &belt,
+        0.0,
+        &[0.0, belt.v_b],
+        30.0,
+        &o,
+        &times(30.0, 0.5),
+        &[],
+    )
+    .unwrap_err();
+    match &err {
+        StickSlipError::Solver(jeffcott::ode::SolverError::MaxSteps { max_steps, .. }) => {
+            assert_eq!(*max_steps, all / 2)
+        }
+        e => panic!("expected the step limit, got {e}"),
+    }
+    assert!(err
+        .to_string()
+        .contains(&format!("step limit of {} steps", all / 2)));
+}
