@@ -6,10 +6,13 @@
 //!
 //! `cargo run --release -p jeffcott --example torsion_plans -- FIG N_OMEGA N_MU [ROW]`,
 //! FIG one of `6a`, `6b`, `8` (the figures' recipes: Omega 0.5..4, mu_o 0..1, exact
-//! friction); ROW: only that row index.
+//! friction); ROW: only that row index. With `TORSION_PLANS_ORBITS=default` in the
+//! environment the plans use the engine's default orbit options (no
+//! `PLAN_MAX_TOTAL_STEPS` bound: the plans as before 2026-12-24, for comparison).
 
+use jeffcott::continuation::periodic::OrbitOptions;
 use jeffcott::friction::FrictionLaw;
-use jeffcott::maps::torsion_continuation::row_plan;
+use jeffcott::maps::torsion_continuation::{plan_orbit_options, row_plan_with};
 use jeffcott::maps::{GridAxis, LawFamily, MapBase, MuM};
 use jeffcott::{Params, SignModel};
 use rayon::prelude::*;
@@ -51,10 +54,14 @@ fn main() {
         Some(r) => vec![r.parse().expect("ROW")],
         None => (0..n_m).collect(),
     };
+    let orbits = match std::env::var("TORSION_PLANS_ORBITS").as_deref() {
+        Ok("default") => OrbitOptions::default(),
+        _ => plan_orbit_options(),
+    };
     let t0 = Instant::now();
     let plans: Vec<_> = rows
         .par_iter()
-        .map(|&j| (j, row_plan(&b, mu.value(j), &omega)))
+        .map(|&j| (j, row_plan_with(&b, mu.value(j), &omega, &orbits)))
         .collect();
     let dt = t0.elapsed().as_secs_f64();
     for (j, p) in &plans {

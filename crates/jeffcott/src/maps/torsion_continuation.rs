@@ -501,6 +501,36 @@ fn stretch((lo, hi): (f64, f64), hopf_omega: f64) -> Stretch {
 /// regularised law (Eq. 20) the plan is empty and every Hopf-unstable cell is simulated
 /// with the law of the map.
 pub fn row_plan(base: &MapBase, mu_o: f64, omega: &[f64]) -> RowPlan {
+    row_plan_with(base, mu_o, omega, &plan_orbit_options())
+}
+
+/// Largest number of integration steps of one orbit in the row plans
+/// ([`OrbitOptions::max_total_steps`]). A cycle of the plans' branches takes 30 to 40
+/// DOP853 steps per period of about 2 (Fig. 6(a), mu_o = 0.677; `h_max = 0.1` alone
+/// needs 10 per unit of time, 1000 at the longest period `max_time = 100`). The bound
+/// is for the Newton iterates that run far off when a kink is jumped
+/// (`continue_cycles`' Newton at fixed `Omega`, 12 iterations, undamped): at Fig. 6(a)'s
+/// 400 x 400 row 270 (mu_o = 0.6767, `Omega` 1.7484) one went through states of order
+/// 1e2 and 1e3 in contact (a stiff contact force: 47 911 and 1 833 935 steps, 0.3 s and
+/// 13 s for the orbit, three times that for its monodromy) before it failed anyway
+/// (a negative period): 71 s of the row's 72. With the bound such an orbit fails at
+/// once, and so does its Newton solve, which failed without it.
+pub const PLAN_MAX_TOTAL_STEPS: u64 = 20_000;
+
+/// The orbit options of the row plans' cycles: the engine's defaults with
+/// [`PLAN_MAX_TOTAL_STEPS`]. An orbit within the bound is integrated exactly as with the
+/// defaults, so a plan differs from [`row_plan_with`]`(.., &OrbitOptions::default())`
+/// only where an orbit beyond the bound took part in a Newton solve that converged
+/// (checked on rows of Figs. 6(a), 6(b), 8: `tests/torsion_continuation.rs`).
+pub fn plan_orbit_options() -> OrbitOptions {
+    OrbitOptions {
+        max_total_steps: PLAN_MAX_TOTAL_STEPS,
+        ..OrbitOptions::default()
+    }
+}
+
+/// [`row_plan`] with the orbit options `orbits` for every cycle of the plan.
+pub fn row_plan_with(base: &MapBase, mu_o: f64, omega: &[f64], orbits: &OrbitOptions) -> RowPlan {
     let mut plan = RowPlan {
         mu_o,
         ..RowPlan::default()
@@ -563,6 +593,7 @@ pub fn row_plan(base: &MapBase, mu_o: f64, omega: &[f64]) -> RowPlan {
             dir,
             run_end,
             omega,
+            orbits,
             &mut plan.decides,
             &mut plan.stable_cycles,
             &mut plan.lifts_off,
@@ -581,6 +612,7 @@ fn branch_at(
     dir: f64,
     run_end: f64,
     omega: &[f64],
+    orbits: &OrbitOptions,
     decides: &mut Vec<Stretch>,
     stable: &mut Vec<Stretch>,
     lifts: &mut Vec<Stretch>,
@@ -599,7 +631,7 @@ fn branch_at(
     let sys = RigidCycles {
         base: p,
         param: CycleParam::Omega,
-        opts: OrbitOptions::default(),
+        opts: orbits.clone(),
     };
     let opt = TorsionOptions {
         limit_cycles: false,

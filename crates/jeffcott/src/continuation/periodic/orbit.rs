@@ -46,6 +46,12 @@ pub struct OrbitOptions {
     /// Longest integration time accepted: a Newton iterate far off (a period of 1e6 from
     /// a diverging step) fails at once instead of integrating for minutes.
     pub max_time: f64,
+    /// Largest number of DOP853 steps over the whole orbit (all segments; checked after
+    /// each segment): an orbit that needs more fails. Default `u64::MAX` (no bound). A
+    /// Newton iterate far off (states of order 1e3 in contact: a stiff contact force,
+    /// millions of steps) then fails at once; an orbit within the bound is integrated
+    /// exactly as without it (the bound only decides whether it fails).
+    pub max_total_steps: u64,
 }
 
 impl Default for OrbitOptions {
@@ -60,6 +66,7 @@ impl Default for OrbitOptions {
             },
             max_switches: 1000,
             max_time: 100.0,
+            max_total_steps: u64::MAX,
         }
     }
 }
@@ -272,6 +279,17 @@ pub fn integrate_orbit(
     integrate_orbit_any_start(field, z0, t1, variational, opts)
 }
 
+/// An error if `steps` (so far, by `tau = t`) exceed [`OrbitOptions::max_total_steps`].
+fn too_many_steps(steps: u64, t: f64, opts: &OrbitOptions) -> Result<(), String> {
+    if steps > opts.max_total_steps {
+        return Err(format!(
+            "more than max_total_steps = {} DOP853 steps by tau = {t:.9e}",
+            opts.max_total_steps
+        ));
+    }
+    Ok(())
+}
+
 /// [`integrate_orbit`] from any start, stick included. From a start in stick `Phi(0) = I`
 /// and the stick field ignores `gamma'`, so the `gamma'` column of `Phi` carries no
 /// information: the caller projects the start onto the surface (`Phi P`, `P d z =` the
@@ -369,6 +387,7 @@ pub fn integrate_orbit_any_start(
         ];
         let sol = run_mode(field, m, 1.0, variational, t, &x, t1, &opts.ode, &events)?;
         steps += sol.stats.steps;
+        too_many_steps(steps, t, opts)?;
         let mut t_new = sol.t_final;
         x = sol.y_final;
         let mut z = field.effective(m, &x[..4]);
@@ -398,6 +417,7 @@ pub fn integrate_orbit_any_start(
                 &back,
             )?;
             steps += bsol.stats.steps;
+            too_many_steps(steps, t, opts)?;
             if bsol.termination != Termination::Event(0) {
                 return Err(format!("lost the switch before tau = {t_new:.9e}"));
             }

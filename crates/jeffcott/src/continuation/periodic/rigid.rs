@@ -130,7 +130,7 @@ pub mod memo {
     pub struct Key {
         base: Params,
         param: CycleParam,
-        bits: [u64; 13],
+        bits: [u64; 14],
     }
 
     impl Key {
@@ -154,6 +154,7 @@ pub mod memo {
                     o.ode.max_steps,
                     o.max_switches as u64,
                     o.max_time.to_bits(),
+                    o.max_total_steps,
                 ],
             }
         }
