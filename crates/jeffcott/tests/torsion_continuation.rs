@@ -545,3 +545,87 @@ fn no_stable_doubled_orbit_at_the_false_cells_next_to_fig_6b_stretch() {
         );
     }
 }
+
+/// The row plans' bound on an orbit's integration steps (`PLAN_MAX_TOTAL_STEPS`,
+/// `OrbitOptions::max_total_steps`) leaves the plans as they were with the engine's
+/// default orbit options: on rows with rule C and L stretches, kinks, grazing and doubled
+/// orbits of Figs. 6(a), 6(b) and 8 at 100 columns and one of Fig. 6(a) at 400 columns,
+/// the bounded plan equals the unbounded one exactly (every stretch end, bit for bit,
+/// every end reason and branch end).
+#[test]
+fn the_plans_step_bound_leaves_the_plans_unchanged() {
+    use jeffcott::continuation::periodic::OrbitOptions;
+    use jeffcott::maps::torsion_continuation::{row_plan, row_plan_with};
+    let rows: [(&str, usize, usize); 6] = [
+        ("6a", 100, 35),
+        ("6a", 100, 69),
+        ("6b", 100, 10),
+        ("8", 100, 20),
+        ("8", 100, 40),
+        ("6a", 400, 272),
+    ];
+    rows.par_iter().for_each(|&(fig, n, j)| {
+        let b = match fig {
+            "6a" => base(0.0, false),
+            "6b" => base(0.01, false),
+            _ => base(0.01, true),
+        };
+        let omega = GridAxis::new(0.5, 4.0, n).unwrap().values();
+        let m = GridAxis::new(0.0, 1.0, n).unwrap().value(j);
+        let bounded = row_plan(&b, m, &omega);
+        let unbounded = row_plan_with(&b, m, &omega, &OrbitOptions::default());
+        assert!(!bounded.hopf.is_empty(), "{fig} row {j}: no Hopf point");
+        assert_eq!(bounded, unbounded, "{fig} {n} columns row {j}");
+    });
+}
+
+/// What the bound is for: the Newton iterate of a kink jump on Fig. 6(a)'s 400 x 400 row
+/// 270 (mu_o = 0.6767, Omega = 1.74837: the iterate after 8 steps of the solve 0.01 past the
+/// branch's last point) is a state far off (x, y of order 1e2 in contact) whose orbit
+/// needs more than twice the plans' bound of integration steps (47 911 of DOP853, where a
+/// cycle of the plans' branches needs 30 to 40), and fails at once with the bound; an
+/// orbit of the branch (the cycle at Omega = 1.75837 of the same row) is the same, bit
+/// for bit, with and without it.
+#[test]
+fn the_plans_step_bound_stops_a_newton_iterate_far_off() {
+    use jeffcott::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
+    use jeffcott::maps::torsion_continuation::{plan_orbit_options, PLAN_MAX_TOTAL_STEPS};
+    let b = base(0.0, false);
+    let m = GridAxis::new(0.0, 1.0, 400).unwrap().value(270);
+    let sys = |opts: OrbitOptions| RigidCycles {
+        base: b.at(1.8287913709898835, m),
+        param: CycleParam::Omega,
+        opts,
+    };
+    let (free, bounded) = (sys(OrbitOptions::default()), sys(plan_orbit_options()));
+    let far = [
+        197.01601505538954,
+        -173.0550717961111,
+        1.7483670433939353,
+        410.67975459290597,
+    ];
+    let w = 1.7483670433939353;
+    let o = free.orbit(w, &far, 12.501110646650861, false).unwrap();
+    assert!(o.steps > 2 * PLAN_MAX_TOTAL_STEPS, "steps {}", o.steps);
+    let e = bounded
+        .orbit(w, &far, 12.501110646650861, false)
+        .unwrap_err();
+    assert!(e.to_string().contains("max_total_steps"), "{e}");
+    // A cycle of the branch (the branch's last point before the kink, Omega 1.75837).
+    let z = [
+        2.4389458138822047,
+        0.49221649911417475,
+        1.7583670433939353,
+        -1.0461224623538397,
+    ];
+    let (p, t) = (1.7583670433939353, 1.9931301072420902);
+    for variational in [false, true] {
+        let a = free.orbit(p, &z, t, variational).unwrap();
+        let c = bounded.orbit(p, &z, t, variational).unwrap();
+        assert!(a.steps < 100, "steps {}", a.steps);
+        assert_eq!(a.z, c.z);
+        assert_eq!(a.phi, c.phi);
+        assert_eq!(a.steps, c.steps);
+        assert_eq!(a.switches, c.switches);
+    }
+}
