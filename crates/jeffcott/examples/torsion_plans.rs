@@ -8,7 +8,8 @@
 //! FIG one of `6a`, `6b`, `8` (the figures' recipes: Omega 0.5..4, mu_o 0..1, exact
 //! friction); ROW: only that row index. With `TORSION_PLANS_ORBITS=default` in the
 //! environment the plans use the engine's default orbit options (no
-//! `PLAN_MAX_TOTAL_STEPS` bound: the plans as before 2026-12-24, for comparison).
+//! `PLAN_MAX_TOTAL_STEPS` bound: the plans as before 2026-12-24, for comparison); with
+//! `TORSION_PLANS_ORBITS=N` the bound `N` instead.
 
 use jeffcott::continuation::periodic::OrbitOptions;
 use jeffcott::friction::FrictionLaw;
@@ -56,6 +57,12 @@ fn main() {
     };
     let orbits = match std::env::var("TORSION_PLANS_ORBITS").as_deref() {
         Ok("default") => OrbitOptions::default(),
+        Ok(n) => OrbitOptions {
+            max_total_steps: n
+                .parse()
+                .expect("TORSION_PLANS_ORBITS: default or a step bound"),
+            ..OrbitOptions::default()
+        },
         _ => plan_orbit_options(),
     };
     let t0 = Instant::now();
