@@ -30,12 +30,16 @@ fn main() {
         let mut j = vec![0.0; 36];
         sys.jacobian(t, y, &f, &mut j);
         let e = eigenvalues(&j, 6);
-        let s: Vec<String> = e
-            .re
-            .iter()
-            .zip(&e.im)
-            .map(|(r, i)| format!("{r:.2e}{i:+.2e}i"))
-            .collect();
-        println!("t {t:.3} vrel {:.3e} fn {:.1} | {}", v[9], v[10], s.join(" "));
+        let s: Vec<String> =
+            e.re.iter()
+                .zip(&e.im)
+                .map(|(r, i)| format!("{r:.2e}{i:+.2e}i"))
+                .collect();
+        println!(
+            "t {t:.3} vrel {:.3e} fn {:.1} | {}",
+            v[9],
+            v[10],
+            s.join(" ")
+        );
     }
 }
