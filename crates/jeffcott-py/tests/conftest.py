@@ -5,7 +5,11 @@ import json
 import os
 import pathlib
 import shutil
+import signal
 import subprocess
+import sys
+import textwrap
+import time
 
 import pytest
 
@@ -58,3 +62,37 @@ def read_json(path):
 def num(s):
     """A CSV field as the command line wrote it: empty is NaN (no value)."""
     return float("nan") if s == "" else float(s)
+
+
+def seconds_to_stop_on_sigint(tmp_path, call, wait_before, what):
+    """Run the Python expression `call` (a long jeffcott call) in a child interpreter, send
+    it SIGINT `wait_before` seconds after it started, and return the seconds it took to
+    end with KeyboardInterrupt (a test failure if it ends otherwise or not within 30 s).
+    The child restores Python's SIGINT handler: a test run started in the background of a
+    shell without job control inherits SIGINT ignored, and Python then installs no handler
+    (the call would run to its end)."""
+    script = tmp_path / "long_call.py"
+    script.write_text(textwrap.dedent("""
+        import signal, sys, numpy as np, jeffcott
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        print("start", flush=True)
+        try:
+            {call}
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+            sys.exit(3)
+        print("finished", flush=True)
+    """).format(call=call))
+    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "start"
+    time.sleep(wait_before)
+    t0 = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    try:
+        rc = p.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        pytest.fail(f"{what} did not stop within 30 s of SIGINT")
+    waited = time.monotonic() - t0
+    assert rc == 3 and p.stdout.read().strip() == "interrupted"
+    return waited

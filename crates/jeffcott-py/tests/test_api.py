@@ -1,16 +1,13 @@
 """Shapes, dtypes, errors, plotting and interruption of the Python API."""
 
-import os
-import signal
-import subprocess
 import sys
-import textwrap
-import time
 
 import numpy as np
 import pytest
 
 import jeffcott
+
+from conftest import seconds_to_stop_on_sigint
 
 
 def test_simulate_arrays_shapes_and_dtypes():
@@ -86,40 +83,19 @@ def test_plot_without_matplotlib_is_a_clear_import_error(monkeypatch):
 
 def test_a_map_interrupted_by_sigint_raises_keyboard_interrupt_promptly(tmp_path):
     # A long map (forward-whirl-torsion without the limit-cycle decision, 1500 x 1500
-    # cells: about 9 s of work, each cell a few microseconds) in a child interpreter;
-    # SIGINT once it has started must end it within a few seconds with KeyboardInterrupt
-    # (the cells already running finish, none start). The cells are cheap so that the
-    # bound below tests the signal poll and the cancel flag, not how long one unit of work
-    # takes: with the limit-cycle decision a map is cancelled between the continuation's
-    # row plans, and one row plan can take seconds (measured 0.2 to 8 s after SIGINT on
-    # a 300 x 300 map). The child restores Python's SIGINT handler: a test run started in
-    # the background of a shell without job control inherits SIGINT ignored, and Python
-    # then installs no handler (the map would run to its end).
-    script = tmp_path / "long_map.py"
-    script.write_text(textwrap.dedent("""
-        import signal, sys, numpy as np, jeffcott
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        print("start", flush=True)
-        try:
-            jeffcott.map("forward-whirl-torsion", omega=np.linspace(0.5, 4, 1500),
-                         mu_o=np.linspace(0.01, 1, 1500), no_limit_cycles=True)
-        except KeyboardInterrupt:
-            print("interrupted", flush=True)
-            sys.exit(3)
-        print("finished", flush=True)
-    """))
-    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
-    assert p.stdout.readline().strip() == "start"
-    time.sleep(1.5)
-    t0 = time.monotonic()
-    p.send_signal(signal.SIGINT)
-    try:
-        rc = p.wait(timeout=30)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        pytest.fail("the map did not stop within 30 s of SIGINT")
-    waited = time.monotonic() - t0
-    assert rc == 3 and p.stdout.read().strip() == "interrupted"
+    # cells: about 9 s of work, each cell a few microseconds); SIGINT once it has started
+    # must end it within a few seconds with KeyboardInterrupt (the cells already running
+    # finish, none start). The cells are cheap so that the bound below tests the signal
+    # poll and the cancel flag, not how long one unit of work takes: with the limit-cycle
+    # decision a map is cancelled between the continuation's row plans, and one row plan
+    # can take seconds (measured 0.2 to 8 s after SIGINT on a 300 x 300 map).
+    waited = seconds_to_stop_on_sigint(
+        tmp_path,
+        'jeffcott.map("forward-whirl-torsion", omega=np.linspace(0.5, 4, 1500), '
+        "mu_o=np.linspace(0.01, 1, 1500), no_limit_cycles=True)",
+        1.5,
+        "the map",
+    )
     # "Promptly": the 20 ms signal poll plus the cells in flight (one per core, each far
     # under a second on this map).
     assert waited < 10, waited

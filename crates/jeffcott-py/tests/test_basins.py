@@ -12,7 +12,7 @@ import pytest
 
 import jeffcott
 
-from conftest import num, read_csv, read_json
+from conftest import num, read_csv, read_json, seconds_to_stop_on_sigint
 from test_against_cli import drop_wall
 
 WORDS = ("attractor", "rule", "error")
@@ -219,40 +219,14 @@ def test_arrays_repr_plot_and_pickle(tmp_path):
 
 
 def test_basins_interrupted_by_sigint_raise_keyboard_interrupt_promptly(tmp_path):
-    # Fig. 4's 101 x 101 plane (about a minute of CPU) in a child interpreter; SIGINT once
-    # it has started must end it within seconds with KeyboardInterrupt: the cells already
-    # running finish (each well under a second here), none start. The child restores
-    # Python's SIGINT handler (a background shell may have left SIGINT ignored), as
-    # test_api.py's map test does.
-    import signal
-    import subprocess
-    import sys
-    import textwrap
-    import time
-
-    script = tmp_path / "long_basins.py"
-    script.write_text(textwrap.dedent("""
-        import signal, sys, jeffcott
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        print("start", flush=True)
-        try:
-            jeffcott.basins("x,dy", mu_o=0.6, omega=2.0, x=(-1.5, 1.5, 101),
-                            dy=(-25, 25, 101))
-        except KeyboardInterrupt:
-            print("interrupted", flush=True)
-            sys.exit(3)
-        print("finished", flush=True)
-    """))
-    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
-    assert p.stdout.readline().strip() == "start"
-    time.sleep(1.0)
-    t0 = time.monotonic()
-    p.send_signal(signal.SIGINT)
-    try:
-        rc = p.wait(timeout=30)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        pytest.fail("basins did not stop within 30 s of SIGINT")
-    waited = time.monotonic() - t0
-    assert rc == 3 and p.stdout.read().strip() == "interrupted"
+    # Fig. 4's 101 x 101 plane (about a minute of CPU); SIGINT once it has started must
+    # end it within seconds with KeyboardInterrupt: the cells already running finish (each
+    # well under a second here), none start.
+    waited = seconds_to_stop_on_sigint(
+        tmp_path,
+        'jeffcott.basins("x,dy", mu_o=0.6, omega=2.0, x=(-1.5, 1.5, 101), '
+        "dy=(-25, 25, 101))",
+        1.0,
+        "basins",
+    )
     assert waited < 10, waited
