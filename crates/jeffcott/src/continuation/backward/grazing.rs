@@ -290,13 +290,7 @@ impl PeriodicFlow for SlipCycles {
         variational: bool,
     ) -> Result<FlowMap, ContinuationError> {
         let o = self.orbit(p, z0, t, variational)?;
-        let mut z = o.z;
-        z[0] -= TAU * self.turns as f64;
-        Ok(FlowMap {
-            z: z.to_vec(),
-            phi: o.phi.map(|m| m.to_vec()),
-            f_end: o.f.to_vec(),
-        })
+        Ok(super::shooting::unwound_flow(o.z, o.phi, o.f, self.turns))
     }
     fn phase(&self, _p: f64, z0: &[f64]) -> (f64, Vec<f64>) {
         (z0[0], vec![1.0, 0.0, 0.0, 0.0])

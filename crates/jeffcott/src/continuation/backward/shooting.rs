@@ -111,6 +111,24 @@ fn project(phi: &mut [f64; 16], rd: f64) {
     }
 }
 
+/// The flow map of an orbit of the backward whirl's frame from its end state `z`, its
+/// monodromy `phi` and the field `f` there, with the whirl angle `psi = z[0]` taken back
+/// by the `turns` whole turns the orbit makes (the periodicity of the frame), for
+/// [`BackwardFlow`] and the slip cycles of `grazing.rs`.
+pub(super) fn unwound_flow(
+    mut z: [f64; 4],
+    phi: Option<[f64; 16]>,
+    f: [f64; 4],
+    turns: usize,
+) -> FlowMap {
+    z[0] -= TAU * turns as f64;
+    FlowMap {
+        z: z.to_vec(),
+        phi: phi.map(|m| m.to_vec()),
+        f_end: f.to_vec(),
+    }
+}
+
 impl PeriodicFlow for BackwardFlow {
     fn dim(&self) -> usize {
         4
@@ -123,13 +141,7 @@ impl PeriodicFlow for BackwardFlow {
         variational: bool,
     ) -> Result<FlowMap, ContinuationError> {
         let end = self.orbit(p, z0, t, variational)?;
-        let mut z = end.z;
-        z[0] -= TAU * self.turns as f64;
-        Ok(FlowMap {
-            z: z.to_vec(),
-            phi: end.phi.map(|m| m.to_vec()),
-            f_end: end.f.to_vec(),
-        })
+        Ok(unwound_flow(end.z, end.phi, end.f, self.turns))
     }
     fn phase(&self, _p: f64, z0: &[f64]) -> (f64, Vec<f64>) {
         (z0[0], vec![1.0, 0.0, 0.0, 0.0])
