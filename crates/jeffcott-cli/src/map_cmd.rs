@@ -121,6 +121,11 @@ pub struct MapArgs {
     /// (absolute: 1e-3 of it)
     #[arg(long = "lc-rtol")]
     pub lc_rtol: Option<f64>,
+    /// Limit-cycle decision: integrate the linear growth from the perturbed equilibrium
+    /// instead of taking it in closed form on the equilibrium's unstable manifold
+    /// (docs/maps.md, "The growth in closed form")
+    #[arg(long = "lc-literal-start")]
+    pub lc_literal_start: bool,
     /// backward-whirl-bound: the mass in Eq. (28) used for `region` [default rotor]
     #[arg(long = "bartha-mass", value_enum)]
     pub bartha_mass: Option<BarthaMassArg>,
@@ -280,6 +285,7 @@ pub fn prepare(a: &MapArgs) -> Result<(MapSpec, Option<Shard>), String> {
         t_max: a.lc_t_max,
         rtol: a.lc_rtol,
         max_steps: a.max_steps,
+        literal_start: a.lc_literal_start,
     }
     .torsion()?;
     let backward = a.kind == MapKind::BackwardWhirlBound;

@@ -216,3 +216,53 @@ fn lc_method_continuation_matches_simulate_on_a_row() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--lc-method"));
 }
+
+/// `--lc-literal-start`: the same row simulated with the growth integrated from the
+/// perturbed equilibrium gives the same regions as the default closed-form growth, and
+/// `map.json` records which (`limit_cycle.settings.manifold_start`).
+#[test]
+fn lc_literal_start_is_recorded_and_decides_the_row_alike() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut regions = Vec::new();
+    for (name, extra) in [("closed", None), ("literal", Some("--lc-literal-start"))] {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "map",
+            "forward-whirl-torsion",
+            "--zeta-t",
+            "0.01",
+            "--omega",
+            "2:2.2:5",
+            "--mu-o",
+            "0.1:0.1:1",
+            "--no-plots",
+            "--no-compliant",
+            "--lc-method",
+            "simulate",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let o = run(&args, "2");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("map.json")).unwrap())
+                .unwrap();
+        let manifold = &json["limit_cycle"]["settings"]["manifold_start"];
+        assert_eq!(manifold.as_bool(), Some(extra.is_none()), "{json}");
+        let cols = header(&out.join("map.csv"));
+        let ri = cols.iter().position(|c| c == "region").unwrap();
+        let text = std::fs::read_to_string(out.join("map.csv")).unwrap();
+        regions.push(
+            text.lines()
+                .skip(1)
+                .map(|l| l.split(',').nth(ri).unwrap().to_string())
+                .collect::<Vec<_>>(),
+        );
+    }
+    assert_eq!(regions[0], regions[1]);
+    assert_eq!(
+        regions[0],
+        ["stable", "stable", "hopf-cycle", "hopf-cycle", "hopf-cycle"]
+    );
+}

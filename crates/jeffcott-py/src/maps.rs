@@ -54,7 +54,7 @@ fn run_map(py: Python<'_>, req: &MapRequest) -> PyResult<(MapResult, f64)> {
     rtol=None, atol=None, cycle_tol=None, transient=None, t_max=None, max_period=None,
     no_shooting=false, no_limit_cycles=false, no_compliant=false, lc_method=None,
     lc_perturbation=None, lc_growth_lengths=None, lc_t_max=None, lc_rtol=None,
-    max_steps=None, bartha_mass=None, mass_ratio=0.9, **params))]
+    lc_literal_start=false, max_steps=None, bartha_mass=None, mass_ratio=0.9, **params))]
 #[allow(clippy::too_many_arguments)]
 fn map<'py>(
     py: Python<'py>,
@@ -78,6 +78,7 @@ fn map<'py>(
     lc_growth_lengths: Option<f64>,
     lc_t_max: Option<f64>,
     lc_rtol: Option<f64>,
+    lc_literal_start: bool,
     max_steps: Option<u64>,
     bartha_mass: Option<&str>,
     mass_ratio: f64,
@@ -117,6 +118,7 @@ fn map<'py>(
         t_max: lc_t_max,
         rtol: lc_rtol,
         max_steps,
+        literal_start: lc_literal_start,
     };
     req.torsion = lc.torsion().map_err(value_error)?;
     req.mass_ratio = mass_ratio;

@@ -59,6 +59,8 @@ ROW = ["--zeta-t", "0.01", "--omega", "2:2.2:5", "--mu-o", "0.1:0.1:1"]
          dict(lc_method="simulate", lc_perturbation=1e-3, lc_rtol=1e-8, lc_t_max=5000.0,
               lc_growth_lengths=30.0, max_steps=500000)),
         (["--no-limit-cycles", "--no-compliant"], dict(no_limit_cycles=True, no_compliant=True)),
+        (["--lc-method", "simulate", "--lc-literal-start"],
+         dict(lc_method="simulate", lc_literal_start=True)),
     ],
 )
 def test_torsion_map_options_are_the_command_lines(cli, tmp_path, args, kw):

@@ -5,6 +5,8 @@
 //!
 //! `cargo run --release -p jeffcott --example lc_profile -- FIG N [STRIDE] [RTOL] [ATOL]`,
 //! FIG one of `6a`, `6b`, `8` (Omega 0.5..4, mu_o 0..1, exact friction). One thread.
+//! `LC_LITERAL_START=1` integrates the growth from the perturbed equilibrium
+//! (`CycleSettings::manifold_start` off, the map's `--lc-literal-start`).
 
 use jeffcott::friction::FrictionLaw;
 use jeffcott::maps::limit_cycle::{hopf_outcome, CycleOutcome, CycleSettings};
@@ -50,6 +52,7 @@ fn main() {
     if let Some(r) = a.get(5) {
         cs.atol = r.parse().expect("ATOL");
     }
+    cs.manifold_start = std::env::var("LC_LITERAL_START").map_or(true, |v| v != "1");
     let omega = GridAxis::new(0.5, 4.0, n).unwrap();
     let mu = GridAxis::new(0.0, 1.0, n).unwrap();
     let opt = TorsionOptions {

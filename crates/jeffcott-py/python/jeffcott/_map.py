@@ -110,6 +110,7 @@ def map(kind, omega, mu_o, config=None, **params):  # noqa: A001 - the issue's n
     ``transient``, ``t_max``, ``max_period``, ``no_shooting`` (backward-whirl);
     ``no_limit_cycles``, ``no_compliant``, ``lc_method`` ("continuation", the default, or
     "simulate"), ``lc_perturbation``, ``lc_growth_lengths``, ``lc_t_max``, ``lc_rtol``,
+    ``lc_literal_start``,
     ``max_steps`` (forward-whirl-torsion); ``bartha_mass``, ``mass_ratio`` (backward
     kinds). Uses every core; Ctrl-C interrupts it (KeyboardInterrupt). Returns a
     :class:`Map`.

@@ -26,7 +26,7 @@ pub fn map_base(params: Params, fixed_mu_m: Option<f64>) -> MapBase {
 
 /// forward-whirl-torsion's options as given (`None`: the default), the command line's
 /// `--no-limit-cycles`, `--no-compliant`, `--lc-method`, `--lc-perturbation`,
-/// `--lc-growth-lengths`, `--lc-t-max`, `--lc-rtol`, `--max-steps`.
+/// `--lc-growth-lengths`, `--lc-t-max`, `--lc-rtol`, `--lc-literal-start`, `--max-steps`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LcOptions {
     /// Skip the lift-off / limit-cycle decision at Hopf points.
@@ -45,6 +45,9 @@ pub struct LcOptions {
     pub rtol: Option<f64>,
     /// Step limit per chunk, >= 1.
     pub max_steps: Option<u64>,
+    /// Integrate the growth from the perturbed equilibrium instead of skipping it on the
+    /// unstable manifold ([`CycleSettings::manifold_start`] off).
+    pub literal_start: bool,
 }
 
 impl LcOptions {
@@ -87,6 +90,7 @@ impl LcOptions {
             }
             c.max_steps = v;
         }
+        c.manifold_start = !self.literal_start;
         Ok(TorsionOptions {
             limit_cycles: !self.no_limit_cycles,
             cycle: c,

@@ -5,7 +5,10 @@
 //!
 //! - **Perturbation**: `gamma` and `theta` of the equilibrium state `[gamma_o, theta_o,
 //!   Omega, 0]` are each increased by `perturbation` (default 1e-4); every generic
-//!   perturbation has a component along the unstable pair.
+//!   perturbation has a component along the unstable pair. With
+//!   [`CycleSettings::manifold_start`] (the default) its linear growth is taken in closed
+//!   form to where the orbit reaches an amplitude of about 0.02 on the equilibrium's
+//!   unstable manifold ([`super::unstable_manifold`]), and integrated from there.
 //! - **Poincare section**: maxima of `gamma_hat = gamma - Omega tau - gamma_o` (the paper's
 //!   Fig. 7), i.e. `gamma' - Omega` crossing zero downwards, located as events.
 //! - **Stopping rule**: stop at the lift-off event `F_n = 0` (falling); or when the section
@@ -30,6 +33,7 @@
 //! The integration goes in chunks of 20 oscillation periods (at least 10 time units), each
 //! a fresh call of the driver, so the convergence test can stop it.
 
+use super::unstable_manifold::UnstableManifold;
 use crate::forward_whirl::ForwardWhirl;
 use crate::model::{ContactModel, Regularised, RigidContactModel};
 use crate::ode::dop853::Dop853;
@@ -59,6 +63,15 @@ pub struct CycleSettings {
     pub atol: f64,
     /// Step limit per chunk.
     pub max_steps: u64,
+    /// Skip the linear growth in closed form on the equilibrium's unstable manifold
+    /// ([`super::unstable_manifold`]) where exactly one complex pair is unstable; `false`:
+    /// integrate it from the perturbed equilibrium (`--lc-literal-start`).
+    #[serde(default = "yes")]
+    pub manifold_start: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Default for CycleSettings {
@@ -71,6 +84,7 @@ impl Default for CycleSettings {
             rtol: 1e-9,
             atol: 1e-12,
             max_steps: 2_000_000,
+            manifold_start: true,
         }
     }
 }
@@ -260,10 +274,7 @@ pub fn hopf_outcome(
             })
         }
     };
-    let mut y = w.state(p).to_vec();
-    y[0] += s.perturbation;
-    y[1] += s.perturbation;
-    let mut t = 0.0;
+    let (mut t, mut y) = start(p, w, eig, s, t_cap, chunk);
     let mut maxima: Vec<f64> = Vec::new();
     let mut steps = 0;
     // The first of the chunk ends in a row at which the section had converged; the cycle is
@@ -306,6 +317,41 @@ pub fn hopf_outcome(
         t = c.t_final;
         y = c.y_final;
     }
+}
+
+/// The time and state the integration starts from: the perturbed equilibrium at `tau = 0`,
+/// or with [`CycleSettings::manifold_start`] the point its orbit reaches on the unstable
+/// manifold ([`UnstableManifold::start`]). If that point lies beyond the cap, the orbit is
+/// still growing linearly at the cap (amplitude below the start's, `F_n` above half the
+/// equilibrium's: no lift-off, and linear growth never passes the section test), so the
+/// outcome is the cap's whatever is integrated before it: then only the last chunk before
+/// the cap is integrated, from the closed-form growth, for the cap's `F_n` and amplitude.
+fn start(
+    p: &Params,
+    w: &ForwardWhirl,
+    eig: &Eigen,
+    s: &CycleSettings,
+    t_cap: f64,
+    chunk: f64,
+) -> (f64, Vec<f64>) {
+    let d = [s.perturbation, s.perturbation, 0.0, 0.0];
+    if s.manifold_start {
+        if let Some(m) = UnstableManifold::new(p, w, eig) {
+            match m.start(&d, s.perturbation) {
+                Some(ms) if ms.t < t_cap => return (ms.t, ms.y.to_vec()),
+                Some(_) => {
+                    let t = (t_cap - chunk).max(0.0);
+                    return (t, m.growth(&d, t).to_vec());
+                }
+                None => {}
+            }
+        }
+    }
+    let mut y = w.state(p);
+    for k in 0..4 {
+        y[k] += d[k];
+    }
+    (0.0, y.to_vec())
 }
 
 #[cfg(test)]

@@ -12,6 +12,8 @@
 //!   and the compliant-stator stability of the same whirl;
 //! - [`torsion_continuation`]: the same decision from continued cycle branches per `mu_o`
 //!   row where that is rigorous, and the coexistence of stable cycles with lift-off;
+//! - [`unstable_manifold`]: the growth of the perturbed equilibrium in closed form, on the
+//!   equilibrium's second-order unstable manifold, where the decision's integration starts;
 //! - [`steady_newton`]: an independent Newton solve of the rigid model's steady equations
 //!   from several starts, to check the closed forms.
 
@@ -23,6 +25,7 @@ pub mod steady_newton;
 pub mod synchronous;
 pub mod torsion;
 pub mod torsion_continuation;
+pub mod unstable_manifold;
 
 pub use grid::{sweep, Grid, GridAxis, GridError, MAX_CELLS};
 

@@ -1,0 +1,347 @@
+//! The growth phase of the limit-cycle decision in closed form: a point of the
+//! equilibrium's two-dimensional unstable manifold to second order, and where the
+//! perturbed equilibrium's orbit has reached it.
+//!
+//! At a Hopf-unstable forward whirl with exactly one unstable complex pair
+//! `lambda = re + i im` the perturbed equilibrium (`gamma`, `theta` each increased by the
+//! perturbation `e`, [`super::limit_cycle`]) first grows as the linearisation says: its
+//! component `c` along the eigenvector `v` grows as `c exp(lambda t)`, the rest decays. For
+//! `re` small that growth from `e` to an amplitude where anything nonlinear happens is most
+//! of the transient (`ln(1/e)/re`, 9 growth lengths of the 5 to 10 of a lift-off cell:
+//! docs/maps.md). Here it is skipped in closed form. In the rotating frame (`gamma_hat =
+//! gamma - Omega tau - gamma_o`, where the rigid model of Eqs. (12)-(14) is autonomous,
+//! `F(0) = 0`) the unstable manifold is parameterised to second order (the
+//! parameterisation method of Cabre, Fontich and de la Llave; Haro et al., "The
+//! Parameterization Method for Invariant Manifolds", Springer 2016):
+//!
+//! ```text
+//! W(z) = z v + conj(z v) + z^2 h20 + conj(z^2 h20) + |z|^2 h11,  z' = lambda z,
+//! (2 lambda - J) h20 = B(v, v) / 2,   (2 re - J) h11 = B(v, conj v),
+//! ```
+//!
+//! `J` the Jacobian and `B` the second derivative of `F` at the whirl (central differences;
+//! non-resonant because the stable eigenvalues have negative real parts). The orbit of the
+//! perturbed equilibrium is, up to its decaying stable components and the third-order
+//! terms, `W(c exp(lambda t))`; it is taken at the time `t_s` where `2 |z| = A`, the
+//! largest amplitude of a ladder whose *defect* `F(W(z)) - DW(z) lambda z` (`O(|z|^3)`,
+//! the amount by which `W` fails to be invariant) stays below a tenth of the perturbation
+//! times `|Re lambda_3|` (the slowest stable eigenvalue) on eight phases of `z`, and where
+//! `F_n` on those eight points stays above half the equilibrium's. The decision then
+//! integrates from `(t_s, W(z(t_s)))`.
+//!
+//! Why the fate is the same: with one unstable pair, every orbit on the 2-D unstable
+//! manifold spirals out from the equilibrium and they all share one fate (rule C's picture,
+//! docs/maps.md), and the perturbed equilibrium's orbit converges onto that manifold as its
+//! stable components decay. The start lies off the manifold, transversally, by about the
+//! defect over the distance of the stable eigenvalues from the tangent dynamics (at least
+//! `|Re lambda_3|`): less than a tenth of what the perturbation itself puts off it (its
+//! shift along the manifold only moves the phase and the time); the cells whose fate that can
+//! change are the ones whose fate a tenfold smaller perturbation or a tighter tolerance
+//! changes too (docs/maps.md, "How far the decision is converged"). The agreement with the
+//! integrated growth is measured in docs/maps.md and tested in `tests/maps.rs`.
+//!
+//! Written by hand: a 4x4 complex eigenvector, two 4x4 complex solves and a few
+//! difference quotients, which no crate offers as a unit (nalgebra gives the eigenvalues
+//! only, [`crate::stability`]).
+
+use crate::forward_whirl::ForwardWhirl;
+use crate::model::{ContactModel, Regularised, RigidContactModel};
+use crate::ode::OdeSystem;
+use crate::params::Params;
+use crate::stability::{central_jacobian, Eigen};
+use nalgebra::{Complex, DMatrix, DVector};
+
+type C = Complex<f64>;
+
+/// Amplitudes `2 |z|` tried, largest first.
+const LADDER: [f64; 7] = [0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001];
+/// Phases of `z` on which the defect and `F_n` are checked.
+const PHASES: usize = 8;
+/// The defect bound as a fraction of the slowest decay rate `|Re lambda_3|` times the
+/// perturbation.
+const DEFECT_FRACTION: f64 = 0.1;
+/// Smallest `F_n` on the checked points, as a fraction of the equilibrium's.
+const F_N_FRACTION: f64 = 0.5;
+
+/// Where the decision starts after the closed-form growth.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ManifoldStart {
+    /// Time reached in closed form, `t_s`.
+    pub t: f64,
+    /// The rigid-model state `[gamma, theta, gamma', theta']` at `t_s`.
+    pub y: [f64; 4],
+    /// `2 |z(t_s)|`.
+    pub amplitude: f64,
+    /// Largest defect (max-norm) on the checked points at that amplitude.
+    pub defect: f64,
+}
+
+/// The second-order unstable manifold of a whirl with one unstable complex pair.
+#[derive(Clone, Debug)]
+pub struct UnstableManifold {
+    /// The whirl's state at `tau = 0`.
+    eq: [f64; 4],
+    omega: f64,
+    lambda: C,
+    /// Eigenvector, largest component 1.
+    v: [C; 4],
+    h20: [C; 4],
+    h11: [f64; 4],
+    /// Left eigenvector, `w^T J = lambda w^T`.
+    w: [C; 4],
+    model: RigidContactModel,
+    f_n_eq: f64,
+    /// `|Re lambda_3|`, the slowest decay of the stable eigenvalues.
+    decay: f64,
+}
+
+impl UnstableManifold {
+    /// The manifold at whirl `w` with leading eigenvalues `eig`; `None` unless exactly one
+    /// complex pair is unstable (`eig` sorted by decreasing real part) and the whirl is in
+    /// contact.
+    pub fn new(p: &Params, wh: &ForwardWhirl, eig: &Eigen) -> Option<Self> {
+        let (re, im) = (eig.max_re(), eig.leading_im());
+        let third = eig.re.get(2).copied().unwrap_or(f64::NEG_INFINITY);
+        if !(re > 0.0 && im > 0.0 && third < 0.0 && wh.f_n > 0.0) {
+            return None;
+        }
+        let model = RigidContactModel::new(*p).ok()?;
+        let eq = wh.state(p);
+        let field = Field::new(&model, eq);
+        let jac = central_jacobian(|d, f| field.eval(d, f), &[0.0; 4]);
+        let j = DMatrix::from_row_slice(4, 4, &jac).map(|x| C::new(x, 0.0));
+        let lambda = C::new(re, im);
+        let v = null_vector(&j, lambda)?;
+        let w = null_vector(&j.transpose(), lambda)?;
+        let b_vv = field.bilinear_complex(v, v);
+        let b_vvbar = field.bilinear_complex(v, conj(v));
+        let h20 = solve(&j, C::new(2.0, 0.0) * lambda, scale(b_vv, 0.5))?;
+        let h11c = solve(&j, C::new(2.0 * re, 0.0), b_vvbar)?;
+        Some(UnstableManifold {
+            eq,
+            omega: p.omega,
+            lambda,
+            v,
+            h20,
+            h11: h11c.map(|c| c.re),
+            w,
+            f_n_eq: wh.f_n,
+            decay: -third,
+            model,
+        })
+    }
+
+    /// `W(z)`, the deviation from the whirl in the rotating frame.
+    pub fn point(&self, z: C) -> [f64; 4] {
+        let z2 = z * z;
+        let r2 = z.norm_sqr();
+        std::array::from_fn(|k| {
+            2.0 * (z * self.v[k]).re + 2.0 * (z2 * self.h20[k]).re + r2 * self.h11[k]
+        })
+    }
+
+    /// The defect `F(W(z)) - DW(z) lambda z` (max-norm).
+    pub fn defect(&self, z: C) -> f64 {
+        let field = Field::new(&self.model, self.eq);
+        let mut f = [0.0; 4];
+        field.eval(&self.point(z), &mut f);
+        let l = self.lambda;
+        let z2 = z * z;
+        let r2 = z.norm_sqr();
+        (0..4)
+            .map(|k| {
+                let dw = 2.0 * (l * z * self.v[k]).re
+                    + 2.0 * (C::new(2.0, 0.0) * l * z2 * self.h20[k]).re
+                    + 2.0 * l.re * r2 * self.h11[k];
+                (f[k] - dw).abs()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// The coordinate `c` of a deviation `d` along `v` (`d = c v + conj(c v) + stable`).
+    pub fn coordinate(&self, d: &[f64; 4]) -> C {
+        let num: C = (0..4).map(|k| self.w[k] * d[k]).sum();
+        let den: C = (0..4).map(|k| self.w[k] * self.v[k]).sum();
+        num / den
+    }
+
+    /// The rigid-model state at time `t` of the point `W(z)` (rotating frame undone).
+    pub fn state(&self, t: f64, z: C) -> [f64; 4] {
+        let d = self.point(z);
+        let mut y = self.eq;
+        for k in 0..4 {
+            y[k] += d[k];
+        }
+        y[0] += self.omega * t;
+        y
+    }
+
+    /// The closed-form growth from the whirl perturbed by `d`: the state at time `t` of
+    /// `W(c exp(lambda t))`. Valid while `2 |c| exp(re t)` is at most a start's amplitude.
+    pub fn growth(&self, d: &[f64; 4], t: f64) -> [f64; 4] {
+        self.state(t, self.coordinate(d) * (self.lambda * t).exp())
+    }
+
+    /// Where the orbit from the whirl perturbed by `d` reaches the largest amplitude of the
+    /// ladder that passes (module doc); `None` if none passes or it is reached at once.
+    pub fn start(&self, d: &[f64; 4], perturbation: f64) -> Option<ManifoldStart> {
+        let c = self.coordinate(d);
+        let bound = DEFECT_FRACTION * self.decay * perturbation;
+        for a in LADDER {
+            let r = 0.5 * a;
+            let t = (r / c.norm()).ln() / self.lambda.re;
+            if !(t > 0.0 && t.is_finite()) {
+                return None;
+            }
+            if let Some(defect) = self.passes(r, bound) {
+                return Some(ManifoldStart {
+                    t,
+                    y: self.growth(d, t),
+                    amplitude: a,
+                    defect,
+                });
+            }
+        }
+        None
+    }
+
+    /// The largest defect on the phases at radius `r`, if it is below `bound` and `F_n`
+    /// stays above the fraction of the equilibrium's there.
+    fn passes(&self, r: f64, bound: f64) -> Option<f64> {
+        let mut worst = 0.0f64;
+        for k in 0..PHASES {
+            let z = C::from_polar(r, std::f64::consts::TAU * k as f64 / PHASES as f64);
+            let defect = self.defect(z);
+            let mut dy = [0.0; 4];
+            let y = self.state(0.0, z);
+            let mu = self.model.params().mu_at(self.model.v_rel(&y));
+            let f_n = self.model.rhs_mu(0.0, &y, mu, &mut dy);
+            if !(defect <= bound && f_n >= F_N_FRACTION * self.f_n_eq) {
+                return None;
+            }
+            worst = worst.max(defect);
+        }
+        Some(worst)
+    }
+
+    /// The unstable eigenvalue.
+    pub fn lambda(&self) -> C {
+        self.lambda
+    }
+
+    /// Its eigenvector `v` (largest component 1).
+    pub fn eigenvector(&self) -> [C; 4] {
+        self.v
+    }
+}
+
+/// The rigid model's field in the rotating frame at deviation `d` from the whirl `eq`:
+/// `F(d) = f(0, eq + d) - f(0, eq)`, so `F(0) = 0` exactly.
+struct Field<'m> {
+    sys: Regularised<'m, RigidContactModel>,
+    eq: [f64; 4],
+    f0: [f64; 4],
+}
+
+impl<'m> Field<'m> {
+    fn new(model: &'m RigidContactModel, eq: [f64; 4]) -> Self {
+        let sys = Regularised::new(model);
+        let mut f0 = [0.0; 4];
+        sys.rhs(0.0, &eq, &mut f0);
+        Field { sys, eq, f0 }
+    }
+
+    fn eval(&self, d: &[f64], out: &mut [f64]) {
+        let y: [f64; 4] = std::array::from_fn(|k| self.eq[k] + d[k]);
+        self.sys.rhs(0.0, &y, out);
+        for k in 0..4 {
+            out[k] -= self.f0[k];
+        }
+    }
+
+    /// `B(u, u)` by the central second difference, step `h`.
+    fn quadratic(&self, u: [f64; 4]) -> [f64; 4] {
+        let n = u.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
+        let h = f64::EPSILON.powf(0.25) / n;
+        let (mut fp, mut fm) = ([0.0; 4], [0.0; 4]);
+        self.eval(&u.map(|x| h * x), &mut fp);
+        self.eval(&u.map(|x| -h * x), &mut fm);
+        std::array::from_fn(|k| (fp[k] + fm[k]) / (h * h))
+    }
+
+    /// `B(x, y)` for real directions, by polarisation.
+    fn bilinear(&self, x: [f64; 4], y: [f64; 4]) -> [f64; 4] {
+        let p = self.quadratic(std::array::from_fn(|k| x[k] + y[k]));
+        let m = self.quadratic(std::array::from_fn(|k| x[k] - y[k]));
+        std::array::from_fn(|k| 0.25 * (p[k] - m[k]))
+    }
+
+    /// `B(x, y)` for complex directions, by bilinearity over the real and imaginary parts.
+    fn bilinear_complex(&self, x: [C; 4], y: [C; 4]) -> [C; 4] {
+        let (xr, xi) = (x.map(|c| c.re), x.map(|c| c.im));
+        let (yr, yi) = (y.map(|c| c.re), y.map(|c| c.im));
+        let rr = self.bilinear(xr, yr);
+        let ii = self.bilinear(xi, yi);
+        let ri = self.bilinear(xr, yi);
+        let ir = self.bilinear(xi, yr);
+        std::array::from_fn(|k| C::new(rr[k] - ii[k], ri[k] + ir[k]))
+    }
+}
+
+fn conj(x: [C; 4]) -> [C; 4] {
+    x.map(|c| c.conj())
+}
+
+fn scale(x: [C; 4], s: f64) -> [C; 4] {
+    x.map(|c| c * s)
+}
+
+/// `(s I - J)^{-1} b`.
+fn solve(j: &DMatrix<C>, s: C, b: [C; 4]) -> Option<[C; 4]> {
+    let m = DMatrix::<C>::identity(4, 4) * s - j;
+    let x = m.lu().solve(&DVector::from_column_slice(&b))?;
+    Some(std::array::from_fn(|k| x[k]))
+}
+
+/// A null vector of `J - lambda I` by two steps of inverse iteration with a shift next to
+/// `lambda`, scaled so that its largest component is 1.
+fn null_vector(j: &DMatrix<C>, lambda: C) -> Option<[C; 4]> {
+    let shift = lambda + C::new(1e-9 * lambda.norm(), 0.0);
+    let lu = (j - DMatrix::<C>::identity(4, 4) * shift).lu();
+    let mut x = DVector::from_element(4, C::new(1.0, 0.3));
+    for _ in 0..3 {
+        x = lu.solve(&x)?;
+        let big = x
+            .iter()
+            .copied()
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()))?;
+        if !(big.norm() > 0.0 && big.norm().is_finite()) {
+            return None;
+        }
+        x /= big;
+    }
+    Some(std::array::from_fn(|k| x[k]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn null_vector_of_a_rotation_block() {
+        // J = [[a, -b], [b, a]] (+ a stable block): eigenvalue a + i b with eigenvector
+        // (1, -i) up to scale.
+        let mut m = DMatrix::<C>::zeros(4, 4);
+        let (a, b) = (0.01, 2.0);
+        m[(0, 0)] = C::new(a, 0.0);
+        m[(0, 1)] = C::new(-b, 0.0);
+        m[(1, 0)] = C::new(b, 0.0);
+        m[(1, 1)] = C::new(a, 0.0);
+        m[(2, 2)] = C::new(-1.0, 0.0);
+        m[(3, 3)] = C::new(-3.0, 0.0);
+        let v = null_vector(&m, C::new(a, b)).unwrap();
+        let r = &m * DVector::from_column_slice(&v) - DVector::from_column_slice(&v) * C::new(a, b);
+        assert!(r.norm() < 1e-12, "{r}");
+        assert!(v[2].norm() < 1e-12 && v[3].norm() < 1e-12);
+    }
+}
