@@ -246,8 +246,7 @@ fn lc_literal_start_is_recorded_and_decides_the_row_alike() {
         let o = run(&args, "2");
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("map.json")).unwrap())
-                .unwrap();
+            serde_json::from_str(&std::fs::read_to_string(out.join("map.json")).unwrap()).unwrap();
         let manifold = &json["limit_cycle"]["settings"]["manifold_start"];
         assert_eq!(manifold.as_bool(), Some(extra.is_none()), "{json}");
         let cols = header(&out.join("map.csv"));

@@ -90,19 +90,77 @@ fn max_defect(um: &UnstableManifold, amplitude: f64) -> f64 {
 }
 
 #[test]
-fn the_defect_is_third_order_in_the_amplitude() {
-    // W is exact to second order, so its defect F(W(z)) - DW(z) lambda z is O(|z|^3):
-    // halving the amplitude divides it by 8 (by 4 if h20 or h11 were wrong; the
-    // fourth-order terms move the ratio by O(amplitude), a few percent at 0.01).
+fn the_defect_is_fourth_order_in_the_amplitude() {
+    // W and the reduced dynamics are exact to third order, so the defect
+    // F(W(z)) - DW(z) z' is O(|z|^4): halving the amplitude divides it by 16 (by 8 or 4
+    // if a third- or second-order coefficient were wrong; the fifth-order terms move the
+    // ratio by O(amplitude), some percent at 0.02).
     for (fig, w, m) in CELLS {
         let (_, um) = manifold(fig, w, m);
-        for a in [0.01, 0.005] {
+        for a in [0.02, 0.01] {
             let ratio = max_defect(&um, a) / max_defect(&um, 0.5 * a);
+            println!("{fig} {w} {m}: amplitude {a}: ratio {ratio:.2}");
             assert!(
-                (7.0..=9.0).contains(&ratio),
+                (14.0..=18.0).contains(&ratio),
                 "{fig} {w} {m}: amplitude {a}: ratio {ratio}"
             );
         }
+    }
+}
+
+/// The reduced dynamics `z' = lambda z + g21 z |z|^2` as a real 2-D system.
+struct Reduced<'a>(&'a UnstableManifold);
+
+impl jeffcott::ode::OdeSystem for Reduced<'_> {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, _t: f64, y: &[f64], dy: &mut [f64]) {
+        let zd = self.0.z_dot(Complex::new(y[0], y[1]));
+        dy[0] = zd.re;
+        dy[1] = zd.im;
+    }
+}
+
+#[test]
+fn the_reduced_flow_in_closed_form_solves_its_equation() {
+    // z(t) of the closed form against the reduced dynamics integrated by DOP853, and
+    // time_to against flow.
+    for (fig, w, m) in CELLS {
+        let (_, um) = manifold(fig, w, m);
+        let c = um.coordinate(&[1e-4, 1e-4, 0.0, 0.0]);
+        let t = um.time_to(c, 0.03).expect("reaches 0.03");
+        let z = um.flow(c, t).unwrap();
+        assert!((z.norm() - 0.03).abs() < 1e-12, "{fig}: {}", z.norm());
+        let opts = Options {
+            rtol: 1e-12,
+            atol: 1e-16,
+            max_steps: 10_000_000,
+            ..Options::default()
+        };
+        let sys = Reduced(&um);
+        let sol = integrate(
+            &mut Dop853::new(),
+            &sys,
+            0.0,
+            &[c.re, c.im],
+            t,
+            &opts,
+            &OutputTimes::None,
+            &[],
+        )
+        .unwrap();
+        let err = (Complex::new(sol.y_final[0], sol.y_final[1]) - z).norm();
+        println!(
+            "{fig} {w} {m}: t = {t:.1}, |z| = {:.4}, g21 = {}, closed form against DOP853 {err:.2e}",
+            z.norm(),
+            um.g21()
+        );
+        // The phase im t (hundreds of radians) carried at rtol 1e-12.
+        assert!(
+            err < 1e-9 * z.norm() * (1.0 + um.lambda().im * t),
+            "{fig}: {err}"
+        );
     }
 }
 
@@ -142,15 +200,15 @@ fn the_closed_form_growth_is_the_integrated_growth() {
         let dist = (0..4)
             .map(|k| (sol.y_final[k] - s.y[k]).abs())
             .fold(0.0, f64::max);
-        let z = um.coordinate(&d) * (um.lambda() * s.t).exp();
+        let z = um.flow(um.coordinate(&d), s.t).unwrap();
         let first: Vec<f64> = (0..4).map(|k| 2.0 * (z * um.eigenvector()[k]).re).collect();
         let eq = um.state(s.t, Complex::new(0.0, 0.0));
         let dist_first = (0..4)
             .map(|k| (sol.y_final[k] - eq[k] - first[k]).abs())
             .fold(0.0, f64::max);
         println!(
-            "{fig} {w} {m}: amplitude {} at t = {:.1}, distance {dist:.2e}, first order alone {dist_first:.2e}",
-            s.amplitude, s.t
+            "{fig} {w} {m}: amplitude {} at t = {:.1} ({:.2} growth lengths), distance {dist:.2e}, first order alone {dist_first:.2e}",
+            s.amplitude, s.t, s.t * um.lambda().re
         );
         assert!(dist <= 1e-3 * s.amplitude, "{fig} {w} {m}: {dist}");
         assert!(

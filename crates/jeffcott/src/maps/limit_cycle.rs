@@ -7,7 +7,7 @@
 //!   Omega, 0]` are each increased by `perturbation` (default 1e-4); every generic
 //!   perturbation has a component along the unstable pair. With
 //!   [`CycleSettings::manifold_start`] (the default) its linear growth is taken in closed
-//!   form to where the orbit reaches an amplitude of about 0.02 on the equilibrium's
+//!   form to where the orbit reaches an amplitude of 0.05 to 0.2 on the equilibrium's
 //!   unstable manifold ([`super::unstable_manifold`]), and integrated from there.
 //! - **Poincare section**: maxima of `gamma_hat = gamma - Omega tau - gamma_o` (the paper's
 //!   Fig. 7), i.e. `gamma' - Omega` crossing zero downwards, located as events.
@@ -341,7 +341,9 @@ fn start(
                 Some(ms) if ms.t < t_cap => return (ms.t, ms.y.to_vec()),
                 Some(_) => {
                     let t = (t_cap - chunk).max(0.0);
-                    return (t, m.growth(&d, t).to_vec());
+                    if let Some(y) = m.growth(&d, t) {
+                        return (t, y.to_vec());
+                    }
                 }
                 None => {}
             }

@@ -10,21 +10,30 @@
 //! of the transient (`ln(1/e)/re`, 9 growth lengths of the 5 to 10 of a lift-off cell:
 //! docs/maps.md). Here it is skipped in closed form. In the rotating frame (`gamma_hat =
 //! gamma - Omega tau - gamma_o`, where the rigid model of Eqs. (12)-(14) is autonomous,
-//! `F(0) = 0`) the unstable manifold is parameterised to second order (the
-//! parameterisation method of Cabre, Fontich and de la Llave; Haro et al., "The
-//! Parameterization Method for Invariant Manifolds", Springer 2016):
+//! `F(0) = 0`) the unstable manifold is parameterised to third order, with the one
+//! resonant cubic term in the reduced dynamics (the parameterisation method of Cabre,
+//! Fontich and de la Llave in its normal-form style; Haro et al., "The Parameterization
+//! Method for Invariant Manifolds", Springer 2016):
 //!
 //! ```text
-//! W(z) = z v + conj(z v) + z^2 h20 + conj(z^2 h20) + |z|^2 h11,  z' = lambda z,
+//! W(z) = z v + z^2 h20 + z^3 h30 + z^2 conj(z) h21 + conj(...) + |z|^2 h11,
+//! z' = lambda z + g21 z |z|^2,
 //! (2 lambda - J) h20 = B(v, v) / 2,   (2 re - J) h11 = B(v, conj v),
+//! (3 lambda - J) h30 = B(v, h20) + C(v, v, v) / 6,
+//! N21 = B(v, h11) + B(conj v, h20) + C(v, v, conj v) / 2,   g21 = w.N21 / w.v,
+//! (lambda + 2 re - J) h21 = N21 - g21 v   (h21 without a v component),
 //! ```
 //!
-//! `J` the Jacobian and `B` the second derivative of `F` at the whirl (central differences;
-//! non-resonant because the stable eigenvalues have negative real parts). The orbit of the
-//! perturbed equilibrium is, up to its decaying stable components and the third-order
-//! terms, `W(c exp(lambda t))`; it is taken at the time `t_s` where `2 |z| = A`, the
-//! largest amplitude of a ladder whose *defect* `F(W(z)) - DW(z) lambda z` (`O(|z|^3)`,
-//! the amount by which `W` fails to be invariant) stays below a tenth of the perturbation
+//! `J`, `B`, `C` the first three derivatives of `F` at the whirl (central differences), `w`
+//! the left eigenvector. The `z^2 conj(z)` term is the resonant one (`2 lambda + conj
+//! lambda` is within `2 re` of `lambda`): its `v` part goes into the reduced dynamics as
+//! `g21` (the first Lyapunov coefficient is `Re g21 / im` at a Hopf point), whose flow is
+//! in closed form (`|z|^2` obeys a Bernoulli equation, the phase its integral). The orbit
+//! of the perturbed equilibrium is, up to its decaying stable components and the
+//! fourth-order terms, `W(z(t))` from `z(0) = c`; it is taken at the time `t_s` where
+//! `2 |z| = A`, the largest amplitude of a ladder (below nine tenths of the small cycle
+//! `|z|^2 = -re / Re g21` if `Re g21 < 0`) whose *defect* `F(W(z)) - DW(z) z'`
+//! (`O(|z|^4)`, the amount by which `W` fails to be invariant) stays below a tenth of the perturbation
 //! times `|Re lambda_3|` (the slowest stable eigenvalue) on eight phases of `z`, and where
 //! `F_n` on those eight points stays above half the equilibrium's. The decision then
 //! integrates from `(t_s, W(z(t_s)))`.
@@ -54,7 +63,9 @@ use nalgebra::{Complex, DMatrix, DVector};
 type C = Complex<f64>;
 
 /// Amplitudes `2 |z|` tried, largest first.
-const LADDER: [f64; 7] = [0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001];
+const LADDER: [f64; 10] = [0.2, 0.14, 0.1, 0.07, 0.05, 0.035, 0.02, 0.01, 0.005, 0.002];
+/// The largest start radius as a fraction of the small cycle's, where there is one.
+const CYCLE_FRACTION: f64 = 0.9;
 /// Phases of `z` on which the defect and `F_n` are checked.
 const PHASES: usize = 8;
 /// The defect bound as a fraction of the slowest decay rate `|Re lambda_3|` times the
@@ -76,7 +87,7 @@ pub struct ManifoldStart {
     pub defect: f64,
 }
 
-/// The second-order unstable manifold of a whirl with one unstable complex pair.
+/// The third-order unstable manifold of a whirl with one unstable complex pair.
 #[derive(Clone, Debug)]
 pub struct UnstableManifold {
     /// The whirl's state at `tau = 0`.
@@ -87,6 +98,10 @@ pub struct UnstableManifold {
     v: [C; 4],
     h20: [C; 4],
     h11: [f64; 4],
+    h30: [C; 4],
+    h21: [C; 4],
+    /// The resonant coefficient of the reduced dynamics.
+    g21: C,
     /// Left eigenvector, `w^T J = lambda w^T`.
     w: [C; 4],
     model: RigidContactModel,
@@ -117,6 +132,22 @@ impl UnstableManifold {
         let b_vvbar = field.bilinear_complex(v, conj(v));
         let h20 = solve(&j, C::new(2.0, 0.0) * lambda, scale(b_vv, 0.5))?;
         let h11c = solve(&j, C::new(2.0 * re, 0.0), b_vvbar)?;
+        let h11 = h11c.map(|c| C::new(c.re, 0.0));
+        let (c_vvv, c_vvvbar) = field.cubic_terms(v);
+        let n30 = add(field.bilinear_complex(v, h20), scale(c_vvv, 1.0 / 6.0));
+        let n21 = add(
+            add(
+                field.bilinear_complex(v, h11),
+                field.bilinear_complex(conj(v), h20),
+            ),
+            scale(c_vvvbar, 0.5),
+        );
+        let h30 = solve(&j, C::new(3.0, 0.0) * lambda, n30)?;
+        let g21 = dot(&w, &n21) / dot(&w, &v);
+        let rhs: [C; 4] = std::array::from_fn(|k| n21[k] - g21 * v[k]);
+        let h21 = solve(&j, lambda + C::new(2.0 * re, 0.0), rhs)?;
+        let along = dot(&w, &h21) / dot(&w, &v);
+        let h21 = std::array::from_fn(|k| h21[k] - along * v[k]);
         Some(UnstableManifold {
             eq,
             omega: p.omega,
@@ -124,6 +155,9 @@ impl UnstableManifold {
             v,
             h20,
             h11: h11c.map(|c| c.re),
+            h30,
+            h21,
+            g21,
             w,
             f_n_eq: wh.f_n,
             decay: -third,
@@ -133,36 +167,80 @@ impl UnstableManifold {
 
     /// `W(z)`, the deviation from the whirl in the rotating frame.
     pub fn point(&self, z: C) -> [f64; 4] {
-        let z2 = z * z;
-        let r2 = z.norm_sqr();
+        let (z2, r2) = (z * z, z.norm_sqr());
+        let (z3, z2zb) = (z2 * z, z2 * z.conj());
         std::array::from_fn(|k| {
-            2.0 * (z * self.v[k]).re + 2.0 * (z2 * self.h20[k]).re + r2 * self.h11[k]
+            2.0 * (z * self.v[k] + z2 * self.h20[k] + z3 * self.h30[k] + z2zb * self.h21[k]).re
+                + r2 * self.h11[k]
         })
     }
 
-    /// The defect `F(W(z)) - DW(z) lambda z` (max-norm).
+    /// The reduced dynamics `z' = lambda z + g21 z |z|^2`.
+    pub fn z_dot(&self, z: C) -> C {
+        self.lambda * z + self.g21 * z * z.norm_sqr()
+    }
+
+    /// The resonant coefficient `g21` of the reduced dynamics.
+    pub fn g21(&self) -> C {
+        self.g21
+    }
+
+    /// The defect `F(W(z)) - DW(z) z'` (max-norm).
     pub fn defect(&self, z: C) -> f64 {
         let field = Field::new(&self.model, self.eq);
         let mut f = [0.0; 4];
         field.eval(&self.point(z), &mut f);
-        let l = self.lambda;
-        let z2 = z * z;
-        let r2 = z.norm_sqr();
+        let zd = self.z_dot(z);
+        let (two, three) = (C::new(2.0, 0.0), C::new(3.0, 0.0));
+        let (d20, d11) = (two * z * zd, 2.0 * (z.conj() * zd).re);
+        let d30 = three * z * z * zd;
+        let d21 = two * z.norm_sqr() * zd + z * z * zd.conj();
         (0..4)
             .map(|k| {
-                let dw = 2.0 * (l * z * self.v[k]).re
-                    + 2.0 * (C::new(2.0, 0.0) * l * z2 * self.h20[k]).re
-                    + 2.0 * l.re * r2 * self.h11[k];
+                let dw = 2.0
+                    * (zd * self.v[k] + d20 * self.h20[k] + d30 * self.h30[k] + d21 * self.h21[k])
+                        .re
+                    + d11 * self.h11[k];
                 (f[k] - dw).abs()
             })
             .fold(0.0, f64::max)
     }
 
+    /// The reduced flow from `z(0) = c` at time `t`, in closed form: `u = |z|^2` solves
+    /// `u' = 2 re u + 2 a u^2` (`a = Re g21`), the phase `arg z' = im + Im(g21) u`. `None`
+    /// where `u` has blown up (`a > 0`) by `t`.
+    pub fn flow(&self, c: C, t: f64) -> Option<C> {
+        let (re, im) = (self.lambda.re, self.lambda.im);
+        let (a, b) = (self.g21.re, self.g21.im);
+        let u0 = c.norm_sqr();
+        let q = u0 * (2.0 * re * t).exp_m1() / re;
+        let den = 1.0 - a * q;
+        if !(den > 0.0) {
+            return None;
+        }
+        let u = u0 * (2.0 * re * t).exp() / den;
+        let integral = if (a * q).abs() < 1e-12 {
+            0.5 * q
+        } else {
+            -(-a * q).ln_1p() / (2.0 * a)
+        };
+        Some(C::from_polar(u.sqrt(), c.arg() + im * t + b * integral))
+    }
+
+    /// The time at which the reduced flow from `c` reaches radius `r`; `None` if it does
+    /// not (beyond the small cycle, or `r <= |c|`).
+    pub fn time_to(&self, c: C, r: f64) -> Option<f64> {
+        let (re, a) = (self.lambda.re, self.g21.re);
+        let (u0, u) = (c.norm_sqr(), r * r);
+        let e = u * (re + a * u0) / (u0 * (re + a * u));
+        let t = e.ln() / (2.0 * re);
+        (re + a * u > 0.0 && t > 0.0 && t.is_finite()).then_some(t)
+    }
+
     /// The coordinate `c` of a deviation `d` along `v` (`d = c v + conj(c v) + stable`).
     pub fn coordinate(&self, d: &[f64; 4]) -> C {
         let num: C = (0..4).map(|k| self.w[k] * d[k]).sum();
-        let den: C = (0..4).map(|k| self.w[k] * self.v[k]).sum();
-        num / den
+        num / dot(&self.w, &self.v)
     }
 
     /// The rigid-model state at time `t` of the point `W(z)` (rotating frame undone).
@@ -177,9 +255,9 @@ impl UnstableManifold {
     }
 
     /// The closed-form growth from the whirl perturbed by `d`: the state at time `t` of
-    /// `W(c exp(lambda t))`. Valid while `2 |c| exp(re t)` is at most a start's amplitude.
-    pub fn growth(&self, d: &[f64; 4], t: f64) -> [f64; 4] {
-        self.state(t, self.coordinate(d) * (self.lambda * t).exp())
+    /// `W(z(t))`, `z(0) = c`. Valid while `2 |z(t)|` is at most a start's amplitude.
+    pub fn growth(&self, d: &[f64; 4], t: f64) -> Option<[f64; 4]> {
+        Some(self.state(t, self.flow(self.coordinate(d), t)?))
     }
 
     /// Where the orbit from the whirl perturbed by `d` reaches the largest amplitude of the
@@ -187,16 +265,19 @@ impl UnstableManifold {
     pub fn start(&self, d: &[f64; 4], perturbation: f64) -> Option<ManifoldStart> {
         let c = self.coordinate(d);
         let bound = DEFECT_FRACTION * self.decay * perturbation;
+        let cycle = -self.lambda.re / self.g21.re;
         for a in LADDER {
             let r = 0.5 * a;
-            let t = (r / c.norm()).ln() / self.lambda.re;
-            if !(t > 0.0 && t.is_finite()) {
-                return None;
+            if cycle > 0.0 && r * r >= CYCLE_FRACTION * CYCLE_FRACTION * cycle {
+                continue;
             }
+            let Some(t) = self.time_to(c, r) else {
+                continue;
+            };
             if let Some(defect) = self.passes(r, bound) {
                 return Some(ManifoldStart {
                     t,
-                    y: self.growth(d, t),
+                    y: self.growth(d, t)?,
                     amplitude: a,
                     defect,
                 });
@@ -254,8 +335,8 @@ impl<'m> Field<'m> {
     fn eval(&self, d: &[f64], out: &mut [f64]) {
         let y: [f64; 4] = std::array::from_fn(|k| self.eq[k] + d[k]);
         self.sys.rhs(0.0, &y, out);
-        for k in 0..4 {
-            out[k] -= self.f0[k];
+        for (o, f0) in out.iter_mut().zip(self.f0) {
+            *o -= f0;
         }
     }
 
@@ -276,6 +357,35 @@ impl<'m> Field<'m> {
         std::array::from_fn(|k| 0.25 * (p[k] - m[k]))
     }
 
+    /// `C(u, u, u)` by the central third difference, step `h`.
+    fn cubic(&self, u: [f64; 4]) -> [f64; 4] {
+        let n = u.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
+        let h = f64::EPSILON.powf(0.2) / n;
+        let mut f = [[0.0; 4]; 4];
+        for (i, s) in [2.0, 1.0, -1.0, -2.0].into_iter().enumerate() {
+            self.eval(&u.map(|x| s * h * x), &mut f[i]);
+        }
+        std::array::from_fn(|k| {
+            (f[0][k] - 2.0 * f[1][k] + 2.0 * f[2][k] - f[3][k]) / (2.0 * h * h * h)
+        })
+    }
+
+    /// `C(v, v, v)` and `C(v, v, conj v)` for `v = a + i b`, from the cubic form at `a`,
+    /// `b`, `a + b`, `a - b` by polarisation (`C(x, x, y) = (Q(x + y) - Q(x - y) - 2 Q(y))
+    /// / 6`, `Q(u) = C(u, u, u)` odd).
+    fn cubic_terms(&self, v: [C; 4]) -> ([C; 4], [C; 4]) {
+        let (a, b) = (v.map(|c| c.re), v.map(|c| c.im));
+        let qa = self.cubic(a);
+        let qb = self.cubic(b);
+        let qp = self.cubic(std::array::from_fn(|k| a[k] + b[k]));
+        let qm = self.cubic(std::array::from_fn(|k| a[k] - b[k]));
+        let aab: [f64; 4] = std::array::from_fn(|k| (qp[k] - qm[k] - 2.0 * qb[k]) / 6.0);
+        let abb: [f64; 4] = std::array::from_fn(|k| (qp[k] + qm[k] - 2.0 * qa[k]) / 6.0);
+        let vvv = std::array::from_fn(|k| C::new(qa[k] - 3.0 * abb[k], 3.0 * aab[k] - qb[k]));
+        let vvvbar = std::array::from_fn(|k| C::new(qa[k] + abb[k], aab[k] + qb[k]));
+        (vvv, vvvbar)
+    }
+
     /// `B(x, y)` for complex directions, by bilinearity over the real and imaginary parts.
     fn bilinear_complex(&self, x: [C; 4], y: [C; 4]) -> [C; 4] {
         let (xr, xi) = (x.map(|c| c.re), x.map(|c| c.im));
@@ -286,6 +396,14 @@ impl<'m> Field<'m> {
         let ir = self.bilinear(xi, yr);
         std::array::from_fn(|k| C::new(rr[k] - ii[k], ri[k] + ir[k]))
     }
+}
+
+fn add(x: [C; 4], y: [C; 4]) -> [C; 4] {
+    std::array::from_fn(|k| x[k] + y[k])
+}
+
+fn dot(x: &[C; 4], y: &[C; 4]) -> C {
+    (0..4).map(|k| x[k] * y[k]).sum()
 }
 
 fn conj(x: [C; 4]) -> [C; 4] {
