@@ -145,6 +145,21 @@ fn friction_writes_both_laws_of_fig_2() {
     assert_eq!(header(&p), ["v", "coulomb"]);
 }
 
+/// A row of Fig. 6(b) between the supercritical Hopf point (2.0653) and the first period
+/// doubling (2.2087) of its cycle, without plots or the compliant stator.
+const FIG_6B_ROW: [&str; 10] = [
+    "map",
+    "forward-whirl-torsion",
+    "--zeta-t",
+    "0.01",
+    "--omega",
+    "2:2.2:5",
+    "--mu-o",
+    "0.1:0.1:1",
+    "--no-plots",
+    "--no-compliant",
+];
+
 /// `--lc-method`: on a row of Fig. 6(b) between the supercritical Hopf point (2.0653) and
 /// the first period doubling (2.2087) of its cycle, `continuation` decides the Hopf cells
 /// without a transient (`lc_status` `continued`; the Hopf point is bracketed by the stable
@@ -156,25 +171,11 @@ fn lc_method_continuation_matches_simulate_on_a_row() {
     let mut regions = Vec::new();
     for method in ["continuation", "simulate"] {
         let out = dir.path().join(method);
-        let o = run(
-            &[
-                "map",
-                "forward-whirl-torsion",
-                "--zeta-t",
-                "0.01",
-                "--omega",
-                "2:2.2:5",
-                "--mu-o",
-                "0.1:0.1:1",
-                "--no-plots",
-                "--no-compliant",
-                "--lc-method",
-                method,
-                "--out",
-                out.to_str().unwrap(),
-            ],
-            "2",
-        );
+        let args = [
+            &FIG_6B_ROW[..],
+            &["--lc-method", method, "--out", out.to_str().unwrap()],
+        ];
+        let o = run(&args.concat(), "2");
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let text = std::fs::read_to_string(out.join("map.csv")).unwrap();
         let cols = header(&out.join("map.csv"));
@@ -226,22 +227,8 @@ fn lc_literal_start_is_recorded_and_decides_the_row_alike() {
     let mut regions = Vec::new();
     for (name, extra) in [("closed", None), ("literal", Some("--lc-literal-start"))] {
         let out = dir.path().join(name);
-        let mut args = vec![
-            "map",
-            "forward-whirl-torsion",
-            "--zeta-t",
-            "0.01",
-            "--omega",
-            "2:2.2:5",
-            "--mu-o",
-            "0.1:0.1:1",
-            "--no-plots",
-            "--no-compliant",
-            "--lc-method",
-            "simulate",
-            "--out",
-            out.to_str().unwrap(),
-        ];
+        let mut args = FIG_6B_ROW.to_vec();
+        args.extend(["--lc-method", "simulate", "--out", out.to_str().unwrap()]);
         args.extend(extra);
         let o = run(&args, "2");
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
