@@ -52,17 +52,24 @@ fn fig6(c: &mut Criterion) {
     pe.friction.sign = jeffcott::SignModel::Exact;
     let base_exact = MapBase::new(pe);
     let grid = subset(33);
-    let opt = TorsionOptions::default();
     g.throughput(Throughput::Elements(grid.len() as u64));
-    g.bench_function("limit_cycles_exact", |b| {
-        b.iter(|| {
-            black_box(sweep(
-                &grid,
-                |w, m| torsion_cell(&base_exact, w, m, &opt).ok(),
-                || {},
-            ))
-        })
-    });
+    // The growth in closed form (the default) and integrated (`--lc-literal-start`).
+    for (name, manifold_start) in [
+        ("limit_cycles_exact", true),
+        ("limit_cycles_exact_literal_start", false),
+    ] {
+        let mut opt = TorsionOptions::default();
+        opt.cycle.manifold_start = manifold_start;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                black_box(sweep(
+                    &grid,
+                    |w, m| torsion_cell(&base_exact, w, m, &opt).ok(),
+                    || {},
+                ))
+            })
+        });
+    }
     g.finish();
 }
 

@@ -6,9 +6,10 @@
 //! - **Perturbation**: `gamma` and `theta` of the equilibrium state `[gamma_o, theta_o,
 //!   Omega, 0]` are each increased by `perturbation` (default 1e-4); every generic
 //!   perturbation has a component along the unstable pair. With
-//!   [`CycleSettings::manifold_start`] (the default) its linear growth is taken in closed
-//!   form to where the orbit reaches an amplitude of 0.05 to 0.2 on the equilibrium's
-//!   unstable manifold ([`super::unstable_manifold`]), and integrated from there.
+//!   [`CycleSettings::manifold_start`] (the default) its growth is taken in closed form
+//!   to where the orbit reaches an amplitude of up to 0.2 (0.07 to 0.14 at the cells
+//!   tested) on the equilibrium's unstable manifold ([`super::unstable_manifold`]), and
+//!   integrated from there.
 //! - **Poincare section**: maxima of `gamma_hat = gamma - Omega tau - gamma_o` (the paper's
 //!   Fig. 7), i.e. `gamma' - Omega` crossing zero downwards, located as events.
 //! - **Stopping rule**: stop at the lift-off event `F_n = 0` (falling); or when the section
@@ -63,7 +64,7 @@ pub struct CycleSettings {
     pub atol: f64,
     /// Step limit per chunk.
     pub max_steps: u64,
-    /// Skip the linear growth in closed form on the equilibrium's unstable manifold
+    /// Take the perturbation's growth in closed form on the equilibrium's unstable manifold
     /// ([`super::unstable_manifold`]) where exactly one complex pair is unstable; `false`:
     /// integrate it from the perturbed equilibrium (`--lc-literal-start`).
     #[serde(default = "yes")]
@@ -322,10 +323,12 @@ pub fn hopf_outcome(
 /// The time and state the integration starts from: the perturbed equilibrium at `tau = 0`,
 /// or with [`CycleSettings::manifold_start`] the point its orbit reaches on the unstable
 /// manifold ([`UnstableManifold::start`]). If that point lies beyond the cap, the orbit is
-/// still growing linearly at the cap (amplitude below the start's, `F_n` above half the
-/// equilibrium's: no lift-off, and linear growth never passes the section test), so the
-/// outcome is the cap's whatever is integrated before it: then only the last chunk before
-/// the cap is integrated, from the closed-form growth, for the cap's `F_n` and amplitude.
+/// still in its closed-form growth at the cap (amplitude below the start's, `F_n` above
+/// half the equilibrium's: no lift-off; radius below nine tenths of the small cycle's, so
+/// the growth per period is above 19 % of the linear one and the section test, which
+/// needs 5 %, cannot pass), so the outcome is the cap's whatever is integrated before it:
+/// then only the last chunk before the cap is integrated, from the closed-form growth, for
+/// the cap's `F_n` and amplitude.
 fn start(
     p: &Params,
     w: &ForwardWhirl,

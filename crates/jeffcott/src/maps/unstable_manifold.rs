@@ -1,6 +1,6 @@
-//! The growth phase of the limit-cycle decision in closed form: a point of the
-//! equilibrium's two-dimensional unstable manifold to second order, and where the
-//! perturbed equilibrium's orbit has reached it.
+//! The growth phase of the limit-cycle decision in closed form: the equilibrium's
+//! two-dimensional unstable manifold and its reduced flow to third order, and where the
+//! perturbed equilibrium's orbit reaches a point of it.
 //!
 //! At a Hopf-unstable forward whirl with exactly one unstable complex pair
 //! `lambda = re + i im` the perturbed equilibrium (`gamma`, `theta` each increased by the
@@ -47,9 +47,10 @@
 //! shift along the manifold only moves the phase and the time); the cells whose fate that can
 //! change are the ones whose fate a tenfold smaller perturbation or a tighter tolerance
 //! changes too (docs/maps.md, "How far the decision is converged"). The agreement with the
-//! integrated growth is measured in docs/maps.md and tested in `tests/maps.rs`.
+//! integrated growth is measured in docs/maps.md ("The growth in closed form") and tested
+//! in `tests/unstable_manifold.rs`.
 //!
-//! Written by hand: a 4x4 complex eigenvector, two 4x4 complex solves and a few
+//! Written by hand: two 4x4 complex eigenvectors, four 4x4 complex solves and a few
 //! difference quotients, which no crate offers as a unit (nalgebra gives the eigenvalues
 //! only, [`crate::stability`]).
 
@@ -207,8 +208,8 @@ impl UnstableManifold {
     }
 
     /// The reduced flow from `z(0) = c` at time `t`, in closed form: `u = |z|^2` solves
-    /// `u' = 2 re u + 2 a u^2` (`a = Re g21`), the phase `arg z' = im + Im(g21) u`. `None`
-    /// where `u` has blown up (`a > 0`) by `t`.
+    /// `u' = 2 re u + 2 a u^2` (`a = Re g21`), the phase `(arg z)' = im + Im(g21) u`.
+    /// `None` where `u` has blown up (`a > 0`) by `t`.
     pub fn flow(&self, c: C, t: f64) -> Option<C> {
         let (re, im) = (self.lambda.re, self.lambda.im);
         let (a, b) = (self.g21.re, self.g21.im);
