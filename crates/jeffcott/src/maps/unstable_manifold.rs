@@ -129,36 +129,17 @@ impl UnstableManifold {
         let lambda = C::new(re, im);
         let v = null_vector(&j, lambda)?;
         let w = null_vector(&j.transpose(), lambda)?;
-        let b_vv = field.bilinear_complex(v, v);
-        let b_vvbar = field.bilinear_complex(v, conj(v));
-        let h20 = solve(&j, C::new(2.0, 0.0) * lambda, scale(b_vv, 0.5))?;
-        let h11c = solve(&j, C::new(2.0 * re, 0.0), b_vvbar)?;
-        let h11 = h11c.map(|c| C::new(c.re, 0.0));
-        let (c_vvv, c_vvvbar) = field.cubic_terms(v);
-        let n30 = add(field.bilinear_complex(v, h20), scale(c_vvv, 1.0 / 6.0));
-        let n21 = add(
-            add(
-                field.bilinear_complex(v, h11),
-                field.bilinear_complex(conj(v), h20),
-            ),
-            scale(c_vvvbar, 0.5),
-        );
-        let h30 = solve(&j, C::new(3.0, 0.0) * lambda, n30)?;
-        let g21 = dot(&w, &n21) / dot(&w, &v);
-        let rhs: [C; 4] = std::array::from_fn(|k| n21[k] - g21 * v[k]);
-        let h21 = solve(&j, lambda + C::new(2.0 * re, 0.0), rhs)?;
-        let along = dot(&w, &h21) / dot(&w, &v);
-        let h21 = std::array::from_fn(|k| h21[k] - along * v[k]);
+        let k = Coefficients::new(&field, &j, lambda, v, w)?;
         Some(UnstableManifold {
             eq,
             omega: p.omega,
             lambda,
             v,
-            h20,
-            h11: h11c.map(|c| c.re),
-            h30,
-            h21,
-            g21,
+            h20: k.h20,
+            h11: k.h11,
+            h30: k.h30,
+            h21: k.h21,
+            g21: k.g21,
             w,
             f_n_eq: wh.f_n,
             decay: -third,
@@ -314,6 +295,48 @@ impl UnstableManifold {
     /// Its eigenvector `v` (largest component 1).
     pub fn eigenvector(&self) -> [C; 4] {
         self.v
+    }
+}
+
+/// The manifold's coefficients beyond the eigenvector (module doc's formulas).
+struct Coefficients {
+    h20: [C; 4],
+    h11: [f64; 4],
+    h30: [C; 4],
+    h21: [C; 4],
+    g21: C,
+}
+
+impl Coefficients {
+    /// Order by order from the field's derivatives at the whirl: `J` (complex, `j`), the
+    /// eigenpair `(lambda, v)` and the left eigenvector `w`.
+    fn new(field: &Field<'_>, j: &DMatrix<C>, lambda: C, v: [C; 4], w: [C; 4]) -> Option<Self> {
+        let re = lambda.re;
+        let b_vv = field.bilinear_complex(v, v);
+        let b_vvbar = field.bilinear_complex(v, conj(v));
+        let h20 = solve(j, C::new(2.0, 0.0) * lambda, scale(b_vv, 0.5))?;
+        let h11 = solve(j, C::new(2.0 * re, 0.0), b_vvbar)?.map(|c| C::new(c.re, 0.0));
+        let (c_vvv, c_vvvbar) = field.cubic_terms(v);
+        let n30 = add(field.bilinear_complex(v, h20), scale(c_vvv, 1.0 / 6.0));
+        let n21 = add(
+            add(
+                field.bilinear_complex(v, h11),
+                field.bilinear_complex(conj(v), h20),
+            ),
+            scale(c_vvvbar, 0.5),
+        );
+        let h30 = solve(j, C::new(3.0, 0.0) * lambda, n30)?;
+        let g21 = dot(&w, &n21) / dot(&w, &v);
+        let rhs: [C; 4] = std::array::from_fn(|k| n21[k] - g21 * v[k]);
+        let h21 = solve(j, lambda + C::new(2.0 * re, 0.0), rhs)?;
+        let along = dot(&w, &h21) / dot(&w, &v);
+        Some(Coefficients {
+            h20,
+            h11: h11.map(|c| c.re),
+            h30,
+            h21: std::array::from_fn(|k| h21[k] - along * v[k]),
+            g21,
+        })
     }
 }
 
