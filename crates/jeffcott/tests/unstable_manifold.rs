@@ -263,3 +263,55 @@ fn the_decision_is_the_same_from_either_start() {
     assert!(same as f64 >= 0.995 * all as f64, "{same} of {all}");
     assert!(median < 1e-3, "{median}");
 }
+
+#[test]
+fn a_growth_that_outlasts_the_cap_is_the_caps_outcome() {
+    // Fig. 6(a) cells at small mu_o with Re(lambda) about 1.3e-4 and 1.7e-4: the closed-form
+    // growth reaches the start's amplitude only after the cap (2e4), so only the last chunk
+    // is integrated. The outcome is the literal integration's (a cycle at the cap, not
+    // converged), and the cap's F_n minimum and amplitude (over that last chunk) agree with
+    // it to the closed form's accuracy at that amplitude (relative 1e-4 asserted, 2e-6 to
+    // 7e-6 measured; the amplitude is below 0.002 there), with a hundredth of the steps.
+    let literal = CycleSettings {
+        manifold_start: false,
+        ..CycleSettings::default()
+    };
+    let b = base("6a");
+    for (w, m) in [(1.0964, 0.0426), (1.0350, 0.0501)] {
+        let c = torsion_cell(&b, w, m, &no_decision()).unwrap();
+        assert_eq!(c.region, TorsionRegion::Hopf, "{w} {m}");
+        let r = c.primary_root().unwrap();
+        let p = b.at(w, m);
+        let s = CycleSettings::default();
+        let t_cap = s.t_cap(r.eig.max_re());
+        let um = UnstableManifold::new(&p, &r.whirl, &r.eig).unwrap();
+        let start = um.start(&[1e-4, 1e-4, 0.0, 0.0], 1e-4).unwrap();
+        assert!(
+            start.t > t_cap,
+            "{w} {m}: start at {} before the cap {t_cap}",
+            start.t
+        );
+        let a = hopf_outcome(&p, &r.whirl, &r.eig, &s).unwrap();
+        let l = hopf_outcome(&p, &r.whirl, &r.eig, &literal).unwrap();
+        println!("{w} {m}: {a:?}\n  literal {l:?}");
+        assert_eq!(
+            (a.outcome, a.converged, a.t_end),
+            (CycleOutcome::Cycle, false, t_cap)
+        );
+        assert_eq!(
+            (l.outcome, l.converged, l.t_end),
+            (a.outcome, a.converged, a.t_end)
+        );
+        assert!((a.f_n_min - l.f_n_min).abs() <= 1e-4 * l.f_n_min, "{w} {m}");
+        assert!(
+            (a.amplitude - l.amplitude).abs() <= 1e-4 * l.amplitude,
+            "{w} {m}"
+        );
+        assert!(
+            a.steps * 100 < l.steps,
+            "{w} {m}: {} against {}",
+            a.steps,
+            l.steps
+        );
+    }
+}

@@ -126,7 +126,7 @@ pub struct CycleResult {
     pub f_n_min: f64,
     /// Largest `|gamma_hat|` among the section points of the last chunk.
     pub amplitude: f64,
-    /// Section points found.
+    /// Section points found (those of the integrated part: none of the closed-form growth).
     pub maxima: usize,
     /// Accepted steps.
     pub steps: u64,
