@@ -55,8 +55,7 @@
 //! only, [`crate::stability`]).
 
 use crate::forward_whirl::ForwardWhirl;
-use crate::model::{ContactModel, Regularised, RigidContactModel};
-use crate::ode::OdeSystem;
+use crate::model::{ContactModel, RigidContactModel};
 use crate::params::Params;
 use crate::stability::{central_jacobian, Eigen};
 use nalgebra::{Complex, DMatrix, DVector};
@@ -106,6 +105,8 @@ pub struct UnstableManifold {
     /// Left eigenvector, `w^T J = lambda w^T`.
     w: [C; 4],
     model: RigidContactModel,
+    /// The field at the whirl, `f(0, eq)` ([`Field`]).
+    f0: [f64; 4],
     f_n_eq: f64,
     /// `|Re lambda_3|`, the slowest decay of the stable eigenvalues.
     decay: f64,
@@ -124,12 +125,18 @@ impl UnstableManifold {
         let model = RigidContactModel::new(*p).ok()?;
         let eq = wh.state(p);
         let field = Field::new(&model, eq);
-        let jac = central_jacobian(|d, f| field.eval(d, f), &[0.0; 4]);
+        let jac = central_jacobian(
+            |d, f| {
+                field.eval(d, f);
+            },
+            &[0.0; 4],
+        );
         let j = DMatrix::from_row_slice(4, 4, &jac).map(|x| C::new(x, 0.0));
         let lambda = C::new(re, im);
         let v = null_vector(&j, lambda)?;
         let w = null_vector(&j.transpose(), lambda)?;
         let k = Coefficients::new(&field, &j, lambda, v, w)?;
+        let f0 = field.f0;
         Some(UnstableManifold {
             eq,
             omega: p.omega,
@@ -141,6 +148,7 @@ impl UnstableManifold {
             h21: k.h21,
             g21: k.g21,
             w,
+            f0,
             f_n_eq: wh.f_n,
             decay: -third,
             model,
@@ -169,15 +177,24 @@ impl UnstableManifold {
 
     /// The defect `F(W(z)) - DW(z) z'` (max-norm).
     pub fn defect(&self, z: C) -> f64 {
-        let field = Field::new(&self.model, self.eq);
+        self.defect_and_f_n(z).0
+    }
+
+    /// The defect at `z` and `F_n` at the point `W(z)`, from one evaluation of the field.
+    fn defect_and_f_n(&self, z: C) -> (f64, f64) {
+        let field = Field {
+            model: &self.model,
+            eq: self.eq,
+            f0: self.f0,
+        };
         let mut f = [0.0; 4];
-        field.eval(&self.point(z), &mut f);
+        let f_n = field.eval(&self.point(z), &mut f);
         let zd = self.z_dot(z);
         let (two, three) = (C::new(2.0, 0.0), C::new(3.0, 0.0));
         let (d20, d11) = (two * z * zd, 2.0 * (z.conj() * zd).re);
         let d30 = three * z * z * zd;
         let d21 = two * z.norm_sqr() * zd + z * z * zd.conj();
-        (0..4)
+        let defect = (0..4)
             .map(|k| {
                 let dw = 2.0
                     * (zd * self.v[k] + d20 * self.h20[k] + d30 * self.h30[k] + d21 * self.h21[k])
@@ -185,7 +202,8 @@ impl UnstableManifold {
                     + d11 * self.h11[k];
                 (f[k] - dw).abs()
             })
-            .fold(0.0, f64::max)
+            .fold(0.0, f64::max);
+        (defect, f_n)
     }
 
     /// The reduced flow from `z(0) = c` at time `t`, in closed form: `u = |z|^2` solves
@@ -259,7 +277,7 @@ impl UnstableManifold {
             if let Some(defect) = self.passes(r, bound) {
                 return Some(ManifoldStart {
                     t,
-                    y: self.growth(d, t)?,
+                    y: self.state(t, self.flow(c, t)?),
                     amplitude: a,
                     defect,
                 });
@@ -274,11 +292,7 @@ impl UnstableManifold {
         let mut worst = 0.0f64;
         for k in 0..PHASES {
             let z = C::from_polar(r, std::f64::consts::TAU * k as f64 / PHASES as f64);
-            let defect = self.defect(z);
-            let mut dy = [0.0; 4];
-            let y = self.state(0.0, z);
-            let mu = self.model.params().mu_at(self.model.v_rel(&y));
-            let f_n = self.model.rhs_mu(0.0, &y, mu, &mut dy);
+            let (defect, f_n) = self.defect_and_f_n(z);
             if !(defect <= bound && f_n >= F_N_FRACTION * self.f_n_eq) {
                 return None;
             }
@@ -341,27 +355,31 @@ impl Coefficients {
 }
 
 /// The rigid model's field in the rotating frame at deviation `d` from the whirl `eq`:
-/// `F(d) = f(0, eq + d) - f(0, eq)`, so `F(0) = 0` exactly.
+/// `F(d) = f(0, eq + d) - f(0, eq)`, so `F(0) = 0` exactly; `f` with the parameters' law,
+/// as [`crate::model::Regularised`] evaluates it.
 struct Field<'m> {
-    sys: Regularised<'m, RigidContactModel>,
+    model: &'m RigidContactModel,
     eq: [f64; 4],
     f0: [f64; 4],
 }
 
 impl<'m> Field<'m> {
     fn new(model: &'m RigidContactModel, eq: [f64; 4]) -> Self {
-        let sys = Regularised::new(model);
         let mut f0 = [0.0; 4];
-        sys.rhs(0.0, &eq, &mut f0);
-        Field { sys, eq, f0 }
+        let p = model.params();
+        model.rhs_law(0.0, &eq, |v| p.mu_at(v), &mut f0);
+        Field { model, eq, f0 }
     }
 
-    fn eval(&self, d: &[f64], out: &mut [f64]) {
+    /// `F(d)` into `out`; returns `F_n` at `eq + d`.
+    fn eval(&self, d: &[f64], out: &mut [f64]) -> f64 {
         let y: [f64; 4] = std::array::from_fn(|k| self.eq[k] + d[k]);
-        self.sys.rhs(0.0, &y, out);
+        let p = self.model.params();
+        let f_n = self.model.rhs_law(0.0, &y, |v| p.mu_at(v), out);
         for (o, f0) in out.iter_mut().zip(self.f0) {
             *o -= f0;
         }
+        f_n
     }
 
     /// `B(u, u)` by the central second difference, step `h`.
