@@ -36,5 +36,5 @@ pub mod variational;
 
 pub use floquet::{floquet, Floquet};
 pub use orbit::{integrate_orbit, OrbitEnd, OrbitOptions};
-pub use rigid::{cycle_info, CycleInfo, CycleParam, RigidCycles};
+pub use rigid::{cycle_info, cycle_info_of, CycleInfo, CycleParam, RigidCycles};
 pub use shooting::{newton_fixed_p, FlowMap, PeriodicFlow, Shooting};

@@ -250,14 +250,20 @@ pub struct CycleInfo {
 /// The cycle through `u = (z0, T)` at parameter `p`: one period with the monodromy.
 pub fn cycle_info(sys: &RigidCycles, u: &[f64], p: f64) -> Result<CycleInfo, ContinuationError> {
     let end = sys.orbit(p, &u[..4], u[4], true)?;
+    Ok(cycle_info_of(&end, u[4]))
+}
+
+/// The numbers of the cycle of period `period` whose variational orbit (one period, with
+/// its monodromy) is `end`.
+pub fn cycle_info_of(end: &OrbitEnd, period: f64) -> CycleInfo {
     let m = end.phi.expect("variational run has a monodromy");
-    let e = end.extrema;
-    Ok(CycleInfo {
-        period: u[4],
+    let e = &end.extrema;
+    CycleInfo {
+        period,
         f_n_min: e.f_n_min,
         amplitude_gamma: 0.5 * (e.gamma_rot.1 - e.gamma_rot.0),
         amplitude_theta: 0.5 * (e.theta.1 - e.theta.0),
         floquet: floquet(&m, 4, true),
         switches: end.switches.len(),
-    })
+    }
 }
