@@ -370,13 +370,13 @@ pub fn run(a: &MapArgs) -> Result<(), String> {
         spec: &spec,
         req: {
             let mut req = spec.request()?;
-            // The continuation's row plans (pure functions of the spec, so resumed and
-            // sharded sweeps compute the same rows).
+            // The continuation's row plans and column walks (pure functions of the spec,
+            // so resumed and sharded sweeps compute the same plans).
             let tp = Instant::now();
             req.plan_rows();
             if !req.plans.is_empty() {
                 eprintln!(
-                    "jeffcott map: {} row plans in {:.2} s",
+                    "jeffcott map: {} row plans and their column walks in {:.2} s",
                     req.plans.len(),
                     tp.elapsed().as_secs_f64()
                 );

@@ -2,7 +2,8 @@
 //! few lines per `mu_o` row, with the time the plans took: what `jeffcott map
 //! forward-whirl-torsion --lc-method continuation` plans before its cells, for looking at
 //! where rules C and L decide, which Hopf points are subcritical and where a stable
-//! continued cycle in contact exists (`stable_cycles`).
+//! continued cycle in contact exists (`stable_cycles`). The rows only: the column walks
+//! (`maps::column_walk`), which `row_plans` and the map run after all rows, are not here.
 //!
 //! `cargo run --release -p jeffcott --example torsion_plans -- FIG N_OMEGA N_MU [ROW]`,
 //! FIG one of `6a`, `6b`, `8` (the figures' recipes: Omega 0.5..4, mu_o 0..1, exact

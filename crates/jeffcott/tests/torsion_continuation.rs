@@ -69,7 +69,7 @@ fn compare(name: &str, b: &MapBase) -> Agreement {
         method: LcMethod::Simulate,
         ..TorsionOptions::default()
     };
-    type Decided = (f64, f64, TorsionRegion, TorsionRegion);
+    type Decided = (f64, f64, TorsionRegion, TorsionRegion, bool);
     let cells: Vec<(bool, Option<Decided>)> = (0..g.len())
         .into_par_iter()
         .map(|k| {
@@ -87,9 +87,15 @@ fn compare(name: &str, b: &MapBase) -> Agreement {
             } else {
                 return (true, None);
             };
-            // Rule C or L decided; simulation decides for itself.
+            // Rule C or L decided (on the row or by a column walk); simulation decides
+            // for itself.
+            let walk = plan
+                .walk_decides
+                .iter()
+                .chain(&plan.walk_lifts_off)
+                .any(|s| s.contains(w));
             let s = torsion_cell(b, w, m, &simulate).unwrap();
-            (true, Some((w, m, by_plan, s.region)))
+            (true, Some((w, m, by_plan, s.region, walk)))
         })
         .collect();
     let hopf_cells = cells.iter().filter(|c| c.0).count();
@@ -98,12 +104,19 @@ fn compare(name: &str, b: &MapBase) -> Agreement {
         .iter()
         .filter(|c| c.2 == TorsionRegion::HopfLiftOff)
         .count();
-    let differing: Vec<_> = decided.iter().copied().filter(|c| c.2 != c.3).collect();
+    let walked = |rule: TorsionRegion| decided.iter().filter(|c| c.4 && c.2 == rule).count();
+    let differing: Vec<_> = decided
+        .iter()
+        .filter(|c| c.2 != c.3)
+        .map(|c| (c.0, c.1, c.2, c.3))
+        .collect();
     println!(
         "{name}: {hopf_cells} Hopf-unstable cells, {} decided by continuation ({} by rule C, \
-         {lift_off} by rule L), {} differ",
+         {lift_off} by rule L; of these by column walks {} and {}), {} differ",
         decided.len(),
         decided.len() - lift_off,
+        walked(TorsionRegion::HopfCycle),
+        walked(TorsionRegion::HopfLiftOff),
         differing.len()
     );
     for (w, m, c, r) in &differing {
@@ -628,4 +641,95 @@ fn the_plans_step_bound_stops_a_newton_iterate_far_off() {
         assert_eq!(a.steps, c.steps);
         assert_eq!(a.switches, c.switches);
     }
+}
+
+/// The column walks (`maps::column_walk`) on Fig. 6(a)'s rows mu_o = 0.22 to 0.32 (Omega
+/// 0.5..4 at 50 nodes): below the Bautin point of the Hopf curve (mu_o about 0.29) the
+/// rows' Hopf points are subcritical, so rule C decides nothing there, and the walks from
+/// the rows above decide their green cells. Checked independently of the shooting: every
+/// cell a walk decides gets the same region from simulation (the perturbed equilibrium's
+/// transient), and at the walk-decided `hopf-cycle` cell farthest below the lowest rule-C
+/// row the walk's cycle, integrated by the stick-slip integrator, closes on itself after
+/// 100 periods, stays in contact, and has its finite-difference multipliers inside the
+/// unit circle. The plans are the same with one thread and with two.
+#[test]
+fn column_walks_decide_the_rows_below_the_supercritical_hopf_curve() {
+    let b = base(0.0, false);
+    let g = Grid {
+        omega: GridAxis::new(0.5, 4.0, 50).unwrap(),
+        mu_o: GridAxis::new(0.22, 0.32, 6).unwrap(),
+    };
+    let plans = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap()
+        .install(|| row_plans(&b, &g));
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| row_plans(&b, &g));
+    assert!(plans == one, "the plans depend on the thread count");
+    let simulate = TorsionOptions {
+        compliant: false,
+        method: LcMethod::Simulate,
+        ..TorsionOptions::default()
+    };
+    let lowest_c = plans
+        .iter()
+        .find(|p| !p.decides.is_empty())
+        .map(|p| p.mu_o)
+        .expect("a row with rule C");
+    let mut walked = 0;
+    let mut deepest: Option<(f64, f64, Vec<f64>)> = None;
+    for p in &plans {
+        let cells: Vec<(f64, TorsionRegion)> = p
+            .walk_decides
+            .iter()
+            .map(|s| (s.lo, TorsionRegion::HopfCycle))
+            .chain(
+                p.walk_lifts_off
+                    .iter()
+                    .map(|s| (s.lo, TorsionRegion::HopfLiftOff)),
+            )
+            .collect();
+        println!(
+            "mu_o {:.3}: rule C {} stretches, walks {} hopf-cycle, {} hopf-lift-off",
+            p.mu_o,
+            p.decides.len(),
+            p.walk_decides.len(),
+            p.walk_lifts_off.len()
+        );
+        for (w, region) in cells {
+            let s = torsion_cell(&b, w, p.mu_o, &simulate).unwrap();
+            assert_eq!(
+                s.region, region,
+                "Omega {w}, mu_o {}: walk {region:?}, simulation {:?} ({:?})",
+                p.mu_o, s.region, s.cycle
+            );
+            walked += 1;
+            if region == TorsionRegion::HopfCycle && p.mu_o < lowest_c {
+                if deepest.as_ref().is_none_or(|d| p.mu_o < d.1) {
+                    let u = p.walk_cycles.iter().find(|c| c.0 == w).unwrap().1.clone();
+                    deepest = Some((w, p.mu_o, u));
+                }
+            }
+        }
+    }
+    assert!(walked >= 20, "the walks decided {walked} cells");
+    let (w, m, u) = deepest.expect("a walk-decided hopf-cycle cell below the rule-C rows");
+    let r = integrate_orbit(&b, w, m, &u);
+    println!(
+        "Omega {w}, mu_o {m} (lowest rule-C row {lowest_c}): closure {:.2e}, F_n min {:.4}, \
+         multiplier {:.6} (trivial within {:.1e} of 1)",
+        r.closure, r.f_n_min, r.max_multiplier, r.trivial_error
+    );
+    assert!(!r.lifted_off && r.f_n_min > 0.0);
+    assert!(r.closure < 1e-6, "closure {}", r.closure);
+    assert!(
+        r.trivial_error < 1e-6,
+        "trivial multiplier off by {}",
+        r.trivial_error
+    );
+    assert!(r.max_multiplier < 1.0, "multiplier {}", r.max_multiplier);
 }

@@ -202,6 +202,7 @@ impl MapRequest {
     /// [`MapRequest::plan_rows`], stopped between rows once `cancel` is set: false if it
     /// was (the plans are then left empty).
     pub fn plan_rows_until(&mut self, cancel: Option<&AtomicBool>) -> bool {
+        use crate::maps::column_walk::column_walks;
         use crate::maps::torsion_continuation::{row_plan, LcMethod};
         if self.kind != MapKind::ForwardWhirlTorsion
             || !self.torsion.limit_cycles
@@ -219,7 +220,11 @@ impl MapRequest {
             })
             .collect();
         match plans {
-            Some(p) => {
+            Some(mut p) => {
+                if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                    return false;
+                }
+                column_walks(base, omega, &self.mu_o, &mut p);
                 self.plans = p;
                 true
             }

@@ -19,6 +19,7 @@
 
 pub mod backward_whirl;
 pub mod boundaries;
+pub mod column_walk;
 pub mod grid;
 pub mod limit_cycle;
 pub mod steady_newton;

@@ -48,17 +48,23 @@
 //!    node's `Omega`, the branch points' own numbers), and the stretch goes on to the
 //!    last node whose cycle passes the rule's test. (The special points are located by
 //!    the engine to 1e-9 and are points of the branch themselves.)
-//! 6. Everything else (a subcritical Hopf side, beyond the first special point, Hopf
-//!    regions not bordering a stable cell, a row whose continuation fails) is simulated
-//!    ([`super::limit_cycle`]).
-//! 7. **Coexistence**: a stretch of the row where some continued period-1 branch is stable
-//!    and in contact (any point of any branch of step 2, not only the first stretch), or
+//! 6. **Column walks** ([`super::column_walk`], after all rows are planned): rules C and
+//!    L carried in `mu_o` at each column's `Omega`, from the cells the rows decide to
+//!    their undecided neighbours, with the cycle solved node by node (the argument of
+//!    both rules is about a path in the parameter plane, not a row).
+//! 7. Everything else (a subcritical Hopf side no walk reaches, beyond the first special
+//!    point, Hopf regions not bordering a stable cell, a row whose continuation fails) is
+//!    simulated ([`super::limit_cycle`]).
+//! 8. **Coexistence**: a stretch of the row where some continued period-1 branch is stable
+//!    and in contact (any point of any branch of step 2, not only the first stretch, and
+//!    any node of a column walk), or
 //!    a period-doubled orbit born at a `PD` of one (period 2, and period 4 from a `PD` of
 //!    a doubled branch; [`doubled_stretches`], its ends decided at the grid nodes). A cell
 //!    that lifts off (`hopf-lift-off`, simulated or rule L's) inside such a stretch has
 //!    `coexisting_cycle = true`; one outside has `false` ("no stable continued cycle in
-//!    contact"; orbits not connected to a Hopf point of the row are not searched).
+//!    contact"; orbits neither on a row's branches nor on a column walk are not searched).
 
+use super::column_walk::{column_walks, PlanBranch};
 use super::torsion::{hopf_in_omega, torsion_cell, TorsionOptions, TorsionRegion};
 use super::{Grid, MapBase};
 use crate::continuation::equilibria::{hopf_coefficient, EqModel, EqParam, Equilibria};
@@ -150,17 +156,39 @@ pub struct RowPlan {
     /// Stretches with a stable period-doubled orbit in contact, continued from a `PD` of a
     /// period-1 branch ([`doubled_stretches`]).
     pub stable_doubled: Vec<DoubledStretch>,
+    /// Cells (one-node stretches) that a column walk from a decided cell of another row
+    /// decides `hopf-cycle` ([`super::column_walk`]; `hopf_omega` is the Hopf point of the
+    /// seed's row).
+    pub walk_decides: Vec<Stretch>,
+    /// Cells that a column walk decides `hopf-lift-off`.
+    pub walk_lifts_off: Vec<Stretch>,
+    /// The cycle `(z0, T)` of each cell a column walk decides, by its `Omega` (not written
+    /// out).
+    #[serde(skip)]
+    pub walk_cycles: Vec<(f64, Vec<f64>)>,
+    /// The row's cycle branches from its Hopf points that rules C or L used, for the
+    /// column walks' seeds (not written out).
+    #[serde(skip)]
+    pub branches: Vec<PlanBranch>,
 }
 
 impl RowPlan {
-    /// Whether rule C decides a cell at `omega` (its equilibrium checked by the caller).
+    /// Whether rule C decides a cell at `omega`, on the row or by a column walk (its
+    /// equilibrium checked by the caller).
     pub fn decides(&self, omega: f64) -> Option<&Stretch> {
-        self.decides.iter().find(|s| s.contains(omega))
+        self.decides
+            .iter()
+            .chain(&self.walk_decides)
+            .find(|s| s.contains(omega))
     }
 
-    /// Whether rule L decides a cell at `omega` (its equilibrium checked by the caller).
+    /// Whether rule L decides a cell at `omega`, on the row or by a column walk (its
+    /// equilibrium checked by the caller).
     pub fn lifts_off(&self, omega: f64) -> Option<&Stretch> {
-        self.lifts_off.iter().find(|s| s.contains(omega))
+        self.lifts_off
+            .iter()
+            .chain(&self.walk_lifts_off)
+            .find(|s| s.contains(omega))
     }
 
     /// Whether a stable continued cycle in contact exists at `omega`: a period-1 one
@@ -598,6 +626,7 @@ pub fn row_plan_with(base: &MapBase, mu_o: f64, omega: &[f64], orbits: &OrbitOpt
             &mut plan.stable_cycles,
             &mut plan.lifts_off,
             &mut plan.stable_doubled,
+            &mut plan.branches,
         ));
     }
     plan
@@ -617,6 +646,7 @@ fn branch_at(
     stable: &mut Vec<Stretch>,
     lifts: &mut Vec<Stretch>,
     doubled: &mut Vec<DoubledStretch>,
+    branches: &mut Vec<PlanBranch>,
 ) -> RowHopf {
     let mut h = RowHopf {
         omega: wh,
@@ -702,7 +732,7 @@ fn branch_at(
             }
             decides.extend(within_run(s, dir, run_end));
         }
-        if h.stretch_end == "GR" || h.stretch_end == "near grazing" {
+        let b = if h.stretch_end == "GR" || h.stretch_end == "near grazing" {
             let b = past_grazing(&sys, b, (lo, hi), &f_n_eq);
             h.branch_points = b.points.len();
             h.branch_end = branch_end(&b);
@@ -711,7 +741,15 @@ fn branch_at(
                     .into_iter()
                     .filter_map(|s| within_run(s, dir, run_end)),
             );
-        }
+            b
+        } else {
+            b
+        };
+        branches.push(PlanBranch {
+            hopf_omega: wh,
+            points: b.points.iter().map(|q| (q.p, q.u.clone())).collect(),
+            kinks: b.kinks.clone(),
+        });
     }
     h
 }
@@ -822,15 +860,17 @@ fn within_run(mut s: Stretch, dir: f64, run_end: f64) -> Option<Stretch> {
     (s.lo <= s.hi).then_some(s)
 }
 
-/// The plans of every `mu_o` row of `grid`, in row order (rows in parallel; each plan
-/// depends on its row only, so the result is the same for any thread count).
+/// The plans of every `mu_o` row of `grid`, in row order, with the column walks'
+/// decisions ([`column_walks`]). Rows in parallel, then columns; each plan depends on its
+/// row only and each walk on its column and the plans, so the result is the same for any
+/// thread count.
 pub fn row_plans(base: &MapBase, grid: &Grid) -> Vec<RowPlan> {
     use rayon::prelude::*;
     let omega = grid.omega.values();
-    (0..grid.mu_o.n)
-        .into_par_iter()
-        .map(|j| row_plan(base, grid.mu_o.value(j), &omega))
-        .collect()
+    let mu = grid.mu_o.values();
+    let mut plans: Vec<RowPlan> = mu.par_iter().map(|&m| row_plan(base, m, &omega)).collect();
+    column_walks(base, &omega, &mu, &mut plans);
+    plans
 }
 
 /// The plan of the row of cell `k` of `grid` (omega runs fastest).
