@@ -6,8 +6,9 @@
 //! A Hopf-unstable cell that the continuation's rules C and L do not decide is simulated by
 //! `torsion_cell_planned` with the very call (`limit_cycle::hopf_outcome`, same inputs)
 //! that `simulate` makes, so both methods give it the same region by construction; the
-//! test therefore simulates exactly the cells rules C and L decide (every one of them, no
-//! subsample) and compares those. Cost: the three maps' row plans (the branches continued
+//! test therefore simulates exactly the cells rules C and L decide, on their rows and by
+//! the column walks (`maps::column_walk`; every one of them, no subsample), and compares
+//! those. Cost: the three maps' row plans (the branches continued
 //! through grazing for rule L) and rule C's cells, the slowest cells of a simulated map
 //! (next to the Hopf curve, where the growth rate is smallest); rule L's cells lift off
 //! after a few hundred time units each.
