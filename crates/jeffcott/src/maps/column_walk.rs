@@ -20,8 +20,8 @@
 //! solved at the node from its row's branch points (Newton at the node's `Omega` from the
 //! chord of the two points around it, as `reach_nodes` does), and then node by node in
 //! `mu_o`: predicted by the cubic through the last four nodes (fewer after the seed or a
-//! kink; the first step: the seed's cycle), solved by Newton at the node's own parameters (the same shooting, tolerance
-//! 1e-9, 12 iterations), and kept when
+//! kink; the first step: the seed's cycle), solved by Newton at the node's own parameters
+//! (the same shooting, tolerance 1e-9, 12 iterations), and kept when
 //!
 //! - Newton converged, and the solution lies within the last step's length of its
 //!   prediction (the first step: within 5 % of the seed's norm), so it is the same cycle
@@ -36,11 +36,11 @@
 //! number of mode switches per period than the last node's, a kink of the exact-friction
 //! branch lies between them (the orbit starts or stops touching `v_rel = 0`, and the
 //! branch's derivative jumps): the predictor starts afresh from the node (the next step
-//! is a first step). The node itself is decided by its own cycle, as the row plans' `reach_nodes`
-//! decides a node by the cycle solved there (the row plans leave a kink's
+//! is a first step). The node itself is decided by its own cycle, as the row plans'
+//! `reach_nodes` decides a node by the cycle solved there (the row plans leave a kink's
 //! jumped interval out because the engine computes no cycle inside it; the walk has one
-//! at every node). A kept node's cell is decided by
-//! its cycle's smallest `F_n` against the equilibrium's, with rules C and L's margin
+//! at every node). A kept node's cell is decided by its cycle's smallest `F_n` against
+//! the equilibrium's, with rules C and L's margin
 //! ([`GRAZING_MARGIN`]): `hopf-cycle` at or above `+margin`, `hopf-lift-off` below
 //! `-margin` (rule L's reason: the orbit converges to the attracting cycle, which has
 //! `F_n < 0` on part of it), and left to simulation in between (the walk goes on through
