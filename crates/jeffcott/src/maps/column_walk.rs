@@ -57,8 +57,7 @@
 //! the decisions are merged into the plans in column order, so the plans are the same for
 //! any thread count.
 
-use super::torsion::{torsion_cell, TorsionOptions, TorsionRegion};
-use super::torsion_continuation::{unstable_pairs, RowPlan, Stretch, GRAZING_MARGIN};
+use super::torsion_continuation::{RowPlan, Stretch, GRAZING_MARGIN};
 use super::MapBase;
 use crate::continuation::periodic::{
     cycle_info_of, CycleInfo, CycleParam, OrbitOptions, RigidCycles,
@@ -344,25 +343,16 @@ fn rule_of(plan: &RowPlan, omega: f64) -> Option<Rule> {
         .map(|s| Rule::L(s.hopf_omega))
 }
 
-/// The cells of the column `omega` (rows `mu`).
-fn column(base: &MapBase, omega: f64, mu: &[f64], plans: &[RowPlan]) -> Vec<Cell> {
-    let opt = TorsionOptions {
-        limit_cycles: false,
-        compliant: false,
-        ..TorsionOptions::default()
-    };
-    mu.iter()
-        .zip(plans)
-        .map(|(&m, plan)| {
-            let c = torsion_cell(base, omega, m, &opt).ok();
-            let root = c
-                .as_ref()
-                .filter(|c| c.region == TorsionRegion::Hopf)
-                .and_then(|c| c.primary_root());
-            let one_pair = root.is_some_and(|r| unstable_pairs(&r.eig) == (1, false));
+/// The cells of the column `i` of the plans' nodes.
+fn column(i: usize, omega: f64, plans: &[RowPlan]) -> Vec<Cell> {
+    plans
+        .iter()
+        .map(|plan| {
+            let node = plan.nodes.get(i);
+            let one_pair = node.is_some_and(|c| c.one_pair);
             Cell {
                 one_pair,
-                f_n_eq: root.map_or(f64::NAN, |r| r.whirl.f_n),
+                f_n_eq: node.map_or(f64::NAN, |c| c.f_n_eq),
                 rule: if one_pair { rule_of(plan, omega) } else { None },
             }
         })
@@ -372,8 +362,8 @@ fn column(base: &MapBase, omega: f64, mu: &[f64], plans: &[RowPlan]) -> Vec<Cell
 /// The walks of one column: from every seed (a decided one-pair cell with an undecided
 /// one-pair neighbour), up and down, in row order; a cell one walk decides is not walked
 /// again (a cell a walk passes undecided, in the margin band, stays open to another).
-fn column_walk(base: &MapBase, omega: f64, mu: &[f64], plans: &[RowPlan]) -> Vec<Found> {
-    let cells = column(base, omega, mu, plans);
+fn column_walk(base: &MapBase, i: usize, omega: f64, mu: &[f64], plans: &[RowPlan]) -> Vec<Found> {
+    let cells = column(i, omega, plans);
     let n = cells.len();
     let mut taken = vec![false; n];
     let mut out = Vec::new();
@@ -424,7 +414,8 @@ pub fn column_walks(base: &MapBase, omega: &[f64], mu: &[f64], plans: &mut [RowP
     }
     let found: Vec<(f64, Vec<Found>)> = omega
         .par_iter()
-        .map(|&w| (w, column_walk(base, w, mu, plans)))
+        .enumerate()
+        .map(|(i, &w)| (w, column_walk(base, i, w, mu, plans)))
         .collect();
     for (w, fs) in found {
         for f in fs {

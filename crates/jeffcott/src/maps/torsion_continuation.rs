@@ -170,6 +170,10 @@ pub struct RowPlan {
     /// column walks' seeds (not written out).
     #[serde(skip)]
     pub branches: Vec<PlanBranch>,
+    /// The class of each of the row's `Omega` nodes (empty where the plan is, with the
+    /// regularised law; not written out).
+    #[serde(skip)]
+    pub nodes: Vec<NodeClass>,
 }
 
 impl RowPlan {
@@ -222,19 +226,43 @@ pub fn unstable_pairs(e: &Eigen) -> (usize, bool) {
     (pairs, real)
 }
 
-/// Whether the cell at `omega` of the row qualifies for rule C: Hopf-unstable with exactly
-/// one unstable complex pair of its primary root.
-fn one_pair(base: &MapBase, omega: f64, mu_o: f64) -> bool {
+/// One grid node of a row as its equilibrium classifies it (eigenvalues only, no limit
+/// cycles): its region, whether it qualifies for rules C and L (Hopf-unstable with exactly
+/// one unstable complex pair of its primary root), and its primary root's `F_n` (NaN
+/// where it does not qualify). Computed once per node by the row plan, and read by the
+/// column walks ([`super::column_walk`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NodeClass {
+    /// The cell's region without the limit-cycle decision.
+    pub region: TorsionRegion,
+    /// Hopf-unstable with exactly one unstable complex pair.
+    pub one_pair: bool,
+    /// The equilibrium's normal force where `one_pair`.
+    pub f_n_eq: f64,
+}
+
+/// The class of the node `(omega, mu_o)`.
+fn classify(base: &MapBase, omega: f64, mu_o: f64) -> NodeClass {
     let opt = TorsionOptions {
         limit_cycles: false,
         compliant: false,
         ..TorsionOptions::default()
     };
-    torsion_cell(base, omega, mu_o, &opt).is_ok_and(|c| {
-        c.region == TorsionRegion::Hopf
-            && c.primary_root()
-                .is_some_and(|r| unstable_pairs(&r.eig) == (1, false))
-    })
+    let Ok(c) = torsion_cell(base, omega, mu_o, &opt) else {
+        return NodeClass {
+            region: TorsionRegion::NoSolution,
+            one_pair: false,
+            f_n_eq: f64::NAN,
+        };
+    };
+    let root = c
+        .primary_root()
+        .filter(|r| c.region == TorsionRegion::Hopf && unstable_pairs(&r.eig) == (1, false));
+    NodeClass {
+        region: c.region,
+        one_pair: root.is_some(),
+        f_n_eq: root.map_or(f64::NAN, |r| r.whirl.f_n),
+    }
 }
 
 /// The engine settings of a row's cycle branch over `[lo, hi]`.
@@ -567,17 +595,9 @@ pub fn row_plan_with(base: &MapBase, mu_o: f64, omega: &[f64], orbits: &OrbitOpt
         return plan;
     }
     let n = omega.len();
-    let opt = TorsionOptions {
-        limit_cycles: false,
-        compliant: false,
-        ..TorsionOptions::default()
-    };
-    let region = |k: usize| {
-        torsion_cell(base, omega[k], mu_o, &opt).map_or(TorsionRegion::NoSolution, |c| c.region)
-    };
-    let regions: Vec<TorsionRegion> = (0..n).map(region).collect();
+    let nodes: Vec<NodeClass> = omega.iter().map(|&w| classify(base, w, mu_o)).collect();
     for k in 1..n {
-        let (a, b) = (regions[k - 1], regions[k]);
+        let (a, b) = (nodes[k - 1].region, nodes[k].region);
         let dir = match (a, b) {
             (TorsionRegion::Stable, TorsionRegion::Hopf) => 1.0,
             (TorsionRegion::Hopf, TorsionRegion::Stable) => -1.0,
@@ -589,9 +609,9 @@ pub fn row_plan_with(base: &MapBase, mu_o: f64, omega: &[f64], orbits: &OrbitOpt
         // The run of one-pair cells from the Hopf point into the unstable side.
         let first = if dir > 0.0 { k } else { k - 1 };
         let mut last = first;
-        while one_pair(base, omega[last], mu_o) {
+        while nodes[last].one_pair {
             let next = last as isize + dir as isize;
-            if next < 0 || next >= n as isize || !one_pair(base, omega[next as usize], mu_o) {
+            if next < 0 || next >= n as isize || !nodes[next as usize].one_pair {
                 break;
             }
             last = next as usize;
@@ -629,6 +649,7 @@ pub fn row_plan_with(base: &MapBase, mu_o: f64, omega: &[f64], orbits: &OrbitOpt
             &mut plan.branches,
         ));
     }
+    plan.nodes = nodes;
     plan
 }
 
