@@ -352,7 +352,7 @@ fn column(i: usize, omega: f64, plans: &[RowPlan]) -> Vec<Cell> {
             let one_pair = node.is_some_and(|c| c.one_pair);
             Cell {
                 one_pair,
-                f_n_eq: node.map_or(f64::NAN, |c| c.f_n_eq),
+                f_n_eq: node.and_then(|c| c.f_n_eq).unwrap_or(f64::NAN),
                 rule: if one_pair { rule_of(plan, omega) } else { None },
             }
         })

@@ -228,8 +228,8 @@ pub fn unstable_pairs(e: &Eigen) -> (usize, bool) {
 
 /// One grid node of a row as its equilibrium classifies it (eigenvalues only, no limit
 /// cycles): its region, whether it qualifies for rules C and L (Hopf-unstable with exactly
-/// one unstable complex pair of its primary root), and its primary root's `F_n` (NaN
-/// where it does not qualify). Computed once per node by the row plan, and read by the
+/// one unstable complex pair of its primary root), and its primary root's `F_n` there
+/// (`None` elsewhere, so that plans compare equal: no NaN). Computed once per node by the row plan, and read by the
 /// column walks ([`super::column_walk`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NodeClass {
@@ -238,7 +238,7 @@ pub struct NodeClass {
     /// Hopf-unstable with exactly one unstable complex pair.
     pub one_pair: bool,
     /// The equilibrium's normal force where `one_pair`.
-    pub f_n_eq: f64,
+    pub f_n_eq: Option<f64>,
 }
 
 /// The class of the node `(omega, mu_o)`.
@@ -252,7 +252,7 @@ fn classify(base: &MapBase, omega: f64, mu_o: f64) -> NodeClass {
         return NodeClass {
             region: TorsionRegion::NoSolution,
             one_pair: false,
-            f_n_eq: f64::NAN,
+            f_n_eq: None,
         };
     };
     let root = c
@@ -261,7 +261,7 @@ fn classify(base: &MapBase, omega: f64, mu_o: f64) -> NodeClass {
     NodeClass {
         region: c.region,
         one_pair: root.is_some(),
-        f_n_eq: root.map_or(f64::NAN, |r| r.whirl.f_n),
+        f_n_eq: root.map(|r| r.whirl.f_n),
     }
 }
 
