@@ -488,6 +488,132 @@ impl Default for Dop853 {
     }
 }
 
+// The three sums over stages of a step (its stage arguments, the solution with its error
+// estimate, the dense output's rows), each twice: for any dimension `n`, component by
+// component, and for a dimension `N` known at compile time (the models' 3, 4 and 6, the
+// rigid model's variational systems of 12 and 20), its `N` sums side by side in registers
+// without index checks (about a tenth of a torsion map's time). Every component's sum
+// runs over the stages in the same order, `s += a k` from `s = 0`, so the two give the
+// same bits (tested).
+
+/// Run `$fixed` with the dimension `$n` as the const parameter where a kernel exists
+/// (`fn_name::<N>(args)`), `$any` otherwise.
+macro_rules! fixed_dim {
+    ($n:expr, $f:ident($($arg:expr),*), $any:expr) => {
+        match $n {
+            3 => $f::<3>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            12 => $f::<12>($($arg),*),
+            20 => $f::<20>($($arg),*),
+            _ => $any,
+        }
+    };
+}
+/// `y1 = y + h sum_j a_j k_j` over `row`, dimension `n`.
+fn stage_argument_any(
+    n: usize,
+    y: &[f64],
+    k: &[f64],
+    y1: &mut [f64],
+    h: f64,
+    row: &[(usize, f64)],
+) {
+    for i in 0..n {
+        let mut s = 0.0;
+        for &(j, a) in row {
+            s += a * k[j * n + i];
+        }
+        y1[i] = y[i] + h * s;
+    }
+}
+
+/// [`stage_argument_any`] for dimension `N`.
+#[inline]
+fn stage_argument_fixed<const N: usize>(
+    y: &[f64],
+    k: &[f64],
+    y1: &mut [f64],
+    h: f64,
+    row: &[(usize, f64)],
+) {
+    let (k, _) = k.as_chunks::<N>();
+    let mut s = [0.0; N];
+    for &(j, a) in row {
+        let kj = &k[j];
+        for i in 0..N {
+            s[i] += a * kj[i];
+        }
+    }
+    for i in 0..N {
+        y1[i] = y[i] + h * s[i];
+    }
+}
+
+/// `bs = sum_j b_j k_j` and `es = sum_j e_j k_j` (`B`, `ER`: the solution's increment and
+/// the fifth-order error estimate), dimension `n`.
+fn weighted_sums_any(n: usize, k: &[f64], bs: &mut [f64], es: &mut [f64]) {
+    for i in 0..n {
+        let mut bsum = 0.0;
+        let mut e5 = 0.0;
+        for (&(j, b), &(_, e)) in B.iter().zip(ER.iter()) {
+            let kj = k[j * n + i];
+            bsum += b * kj;
+            e5 += e * kj;
+        }
+        bs[i] = bsum;
+        es[i] = e5;
+    }
+}
+
+/// [`weighted_sums_any`] for dimension `N`.
+#[inline]
+fn weighted_sums_fixed<const N: usize>(k: &[f64], bs: &mut [f64], es: &mut [f64]) {
+    let (k, _) = k.as_chunks::<N>();
+    let (mut b_acc, mut e_acc) = ([0.0; N], [0.0; N]);
+    for (&(j, b), &(_, e)) in B.iter().zip(ER.iter()) {
+        let kj = &k[j];
+        for i in 0..N {
+            b_acc[i] += b * kj[i];
+            e_acc[i] += e * kj[i];
+        }
+    }
+    bs[..N].copy_from_slice(&b_acc);
+    es[..N].copy_from_slice(&e_acc);
+}
+
+/// Rows 4..8 of the dense output, `cont[4 + r] = h sum_j d_rj k_j`, dimension `n`.
+fn dense_rows_any(n: usize, k: &[f64], cont: &mut [f64], h: f64) {
+    for (r, drow) in D.iter().enumerate() {
+        for i in 0..n {
+            let mut s = 0.0;
+            for &(j, d) in drow {
+                s += d * k[j * n + i];
+            }
+            cont[(4 + r) * n + i] = h * s;
+        }
+    }
+}
+
+/// [`dense_rows_any`] for dimension `N`.
+#[inline]
+fn dense_rows_fixed<const N: usize>(k: &[f64], cont: &mut [f64], h: f64) {
+    let (k, _) = k.as_chunks::<N>();
+    let (cont, _) = cont.as_chunks_mut::<N>();
+    for (r, drow) in D.iter().enumerate() {
+        let mut s = [0.0; N];
+        for &(j, d) in drow {
+            let kj = &k[j];
+            for i in 0..N {
+                s[i] += d * kj[i];
+            }
+        }
+        for i in 0..N {
+            cont[4 + r][i] = h * s[i];
+        }
+    }
+}
+
 impl Dop853 {
     /// A new stepper with Hairer's controller defaults (`safe = 0.9`, `fac1 = 0.333`,
     /// `fac2 = 6`, `beta = 0`).
@@ -588,15 +714,10 @@ impl Dop853 {
 
     /// `y1 = y + h * sum_j a_j k_j` for one stage row.
     fn stage_argument(&mut self, h: f64, row: &[(usize, f64)]) {
-        let n = self.n;
-        let k = &self.k;
-        for i in 0..n {
-            let mut s = 0.0;
-            for &(j, a) in row {
-                s += a * k[j * n + i];
-            }
-            self.y1[i] = self.y[i] + h * s;
-        }
+        let (y, k, y1) = (&self.y, &self.k, &mut self.y1[..]);
+        fixed_dim!(self.n, stage_argument_fixed(y, k, y1, h, row), {
+            stage_argument_any(self.n, y, k, y1, h, row)
+        });
     }
 
     /// Evaluate stage `idx` at `t + c h` on `y1`.
@@ -642,15 +763,12 @@ impl Dop853 {
             self.stage_argument(h, row);
             self.eval_stage(sys, 13 + m, self.t + c * h);
         }
-        for (r, drow) in D.iter().enumerate() {
-            for i in 0..n {
-                let mut s = 0.0;
-                for &(j, d) in drow {
-                    s += d * self.k[j * n + i];
-                }
-                self.cont[(4 + r) * n + i] = h * s;
-            }
-        }
+        let (k, cont) = (&self.k, &mut self.cont[..]);
+        fixed_dim!(
+            n,
+            dense_rows_fixed(k, cont, h),
+            dense_rows_any(n, k, cont, h)
+        );
     }
 }
 
@@ -804,14 +922,16 @@ impl Stepper for Dop853 {
             let mut finite = true;
             {
                 let k = &self.k;
+                // The sums into `y1` and `y_new` (free until the stage arguments of the next
+                // trial; `y_new` is overwritten component by component below).
+                let (bs, es) = (&mut self.y1[..], &mut self.y_new[..]);
+                fixed_dim!(
+                    n,
+                    weighted_sums_fixed(k, bs, es),
+                    weighted_sums_any(n, k, bs, es)
+                );
                 for i in 0..n {
-                    let mut bsum = 0.0;
-                    let mut e5 = 0.0;
-                    for (&(j, b), &(_, e)) in B.iter().zip(ER.iter()) {
-                        let kj = k[j * n + i];
-                        bsum += b * kj;
-                        e5 += e * kj;
-                    }
+                    let (bsum, e5) = (self.y1[i], self.y_new[i]);
                     let ynew = self.y[i] + h * bsum;
                     self.y_new[i] = ynew;
                     let e3 = bsum - BHH1 * k[i] - BHH2 * k[8 * n + i] - BHH3 * k[11 * n + i];
@@ -964,6 +1084,59 @@ mod tests {
         assert!((row_sum(&B) - 1.0).abs() < 1e-14);
         assert!(row_sum(&ER).abs() < 1e-14);
         assert!((BHH1 + BHH2 + BHH3 - 1.0).abs() < 1e-14);
+    }
+
+    /// The fixed-dimension kernels give the generic ones' bits, for every dimension
+    /// `fixed_dim!` dispatches, on stages of mixed signs and magnitudes.
+    #[test]
+    fn fixed_kernels_give_the_generic_bits() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+            (u - 0.5) * 10f64.powi((state % 9) as i32 - 4)
+        };
+        for n in [3usize, 4, 6, 12, 20] {
+            for _ in 0..50 {
+                let k: Vec<f64> = (0..NSTAGES * n).map(|_| next()).collect();
+                let y: Vec<f64> = (0..n).map(|_| next()).collect();
+                let h = next().abs() + 1e-3;
+                for &(_, row) in STEP_STAGES.iter().chain(DENSE_STAGES.iter()) {
+                    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+                    stage_argument_any(n, &y, &k, &mut a, h, row);
+                    fixed_dim!(
+                        n,
+                        stage_argument_fixed(&y, &k, &mut b, h, row),
+                        unreachable!()
+                    );
+                    assert!(
+                        a.iter().zip(&b).all(|(p, q)| p.to_bits() == q.to_bits()),
+                        "n = {n}"
+                    );
+                }
+                let (mut b1, mut e1, mut b2, mut e2) =
+                    (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+                weighted_sums_any(n, &k, &mut b1, &mut e1);
+                fixed_dim!(n, weighted_sums_fixed(&k, &mut b2, &mut e2), unreachable!());
+                assert_eq!(
+                    b1.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    b2.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+                );
+                assert_eq!(
+                    e1.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    e2.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+                );
+                let (mut c1, mut c2) = (vec![0.0; 8 * n], vec![0.0; 8 * n]);
+                dense_rows_any(n, &k, &mut c1, h);
+                fixed_dim!(n, dense_rows_fixed(&k, &mut c2, h), unreachable!());
+                assert_eq!(
+                    c1.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    c2.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+                );
+            }
+        }
     }
 
     /// The weights integrate polynomials up to degree 7 exactly (quadrature conditions of
