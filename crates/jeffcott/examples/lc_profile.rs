@@ -1,7 +1,8 @@
 //! Profile the limit-cycle transients of a torsion map (`maps::limit_cycle::hopf_outcome`):
 //! for every Hopf-unstable cell of an `N x N` grid of a figure (every `STRIDE`-th cell),
 //! simulate the perturbed equilibrium and print one line per cell (Omega, mu_o, outcome,
-//! `t_end`, accepted steps, `max Re lambda`, `Im lambda`, wall microseconds), then totals by outcome.
+//! `t_end`, accepted steps, `max Re lambda`, `Im lambda`, wall microseconds, section maxima
+//! of the integrated part), then totals by outcome.
 //!
 //! `cargo run --release -p jeffcott --example lc_profile -- FIG N [STRIDE] [RTOL] [ATOL]`,
 //! FIG one of `6a`, `6b`, `8` (Omega 0.5..4, mu_o 0..1, exact friction). One thread.
@@ -90,13 +91,14 @@ fn main() {
             e.2 += res.steps;
             e.3 += dt;
             println!(
-                "{w:.6} {m:.6} {} {:.9} {} {:.4e} {:.4e} {:.0}",
+                "{w:.6} {m:.6} {} {:.9} {} {:.4e} {:.4e} {:.0} {}",
                 ["lift-off", "cycle", "cap"][cat],
                 res.t_end,
                 res.steps,
                 r.eig.max_re(),
                 r.eig.leading_im(),
-                dt * 1e6
+                dt * 1e6,
+                res.maxima
             );
         }
     }
