@@ -490,7 +490,7 @@ impl Default for Dop853 {
 
 // The three sums over stages of a step (its stage arguments, the solution with its error
 // estimate, the dense output's rows), each twice: for any dimension `n`, component by
-// component, and for a dimension `N` known at compile time (the models' 3, 4 and 6, the
+// component, and for a dimension `N` known at compile time (the models' 3 to 6, the
 // rigid model's variational systems of 12 and 20), its `N` sums side by side in registers
 // without index checks (about a tenth of a torsion map's time). Every component's sum
 // runs over the stages in the same order, `s += a k` from `s = 0`, so the two give the
@@ -503,6 +503,7 @@ macro_rules! fixed_dim {
         match $n {
             3 => $f::<3>($($arg),*),
             4 => $f::<4>($($arg),*),
+            5 => $f::<5>($($arg),*),
             6 => $f::<6>($($arg),*),
             12 => $f::<12>($($arg),*),
             20 => $f::<20>($($arg),*),
@@ -1098,7 +1099,7 @@ mod tests {
             let u = (state >> 11) as f64 / (1u64 << 53) as f64;
             (u - 0.5) * 10f64.powi((state % 9) as i32 - 4)
         };
-        for n in [3usize, 4, 6, 12, 20] {
+        for n in [3usize, 4, 5, 6, 12, 20] {
             for _ in 0..50 {
                 let k: Vec<f64> = (0..NSTAGES * n).map(|_| next()).collect();
                 let y: Vec<f64> = (0..n).map(|_| next()).collect();
