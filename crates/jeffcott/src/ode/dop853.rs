@@ -538,7 +538,16 @@ fn stage_argument_fixed<const N: usize>(
     h: f64,
     row: &[(usize, f64)],
 ) {
-    let (k, _) = k.as_chunks::<N>();
+    let s = row_sum_fixed::<N>(k.as_chunks::<N>().0, row);
+    for i in 0..N {
+        y1[i] = y[i] + h * s[i];
+    }
+}
+
+/// `sum_j a_j k_j` over `row`, each component from 0 in the row's order (the shared
+/// inner loop of [`stage_argument_fixed`] and [`dense_rows_fixed`]).
+#[inline]
+fn row_sum_fixed<const N: usize>(k: &[[f64; N]], row: &[(usize, f64)]) -> [f64; N] {
     let mut s = [0.0; N];
     for &(j, a) in row {
         let kj = &k[j];
@@ -546,9 +555,7 @@ fn stage_argument_fixed<const N: usize>(
             s[i] += a * kj[i];
         }
     }
-    for i in 0..N {
-        y1[i] = y[i] + h * s[i];
-    }
+    s
 }
 
 /// `bs = sum_j b_j k_j` and `es = sum_j e_j k_j` (`B`, `ER`: the solution's increment and
@@ -602,13 +609,7 @@ fn dense_rows_fixed<const N: usize>(k: &[f64], cont: &mut [f64], h: f64) {
     let (k, _) = k.as_chunks::<N>();
     let (cont, _) = cont.as_chunks_mut::<N>();
     for (r, drow) in D.iter().enumerate() {
-        let mut s = [0.0; N];
-        for &(j, d) in drow {
-            let kj = &k[j];
-            for i in 0..N {
-                s[i] += d * kj[i];
-            }
-        }
+        let s = row_sum_fixed::<N>(k, drow);
         for i in 0..N {
             cont[4 + r][i] = h * s[i];
         }
