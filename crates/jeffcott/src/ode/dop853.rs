@@ -492,7 +492,9 @@ impl Default for Dop853 {
 // estimate, the dense output's rows), each twice: for any dimension `n`, component by
 // component, and for a dimension `N` known at compile time (the models' 3 to 6, the
 // rigid model's variational systems of 12 and 20), its `N` sums side by side in registers
-// without index checks (about a tenth of a torsion map's time). Every component's sum
+// without index checks (10 to 20 % less CPU on the torsion maps, measured: README,
+// "End-to-end benchmark"; with one slice per stage instead, for any `n`, 12 % more at
+// `n = 4`). Every component's sum
 // runs over the stages in the same order, `s += a k` from `s = 0`, so the two give the
 // same bits (tested).
 
@@ -511,6 +513,7 @@ macro_rules! fixed_dim {
         }
     };
 }
+
 /// `y1 = y + h sum_j a_j k_j` over `row`, dimension `n`.
 fn stage_argument_any(
     n: usize,
