@@ -966,7 +966,13 @@ impl Stepper for Dop853 {
 
             // New step size.
             let fac11 = err.powf(expo1);
-            let fac = fac11 / self.facold.powf(self.beta);
+            // `facold^0 = 1` exactly (whatever `facold`), so without Lund stabilisation the
+            // power, one `pow` per trial step, is skipped: the same bits.
+            let fac = if self.beta == 0.0 {
+                fac11
+            } else {
+                fac11 / self.facold.powf(self.beta)
+            };
             let fac = facc2.max(facc1.min(fac / self.safe));
             let mut hnew = h / fac;
 
