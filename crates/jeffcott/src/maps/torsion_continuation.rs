@@ -170,8 +170,8 @@ pub struct RowPlan {
     /// column walks' seeds (not written out).
     #[serde(skip)]
     pub branches: Vec<PlanBranch>,
-    /// The class of each of the row's `Omega` nodes (empty where the plan is, with the
-    /// regularised law; not written out).
+    /// The class of each of the row's `Omega` nodes (empty with the regularised law, which
+    /// has no plan; not written out).
     #[serde(skip)]
     pub nodes: Vec<NodeClass>,
 }
@@ -229,8 +229,8 @@ pub fn unstable_pairs(e: &Eigen) -> (usize, bool) {
 /// One grid node of a row as its equilibrium classifies it (eigenvalues only, no limit
 /// cycles): its region, whether it qualifies for rules C and L (Hopf-unstable with exactly
 /// one unstable complex pair of its primary root), and its primary root's `F_n` there
-/// (`None` elsewhere, so that plans compare equal: no NaN). Computed once per node by the row plan, and read by the
-/// column walks ([`super::column_walk`]).
+/// (`None` elsewhere, so that plans compare equal: no NaN). Computed once per node by the
+/// row plan, and read by the column walks ([`super::column_walk`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NodeClass {
     /// The cell's region without the limit-cycle decision.
