@@ -376,7 +376,7 @@ pub fn run(a: &MapArgs) -> Result<(), String> {
             req.plan_rows();
             if !req.plans.is_empty() {
                 eprintln!(
-                    "jeffcott map: {} row plans and their column walks in {:.2} s",
+                    "jeffcott map: {} row plans, their column walks and the columns' cycles in {:.2} s",
                     req.plans.len(),
                     tp.elapsed().as_secs_f64()
                 );

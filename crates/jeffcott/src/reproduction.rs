@@ -443,6 +443,7 @@ pub fn fig6_8() -> Vec<Claim> {
         fig6_grazing("b", 0.01, 0.1, (1.5, 3.0)),
         fig6_coexistence(),
         fig6b_doubled_coexistence(),
+        fig6a_column_coexistence(),
         claim(
             8,
             "Fig. 8 (cubic, v_m = 1, mu_m = mu_o/1.5) shows Hopf regions; the caption says zeta_t = 0.01, the text zeta_t = 0.1",
@@ -550,6 +551,68 @@ fn fig6b_doubled_coexistence() -> Claim {
         ),
         coexists,
         Some("no doubled orbit found at this cell"),
+    )
+}
+
+/// Fig. 6(a), beyond the paper: a cell of the 100 x 100 map (Omega 0.5..4, mu_o 0..1,
+/// exact friction, zeta_t = 0) above the lower Hopf curve, whose row has no Hopf point,
+/// where the perturbed equilibrium lifts off while the period-2 orbit born at the `PD` of
+/// the column's Hopf-born cycle is stable and in contact (`coexisting_cycle = true` along
+/// the column), decided as `jeffcott map --lc-method continuation` decides it: the rows'
+/// plans and the column's continuation
+/// ([`crate::maps::column_coexistence::column_coexistence`], here on the column's nodes
+/// 0..=6 only, which hold the Hopf point and the orbit's stretch) and the cell's
+/// transient. The test `a_stable_doubled_orbit_along_the_column_coexists_with_lift_off_in_fig_6a`
+/// confirms the orbit at this cell independently (stick-slip integrator,
+/// finite-difference multipliers).
+fn fig6a_column_coexistence() -> Claim {
+    use crate::maps::column_coexistence::column_coexistence;
+    use crate::maps::torsion::torsion_cell_planned;
+    use crate::maps::torsion_continuation::{row_plan, RowPlan};
+    use crate::maps::GridAxis;
+    let (w_axis, m_axis) = (GridAxis::new(0.5, 4.0, 100), GridAxis::new(0.0, 1.0, 100));
+    let (Ok(w_axis), Ok(m_axis)) = (w_axis, m_axis) else {
+        unreachable!("fixed axes")
+    };
+    let (w, j) = (w_axis.value(44), 3);
+    let b = MapBase::new(Params {
+        zeta_t: 0.0,
+        ..exact_params()
+    });
+    let mu: Vec<f64> = (0..=6).map(|k| m_axis.value(k)).collect();
+    let mut plans: Vec<RowPlan> = mu.iter().map(|&m| row_plan(&b, m, &[w])).collect();
+    column_coexistence(&b, &[w], &mu, &mut plans);
+    let opt = TorsionOptions {
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    let m = mu[j];
+    let cell = torsion_cell_planned(&b, w, m, &opt, Some(&plans[j]));
+    let found = plans[j].column_cycles.iter().find(|c| c.omega == w);
+    let (region, t_end) = match &cell {
+        Ok(c) => (c.region.name(), c.cycle.map_or(f64::NAN, |r| r.t_end)),
+        Err(_) => ("error", f64::NAN),
+    };
+    let coexists = found.is_some_and(|c| c.multiple == 2)
+        && cell
+            .as_ref()
+            .is_ok_and(|c| c.coexisting_cycle == Some(true));
+    let marked: Vec<String> = (0..mu.len())
+        .filter(|&k| plans[k].column_cycles.iter().any(|c| c.omega == w))
+        .map(|k| format!("{:.4}", mu[k]))
+        .collect();
+    claim(
+        6,
+        "(beyond the paper) above Fig. 6(a)'s lower Hopf curve, where the rows have no Hopf point of their own, a stable period-2 motion in contact coexists with the lift-off of the perturbed equilibrium",
+        format!(
+            "zeta_t = 0, (Omega, mu_o) = ({w:.4}, {m:.4}), a cell of the 100 x 100 map: the perturbed equilibrium is {region} (F_n = 0 at tau = {t_end:.0}, exact friction), while the period-{} orbit born at the PD at mu_o = {} of the cycle of the column's Hopf point (mu_o = {}), continued along the column in mu_o, is stable and in contact there (at the column's nodes mu_o = {} of 0..0.0606); coexisting_cycle = true at this cell",
+            found.map_or(0, |c| c.multiple),
+            found.and_then(|c| c.pd_mu_o).map_or("-".into(), |v| format!("{v:.6}")),
+            found.map_or("-".into(), |c| format!("{:.6}", c.hopf_mu_o)),
+            if marked.is_empty() { "-".into() } else { marked.join(", ") },
+        ),
+        coexists,
+        Some("no doubled orbit found along the column at this cell"),
     )
 }
 

@@ -734,3 +734,147 @@ fn column_walks_decide_the_rows_below_the_supercritical_hopf_curve() {
     );
     assert!(r.max_multiplier < 1.0, "multiplier {}", r.max_multiplier);
 }
+
+/// The period-2 orbit `(z0, T2)` at `(w, m)` by shooting, continued along the column: the
+/// Hopf-born branch from the column's Hopf point `mh` continued in `mu_o` as `jeffcott
+/// continue cycles --param mu-o --from-hopf` does (ds 0.02, ds_max 0.1, to mu_o 1), the
+/// doubled branch from its first `PD` as `--from-branch --at PD` does, then Newton at
+/// `mu_o = m` (tolerance 1e-11) from the doubled branch's point nearest `m`. Not the
+/// column's own branches (other point bound and range) nor its node solves. Returns the
+/// orbit and the doubled branch's grazing point (`GR`), if it has one.
+fn doubled_orbit_in_column(b: &MapBase, w: f64, mh: f64, m: f64) -> (Vec<f64>, Option<f64>) {
+    use jeffcott::continuation::periodic::branch::{continue_cycles, start_at_hopf, start_at_pd};
+    use jeffcott::continuation::periodic::hopf::hopf_at;
+    use jeffcott::continuation::periodic::{
+        newton_fixed_p, CycleParam, OrbitOptions, RigidCycles, Shooting,
+    };
+    use jeffcott::continuation::Settings;
+    let sys = RigidCycles {
+        base: b.at(w, mh),
+        param: CycleParam::MuO,
+        opts: OrbitOptions::default(),
+    };
+    let opt = TorsionOptions {
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    let root = torsion_cell(b, w, mh, &opt)
+        .unwrap()
+        .primary_root()
+        .unwrap()
+        .whirl
+        .branch;
+    let hp = hopf_at(&sys, mh, root).unwrap();
+    let set = |lo: f64| Settings {
+        ds: 0.02,
+        ds_max: 0.1,
+        max_points: 300,
+        p_min: lo,
+        p_max: 1.0,
+        direction: 1.0,
+        ..Settings::default()
+    };
+    let p1 = continue_cycles(&sys, &start_at_hopf(&sys, &hp, 0.05).unwrap(), &set(mh)).unwrap();
+    let pd = p1.points.iter().find(|q| q.label == "PD").unwrap();
+    let start = start_at_pd(&sys, &pd.u, pd.p, 0.02).unwrap();
+    let p2 = continue_cycles(&sys, &start, &set(pd.p)).unwrap();
+    let gr = p2.points.iter().find(|q| q.label == "GR").map(|q| q.p);
+    let q = p2
+        .points
+        .iter()
+        .min_by(|a, b| (a.p - m).abs().total_cmp(&(b.p - m).abs()))
+        .unwrap();
+    let (u, _) = newton_fixed_p(&Shooting(sys.clone()), &q.u, m, 1e-11, 30).unwrap();
+    assert!(
+        (u[4] - 2.0 * pd.info.period).abs() < 0.1 * pd.info.period,
+        "period {} against the PD's {}",
+        u[4],
+        pd.info.period
+    );
+    (u, gr)
+}
+
+/// Issue 18 item 2, along the columns (`maps::column_coexistence`): in Fig. 6(a)'s lower
+/// right the Hopf curve runs nearly along the rows, so the rows above it have no Hopf
+/// point, and the period-2 orbit born at the `PD` of the lower Hopf point's cycle is on
+/// no row's branch. On the column Omega = 2.0556 (node 44 of the 100 x 100 grid, its
+/// nodes mu_o 0 to 0.0606) the column's continuation marks the cell mu_o = 0.0303, whose
+/// perturbed equilibrium lifts off (the map's transient), `coexisting_cycle = true`
+/// through that doubled orbit (period 2, no stable period-1 cycle on the row); the orbit
+/// solved by shooting at the cell's parameters along an independent continuation,
+/// integrated by the stick-slip integrator for 100 periods, stays in contact, closes on
+/// itself, is not a period-1 orbit, and has its finite-difference multipliers inside the
+/// unit circle, in agreement with the shooting's. The cells mu_o = 0.0404 and 0.0505,
+/// past the orbit's grazing (`GR`, mu_o 0.0333), stay `false`.
+#[test]
+fn a_stable_doubled_orbit_along_the_column_coexists_with_lift_off_in_fig_6a() {
+    use jeffcott::maps::column_coexistence::column_coexistence;
+    use jeffcott::maps::torsion::torsion_cell_planned;
+    use jeffcott::maps::torsion_continuation::row_plan;
+    let b = base(0.0, false);
+    let g = grid();
+    let w = g.omega.value(44);
+    let mu: Vec<f64> = (0..=6).map(|j| g.mu_o.value(j)).collect();
+    let mut plans: Vec<RowPlan> = mu.iter().map(|&m| row_plan(&b, m, &[w])).collect();
+    column_coexistence(&b, &[w], &mu, &mut plans);
+    let opt = TorsionOptions {
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    let (j, m) = (3, mu[3]);
+    let plan = &plans[j];
+    let c = torsion_cell_planned(&b, w, m, &opt, Some(plan)).unwrap();
+    assert_eq!(c.region, TorsionRegion::HopfLiftOff, "mu_o {m}");
+    assert_eq!(c.coexisting_cycle, Some(true), "mu_o {m}: plan {plan:?}");
+    assert!(plan.stable_cycles.is_empty() && plan.stable_doubled.is_empty());
+    let cc = plan.column_cycles.iter().find(|c| c.omega == w).unwrap();
+    assert_eq!(cc.multiple, 2, "{cc:?}");
+    let (u, gr) = doubled_orbit_in_column(&b, w, cc.hopf_mu_o, m);
+    let r = integrate_orbit(&b, w, m, &u);
+    println!(
+        "Omega {w}, mu_o {m}: doubled orbit along the column (Hopf {}, PD {:?}, GR {gr:?}) \
+         period {}, FD multiplier max {} (trivial off 1 by {}), half-period gap {}, closure \
+         after 100 periods {}, F_n min {}; the perturbed equilibrium lifts off at tau = {}",
+        cc.hopf_mu_o,
+        cc.pd_mu_o,
+        u[4],
+        r.max_multiplier,
+        r.trivial_error,
+        r.half_period_gap,
+        r.closure,
+        r.f_n_min,
+        c.cycle.unwrap().t_end
+    );
+    assert!(!r.lifted_off, "the orbit lifts off");
+    assert!(r.f_n_min > 0.0, "F_n min {}", r.f_n_min);
+    assert!(r.closure < 1e-4, "closure {}", r.closure);
+    assert!(r.half_period_gap > 1e-2, "{}", r.half_period_gap);
+    assert!(r.trivial_error < 1e-6, "FD monodromy {}", r.trivial_error);
+    assert!(r.max_multiplier < 1.0, "multiplier {}", r.max_multiplier);
+    let sys = jeffcott::continuation::periodic::RigidCycles {
+        base: b.at(w, m),
+        param: jeffcott::continuation::periodic::CycleParam::MuO,
+        opts: Default::default(),
+    };
+    let info = jeffcott::continuation::periodic::cycle_info(&sys, &u, m).unwrap();
+    let shooting = info.floquet.max_modulus();
+    assert!(
+        (shooting - r.max_multiplier).abs() < 1e-5,
+        "shooting {shooting}, finite differences {}",
+        r.max_multiplier
+    );
+    // Past the doubled orbit's grazing the column marks nothing.
+    let gr = gr.expect("the doubled branch grazes");
+    for j in [4, 5] {
+        assert!(mu[j] > gr);
+        let c = torsion_cell_planned(&b, w, mu[j], &opt, Some(&plans[j])).unwrap();
+        assert_eq!(c.region, TorsionRegion::HopfLiftOff, "mu_o {}", mu[j]);
+        assert_eq!(
+            c.coexisting_cycle,
+            Some(false),
+            "mu_o {}: {:?}",
+            mu[j],
+            plans[j]
+        );
+    }
+}

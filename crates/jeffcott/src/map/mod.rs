@@ -202,6 +202,7 @@ impl MapRequest {
     /// [`MapRequest::plan_rows`], stopped between rows once `cancel` is set: false if it
     /// was (the plans are then left empty).
     pub fn plan_rows_until(&mut self, cancel: Option<&AtomicBool>) -> bool {
+        use crate::maps::column_coexistence::column_coexistence;
         use crate::maps::column_walk::column_walks;
         use crate::maps::torsion_continuation::{row_plan, LcMethod};
         if self.kind != MapKind::ForwardWhirlTorsion
@@ -225,6 +226,7 @@ impl MapRequest {
                     return false;
                 }
                 column_walks(base, omega, &self.mu_o, &mut p);
+                column_coexistence(base, omega, &self.mu_o, &mut p);
                 self.plans = p;
                 true
             }

@@ -19,6 +19,7 @@
 
 pub mod backward_whirl;
 pub mod boundaries;
+pub mod column_coexistence;
 pub mod column_walk;
 pub mod grid;
 pub mod limit_cycle;

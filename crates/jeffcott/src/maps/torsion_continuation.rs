@@ -59,11 +59,15 @@
 //!    and in contact (any point of any branch of step 2, not only the first stretch, and
 //!    any node of a column walk), or
 //!    a period-doubled orbit born at a `PD` of one (period 2, and period 4 from a `PD` of
-//!    a doubled branch; [`doubled_stretches`], its ends decided at the grid nodes). A cell
-//!    that lifts off (`hopf-lift-off`, simulated or rule L's) inside such a stretch has
-//!    `coexisting_cycle = true`; one outside has `false` ("no stable continued cycle in
-//!    contact"; orbits neither on a row's branches nor on a column walk are not searched).
+//!    a doubled branch; [`doubled_stretches`], its ends decided at the grid nodes), or a
+//!    node where a cycle continued along its column in `mu_o` from the column's Hopf
+//!    point, or a doubled orbit of it, is stable and in contact
+//!    ([`super::column_coexistence`]). A cell that lifts off (`hopf-lift-off`, simulated
+//!    or rule L's) there has `coexisting_cycle = true`; elsewhere `false` ("no stable
+//!    continued cycle in contact"; orbits on neither a row's nor a column's branches nor
+//!    a column walk are not searched).
 
+use super::column_coexistence::{column_coexistence, ColumnCycle};
 use super::column_walk::{column_walks, PlanBranch};
 use super::torsion::{hopf_in_omega, torsion_cell, TorsionOptions, TorsionRegion};
 use super::{Grid, MapBase};
@@ -162,6 +166,9 @@ pub struct RowPlan {
     pub walk_decides: Vec<Stretch>,
     /// Cells that a column walk decides `hopf-lift-off`.
     pub walk_lifts_off: Vec<Stretch>,
+    /// The row's nodes where a cycle continued along its column in `mu_o` is stable and
+    /// in contact ([`super::column_coexistence`]).
+    pub column_cycles: Vec<ColumnCycle>,
     /// The cycle `(z0, T)` of each cell a column walk decides, by its `Omega` (not written
     /// out).
     #[serde(skip)]
@@ -196,9 +203,12 @@ impl RowPlan {
     }
 
     /// Whether a stable continued cycle in contact exists at `omega`: a period-1 one
-    /// (`stable_cycles`) or a period-doubled one (`stable_doubled`).
+    /// (`stable_cycles`), a period-doubled one (`stable_doubled`), or one continued along
+    /// the column (`column_cycles`, at the node `omega` itself).
     pub fn stable_cycle_at(&self, omega: f64) -> bool {
-        self.stable_cycles.iter().any(|s| s.contains(omega)) || self.doubled_at(omega).is_some()
+        self.stable_cycles.iter().any(|s| s.contains(omega))
+            || self.doubled_at(omega).is_some()
+            || self.column_cycles.iter().any(|c| c.omega == omega)
     }
 
     /// The stretch of a stable period-doubled orbit in contact at `omega`, if any.
@@ -266,7 +276,7 @@ fn classify(base: &MapBase, omega: f64, mu_o: f64) -> NodeClass {
 }
 
 /// The engine settings of a row's cycle branch over `[lo, hi]`.
-fn settings(lo: f64, hi: f64, dir: f64) -> Settings {
+pub(crate) fn settings(lo: f64, hi: f64, dir: f64) -> Settings {
     Settings {
         ds: 0.02,
         ds_max: 0.1,
@@ -282,7 +292,7 @@ fn settings(lo: f64, hi: f64, dir: f64) -> Settings {
 
 /// The stretches of `b` (points in order from the Hopf point) on which the cycle is stable
 /// and in contact: maximal runs of such points within one smooth piece.
-fn stable_runs(b: &CycleBranch, hopf_omega: f64) -> Vec<(Stretch, usize)> {
+pub(crate) fn stable_runs(b: &CycleBranch, hopf_omega: f64) -> Vec<(Stretch, usize)> {
     let mut runs = Vec::new();
     let mut cur: Option<(f64, f64, usize)> = None;
     for (k, q) in b.points.iter().enumerate() {
@@ -882,8 +892,9 @@ fn within_run(mut s: Stretch, dir: f64, run_end: f64) -> Option<Stretch> {
 }
 
 /// The plans of every `mu_o` row of `grid`, in row order, with the column walks'
-/// decisions ([`column_walks`]). Rows in parallel, then columns; each plan depends on its
-/// row only and each walk on its column and the plans, so the result is the same for any
+/// decisions ([`column_walks`]) and the cycles continued along the columns
+/// ([`column_coexistence`]). Rows in parallel, then columns; each plan depends on its row
+/// only and each walk on its column and the plans, so the result is the same for any
 /// thread count.
 pub fn row_plans(base: &MapBase, grid: &Grid) -> Vec<RowPlan> {
     use rayon::prelude::*;
@@ -891,6 +902,7 @@ pub fn row_plans(base: &MapBase, grid: &Grid) -> Vec<RowPlan> {
     let mu = grid.mu_o.values();
     let mut plans: Vec<RowPlan> = mu.par_iter().map(|&m| row_plan(base, m, &omega)).collect();
     column_walks(base, &omega, &mu, &mut plans);
+    column_coexistence(base, &omega, &mu, &mut plans);
     plans
 }
 
@@ -950,7 +962,7 @@ const DOUBLED_START_AMPLITUDE: f64 = 0.02;
 /// emanates from it). Only `coexisting_cycle` reads these stretches: no region depends on
 /// them (rule "P", docs/maps.md: the perturbed equilibrium's orbit does not follow the
 /// doubled orbit a few cells past the `PD`).
-fn doubled_stretches(
+pub(crate) fn doubled_stretches(
     sys: &RigidCycles,
     b: &CycleBranch,
     (lo, hi): (f64, f64),
