@@ -202,7 +202,7 @@ impl MapRequest {
     /// [`MapRequest::plan_rows`], stopped between rows once `cancel` is set: false if it
     /// was (the plans are then left empty).
     pub fn plan_rows_until(&mut self, cancel: Option<&AtomicBool>) -> bool {
-        use crate::maps::column_coexistence::column_coexistence;
+        use crate::maps::column_coexistence::column_coexistence_until;
         use crate::maps::column_walk::column_walks;
         use crate::maps::torsion_continuation::{row_plan, LcMethod};
         if self.kind != MapKind::ForwardWhirlTorsion
@@ -226,7 +226,9 @@ impl MapRequest {
                     return false;
                 }
                 column_walks(base, omega, &self.mu_o, &mut p);
-                column_coexistence(base, omega, &self.mu_o, &mut p);
+                if !column_coexistence_until(base, omega, &self.mu_o, &mut p, cancel) {
+                    return false;
+                }
                 self.plans = p;
                 true
             }

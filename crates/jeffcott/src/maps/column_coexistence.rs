@@ -37,6 +37,7 @@ use crate::continuation::periodic::branch::{continue_cycles, start_at_hopf};
 use crate::continuation::periodic::hopf::hopf_at;
 use crate::continuation::periodic::{CycleParam, RigidCycles};
 use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Largest number of points of a column's period-1 branch (a bound on the cost: fewer
 /// points only leave fewer `coexisting_cycle = true` cells). Fig. 6(a) at Omega = 2.0556:
@@ -71,18 +72,35 @@ struct Run {
 /// order, so the result does not depend on the thread count. Nothing is done without the
 /// plans' node classes (the regularised law has no plans).
 pub fn column_coexistence(base: &MapBase, omega: &[f64], mu: &[f64], plans: &mut [RowPlan]) {
+    column_coexistence_until(base, omega, mu, plans, None);
+}
+
+/// [`column_coexistence`], stopped between columns once `cancel` is set: false if it was
+/// (the plans are then left without any column's cycles).
+pub fn column_coexistence_until(
+    base: &MapBase,
+    omega: &[f64],
+    mu: &[f64],
+    plans: &mut [RowPlan],
+    cancel: Option<&AtomicBool>,
+) -> bool {
     use rayon::prelude::*;
     if plans.len() != mu.len() || plans.iter().any(|p| p.nodes.len() != omega.len()) {
-        return;
+        return true;
     }
-    let found: Vec<Vec<(usize, ColumnCycle)>> = omega
+    let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    let found: Option<Vec<Vec<(usize, ColumnCycle)>>> = omega
         .par_iter()
         .enumerate()
-        .map(|(i, &w)| column(base, i, w, mu, plans))
+        .map(|(i, &w)| (!cancelled()).then(|| column(base, i, w, mu, plans)))
         .collect();
+    let Some(found) = found.filter(|_| !cancelled()) else {
+        return false;
+    };
     for (j, c) in found.into_iter().flatten() {
         plans[j].column_cycles.push(c);
     }
+    true
 }
 
 /// The column `omega` (index `i` of the plans' nodes): `(row, cycle)` for each of its
