@@ -303,54 +303,77 @@ fn fig_6b_row_10() -> (MapBase, Vec<f64>, f64) {
 /// (tolerance 1e-11) from the doubled branch's point nearest `w`. Not the row plan's
 /// branches (other steps and range) nor its node solves.
 fn doubled_orbit_at(b: &MapBase, m: f64, wh: f64, w: f64) -> Vec<f64> {
+    use jeffcott::continuation::periodic::CycleParam;
+    doubled_orbit(b, CycleParam::Omega, (wh, m), w, 4.0).0
+}
+
+/// The period-2 orbit at the cell whose parameter `param` is `p` (the other that of the
+/// Hopf point `hopf`, `(Omega, mu_o)`), by shooting: the Hopf-born branch continued in
+/// `param` from the Hopf point up to `p_max` as `jeffcott continue cycles --from-hopf`
+/// does (ds 0.02, ds_max 0.1, 300 points), the doubled branch from its first `PD` as
+/// `--from-branch --at PD` does, then Newton at `p` (tolerance 1e-11) from the doubled
+/// branch's point nearest `p`. Returns the orbit `(z0, T2)` and the doubled branch's
+/// grazing point (`GR`), if it has one.
+fn doubled_orbit(
+    b: &MapBase,
+    param: jeffcott::continuation::periodic::CycleParam,
+    hopf: (f64, f64),
+    p: f64,
+    p_max: f64,
+) -> (Vec<f64>, Option<f64>) {
     use jeffcott::continuation::periodic::branch::{continue_cycles, start_at_hopf, start_at_pd};
     use jeffcott::continuation::periodic::hopf::hopf_at;
     use jeffcott::continuation::periodic::{
         newton_fixed_p, CycleParam, OrbitOptions, RigidCycles, Shooting,
     };
     use jeffcott::continuation::Settings;
+    let ph = match param {
+        CycleParam::Omega => hopf.0,
+        CycleParam::MuO => hopf.1,
+    };
     let sys = RigidCycles {
-        base: b.at(wh, m),
-        param: CycleParam::Omega,
+        base: b.at(hopf.0, hopf.1),
+        param,
         opts: OrbitOptions::default(),
     };
     let opt = TorsionOptions {
         compliant: false,
         ..TorsionOptions::default()
     };
-    let root = torsion_cell(b, wh, m, &opt)
+    let root = torsion_cell(b, hopf.0, hopf.1, &opt)
         .unwrap()
         .primary_root()
         .unwrap()
         .whirl
         .branch;
-    let hp = hopf_at(&sys, wh, root).unwrap();
+    let hp = hopf_at(&sys, ph, root).unwrap();
     let set = |lo: f64| Settings {
         ds: 0.02,
         ds_max: 0.1,
         max_points: 300,
         p_min: lo,
-        p_max: 4.0,
+        p_max,
         direction: 1.0,
         ..Settings::default()
     };
-    let p1 = continue_cycles(&sys, &start_at_hopf(&sys, &hp, 0.05).unwrap(), &set(wh)).unwrap();
+    let p1 = continue_cycles(&sys, &start_at_hopf(&sys, &hp, 0.05).unwrap(), &set(ph)).unwrap();
     let pd = p1.points.iter().find(|q| q.label == "PD").unwrap();
     let start = start_at_pd(&sys, &pd.u, pd.p, 0.02).unwrap();
     let p2 = continue_cycles(&sys, &start, &set(pd.p)).unwrap();
+    let gr = p2.points.iter().find(|q| q.label == "GR").map(|q| q.p);
     let q = p2
         .points
         .iter()
-        .min_by(|a, b| (a.p - w).abs().total_cmp(&(b.p - w).abs()))
+        .min_by(|a, b| (a.p - p).abs().total_cmp(&(b.p - p).abs()))
         .unwrap();
-    let (u, _) = newton_fixed_p(&Shooting(sys.clone()), &q.u, w, 1e-11, 30).unwrap();
+    let (u, _) = newton_fixed_p(&Shooting(sys.clone()), &q.u, p, 1e-11, 30).unwrap();
     assert!(
         (u[4] - 2.0 * pd.info.period).abs() < 0.1 * pd.info.period,
         "period {} against the PD's {}",
         u[4],
         pd.info.period
     );
-    u
+    (u, gr)
 }
 
 /// What the stick-slip integrator (the map's transient engine, not the shooting's orbit
@@ -735,65 +758,6 @@ fn column_walks_decide_the_rows_below_the_supercritical_hopf_curve() {
     assert!(r.max_multiplier < 1.0, "multiplier {}", r.max_multiplier);
 }
 
-/// The period-2 orbit `(z0, T2)` at `(w, m)` by shooting, continued along the column: the
-/// Hopf-born branch from the column's Hopf point `mh` continued in `mu_o` as `jeffcott
-/// continue cycles --param mu-o --from-hopf` does (ds 0.02, ds_max 0.1, to mu_o 1), the
-/// doubled branch from its first `PD` as `--from-branch --at PD` does, then Newton at
-/// `mu_o = m` (tolerance 1e-11) from the doubled branch's point nearest `m`. Not the
-/// column's own branches (other point bound and range) nor its node solves. Returns the
-/// orbit and the doubled branch's grazing point (`GR`), if it has one.
-fn doubled_orbit_in_column(b: &MapBase, w: f64, mh: f64, m: f64) -> (Vec<f64>, Option<f64>) {
-    use jeffcott::continuation::periodic::branch::{continue_cycles, start_at_hopf, start_at_pd};
-    use jeffcott::continuation::periodic::hopf::hopf_at;
-    use jeffcott::continuation::periodic::{
-        newton_fixed_p, CycleParam, OrbitOptions, RigidCycles, Shooting,
-    };
-    use jeffcott::continuation::Settings;
-    let sys = RigidCycles {
-        base: b.at(w, mh),
-        param: CycleParam::MuO,
-        opts: OrbitOptions::default(),
-    };
-    let opt = TorsionOptions {
-        compliant: false,
-        ..TorsionOptions::default()
-    };
-    let root = torsion_cell(b, w, mh, &opt)
-        .unwrap()
-        .primary_root()
-        .unwrap()
-        .whirl
-        .branch;
-    let hp = hopf_at(&sys, mh, root).unwrap();
-    let set = |lo: f64| Settings {
-        ds: 0.02,
-        ds_max: 0.1,
-        max_points: 300,
-        p_min: lo,
-        p_max: 1.0,
-        direction: 1.0,
-        ..Settings::default()
-    };
-    let p1 = continue_cycles(&sys, &start_at_hopf(&sys, &hp, 0.05).unwrap(), &set(mh)).unwrap();
-    let pd = p1.points.iter().find(|q| q.label == "PD").unwrap();
-    let start = start_at_pd(&sys, &pd.u, pd.p, 0.02).unwrap();
-    let p2 = continue_cycles(&sys, &start, &set(pd.p)).unwrap();
-    let gr = p2.points.iter().find(|q| q.label == "GR").map(|q| q.p);
-    let q = p2
-        .points
-        .iter()
-        .min_by(|a, b| (a.p - m).abs().total_cmp(&(b.p - m).abs()))
-        .unwrap();
-    let (u, _) = newton_fixed_p(&Shooting(sys.clone()), &q.u, m, 1e-11, 30).unwrap();
-    assert!(
-        (u[4] - 2.0 * pd.info.period).abs() < 0.1 * pd.info.period,
-        "period {} against the PD's {}",
-        u[4],
-        pd.info.period
-    );
-    (u, gr)
-}
-
 /// Issue 18 item 2, along the columns (`maps::column_coexistence`): in Fig. 6(a)'s lower
 /// right the Hopf curve runs nearly along the rows, so the rows above it have no Hopf
 /// point, and the period-2 orbit born at the `PD` of the lower Hopf point's cycle is on
@@ -829,7 +793,13 @@ fn a_stable_doubled_orbit_along_the_column_coexists_with_lift_off_in_fig_6a() {
     assert!(plan.stable_cycles.is_empty() && plan.stable_doubled.is_empty());
     let cc = plan.column_cycles.iter().find(|c| c.omega == w).unwrap();
     assert_eq!(cc.multiple, 2, "{cc:?}");
-    let (u, gr) = doubled_orbit_in_column(&b, w, cc.hopf_mu_o, m);
+    let (u, gr) = doubled_orbit(
+        &b,
+        jeffcott::continuation::periodic::CycleParam::MuO,
+        (w, cc.hopf_mu_o),
+        m,
+        1.0,
+    );
     let r = integrate_orbit(&b, w, m, &u);
     println!(
         "Omega {w}, mu_o {m}: doubled orbit along the column (Hopf {}, PD {:?}, GR {gr:?}) \

@@ -41,7 +41,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Largest number of points of a column's period-1 branch (a bound on the cost: fewer
 /// points only leave fewer `coexisting_cycle = true` cells). Fig. 6(a) at Omega = 2.0556:
-/// the first `PD` is the branch's 7th point.
+/// the first `PD` lies 1.3e-4 in `mu_o` past the Hopf point; 100 points find 740 of the
+/// 100 x 100 map's `true` cells where 30 find 694 (docs/maps.md).
 pub const COLUMN_POINTS: usize = 30;
 
 /// A node of a column where a cycle continued along the column in `mu_o` is stable and in
