@@ -456,6 +456,55 @@ fn integrate_orbit(b: &MapBase, w: f64, m: f64, u: &[f64]) -> Integrated {
     }
 }
 
+/// The checks of a stable period-2 orbit in contact `u` at `(w, m)` (`r` its stick-slip
+/// integration, [`integrate_orbit`]; `at` names the cell in the messages): it does not lift
+/// off, stays in contact, closes on itself after 100 periods to 1e-4 (far above the
+/// shooting's 1e-11 and rtol 1e-12 over 100 periods, far below the orbit's amplitude: a
+/// drift onto another motion shows at that level), is 1e-2 or more away from its start
+/// half a period on (period 2, not period 1 traversed twice), has its finite-difference
+/// multipliers inside the unit circle (the trivial one within 1e-6 of 1), and the
+/// shooting's monodromy (variational equations with saltation, continued in `param`)
+/// agrees with the integrator's finite differences to 1e-5.
+fn assert_stable_doubled(
+    b: &MapBase,
+    param: jeffcott::continuation::periodic::CycleParam,
+    (w, m): (f64, f64),
+    u: &[f64],
+    r: &Integrated,
+    at: &str,
+) {
+    use jeffcott::continuation::periodic::{cycle_info, CycleParam, RigidCycles};
+    assert!(!r.lifted_off, "{at}: the orbit lifts off");
+    assert!(r.f_n_min > 0.0, "{at}: F_n min {}", r.f_n_min);
+    assert!(r.closure < 1e-4, "{at}: closure {}", r.closure);
+    assert!(r.half_period_gap > 1e-2, "{at}: {}", r.half_period_gap);
+    assert!(
+        r.trivial_error < 1e-6,
+        "{at}: FD monodromy {}",
+        r.trivial_error
+    );
+    assert!(
+        r.max_multiplier < 1.0,
+        "{at}: multiplier {}",
+        r.max_multiplier
+    );
+    let sys = RigidCycles {
+        base: b.at(w, m),
+        param,
+        opts: Default::default(),
+    };
+    let p = match param {
+        CycleParam::Omega => w,
+        CycleParam::MuO => m,
+    };
+    let shooting = cycle_info(&sys, u, p).unwrap().floquet.max_modulus();
+    assert!(
+        (shooting - r.max_multiplier).abs() < 1e-5,
+        "{at}: shooting {shooting}, finite differences {}",
+        r.max_multiplier
+    );
+}
+
 /// Issue 18 item 2: a stable period-2 orbit in contact coexists with the lift-off of the
 /// perturbed equilibrium in Fig. 6(b)'s cells past the `PD` (docs/maps.md,
 /// "Coexistence"). At two cells of row 10 that the plan marks `coexisting_cycle = true`
@@ -504,36 +553,13 @@ fn a_stable_doubled_orbit_in_contact_coexists_with_lift_off_in_fig_6b() {
             r.f_n_min,
             c.cycle.unwrap().t_end
         );
-        assert!(!r.lifted_off, "Omega {w}: the orbit lifts off");
-        assert!(r.f_n_min > 0.0, "Omega {w}: F_n min {}", r.f_n_min);
-        // 1e-4: far above the shooting's 1e-11 and rtol 1e-12 over 100 periods, far below
-        // the orbit's amplitude (a drift onto another motion shows at that level).
-        assert!(r.closure < 1e-4, "Omega {w}: closure {}", r.closure);
-        // Period 2, not period 1 traversed twice: half a period away it is elsewhere.
-        assert!(r.half_period_gap > 1e-2, "Omega {w}: {}", r.half_period_gap);
-        assert!(
-            r.trivial_error < 1e-6,
-            "Omega {w}: FD monodromy {}",
-            r.trivial_error
-        );
-        assert!(
-            r.max_multiplier < 1.0,
-            "Omega {w}: multiplier {}",
-            r.max_multiplier
-        );
-        // Two methods agree: the shooting's monodromy (variational equations with
-        // saltation) and the integrator's finite differences.
-        let sys = jeffcott::continuation::periodic::RigidCycles {
-            base: b.at(w, m),
-            param: jeffcott::continuation::periodic::CycleParam::Omega,
-            opts: Default::default(),
-        };
-        let info = jeffcott::continuation::periodic::cycle_info(&sys, &u, w).unwrap();
-        let shooting = info.floquet.max_modulus();
-        assert!(
-            (shooting - r.max_multiplier).abs() < 1e-5,
-            "Omega {w}: shooting {shooting}, finite differences {}",
-            r.max_multiplier
+        assert_stable_doubled(
+            &b,
+            jeffcott::continuation::periodic::CycleParam::Omega,
+            (w, m),
+            &u,
+            &r,
+            &format!("Omega {w}"),
         );
     }
 }
@@ -815,23 +841,13 @@ fn a_stable_doubled_orbit_along_the_column_coexists_with_lift_off_in_fig_6a() {
         r.f_n_min,
         c.cycle.unwrap().t_end
     );
-    assert!(!r.lifted_off, "the orbit lifts off");
-    assert!(r.f_n_min > 0.0, "F_n min {}", r.f_n_min);
-    assert!(r.closure < 1e-4, "closure {}", r.closure);
-    assert!(r.half_period_gap > 1e-2, "{}", r.half_period_gap);
-    assert!(r.trivial_error < 1e-6, "FD monodromy {}", r.trivial_error);
-    assert!(r.max_multiplier < 1.0, "multiplier {}", r.max_multiplier);
-    let sys = jeffcott::continuation::periodic::RigidCycles {
-        base: b.at(w, m),
-        param: jeffcott::continuation::periodic::CycleParam::MuO,
-        opts: Default::default(),
-    };
-    let info = jeffcott::continuation::periodic::cycle_info(&sys, &u, m).unwrap();
-    let shooting = info.floquet.max_modulus();
-    assert!(
-        (shooting - r.max_multiplier).abs() < 1e-5,
-        "shooting {shooting}, finite differences {}",
-        r.max_multiplier
+    assert_stable_doubled(
+        &b,
+        jeffcott::continuation::periodic::CycleParam::MuO,
+        (w, m),
+        &u,
+        &r,
+        &format!("mu_o {m}"),
     );
     // Past the doubled orbit's grazing the column marks nothing.
     let gr = gr.expect("the doubled branch grazes");
