@@ -28,13 +28,13 @@
 //!
 //! Only `coexisting_cycle` reads them ([`RowPlan::stable_cycle_at`]): no region changes.
 
-use super::torsion::{hopf_boundary, torsion_cell, TorsionOptions, TorsionRegion};
+use super::torsion::{hopf_boundary, TorsionRegion};
 use super::torsion_continuation::{
-    doubled_stretches, plan_orbit_options, settings, stable_runs, DoubledStretch, RowPlan,
+    doubled_stretches, first_cycle, hopf_point, plan_orbit_options, settings, stable_runs,
+    DoubledStretch, RowPlan,
 };
 use super::MapBase;
-use crate::continuation::periodic::branch::{continue_cycles, start_at_hopf};
-use crate::continuation::periodic::hopf::hopf_at;
+use crate::continuation::periodic::branch::continue_cycles;
 use crate::continuation::periodic::{CycleParam, RigidCycles};
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -162,26 +162,14 @@ fn hopf_runs(
     mu: &[f64],
     known: &mut Vec<DoubledStretch>,
 ) -> Vec<Run> {
-    let opt = TorsionOptions {
-        limit_cycles: false,
-        compliant: false,
-        ..TorsionOptions::default()
-    };
     let sys = RigidCycles {
         base: base.at(omega, mh),
         param: CycleParam::MuO,
         opts: plan_orbit_options(),
     };
-    let Some(hp) = torsion_cell(base, omega, mh, &opt)
+    let Some(start) = hopf_point(base, &sys, (omega, mh))
         .ok()
-        .and_then(|c| c.primary_root().map(|r| r.whirl.branch))
-        .and_then(|root| hopf_at(&sys, mh, root))
-    else {
-        return Vec::new();
-    };
-    let Some(start) = [0.05, 0.02, 0.005]
-        .iter()
-        .find_map(|&eps| start_at_hopf(&sys, &hp, eps).ok())
+        .and_then(|hp| first_cycle(&sys, &hp))
     else {
         return Vec::new();
     };

@@ -76,7 +76,7 @@ use crate::continuation::periodic::branch::{
     continue_cycles, continue_cycles_kinks, start_at_hopf, start_at_pd, CycleBranch, CyclePoint,
     CycleTests,
 };
-use crate::continuation::periodic::hopf::hopf_at;
+use crate::continuation::periodic::hopf::{hopf_at, HopfPoint};
 use crate::continuation::periodic::{
     cycle_info, newton_fixed_p, CycleInfo, CycleParam, OrbitOptions, RigidCycles, Shooting,
 };
@@ -663,6 +663,39 @@ pub fn row_plan_with(base: &MapBase, mu_o: f64, omega: &[f64], orbits: &OrbitOpt
     plan
 }
 
+/// The Hopf point of the cycles `sys` at the grid point `(omega, mu_o)` (the parameter
+/// `sys` continues is the one bisected there): the critical pair of the whirl of the
+/// primary root ([`hopf_at`]), or why there is none. Shared by the row plans and the
+/// columns ([`super::column_coexistence`]).
+pub(crate) fn hopf_point(
+    base: &MapBase,
+    sys: &RigidCycles,
+    (omega, mu_o): (f64, f64),
+) -> Result<HopfPoint, &'static str> {
+    let opt = TorsionOptions {
+        limit_cycles: false,
+        compliant: false,
+        ..TorsionOptions::default()
+    };
+    let root = torsion_cell(base, omega, mu_o, &opt)
+        .ok()
+        .and_then(|c| c.primary_root().map(|r| r.whirl.branch))
+        .ok_or("no primary root at the Hopf point")?;
+    let p = match sys.param {
+        CycleParam::Omega => omega,
+        CycleParam::MuO => mu_o,
+    };
+    hopf_at(sys, p, root).ok_or("no critical pair at the Hopf point")
+}
+
+/// The first cycle of the branch from `hp`: at amplitude 0.05 (as `continue cycles`),
+/// smaller (0.02, 0.005) where its Newton solve fails.
+pub(crate) fn first_cycle(sys: &RigidCycles, hp: &HopfPoint) -> Option<Start> {
+    [0.05, 0.02, 0.005]
+        .iter()
+        .find_map(|&eps| start_at_hopf(sys, hp, eps).ok())
+}
+
 /// Continue from the Hopf point `wh` (unstable side `dir`) and record the stretches.
 #[allow(clippy::too_many_arguments)]
 fn branch_at(
@@ -699,16 +732,12 @@ fn branch_at(
         compliant: false,
         ..TorsionOptions::default()
     };
-    let Some(root) = torsion_cell(base, wh, mu_o, &opt)
-        .ok()
-        .and_then(|c| c.primary_root().map(|r| r.whirl.branch))
-    else {
-        h.stretch_end = "no primary root at the Hopf point".into();
-        return h;
-    };
-    let Some(hp) = hopf_at(&sys, wh, root) else {
-        h.stretch_end = "no critical pair at the Hopf point".into();
-        return h;
+    let hp = match hopf_point(base, &sys, (wh, mu_o)) {
+        Ok(hp) => hp,
+        Err(why) => {
+            h.stretch_end = why.into();
+            return h;
+        }
     };
     h.l1 = hopf_coefficient(
         &Equilibria::new(p, EqModel::Rigid, EqParam::Omega),
@@ -717,12 +746,7 @@ fn branch_at(
     )
     .map(|c| c.l1);
     let (lo, hi) = branch_range(omega, wh, dir, run_end);
-    // The first cycle at amplitude 0.05 (as `continue cycles`), smaller where its Newton
-    // solve fails.
-    let start = [0.05, 0.02, 0.005]
-        .iter()
-        .find_map(|&eps| start_at_hopf(&sys, &hp, eps).ok());
-    let Some(start) = start else {
+    let Some(start) = first_cycle(&sys, &hp) else {
         h.stretch_end = "no first cycle at amplitude 0.05, 0.02 or 0.005".into();
         return h;
     };
