@@ -454,6 +454,25 @@ pub fn fig6_8() -> Vec<Claim> {
     ]
 }
 
+/// The axes of the 100 x 100 torsion maps the coexistence claims pick their cells from
+/// (the figures' recipes: Omega 0.5..4, mu_o 0..1).
+fn fig6_axes() -> (crate::maps::GridAxis, crate::maps::GridAxis) {
+    use crate::maps::GridAxis;
+    let (Ok(w), Ok(m)) = (GridAxis::new(0.5, 4.0, 100), GridAxis::new(0.0, 1.0, 100)) else {
+        unreachable!("fixed axes")
+    };
+    (w, m)
+}
+
+/// A torsion cell's region name and its transient's end time (`NaN` without one), or
+/// `error`.
+fn fate<E>(cell: &Result<crate::maps::torsion::TorsionCell, E>) -> (&'static str, f64) {
+    match cell {
+        Ok(c) => (c.region.name(), c.cycle.map_or(f64::NAN, |r| r.t_end)),
+        Err(_) => ("error", f64::NAN),
+    }
+}
+
 /// Fig. 6(a), beyond the paper: a cell of the 100 x 100 map (Omega 0.5..4, mu_o 0..1, exact
 /// friction) where the perturbed equilibrium lifts off (yellow) while the continued
 /// Hopf-born cycle is stable and in contact there (`coexisting_cycle = true`), decided as
@@ -463,11 +482,7 @@ pub fn fig6_8() -> Vec<Claim> {
 fn fig6_coexistence() -> Claim {
     use crate::maps::torsion::torsion_cell_planned;
     use crate::maps::torsion_continuation::row_plan;
-    use crate::maps::GridAxis;
-    let (w_axis, m_axis) = (GridAxis::new(0.5, 4.0, 100), GridAxis::new(0.0, 1.0, 100));
-    let (Ok(w_axis), Ok(m_axis)) = (w_axis, m_axis) else {
-        unreachable!("fixed axes")
-    };
+    let (w_axis, m_axis) = fig6_axes();
     let (w, m) = (w_axis.value(35), m_axis.value(69));
     let b = MapBase::new(Params {
         zeta_t: 0.0,
@@ -481,10 +496,7 @@ fn fig6_coexistence() -> Claim {
     };
     let cell = torsion_cell_planned(&b, w, m, &opt, Some(&plan));
     let stretch = plan.stable_cycles.iter().find(|s| s.contains(w));
-    let (region, t_end) = match &cell {
-        Ok(c) => (c.region.name(), c.cycle.map_or(f64::NAN, |r| r.t_end)),
-        Err(_) => ("error", f64::NAN),
-    };
+    let (region, t_end) = fate(&cell);
     let coexists = cell
         .as_ref()
         .is_ok_and(|c| c.coexisting_cycle == Some(true));
@@ -514,11 +526,7 @@ fn fig6_coexistence() -> Claim {
 fn fig6b_doubled_coexistence() -> Claim {
     use crate::maps::torsion::torsion_cell_planned;
     use crate::maps::torsion_continuation::row_plan;
-    use crate::maps::GridAxis;
-    let (w_axis, m_axis) = (GridAxis::new(0.5, 4.0, 100), GridAxis::new(0.0, 1.0, 100));
-    let (Ok(w_axis), Ok(m_axis)) = (w_axis, m_axis) else {
-        unreachable!("fixed axes")
-    };
+    let (w_axis, m_axis) = fig6_axes();
     let (w, m) = (w_axis.value(56), m_axis.value(10));
     let b = MapBase::new(Params {
         zeta_t: 0.01,
@@ -532,10 +540,7 @@ fn fig6b_doubled_coexistence() -> Claim {
     };
     let cell = torsion_cell_planned(&b, w, m, &opt, Some(&plan));
     let doubled = plan.doubled_at(w);
-    let (region, t_end) = match &cell {
-        Ok(c) => (c.region.name(), c.cycle.map_or(f64::NAN, |r| r.t_end)),
-        Err(_) => ("error", f64::NAN),
-    };
+    let (region, t_end) = fate(&cell);
     let coexists = doubled.is_some()
         && cell
             .as_ref()
@@ -569,11 +574,7 @@ fn fig6a_column_coexistence() -> Claim {
     use crate::maps::column_coexistence::column_coexistence;
     use crate::maps::torsion::torsion_cell_planned;
     use crate::maps::torsion_continuation::{row_plan, RowPlan};
-    use crate::maps::GridAxis;
-    let (w_axis, m_axis) = (GridAxis::new(0.5, 4.0, 100), GridAxis::new(0.0, 1.0, 100));
-    let (Ok(w_axis), Ok(m_axis)) = (w_axis, m_axis) else {
-        unreachable!("fixed axes")
-    };
+    let (w_axis, m_axis) = fig6_axes();
     let (w, j) = (w_axis.value(44), 3);
     let b = MapBase::new(Params {
         zeta_t: 0.0,
@@ -589,10 +590,7 @@ fn fig6a_column_coexistence() -> Claim {
     let m = mu[j];
     let cell = torsion_cell_planned(&b, w, m, &opt, Some(&plans[j]));
     let found = plans[j].column_cycles.iter().find(|c| c.omega == w);
-    let (region, t_end) = match &cell {
-        Ok(c) => (c.region.name(), c.cycle.map_or(f64::NAN, |r| r.t_end)),
-        Err(_) => ("error", f64::NAN),
-    };
+    let (region, t_end) = fate(&cell);
     let coexists = found.is_some_and(|c| c.multiple == 2)
         && cell
             .as_ref()
