@@ -457,7 +457,8 @@ fn integrate_orbit(b: &MapBase, w: f64, m: f64, u: &[f64]) -> Integrated {
 }
 
 /// The checks of a stable period-2 orbit in contact `u` at `(w, m)` (`r` its stick-slip
-/// integration, [`integrate_orbit`]; `at` names the cell in the messages): it does not lift
+/// integration, [`integrate_orbit`], whose numbers it prints; `at` names the cell in the
+/// messages): it does not lift
 /// off, stays in contact, closes on itself after 100 periods to 1e-4 (far above the
 /// shooting's 1e-11 and rtol 1e-12 over 100 periods, far below the orbit's amplitude: a
 /// drift onto another motion shows at that level), is 1e-2 or more away from its start
@@ -474,6 +475,11 @@ fn assert_stable_doubled(
     at: &str,
 ) {
     use jeffcott::continuation::periodic::{cycle_info, CycleParam, RigidCycles};
+    println!(
+        "{at}: period {}, FD multiplier max {} (trivial off 1 by {}), half-period gap {}, \
+         closure after 100 periods {}, F_n min {}",
+        u[4], r.max_multiplier, r.trivial_error, r.half_period_gap, r.closure, r.f_n_min
+    );
     assert!(!r.lifted_off, "{at}: the orbit lifts off");
     assert!(r.f_n_min > 0.0, "{at}: F_n min {}", r.f_n_min);
     assert!(r.closure < 1e-4, "{at}: closure {}", r.closure);
@@ -539,18 +545,11 @@ fn a_stable_doubled_orbit_in_contact_coexists_with_lift_off_in_fig_6b() {
         let u = doubled_orbit_at(&b, m, d.stretch.hopf_omega, w);
         let r = integrate_orbit(&b, w, m, &u);
         println!(
-            "Omega {w}, mu_o {m}: doubled orbit (PD at {}, stretch {}..{}) period {}, FD \
-             multiplier max {} (trivial off 1 by {}), half-period gap {}, closure after 100 \
-             periods {}, F_n min {}; the perturbed equilibrium lifts off at tau = {}",
+            "Omega {w}, mu_o {m}: doubled orbit (PD at {}, stretch {}..{}); the perturbed \
+             equilibrium lifts off at tau = {}",
             d.pd_omega,
             d.stretch.lo,
             d.stretch.hi,
-            u[4],
-            r.max_multiplier,
-            r.trivial_error,
-            r.half_period_gap,
-            r.closure,
-            r.f_n_min,
             c.cycle.unwrap().t_end
         );
         assert_stable_doubled(
@@ -828,17 +827,10 @@ fn a_stable_doubled_orbit_along_the_column_coexists_with_lift_off_in_fig_6a() {
     );
     let r = integrate_orbit(&b, w, m, &u);
     println!(
-        "Omega {w}, mu_o {m}: doubled orbit along the column (Hopf {}, PD {:?}, GR {gr:?}) \
-         period {}, FD multiplier max {} (trivial off 1 by {}), half-period gap {}, closure \
-         after 100 periods {}, F_n min {}; the perturbed equilibrium lifts off at tau = {}",
+        "Omega {w}, mu_o {m}: doubled orbit along the column (Hopf {}, PD {:?}, GR {gr:?}); \
+         the perturbed equilibrium lifts off at tau = {}",
         cc.hopf_mu_o,
         cc.pd_mu_o,
-        u[4],
-        r.max_multiplier,
-        r.trivial_error,
-        r.half_period_gap,
-        r.closure,
-        r.f_n_min,
         c.cycle.unwrap().t_end
     );
     assert_stable_doubled(
