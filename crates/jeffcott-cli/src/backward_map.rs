@@ -88,7 +88,8 @@ pub fn outputs(
         crate::map_outputs::short(spec.base.params.zeta_b),
         crate::map_outputs::short(spec.base.params.r)
     );
-    // Log Omega: the lift-off and stick-slip structure lies at small Omega (0.1 to ~1).
+    // Log Omega: the lift-off and stick-slip structure lies at small Omega (0.1 to ~1);
+    // its grid is best log-spaced too (the default, and Fig. 9's: `A:B:N:log`).
     map.x_log = spec.grid.omega.start > 0.0;
     map.curves = vec![
         Series::dashed("Eq. (28), mass M (paper)", rx, ry).color((0, 0, 0)),

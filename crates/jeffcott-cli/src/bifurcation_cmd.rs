@@ -227,7 +227,9 @@ fn steady_name(r: &StepRecord) -> &'static str {
 /// Run `jeffcott bifurcation`.
 pub fn run(a: &BifurcationArgs) -> Result<(), String> {
     let t0 = Instant::now();
-    let axis = GridAxis::parse(&a.range).map_err(|e| format!("invalid --range: {e}"))?;
+    let axis = GridAxis::parse(&a.range)
+        .and_then(|x| x.linear_only("--range"))
+        .map_err(|e| format!("invalid --range: {e}"))?;
     let param = a.param.replace('-', "_");
     let cfg: ParamConfig = match &a.config {
         Some(p) => read_config(p)?,

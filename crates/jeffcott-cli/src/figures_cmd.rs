@@ -87,9 +87,9 @@ fn recipes(quick: bool) -> Vec<Recipe> {
     };
     let n7 = if quick { 36 } else { 200 };
     let g9 = if quick {
-        "--omega 0.1:2:10 --mu-o 0.01:0.3:6"
+        "--omega 0.1:2:10:log --mu-o 0.01:0.3:6"
     } else {
-        "--omega 0.1:10:200 --mu-o 0.005:0.3:100"
+        "--omega 0.1:10:200:log --mu-o 0.005:0.3:100"
     };
     // Fig. 9's boundary curves over the map's box.
     let c9 = if quick {

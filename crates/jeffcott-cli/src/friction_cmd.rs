@@ -61,7 +61,9 @@ pub struct FrictionPlan {
 
 /// Parse and validate the options (no files touched).
 pub fn prepare(a: &FrictionArgs) -> Result<FrictionPlan, String> {
-    let axis = GridAxis::parse(&a.v).map_err(|e| format!("invalid --v: {e}"))?;
+    let axis = GridAxis::parse(&a.v)
+        .and_then(|x| x.linear_only("--v"))
+        .map_err(|e| format!("invalid --v: {e}"))?;
     let sign = match a.delta_f {
         None => SignModel::Exact,
         Some(d) if d > 0.0 && d.is_finite() => SignModel::Regularised { delta_f: d },

@@ -72,8 +72,8 @@ impl Args for GridParamArgs {
             cmd,
             "A:B:N",
             [
-                format!("Grid of drive speeds: N points from A to B inclusive (A:A:1 is the single value A){}", default_grids(0)),
-                format!("Grid of zero-speed friction coefficients mu_o: N points from A to B inclusive{}", default_grids(1)),
+                format!("Grid of drive speeds: N points from A to B inclusive (A:A:1 is the single value A; A:B:N:log in equal ratios, A > 0, drawn on a log axis){}", default_grids(0)),
+                format!("Grid of zero-speed friction coefficients mu_o: N points from A to B inclusive (A:B:N:log in equal ratios, A > 0){}", default_grids(1)),
             ],
         )
     }

@@ -164,7 +164,7 @@ pub fn default_grid(kind: MapKind) -> (&'static str, &'static str) {
         MapKind::ForwardWhirl => ("0.5:4:351", "0:1:201"),
         MapKind::ForwardWhirlTorsion => ("0.5:4:141", "0:1:101"),
         MapKind::BackwardWhirlBound => ("0:1:201", "0.005:1:200"),
-        MapKind::BackwardWhirl => ("0.1:10:100", "0.01:0.3:30"),
+        MapKind::BackwardWhirl => ("0.1:10:100:log", "0.01:0.3:30"),
     }
 }
 

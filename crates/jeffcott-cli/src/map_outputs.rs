@@ -186,6 +186,7 @@ fn write_summary(
         size: (1300, 800),
         cells: d.region.iter().map(|&r| r as usize).collect(),
         regions: names,
+        x_log: grid.omega.spacing == jeffcott::maps::Spacing::Log,
         ..RegionMap::default()
     };
     match spec.kind {

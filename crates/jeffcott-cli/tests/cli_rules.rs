@@ -426,7 +426,7 @@ fn help_says_what_actually_runs() {
         "forward-whirl 0.5:4:351",
         "forward-whirl-torsion 0.5:4:141",
         "backward-whirl-bound 0:1:201",
-        "backward-whirl 0.1:10:100",
+        "backward-whirl 0.1:10:100:log",
         "forward-whirl 0:1:201",
         "backward-whirl 0.01:0.3:30",
     ] {

@@ -110,6 +110,94 @@ fn bad_ranges_are_rejected_naming_the_option() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
 }
 
+/// `A:B:N:log`: the map's cells at equal ratios (here the closed form `0.1 * 10^(k/2)`,
+/// computed independently of the grid code), recorded as such in `map.json` (a linear
+/// axis without the key, as before it existed, so that earlier checkpoints resume); the
+/// options whose values must be equally spaced refuse it by name with exit status 2.
+#[test]
+fn log_grids_give_equal_ratios_and_are_refused_where_steps_must_be_equal() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("log");
+    let o = out.to_str().unwrap();
+    let r = run(
+        &[
+            "map",
+            "forward-whirl",
+            "--omega",
+            "0.1:10:5:log",
+            "--mu-o",
+            "0:0.2:2",
+            "--out",
+            o,
+        ],
+        "2",
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = std::fs::read_to_string(out.join("map.csv")).unwrap();
+    let omega: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .take(5)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    for (k, w) in omega.iter().enumerate() {
+        let want = 0.1 * 10f64.powf(k as f64 / 2.0);
+        assert!(
+            (w / want - 1.0).abs() < 1e-15,
+            "node {k}: {w} against {want}"
+        );
+    }
+    assert_eq!((omega[0], omega[2], omega[4]), (0.1, 1.0, 10.0));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("map.json")).unwrap()).unwrap();
+    assert_eq!(json["grid"]["omega"]["spacing"], "log");
+    assert!(
+        json["grid"]["mu_o"].get("spacing").is_none(),
+        "{}",
+        json["grid"]
+    );
+    assert!(out.join("map.png").exists() && out.join("map.svg").exists());
+    let e = dir.path().join("e");
+    let e = e.to_str().unwrap();
+    for args in [
+        vec!["map", "forward-whirl", "--omega", "0:4:5:log", "--out", e],
+        vec!["map", "forward-whirl", "--omega", "0.5:4:5:lg", "--out", e],
+        vec![
+            "bifurcation",
+            "--param",
+            "omega",
+            "--range",
+            "1:3:5:log",
+            "--out",
+            e,
+        ],
+        vec!["friction", "--v", "0.1:1:5:log", "--out", e],
+        vec![
+            "basins",
+            "--plane",
+            "x,dy",
+            "--x",
+            "0.1:1:5:log",
+            "--out",
+            e,
+        ],
+    ] {
+        let r = run(&args, "1");
+        assert_eq!(r.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&r.stderr);
+        let want = match args[0] {
+            "map" if args[3].starts_with('0') && args[3].ends_with("log") => {
+                "invalid --omega: log spacing needs A > 0, got A = 0"
+            }
+            "map" => "invalid --omega: the fourth field must be 'log'",
+            "bifurcation" => "invalid --range: log spacing (A:B:N:log) is for the axes of `jeffcott map`; --range takes A:B:N",
+            "friction" => "invalid --v: log spacing (A:B:N:log) is for the axes of `jeffcott map`; --v takes A:B:N",
+            _ => "log spacing (A:B:N:log) is for the axes of `jeffcott map`; a plane axis of basins takes A:B:N",
+        };
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+}
+
 #[test]
 fn friction_writes_both_laws_of_fig_2() {
     let dir = tempfile::tempdir().unwrap();

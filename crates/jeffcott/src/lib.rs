@@ -114,7 +114,7 @@ pub use stability::Eigen;
 pub use maps::backward_whirl::{backward_cell, omega_stick, BackwardCell, BarthaMass};
 pub use maps::synchronous::{sync_cell, SyncCell, SyncRegion};
 pub use maps::torsion::{torsion_cell, TorsionCell, TorsionOptions, TorsionRegion};
-pub use maps::{Grid, GridAxis, GridError, LawFamily, MapBase, MuM};
+pub use maps::{Grid, GridAxis, GridError, LawFamily, MapBase, MuM, Spacing};
 
 // Dynamics: steady states, bifurcation sweeps, backward-whirl cycles (Figs. 7, 9, 10).
 pub use dynamics::backward::{backward_cycle, BackwardCycle, BackwardRegion, BackwardSettings};

@@ -406,3 +406,60 @@ fn map_newton_gives_up_on_a_diverging_period() {
     let e = solve_cycle_at(&p, &z, 1.4509274947400315, 1, &opts, 1e-7).unwrap_err();
     assert!(e.to_string().contains("period left"), "{e}");
 }
+
+/// Fig. 9 on its log grid (`jeffcott figures`: `--omega 0.1:10:200:log`): along the row
+/// `mu_o = 0.26126` (row 86 of 100) the rolling start settles, as `Omega` falls from the
+/// pure-stick region towards lift-off, on stick-slip cycles of period 1, 2 and 4 (points
+/// on the section, `map.csv`'s `period`), each cycle time about twice the last: period
+/// doublings at the left edge of the stick-slip band (docs/backward-whirl.md, "Fig. 9 on
+/// a log grid"). The map's method (Newton from a short
+/// transient, capture test) and direct iteration of the section map alone, at rtol 1e-12
+/// with section states repeating to 1e-11, agree on the period in section points and on
+/// the cycle time to 1e-8, at the three cells of the map's grid where the periods are 1,
+/// 2 and 4; each cycle is attracting, its non-trivial Floquet multipliers (saltation
+/// included) well inside the unit circle (moduli 0.48, 0.76, 0.40): the period changes
+/// between cells without a multiplier near -1, so not by smooth flip bifurcations.
+#[test]
+fn fig9_log_grid_row_doubles_the_period_towards_lift_off() {
+    let mu = 0.26126262626262625;
+    for (w, period) in [
+        (0.2049074689815847, 1),
+        (0.19116440753857022, 2),
+        (0.17834308769319093, 4),
+    ] {
+        let p = map_cell(w, mu);
+        let map = run(&p, true, false);
+        let a = run(&p, true, true);
+        let b = run(&p, false, true);
+        for (what, c) in [
+            ("map", &map),
+            ("tight Newton", &a),
+            ("direct iteration", &b),
+        ] {
+            assert_eq!(
+                c.region,
+                BackwardRegion::StickSlip,
+                "{w}: {what} {:?}",
+                c.error
+            );
+            assert_eq!(c.steady.period, period, "{w}: {what}");
+        }
+        let (ta, tb) = (a.steady.cycle_time, b.steady.cycle_time);
+        assert!((ta - tb).abs() < 1e-8, "{w}: cycle time {ta} against {tb}");
+        let f = &a.shooting.as_ref().expect("shooting info").floquet;
+        let m = &f.multipliers;
+        let largest = (0..m.len())
+            .filter(|&k| Some(k) != f.trivial)
+            .map(|k| m[k].0.hypot(m[k].1))
+            .fold(0.0, f64::max);
+        assert!(f.trivial_error() < 1e-8, "{w}: {m:?}");
+        assert!(
+            largest < 0.9,
+            "{w}: largest non-trivial multiplier {largest}"
+        );
+        println!(
+            "Omega {w}: period {period}, cycle time {ta:.10} (Newton) {tb:.10} (direct), returns {} / {}, multipliers {m:?}",
+            a.steady.returns, b.steady.returns
+        );
+    }
+}

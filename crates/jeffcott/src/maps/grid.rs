@@ -16,8 +16,27 @@ impl fmt::Display for GridError {
 
 impl std::error::Error for GridError {}
 
-/// `n` equally spaced values from `start` to `stop` inclusive (`n = 1`: the single value
-/// `start`, which must equal `stop`).
+/// How the values of a [`GridAxis`] are spaced.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Spacing {
+    /// Equal steps (`A:B:N`).
+    #[default]
+    Linear,
+    /// Equal ratios (`A:B:N:log`, `0 < A`): equal steps of `log10` of the value, for a
+    /// picture on a logarithmic axis (Fig. 9's `Omega` from 0.1 to 10, where a linear grid
+    /// leaves the first decade four columns).
+    Log,
+}
+
+impl Spacing {
+    fn is_linear(&self) -> bool {
+        *self == Spacing::Linear
+    }
+}
+
+/// `n` values from `start` to `stop` inclusive, equally spaced or (with [`Spacing::Log`])
+/// in equal ratios (`n = 1`: the single value `start`, which must equal `stop`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GridAxis {
     /// First value.
@@ -26,6 +45,10 @@ pub struct GridAxis {
     pub stop: f64,
     /// Number of values.
     pub n: usize,
+    /// The spacing; not written when linear, so a linear axis serialises as before it
+    /// existed (checkpoints of earlier runs resume).
+    #[serde(default, skip_serializing_if = "Spacing::is_linear")]
+    pub spacing: Spacing,
 }
 
 impl GridAxis {
@@ -55,17 +78,58 @@ impl GridAxis {
                 "A = B = {start} gives one value; use N = 1, got N = {n}"
             )));
         }
-        Ok(GridAxis { start, stop, n })
+        Ok(GridAxis {
+            start,
+            stop,
+            n,
+            spacing: Spacing::Linear,
+        })
     }
 
-    /// Parse `A:B:N` (for example `0.5:4:351`).
-    pub fn parse(s: &str) -> Result<Self, GridError> {
-        let parts: Vec<&str> = s.split(':').collect();
-        if parts.len() != 3 {
+    /// A checked axis in equal ratios: [`GridAxis::new`]'s rules and `start > 0`.
+    pub fn log(start: f64, stop: f64, n: usize) -> Result<Self, GridError> {
+        let a = GridAxis::new(start, stop, n)?;
+        if !(start > 0.0) {
             return Err(GridError(format!(
-                "expected A:B:N (N points from A to B inclusive), got '{s}'"
+                "log spacing needs A > 0, got A = {start}"
             )));
         }
+        Ok(GridAxis {
+            spacing: Spacing::Log,
+            ..a
+        })
+    }
+
+    /// This axis if it is linear; otherwise an error for the options whose values must be
+    /// equally spaced (`what`, e.g. `--range`).
+    pub fn linear_only(self, what: &str) -> Result<Self, GridError> {
+        match self.spacing {
+            Spacing::Linear => Ok(self),
+            Spacing::Log => Err(GridError(format!(
+                "log spacing (A:B:N:log) is for the axes of `jeffcott map`; {what} takes A:B:N"
+            ))),
+        }
+    }
+
+    /// Parse `A:B:N` (for example `0.5:4:351`) or `A:B:N:log` (equal ratios, `A > 0`).
+    pub fn parse(s: &str) -> Result<Self, GridError> {
+        let mut parts: Vec<&str> = s.split(':').collect();
+        let log = match parts.len() {
+            3 => false,
+            4 if parts[3].trim() == "log" => true,
+            4 => {
+                return Err(GridError(format!(
+                    "the fourth field must be 'log' (A:B:N:log), got '{}' in '{s}'",
+                    parts[3]
+                )))
+            }
+            _ => {
+                return Err(GridError(format!(
+                    "expected A:B:N (N points from A to B inclusive) or A:B:N:log, got '{s}'"
+                )))
+            }
+        };
+        parts.truncate(3);
         let num = |t: &str, what: &str| {
             t.trim()
                 .parse::<f64>()
@@ -79,7 +143,11 @@ impl GridAxis {
                 parts[2]
             ))
         })?;
-        GridAxis::new(a, b, n)
+        if log {
+            GridAxis::log(a, b, n)
+        } else {
+            GridAxis::new(a, b, n)
+        }
     }
 
     /// The `k`-th value, `start + (stop - start) k / (n - 1)` (the first is `start` and the
@@ -99,12 +167,30 @@ impl GridAxis {
         if k + 1 == self.n {
             return self.stop;
         }
+        if self.spacing == Spacing::Log {
+            return self.log_value(k);
+        }
         let float = self.start + (self.stop - self.start) * (k as f64 / (self.n - 1) as f64);
         let tol = 8.0 * f64::EPSILON * self.start.abs().max(self.stop.abs());
         match self.decimal_value(k) {
             Some(d) if (d - float).abs() <= tol => d,
             _ => float,
         }
+    }
+
+    /// The `k`-th value of a log axis, `10^(l_a + (l_b - l_a) k / (n - 1))` with `l = log10`
+    /// of the ends; a whole decade (the exponent within `1e-12` of an integer `e`) is the
+    /// decimal `1e{e}` itself, correctly rounded (`1` in `0.1:10:201:log`, not `10^(1e-17)`).
+    fn log_value(&self, k: usize) -> f64 {
+        let (la, lb) = (self.start.log10(), self.stop.log10());
+        let l = la + (lb - la) * (k as f64 / (self.n - 1) as f64);
+        let e = l.round();
+        if (l - e).abs() <= 1e-12 {
+            if let Ok(v) = format!("1e{e}").parse::<f64>() {
+                return v;
+            }
+        }
+        10f64.powf(l)
     }
 
     /// The `k`-th node computed in decimal: the ends as the exact decimals of their
@@ -274,6 +360,40 @@ mod tests {
         assert_eq!(shortest_decimal(-2.31), Some((-231, -2)));
         assert_eq!(shortest_decimal(1e-12), Some((1, -12)));
         assert_eq!(shortest_decimal(350.0), Some((35, 1)));
+    }
+
+    #[test]
+    fn log_axes_are_in_equal_ratios() {
+        let a = GridAxis::parse("0.1:10:201:log").unwrap();
+        assert_eq!(a.spacing, Spacing::Log);
+        let v = a.values();
+        assert_eq!((v[0], v[100], v[200]), (0.1, 1.0, 10.0));
+        // Equal ratios: 100 steps per factor 100, each 10^(1/100), to rounding.
+        let r = 10f64.powf(0.01);
+        for w in v.windows(2) {
+            assert!((w[1] / w[0] / r - 1.0).abs() < 1e-14, "{w:?}");
+        }
+        // The closed form at an inner node, independently: 0.1 * 100^(37/200).
+        assert!((v[37] / (0.1 * 100f64.powf(0.185)) - 1.0).abs() < 1e-15);
+        let b = GridAxis::parse("0.001:1000:7:log").unwrap().values();
+        assert_eq!(b, vec![0.001, 0.01, 0.1, 1.0, 10.0, 100.0, 1000.0]);
+        assert_eq!(GridAxis::parse("2:2:1:log").unwrap().values(), vec![2.0]);
+        for (s, want) in [
+            ("0:1:5:log", "log spacing needs A > 0, got A = 0"),
+            ("-1:1:5:log", "log spacing needs A > 0"),
+            ("0.1:1:5:lin", "the fourth field must be 'log'"),
+            ("0.1:1:5:log:x", "expected A:B:N"),
+            ("1:0.1:5:log", "must not exceed"),
+        ] {
+            let e = GridAxis::parse(s).unwrap_err().to_string();
+            assert!(e.contains(want), "{s}: {e}");
+        }
+        let e = a.linear_only("--range").unwrap_err().to_string();
+        assert!(e.contains("--range takes A:B:N"), "{e}");
+        assert!(GridAxis::parse("0:1:3")
+            .unwrap()
+            .linear_only("--range")
+            .is_ok());
     }
 
     #[test]

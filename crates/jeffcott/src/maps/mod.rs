@@ -29,7 +29,7 @@ pub mod torsion;
 pub mod torsion_continuation;
 pub mod unstable_manifold;
 
-pub use grid::{sweep, Grid, GridAxis, GridError, MAX_CELLS};
+pub use grid::{sweep, Grid, GridAxis, GridError, Spacing, MAX_CELLS};
 
 use crate::friction::FrictionLaw;
 use crate::params::Params;

@@ -34,10 +34,10 @@ pub enum AxisOption {
 }
 
 impl AxisOption {
-    /// The checked axis ([`GridAxis::new`]'s rules and messages).
+    /// The checked axis ([`GridAxis::new`]'s rules and messages; linear only).
     pub fn axis(&self) -> Result<GridAxis, GridError> {
         match self {
-            AxisOption::Text(s) => GridAxis::parse(s),
+            AxisOption::Text(s) => GridAxis::parse(s)?.linear_only("a plane axis of basins"),
             AxisOption::Values(a, b, n) => match usize::try_from(*n) {
                 Ok(n) => GridAxis::new(*a, *b, n),
                 Err(_) => Err(GridError(format!("N must be at least 1, got {n}"))),
