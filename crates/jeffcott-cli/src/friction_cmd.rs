@@ -6,8 +6,9 @@ use crate::output::write_atomic;
 use crate::params_args::FrictionKind;
 use crate::plot::{save_figure, Figure, Panel, Series};
 use clap::Args;
-use jeffcott::friction::{Friction, FrictionLaw, SignModel};
+use jeffcott::friction::{FrictionCurve, FrictionCurves, FrictionLaw};
 use jeffcott::maps::GridAxis;
+use jeffcott::options::FrictionCurveOptions;
 use std::path::PathBuf;
 
 /// Options of `jeffcott friction`.
@@ -49,75 +50,35 @@ pub struct FrictionArgs {
     pub force: bool,
 }
 
-/// The validated options: the slip speeds and the laws, each with the sign model.
-pub struct FrictionPlan {
-    /// Slip speeds v, m/s.
-    pub v: Vec<f64>,
-    /// The laws shown, by column name.
-    pub laws: Vec<(&'static str, FrictionLaw)>,
-    /// Exact or regularised sign.
-    pub sign: SignModel,
-}
-
-/// Parse and validate the options (no files touched).
-pub fn prepare(a: &FrictionArgs) -> Result<FrictionPlan, String> {
+/// Parse and validate the options (no files touched): Fig. 2's curves
+/// ([`jeffcott::options::FrictionCurveOptions::curves`], which the Python package calls too).
+pub fn prepare(a: &FrictionArgs) -> Result<FrictionCurves, String> {
     let axis = GridAxis::parse(&a.v)
         .and_then(|x| x.linear_only("--v"))
         .map_err(|e| format!("invalid --v: {e}"))?;
-    let sign = match a.delta_f {
-        None => SignModel::Exact,
-        Some(d) if d > 0.0 && d.is_finite() => SignModel::Regularised { delta_f: d },
-        Some(d) => return Err(format!("invalid --delta-f {d}: must be finite and > 0")),
+    let opts = FrictionCurveOptions {
+        friction: a.friction.map(|k| match k {
+            FrictionKind::Coulomb => jeffcott::options::FrictionKind::Coulomb,
+            FrictionKind::Cubic => jeffcott::options::FrictionKind::Cubic,
+        }),
+        mu_o: Some(a.mu_o),
+        mu_m: Some(a.mu_m),
+        v_m: Some(a.v_m),
+        delta_f: a.delta_f,
     };
-    if !(a.mu_o.is_finite() && a.mu_o >= 0.0) {
-        return Err(format!("invalid --mu-o {}: must be >= 0", a.mu_o));
-    }
-    let mut laws: Vec<(&str, FrictionLaw)> = Vec::new();
-    if a.friction != Some(FrictionKind::Cubic) {
-        laws.push(("coulomb", FrictionLaw::Coulomb { mu_o: a.mu_o }));
-    }
-    if a.friction != Some(FrictionKind::Coulomb) {
-        if !(a.v_m.is_finite() && a.v_m > 0.0) {
-            return Err(format!("invalid --v-m {}: must be > 0 (m/s)", a.v_m));
-        }
-        if !(a.mu_m.is_finite() && (0.0..=a.mu_o).contains(&a.mu_m)) {
-            return Err(format!(
-                "invalid --mu-m {}: must be in [0, mu_o] = [0, {}]",
-                a.mu_m, a.mu_o
-            ));
-        }
-        laws.push((
-            "cubic",
-            FrictionLaw::Cubic {
-                mu_o: a.mu_o,
-                mu_m: a.mu_m,
-                v_m: a.v_m,
-            },
-        ));
-    }
-    Ok(FrictionPlan {
-        v: axis.values(),
-        laws,
-        sign,
-    })
+    opts.curves(axis.values())
 }
 
 /// Run `jeffcott friction`.
 pub fn run(a: &FrictionArgs) -> Result<(), String> {
-    let FrictionPlan { v, laws, sign } = prepare(a)?;
-    let cols: Vec<Vec<f64>> = laws
-        .iter()
-        .map(|(_, law)| {
-            let fr = Friction { law: *law, sign };
-            v.iter().map(|&s| fr.mu(s)).collect()
-        })
-        .collect();
+    let curves = prepare(a)?;
+    let v = &curves.v;
     prepare_plain(&a.out, a.force, &["friction.csv"], &["friction"])?;
     let mut header = vec!["v"];
-    header.extend(laws.iter().map(|l| l.0));
+    header.extend(curves.laws.iter().map(|l| l.name));
     let rows = (0..v.len()).map(|k| {
         let mut r = vec![v[k]];
-        r.extend(cols.iter().map(|c| c[k]));
+        r.extend(curves.laws.iter().map(|c| c.mu[k]));
         r
     });
     let bytes = crate::output::csv_bytes(&header, rows)?;
@@ -130,7 +91,7 @@ pub fn run(a: &FrictionArgs) -> Result<(), String> {
         );
         // Both laws jump from -mu_o to mu_o at v = 0: Coulomb's is drawn last and dashed
         // over the cubic curve, so both jumps show.
-        for ((name, law), c) in laws.iter().zip(&cols).rev() {
+        for FrictionCurve { name, law, mu: c } in curves.laws.iter().rev() {
             let series = match law {
                 FrictionLaw::Coulomb { mu_o } => {
                     Series::dashed(format!("{name}, μ₀ = {mu_o}"), v.clone(), c.clone())
@@ -154,7 +115,7 @@ pub fn run(a: &FrictionArgs) -> Result<(), String> {
     }
     eprintln!(
         "jeffcott friction: {} at {} speeds from {} to {} m/s -> {}",
-        laws.iter().map(|l| l.0).collect::<Vec<_>>().join(" and "),
+        header[1..].join(" and "),
         v.len(),
         v.first().copied().unwrap_or(f64::NAN),
         v.last().copied().unwrap_or(f64::NAN),

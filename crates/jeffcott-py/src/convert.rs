@@ -39,6 +39,17 @@ pub fn pick<T>(
     v.map(|s| f(option, s)).transpose()
 }
 
+pub fn friction_kind(option: &str, v: &str) -> PyResult<FrictionKind> {
+    choose(
+        option,
+        v,
+        &[
+            ("coulomb", FrictionKind::Coulomb),
+            ("cubic", FrictionKind::Cubic),
+        ],
+    )
+}
+
 pub fn model(option: &str, v: &str) -> PyResult<ModelKind> {
     choose(
         option,
@@ -173,14 +184,7 @@ pub fn param_options(func: &str, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Par
             "dimensional" => o.dimensional = Some(dimensional(&v)?),
             "friction" => {
                 let s: String = v.extract()?;
-                o.friction = Some(choose(
-                    "friction",
-                    &s,
-                    &[
-                        ("coulomb", FrictionKind::Coulomb),
-                        ("cubic", FrictionKind::Cubic),
-                    ],
-                )?)
+                o.friction = Some(friction_kind("friction", &s)?)
             }
             "friction_mode" => {
                 let s: String = v.extract()?;

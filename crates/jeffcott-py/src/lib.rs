@@ -581,10 +581,39 @@ fn bifurcation<'py>(
     }))
 }
 
+/// Fig. 2's friction curves (`jeffcott friction`): `(columns, sign)`, the columns `v` (m/s)
+/// and one per law (`coulomb`, `cubic`) as friction.csv's, `sign` as the library
+/// serialises it (`{"mode": "exact"}` or `{"mode": "regularised", "delta_f": ...}`).
+#[pyfunction]
+#[pyo3(signature = (*, v=None, friction=None, mu_o=None, mu_m=None, v_m=None, delta_f=None))]
+fn friction<'py>(
+    py: Python<'py>,
+    v: Option<Vec<f64>>,
+    friction: Option<&str>,
+    mu_o: Option<f64>,
+    mu_m: Option<f64>,
+    v_m: Option<f64>,
+    delta_f: Option<f64>,
+) -> PyResult<(Bound<'py, PyDict>, String)> {
+    let opts = jeffcott::options::FrictionCurveOptions {
+        friction: pick(friction, "friction", convert::friction_kind)?,
+        mu_o,
+        mu_m,
+        v_m,
+        delta_f,
+    };
+    let v = v.unwrap_or_else(jeffcott::options::default_slip_speeds);
+    let c = opts.curves(v).map_err(value_error)?;
+    let mut cols = vec![("v", c.v)];
+    cols.extend(c.laws.into_iter().map(|l| (l.name, l.mu)));
+    Ok((arrays(py, cols)?, json(&c.sign)?))
+}
+
 /// The native module.
 #[pymodule]
 fn _jeffcott(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(friction, m)?)?;
     m.add_function(wrap_pyfunction!(cycle, m)?)?;
     m.add_function(wrap_pyfunction!(bifurcation, m)?)?;
     m.add_function(wrap_pyfunction!(continue_equilibria, m)?)?;

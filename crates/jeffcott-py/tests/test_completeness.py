@@ -258,3 +258,63 @@ def test_new_results_plot(tmp_path):
     b = jeffcott.continue_backward_whirl(mu_o=0.1, range=(2, 1.5), max_points=40)
     assert isinstance(b.plot(), Figure)
     b.plot().savefig(tmp_path / "bw.png")
+
+
+# Fig. 2 (`jeffcott friction`): the curves equal friction.csv's columns exactly, with the
+# defaults and with every option set; the closed forms of Eqs. (18)-(20) independently.
+@pytest.mark.parametrize(
+    "args, kw",
+    [
+        ([], {}),
+        (["--friction", "cubic", "--mu-o", "0.2", "--mu-m", "0.1", "--v-m", "0.05",
+          "--delta-f", "30", "--v", "-0.5:0.5:11"],
+         dict(friction="cubic", mu_o=0.2, mu_m=0.1, v_m=0.05, delta_f=30.0,
+              v=np.array([k / 10 for k in range(-5, 6)]))),
+        (["--friction", "coulomb", "--v", "-1:1:3"], dict(friction="coulomb", v=[-1, 0, 1])),
+    ],
+)
+def test_friction_matches_the_command_line(cli, tmp_path, args, kw):
+    cli("friction", *args, "--out", tmp_path, "--no-plots")
+    header, rows = read_csv(tmp_path / "friction.csv")
+    f = jeffcott.friction(**kw)
+    assert list(f.columns) == header
+    for k, name in enumerate(header):
+        assert same(f.columns[name], [num(r[k]) for r in rows]), name
+    assert f.sign == ("regularised" if "delta_f" in kw else "exact")
+    assert f.delta_f == kw.get("delta_f")
+
+
+def test_friction_laws_have_their_closed_forms():
+    f = jeffcott.friction(v=[-0.2, -0.1, 0.0, 0.05, 0.1, 0.2])
+    # Coulomb, exact sign: mu_o sgn v, 0 at v = 0.
+    assert list(f.coulomb) == [-0.1, -0.1, 0.0, 0.1, 0.1, 0.1]
+    # Cubic (Eq. 19): mu_o - 1.5 (mu_o - mu_m) v/v_m + 0.5 (mu_o - mu_m) (v/v_m)^3 for v > 0,
+    # its minimum mu_m at v_m.
+    for v, mu in zip(f.v, f.cubic):
+        s = abs(v) / 0.1
+        want = np.sign(v) * (0.1 - 1.5 * 0.05 * s + 0.5 * 0.05 * s**3)
+        assert abs(mu - want) < 1e-15, (v, mu, want)
+    assert f.cubic[4] == pytest.approx(0.05, abs=1e-16)
+    # Eq. (20): sgn v ~ (2/pi) atan(delta_f v).
+    g = jeffcott.friction(friction="coulomb", delta_f=50.0, v=[0.01, -0.03])
+    assert g.laws == ["coulomb"]
+    for v, mu in zip(g.v, g.coulomb):
+        assert abs(mu - 0.1 * 2 / math.pi * math.atan(50.0 * v)) < 1e-16
+
+
+@pytest.mark.parametrize(
+    "kw, message",
+    [
+        (dict(mu_o=-0.1), "invalid --mu-o -0.1: must be >= 0"),
+        (dict(mu_m=0.2), r"invalid --mu-m 0.2: must be in \[0, mu_o\] = \[0, 0.1\]"),
+        (dict(v_m=0.0), r"invalid --v-m 0: must be > 0 \(m/s\)"),
+        (dict(delta_f=-1.0), "invalid --delta-f -1: must be finite and > 0"),
+        (dict(v=[0.0, float("nan")]), "invalid --v: every slip speed must be finite, got NaN"),
+        (dict(v=[]), "invalid --v: no slip speeds given"),
+        (dict(v=[[0.1, 0.2]]), r"invalid --v: the slip speeds must be 1-D, got shape \(1, 2\)"),
+        (dict(friction="stribeck"), "invalid value 'stribeck' for '--friction'"),
+    ],
+)
+def test_friction_refuses_bad_input_by_name(kw, message):
+    with pytest.raises(ValueError, match=message):
+        jeffcott.friction(**kw)

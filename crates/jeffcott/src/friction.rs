@@ -142,6 +142,48 @@ impl Friction {
     }
 }
 
+/// One law's coefficient over the slip speeds of a [`FrictionCurves`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrictionCurve {
+    /// `coulomb` (Eq. 18) or `cubic` (Eq. 19): the column name of `friction.csv`.
+    pub name: &'static str,
+    /// The law.
+    pub law: FrictionLaw,
+    /// `mu(v)` at each slip speed ([`Friction::mu`]).
+    pub mu: Vec<f64>,
+}
+
+/// Fig. 2's data: the friction coefficient of one or both laws over the slip speeds `v`
+/// (m/s), with one treatment of the sign (`jeffcott friction`, Python `friction`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrictionCurves {
+    /// Slip speeds, m/s.
+    pub v: Vec<f64>,
+    /// Exact (the middle of the set-valued interval, 0, at `v = 0`) or regularised (Eq. 20).
+    pub sign: SignModel,
+    /// Coulomb first, then cubic (each only if asked for).
+    pub laws: Vec<FrictionCurve>,
+}
+
+impl FrictionCurves {
+    /// The laws evaluated at `v` (checked by the caller:
+    /// [`crate::options::FrictionCurveOptions::curves`]).
+    pub fn new(v: Vec<f64>, laws: &[(&'static str, FrictionLaw)], sign: SignModel) -> Self {
+        let laws = laws
+            .iter()
+            .map(|&(name, law)| {
+                let fr = Friction { law, sign };
+                FrictionCurve {
+                    name,
+                    law,
+                    mu: v.iter().map(|&s| fr.mu(s)).collect(),
+                }
+            })
+            .collect();
+        FrictionCurves { v, sign, laws }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -33,6 +33,66 @@ pub enum FrictionMode {
     Regularised,
 }
 
+/// Fig. 2's slip speeds, `jeffcott friction`'s default `--v -0.25:0.25:501` (m/s).
+pub fn default_slip_speeds() -> Vec<f64> {
+    crate::maps::GridAxis::new(-0.25, 0.25, 501)
+        .expect("a valid axis")
+        .values()
+}
+
+/// The options of Fig. 2's friction curves (`jeffcott friction`), each optional: `friction`
+/// one law (default both), `mu_o` (default 0.1), the cubic law's `mu_m` (0.05) and `v_m`
+/// (0.1 m/s), `delta_f` the regularisation of Eq. (20) (default: the exact sign).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrictionCurveOptions {
+    pub friction: Option<FrictionKind>,
+    pub mu_o: Option<f64>,
+    pub mu_m: Option<f64>,
+    pub v_m: Option<f64>,
+    pub delta_f: Option<f64>,
+}
+
+impl FrictionCurveOptions {
+    /// The checked laws evaluated at the slip speeds `v` (m/s; finite, at least one); the
+    /// errors name the command line's options.
+    pub fn curves(&self, v: Vec<f64>) -> Result<crate::friction::FrictionCurves, String> {
+        if v.is_empty() {
+            return Err("invalid --v: no slip speeds given".into());
+        }
+        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+            return Err(format!(
+                "invalid --v: every slip speed must be finite, got {x}"
+            ));
+        }
+        let sign = match self.delta_f {
+            None => SignModel::Exact,
+            Some(d) if d > 0.0 && d.is_finite() => SignModel::Regularised { delta_f: d },
+            Some(d) => return Err(format!("invalid --delta-f {d}: must be finite and > 0")),
+        };
+        let mu_o = self.mu_o.unwrap_or(0.1);
+        if !(mu_o.is_finite() && mu_o >= 0.0) {
+            return Err(format!("invalid --mu-o {mu_o}: must be >= 0"));
+        }
+        let mut laws: Vec<(&'static str, FrictionLaw)> = Vec::new();
+        if self.friction != Some(FrictionKind::Cubic) {
+            laws.push(("coulomb", FrictionLaw::Coulomb { mu_o }));
+        }
+        if self.friction != Some(FrictionKind::Coulomb) {
+            let (mu_m, v_m) = (self.mu_m.unwrap_or(0.05), self.v_m.unwrap_or(0.1));
+            if !(v_m.is_finite() && v_m > 0.0) {
+                return Err(format!("invalid --v-m {v_m}: must be > 0 (m/s)"));
+            }
+            if !(mu_m.is_finite() && (0.0..=mu_o).contains(&mu_m)) {
+                return Err(format!(
+                    "invalid --mu-m {mu_m}: must be in [0, mu_o] = [0, {mu_o}]"
+                ));
+            }
+            laws.push(("cubic", FrictionLaw::Cubic { mu_o, mu_m, v_m }));
+        }
+        Ok(crate::friction::FrictionCurves::new(v, &laws, sign))
+    }
+}
+
 /// The model's parameters as options: unset ones keep the defaults ([`Params::default`],
 /// or `dimensional` converted to groups when it is given).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -21,6 +21,7 @@ import numpy as _np
 from . import _jeffcott
 
 __all__ = [
+    "friction",
     "simulate",
     "cycle",
     "bifurcation",
@@ -168,6 +169,63 @@ class Simulation(_Columns):
         )
         fig.tight_layout()
         return fig
+
+
+class FrictionCurves(_Columns):
+    """Fig. 2's friction coefficient over the slip speed (``jeffcott friction``).
+
+    ``columns``: friction.csv's, 1-D float arrays, also attributes: ``v`` (slip speed,
+    m/s) and one per law asked for, ``coulomb`` (Eq. 18) and ``cubic`` (Eq. 19); ``sign``:
+    ``"exact"`` (0 at ``v = 0``, the middle of the set-valued interval) or
+    ``"regularised"`` (Eq. 20) with ``delta_f`` (1/(m/s); None when exact).
+    """
+
+    def __init__(self, columns, sign):
+        self.columns = columns
+        self.sign = sign["mode"]
+        self.delta_f = sign.get("delta_f")
+
+    @property
+    def laws(self):
+        """The laws' column names, Coulomb first."""
+        return [k for k in self.columns if k != "v"]
+
+    def __repr__(self):
+        return f"FrictionCurves(laws={self.laws!r}, sign={self.sign!r}, speeds={len(self.v)})"
+
+    def plot(self):
+        """mu(v) of each law, as Fig. 2: a matplotlib Figure."""
+        plt = _pyplot()
+        fig, ax = plt.subplots(figsize=(7, 4.8))
+        for name in reversed(self.laws):
+            ls = "--" if name == "coulomb" else "-"
+            ax.plot(self.v, self.columns[name], ls, lw=1.2, label=name)
+        ax.set_xlabel("relative speed v (m/s)")
+        ax.set_ylabel("μ (non-dimensional)")
+        how = "exact sign" if self.sign == "exact" else f"Eq. (20), δ_f = {self.delta_f} s/m"
+        ax.set_title(f"Friction coefficient (Fig. 2), {how}")
+        ax.legend(loc="lower right", fontsize="small")
+        fig.tight_layout()
+        return fig
+
+
+def friction(**kwargs):
+    """Fig. 2's friction laws mu(v) (``jeffcott friction``).
+
+    Keywords (all optional, defaults as the command line's): ``v`` the slip speeds in m/s
+    (a sequence or 1-D array of finite numbers; default 501 from -0.25 to 0.25),
+    ``friction`` ("coulomb" or "cubic"; default both), ``mu_o`` (0.1), ``mu_m`` (0.05)
+    and ``v_m`` (0.1 m/s) of the cubic law, ``delta_f`` (Eq. 20's regularisation, 1/(m/s);
+    default the exact sign). Bad values raise ``ValueError`` with the command line's
+    message. Returns a :class:`FrictionCurves`.
+    """
+    if kwargs.get("v") is not None:
+        v = _np.asarray(kwargs["v"], dtype=float)
+        if v.ndim != 1:
+            raise ValueError(f"invalid --v: the slip speeds must be 1-D, got shape {v.shape}")
+        kwargs["v"] = v.tolist()
+    cols, sign = _jeffcott.friction(**kwargs)
+    return FrictionCurves(cols, _json.loads(sign))
 
 
 def simulate(config=None, **kwargs):

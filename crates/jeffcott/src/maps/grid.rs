@@ -89,7 +89,7 @@ impl GridAxis {
     /// A checked axis in equal ratios: [`GridAxis::new`]'s rules and `start > 0`.
     pub fn log(start: f64, stop: f64, n: usize) -> Result<Self, GridError> {
         let a = GridAxis::new(start, stop, n)?;
-        if !(start > 0.0) {
+        if start <= 0.0 {
             return Err(GridError(format!(
                 "log spacing needs A > 0, got A = {start}"
             )));
