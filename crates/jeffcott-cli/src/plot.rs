@@ -1118,8 +1118,8 @@ impl Ranged for Axis {
 }
 
 /// Ticks of a log axis over `lo..hi`: the values `m 10^k` inside the range for the richest
-/// of the mantissa sets {1}, {1, 2, 5}, {1, 2, 3, 5} that gives at most `n` ticks; `None`
-/// if fewer than three ticks result (a short range: linear ticks serve better).
+/// of the mantissa sets {1}, {1, 2, 5}, {1, 2, 3, 5} that gives three to `n` ticks; else the
+/// decades if there are two; `None` if not (a short range: linear ticks serve better).
 fn log_ticks(lo: f64, hi: f64, n: usize) -> Option<Vec<f64>> {
     let (k0, k1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
     if k1 - k0 > 300 {
@@ -1142,7 +1142,9 @@ fn log_ticks(lo: f64, hi: f64, n: usize) -> Option<Vec<f64>> {
             best = Some(t);
         }
     }
-    best.or_else(|| Some(set(&[1])).filter(|t| t.len() >= 3))
+    // Too narrow for three of any set: the decades if the range holds two of them (a
+    // narrow panel over a decade and a bit, as Fig. 9's quick composite), else none.
+    best.or_else(|| Some(set(&[1])).filter(|t| t.len() >= 2))
 }
 
 /// How many tick labels to ask plotters for on a plotting area of `w` x `h` pixels.
@@ -2209,6 +2211,9 @@ mod tests {
         );
         // Half a decade: too few log ticks (linear ones serve).
         assert_eq!(log_ticks(2.0, 3.0, 10), None);
+        // Room for three over a decade and a half: the two decades in it, not linear
+        // ticks (which left 1 and 2 alone on Fig. 9's quick composite).
+        assert_eq!(log_ticks(0.0846, 2.36, 3), Some(vec![0.1, 1.0]));
         let a = Axis::new((0.1, 10.0), true);
         assert!(a.log);
         assert_eq!(tick_format(a, 10), TickFormat::Shortest);
