@@ -1077,6 +1077,24 @@ fn fig9_curves() -> Fig9Curves {
     }
 }
 
+/// The periods (points on the section) of the cycles the rolling start settles on at three
+/// cells of the figures' Fig. 9 grid (`--omega 0.1:10:200:log`, row `mu_o` = 0.26126 of
+/// `0.005:0.3:100`), `Omega` falling towards lift-off (docs/backward-whirl.md, "Fig. 9 on a
+/// log grid"; `tests/backward_map.rs` checks them against direct iteration).
+fn fig9_doubling() -> Vec<(f64, BackwardRegion, usize)> {
+    let mu = 0.26126262626262625;
+    [0.2049074689815847, 0.19116440753857022, 0.17834308769319093]
+        .into_iter()
+        .map(|w| {
+            let mut p = Params::default().with_mu_o(mu);
+            p.omega = w;
+            p.friction.sign = crate::SignModel::Exact;
+            let c = backward_cycle(&p, &BackwardSettings::default());
+            (w, c.region, c.steady.period)
+        })
+        .collect()
+}
+
 /// Fig. 9 from its boundary curves, the map's scans (step 0.05) beside them.
 pub fn fig9() -> Vec<Claim> {
     let p = Params::default();
@@ -1164,12 +1182,17 @@ pub fn fig9() -> Vec<Claim> {
             9,
             "The stick-slip region vanishes for mu_o > 0.1: above it lift-off occurs directly from pure stick",
             format!(
-                "stick-slip band between the lift-off and stick-onset curves: {}; the lift-off curve reaches mu_o = {}{failed}",
+                "stick-slip band between the lift-off and stick-onset curves: {}; the lift-off curve reaches mu_o = {}; at mu_o = 0.2613, from the rolling start towards lift-off: {}{failed}",
                 band_rows.join("; "),
-                show(lo_top, 4)
+                show(lo_top, 4),
+                fig9_doubling()
+                    .iter()
+                    .map(|(w, r, n)| format!("Omega = {w:.4} {} of period {n}", r.name()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
             !widths.is_empty() && widths.iter().all(|w| *w <= 0.0),
-            Some("a band of stick-slip persists between the lift-off and stick-onset curves above mu_o = 0.1: it narrows but does not vanish"),
+            Some("a band of stick-slip persists between the lift-off and stick-onset curves above mu_o = 0.1: it narrows but does not vanish, and next to lift-off the rolling start settles on stick-slip cycles of doubled period"),
         ),
     ]
 }
