@@ -74,6 +74,18 @@ def test_every_result_plots():
         assert isinstance(r.plot(), Figure), type(r).__name__
 
 
+def test_map_plots_omega_on_a_log_axis_as_the_command_line():
+    mpl = pytest.importorskip("matplotlib")
+    mpl.use("Agg")
+    mu = np.linspace(0, 0.5, 3)
+    lin = jeffcott.map("forward-whirl", omega=np.linspace(0.5, 4, 6), mu_o=mu)
+    geo = jeffcott.map("forward-whirl", omega=np.geomspace(0.5, 4, 6), mu_o=mu)
+    back = jeffcott.map("backward-whirl", omega=[0.5, 1.0, 4.0], mu_o=[0.05, 0.1])
+    assert (lin.log_omega, geo.log_omega, back.log_omega) == (False, True, True)
+    for m, scale in [(lin, "linear"), (geo, "log"), (back, "log")]:
+        assert m.plot().axes[0].get_xscale() == scale, m.kind
+
+
 def test_plot_without_matplotlib_is_a_clear_import_error(monkeypatch):
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     monkeypatch.setitem(sys.modules, "matplotlib.pyplot", None)

@@ -75,8 +75,22 @@ class Map:
     def __repr__(self):
         return f"Map({self.kind!r}, {self.region.shape[0]} x {self.region.shape[1]}, counts={self.counts})"
 
+    @property
+    def log_omega(self):
+        """Whether ``plot`` draws Omega on a log axis, as the command line does: for the
+        backward-whirl map (Fig. 9) and for any positive Omega axis in equal ratios (the
+        command line's ``A:B:N:log``, ``numpy.geomspace``)."""
+        w = _np.asarray(self.omega, dtype=float)
+        if len(w) < 2 or not w.min() > 0:
+            return False
+        if self.kind == "backward-whirl":
+            return True
+        steps = _np.diff(_np.log(w))
+        return len(w) > 2 and bool(_np.allclose(steps, steps[0], rtol=1e-9, atol=0))
+
     def plot(self):
-        """The regions as coloured cells, with the boundary curves: a matplotlib Figure."""
+        """The regions as coloured cells, with the boundary curves: a matplotlib Figure
+        (Omega on a log axis where :attr:`log_omega`)."""
         plt = _pyplot()
         from matplotlib.colors import ListedColormap
 
@@ -91,6 +105,8 @@ class Map:
         for name, pts in self.curves.items():
             if len(pts):
                 ax.plot(pts[:, 0], pts[:, 1], "k.", ms=1.5)
+        if self.log_omega:
+            ax.set_xscale("log")
         ax.set_xlim(self.omega.min(), self.omega.max())
         ax.set_ylim(self.mu_o.min(), self.mu_o.max())
         ax.set_xlabel("Ω (non-dimensional)")
