@@ -21,6 +21,14 @@ def same(a, b):
     return a.shape == b.shape and bool(np.all((a == b) | (np.isnan(a) & np.isnan(b))))
 
 
+def assert_columns_are_csv(columns, path):
+    """The float columns (a dict) are the CSV file's, in its order, exactly."""
+    header, rows = read_csv(path)
+    assert list(columns) == header
+    for j, name in enumerate(header):
+        assert same(columns[name], [num(r[j]) for r in rows]), name
+
+
 def drop_wall(d):
     """A summary without its wall-clock times (the one thing that differs per run)."""
     if isinstance(d, dict):
@@ -50,11 +58,8 @@ def drop_wall(d):
 def test_simulate_is_the_command_line(cli, tmp_path, args, kw):
     out = tmp_path / "sim"
     cli("simulate", *args, "--out", out, "--no-plots")
-    header, rows = read_csv(out / "trajectory.csv")
     sim = jeffcott.simulate(**kw)
-    assert list(sim.columns) == header
-    for j, name in enumerate(header):
-        assert same(sim.columns[name], [num(r[j]) for r in rows]), name
+    assert_columns_are_csv(sim.columns, out / "trajectory.csv")
     summary = read_json(out / "summary.json")
     assert drop_wall(sim.summary) == drop_wall(summary)
     assert sim.motion == summary["motion"]
@@ -66,11 +71,8 @@ def test_simulate_is_the_command_line(cli, tmp_path, args, kw):
 def test_cycle_is_the_command_line(cli, tmp_path):
     out = tmp_path / "c"
     cli("cycle", "--omega", "0.66", "--mu-o", "0.054", "--out", out, "--no-plots")
-    header, rows = read_csv(out / "cycle.csv")
     c = jeffcott.cycle(omega=0.66, mu_o=0.054)
-    assert list(c.columns) == header
-    for j, name in enumerate(header):
-        assert same(c.columns[name], [num(r[j]) for r in rows]), name
+    assert_columns_are_csv(c.columns, out / "cycle.csv")
     assert drop_wall(c.summary) == drop_wall(read_json(out / "cycle.json"))
     assert c.classification == "stick-slip"
 

@@ -13,7 +13,7 @@ import pytest
 import jeffcott
 
 from conftest import num, read_csv, read_json
-from test_against_cli import same
+from test_against_cli import assert_columns_are_csv, same
 
 
 def axes_of(rows):
@@ -275,11 +275,8 @@ def test_new_results_plot(tmp_path):
 )
 def test_friction_matches_the_command_line(cli, tmp_path, args, kw):
     cli("friction", *args, "--out", tmp_path, "--no-plots")
-    header, rows = read_csv(tmp_path / "friction.csv")
     f = jeffcott.friction(**kw)
-    assert list(f.columns) == header
-    for k, name in enumerate(header):
-        assert same(f.columns[name], [num(r[k]) for r in rows]), name
+    assert_columns_are_csv(f.columns, tmp_path / "friction.csv")
     assert f.sign == ("regularised" if "delta_f" in kw else "exact")
     assert f.delta_f == kw.get("delta_f")
 
