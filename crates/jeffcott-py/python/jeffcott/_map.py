@@ -23,7 +23,8 @@ class Map:
     columns, name to 2-D float array of that shape (NaN where a cell has no value);
     ``text_columns``: its other word columns; ``error``: the error message of each cell
     (empty for a good one); ``curves``: the boundary curves of curves.csv, name to an
-    ``(n, 2)`` array of (Omega, mu_o) points; ``counts``: cells per region.
+    ``(n, 2)`` array of (Omega, mu_o) points; ``counts``: cells per region;
+    ``log_omega``: whether ``plot()`` draws Omega on a log axis.
     """
 
     def __init__(self, kind, raw):
