@@ -24,8 +24,8 @@ pub enum Spacing {
     #[default]
     Linear,
     /// Equal ratios (`A:B:N:log`, `0 < A`): equal steps of `log10` of the value, for a
-    /// picture on a logarithmic axis (Fig. 9's `Omega` from 0.1 to 10, where a linear grid
-    /// leaves the first decade four columns).
+    /// picture on a logarithmic axis (Fig. 9's `Omega` from 0.1 to 10, where the linear
+    /// `0.1:10:200` puts 19 of its columns in the first decade and 181 in the second).
     Log,
 }
 
