@@ -416,12 +416,35 @@ fn map_newton_gives_up_on_a_diverging_period() {
 /// transient, capture test) and direct iteration of the section map alone, at rtol 1e-12
 /// with section states repeating to 1e-11, agree on the period in section points and on
 /// the cycle time to 1e-8, at the three cells of the map's grid where the periods are 1,
-/// 2 and 4; each cycle is attracting, its non-trivial Floquet multipliers (saltation
-/// included) well inside the unit circle (moduli 0.48, 0.76, 0.40): the period changes
-/// between cells without a multiplier near -1, so not by smooth flip bifurcations.
+/// 2 and 4; each cycle is attracting there, its non-trivial Floquet multipliers (saltation
+/// included) inside the unit circle (moduli 0.48, 0.76, 0.40). Independently, the period-1
+/// branch continued along the row (`jeffcott continue backward-whirl --param omega --range
+/// 0.21:0.15`, the same settings) loses stability at a located `PD` between the map's
+/// period-1 and period-2 cells (0.2049 and 0.2002): the first doubling is the cycle's
+/// period doubling (a multiplier through -1), the map's cells lying 0.004 from it.
 #[test]
 fn fig9_log_grid_row_doubles_the_period_towards_lift_off() {
+    use jeffcott::continuation::backward::branch::continue_backward;
+    use jeffcott::continuation::periodic::CycleParam;
     let mu = 0.26126262626262625;
+    let set = jeffcott::options::ContinuationOptions {
+        max_points: Some(400),
+        ..Default::default()
+    }
+    .cycle_settings()
+    .unwrap();
+    let b = continue_backward(&exact(0.21, mu), CycleParam::Omega, 0.21, 0.15, &set, 40).unwrap();
+    let pd = b
+        .points
+        .iter()
+        .find(|q| q.label == "PD")
+        .map(|q| q.p)
+        .expect("a PD on the period-1 branch");
+    println!("period-1 branch at mu_o {mu}: first PD at Omega {pd:.8}");
+    assert!(
+        pd > 0.20022003718155845 && pd < 0.2049074689815847,
+        "PD at {pd}"
+    );
     for (w, period) in [
         (0.2049074689815847, 1),
         (0.19116440753857022, 2),
