@@ -486,3 +486,96 @@ fn fig9_log_grid_row_doubles_the_period_towards_lift_off() {
         );
     }
 }
+
+/// Coexistence next to Fig. 9's first doubling (row `mu_o` = 0.2613, docs/backward-whirl.md,
+/// "Fig. 9 on a log grid"): the period-2 branch continued from the map's period-2 cell
+/// (`Omega` 0.19116, as `jeffcott continue backward-whirl` from there) upwards is born at
+/// the period-1 cycle's `PD` (found by the period-1 branch, as in the test above; on the
+/// doubled branch that point is a branch point, labelled `LPC`, with twice the period-1
+/// cycle's period) and turns at a fold (`LPC`) above it, the doubled cycle stable from the
+/// fold down: the `PD` is subcritical, and between it and the fold a stable period-1 and a
+/// stable period-2 cycle coexist. At the map's cell 0.2049, inside that interval, the rolling
+/// start settles on the period-1 cycle (the map's region), and direct iteration of the
+/// section map alone (rtol 1e-12) from the period-2 branch's stable point nearest the cell
+/// (its non-trivial multipliers inside the unit circle) settles on a period-2 cycle, its
+/// section states repeating to 1e-11: two attracting cycles at the same parameters.
+#[test]
+fn fig9_period_1_and_period_2_cycles_coexist_next_to_the_doubling() {
+    use jeffcott::continuation::backward::branch::continue_backward;
+    use jeffcott::continuation::periodic::CycleParam;
+    let mu = 0.26126262626262625;
+    let w = 0.2049074689815847;
+    let set = jeffcott::options::ContinuationOptions {
+        max_points: Some(400),
+        ..Default::default()
+    }
+    .cycle_settings()
+    .unwrap();
+    let largest = |f: &jeffcott::continuation::periodic::floquet::Floquet| {
+        (0..f.multipliers.len())
+            .filter(|&k| Some(k) != f.trivial)
+            .map(|k| f.multipliers[k].0.hypot(f.multipliers[k].1))
+            .fold(0.0, f64::max)
+    };
+    let b1 = continue_backward(&exact(0.21, mu), CycleParam::Omega, 0.21, 0.15, &set, 40).unwrap();
+    let pd = b1.points.iter().find(|q| q.label == "PD").expect("PD");
+    let w2 = 0.19116440753857022;
+    let b2 = continue_backward(&exact(w2, mu), CycleParam::Omega, w2, 0.21, &set, 40).unwrap();
+    let lpc: Vec<f64> = b2
+        .points
+        .iter()
+        .filter(|q| q.label == "LPC")
+        .map(|q| q.p)
+        .collect();
+    println!(
+        "period-1 PD at {:.8} (period {:.8}); period-2 branch LPCs {lpc:?}",
+        pd.p, pd.info.period
+    );
+    let birth = b2
+        .points
+        .iter()
+        .find(|q| q.label == "LPC" && (q.p - pd.p).abs() < 1e-6)
+        .expect("the doubled branch through the PD");
+    assert!((birth.info.period / pd.info.period - 2.0).abs() < 1e-6);
+    let fold = lpc.iter().copied().fold(f64::MIN, f64::max);
+    assert!(
+        fold > w && pd.p < w,
+        "PD {} and fold {fold} around {w}",
+        pd.p
+    );
+    // Stable points of the doubled branch (largest non-trivial multiplier inside).
+    let q = b2
+        .points
+        .iter()
+        .filter(|q| largest(&q.info.floquet) < 1.0 && q.p <= fold)
+        .min_by(|a, b| (a.p - w).abs().total_cmp(&(b.p - w).abs()))
+        .expect("a stable doubled point");
+    println!("stable doubled point nearest {w}: Omega {:.6}", q.p);
+    let p = exact(w, mu);
+    let from_rolling = run(&p, true, true);
+    assert_eq!(from_rolling.region, BackwardRegion::StickSlip);
+    assert_eq!(from_rolling.steady.period, 1);
+    let mut s = BackwardSettings::default();
+    s.steady.shooting = false;
+    s.capture = false;
+    s.steady.rtol = 1e-12;
+    s.steady.atol = 1e-13;
+    s.steady.tol = 1e-11;
+    s.steady.t_max = 2e4;
+    let doubled = jeffcott::dynamics::backward::cycle_from(&p, &q.u[..4], &s);
+    assert_eq!(
+        doubled.region,
+        BackwardRegion::StickSlip,
+        "{:?}",
+        doubled.error
+    );
+    assert_eq!(doubled.steady.period, 2);
+    println!(
+        "Omega {w}: rolling start period {} (cycle time {:.8}), from the doubled branch period {} (cycle time {:.8}, {} returns)",
+        from_rolling.steady.period,
+        from_rolling.steady.cycle_time,
+        doubled.steady.period,
+        doubled.steady.cycle_time,
+        doubled.steady.returns
+    );
+}
