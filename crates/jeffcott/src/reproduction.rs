@@ -1095,6 +1095,76 @@ fn fig9_doubling() -> Vec<(f64, BackwardRegion, usize)> {
         .collect()
 }
 
+/// Coexistence next to Fig. 9's first doubling, row `mu_o` = 0.26126: the period-1 branch's
+/// `PD` (continued from `Omega` 0.21 down), the fold of the period-2 branch (continued from
+/// the map's period-2 cell 0.19116 up), and the periods the rolling start and a start on
+/// the doubled branch settle on at the map's cell 0.2049 (docs/backward-whirl.md;
+/// `tests/backward_map.rs`, `fig9_period_1_and_period_2_cycles_coexist_next_to_the_doubling`).
+struct Fig9Coexistence {
+    pd: f64,
+    fold: f64,
+    omega: f64,
+    from_rolling: usize,
+    from_doubled: usize,
+}
+
+fn fig9_coexistence() -> Result<Fig9Coexistence, String> {
+    use crate::continuation::backward::branch::continue_backward;
+    use crate::continuation::periodic::CycleParam;
+    let mu = 0.26126262626262625;
+    let at = |w: f64| {
+        let mut p = Params::default().with_mu_o(mu);
+        p.omega = w;
+        p.friction.sign = SignModel::Exact;
+        p
+    };
+    let set = crate::options::ContinuationOptions {
+        max_points: Some(400),
+        ..Default::default()
+    }
+    .cycle_settings()?;
+    let b1 = continue_backward(&at(0.21), CycleParam::Omega, 0.21, 0.15, &set, 40)?;
+    let pd = b1
+        .points
+        .iter()
+        .find(|q| q.label == "PD")
+        .ok_or("no PD on the period-1 branch")?
+        .p;
+    let w2 = 0.19116440753857022;
+    let b2 = continue_backward(&at(w2), CycleParam::Omega, w2, 0.21, &set, 40)?;
+    let fold = b2
+        .points
+        .iter()
+        .filter(|q| q.label == "LPC")
+        .map(|q| q.p)
+        .fold(f64::NAN, f64::max);
+    let omega = 0.2049074689815847;
+    let stable = |q: &&crate::continuation::backward::branch::BackwardPoint| {
+        let f = &q.info.floquet;
+        (0..f.multipliers.len())
+            .filter(|&k| Some(k) != f.trivial)
+            .all(|k| f.multipliers[k].0.hypot(f.multipliers[k].1) < 1.0)
+    };
+    let q = b2
+        .points
+        .iter()
+        .filter(stable)
+        .min_by(|a, b| (a.p - omega).abs().total_cmp(&(b.p - omega).abs()))
+        .ok_or("no stable point on the period-2 branch")?;
+    let mut s = BackwardSettings::default();
+    s.steady.shooting = false;
+    let from_doubled = crate::dynamics::backward::cycle_from(&at(omega), &q.u[..4], &s);
+    Ok(Fig9Coexistence {
+        pd,
+        fold,
+        omega,
+        from_rolling: backward_cycle(&at(omega), &BackwardSettings::default())
+            .steady
+            .period,
+        from_doubled: from_doubled.steady.period,
+    })
+}
+
 /// Fig. 9 from its boundary curves, the map's scans (step 0.05) beside them.
 pub fn fig9() -> Vec<Claim> {
     let p = Params::default();
@@ -1182,14 +1252,27 @@ pub fn fig9() -> Vec<Claim> {
             9,
             "The stick-slip region vanishes for mu_o > 0.1: above it lift-off occurs directly from pure stick",
             format!(
-                "stick-slip band between the lift-off and stick-onset curves: {}; the lift-off curve reaches mu_o = {}; at mu_o = 0.2613, from the rolling start towards lift-off: {}{failed}",
+                "stick-slip band between the lift-off and stick-onset curves: {}; the lift-off curve reaches mu_o = {}; at mu_o = 0.2613, from the rolling start towards lift-off: {}{}{failed}",
                 band_rows.join("; "),
                 show(lo_top, 4),
                 fig9_doubling()
                     .iter()
                     .map(|(w, r, n)| format!("Omega = {w:.4} {} of period {n}", r.name()))
                     .collect::<Vec<_>>()
-                    .join(", ")
+                    .join(", "),
+                match fig9_coexistence() {
+                    Ok(c) => format!(
+                        "; the period-1 cycle's PD at Omega = {:.5}, the period-2 branch's fold at {:.5} ({}): at Omega = {:.4} the rolling start settles on period {}, a start on the period-2 branch on period {}{}",
+                        c.pd,
+                        c.fold,
+                        if c.fold > c.pd { "above it: a subcritical PD" } else { "not above it" },
+                        c.omega,
+                        c.from_rolling,
+                        c.from_doubled,
+                        if c.from_rolling != c.from_doubled { " (coexistence)" } else { "" }
+                    ),
+                    Err(e) => format!("; coexistence at mu_o = 0.2613 not computed: {e}"),
+                }
             ),
             !widths.is_empty() && widths.iter().all(|w| *w <= 0.0),
             Some("a band of stick-slip persists between the lift-off and stick-onset curves above mu_o = 0.1: it narrows but does not vanish, and next to lift-off the rolling start settles on stick-slip cycles of doubled period"),
