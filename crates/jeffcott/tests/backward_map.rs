@@ -407,6 +407,40 @@ fn map_newton_gives_up_on_a_diverging_period() {
     assert!(e.to_string().contains("period left"), "{e}");
 }
 
+/// Fig. 9's row `mu_o` = 0.26126 of the figures' grid (row 86 of `0.005:0.3:100`).
+const FIG9_ROW: f64 = 0.26126262626262625;
+
+/// The backward-whirl branch at `FIG9_ROW` from `w0` towards `w1`, with `jeffcott continue
+/// backward-whirl`'s settings.
+fn fig9_row_branch(w0: f64, w1: f64) -> jeffcott::continuation::backward::branch::BackwardBranch {
+    use jeffcott::continuation::backward::branch::continue_backward;
+    use jeffcott::continuation::periodic::CycleParam;
+    let set = jeffcott::options::ContinuationOptions {
+        max_points: Some(400),
+        ..Default::default()
+    }
+    .cycle_settings()
+    .unwrap();
+    continue_backward(&exact(w0, FIG9_ROW), CycleParam::Omega, w0, w1, &set, 40).unwrap()
+}
+
+/// The period-1 branch's first `PD` on `FIG9_ROW` (continued from `Omega` 0.21 down).
+fn fig9_row_pd() -> jeffcott::continuation::backward::branch::BackwardPoint {
+    fig9_row_branch(0.21, 0.15)
+        .points
+        .into_iter()
+        .find(|q| q.label == "PD")
+        .expect("a PD on the period-1 branch")
+}
+
+/// The largest modulus of the non-trivial Floquet multipliers.
+fn largest_nontrivial(f: &jeffcott::continuation::periodic::floquet::Floquet) -> f64 {
+    (0..f.multipliers.len())
+        .filter(|&k| Some(k) != f.trivial)
+        .map(|k| f.multipliers[k].0.hypot(f.multipliers[k].1))
+        .fold(0.0, f64::max)
+}
+
 /// Fig. 9 on its log grid (`jeffcott figures`: `--omega 0.1:10:200:log`): along the row
 /// `mu_o = 0.26126` (row 86 of 100) the rolling start settles, as `Omega` falls from the
 /// pure-stick region towards lift-off, on stick-slip cycles of period 1, 2 and 4 (points
@@ -424,22 +458,8 @@ fn map_newton_gives_up_on_a_diverging_period() {
 /// period doubling (a multiplier through -1), the map's cells lying 0.004 from it.
 #[test]
 fn fig9_log_grid_row_doubles_the_period_towards_lift_off() {
-    use jeffcott::continuation::backward::branch::continue_backward;
-    use jeffcott::continuation::periodic::CycleParam;
-    let mu = 0.26126262626262625;
-    let set = jeffcott::options::ContinuationOptions {
-        max_points: Some(400),
-        ..Default::default()
-    }
-    .cycle_settings()
-    .unwrap();
-    let b = continue_backward(&exact(0.21, mu), CycleParam::Omega, 0.21, 0.15, &set, 40).unwrap();
-    let pd = b
-        .points
-        .iter()
-        .find(|q| q.label == "PD")
-        .map(|q| q.p)
-        .expect("a PD on the period-1 branch");
+    let mu = FIG9_ROW;
+    let pd = fig9_row_pd().p;
     println!("period-1 branch at mu_o {mu}: first PD at Omega {pd:.8}");
     assert!(
         pd > 0.20022003718155845 && pd < 0.2049074689815847,
@@ -471,10 +491,7 @@ fn fig9_log_grid_row_doubles_the_period_towards_lift_off() {
         assert!((ta - tb).abs() < 1e-8, "{w}: cycle time {ta} against {tb}");
         let f = &a.shooting.as_ref().expect("shooting info").floquet;
         let m = &f.multipliers;
-        let largest = (0..m.len())
-            .filter(|&k| Some(k) != f.trivial)
-            .map(|k| m[k].0.hypot(m[k].1))
-            .fold(0.0, f64::max);
+        let largest = largest_nontrivial(f);
         assert!(f.trivial_error() < 1e-8, "{w}: {m:?}");
         assert!(
             largest < 0.9,
@@ -501,26 +518,10 @@ fn fig9_log_grid_row_doubles_the_period_towards_lift_off() {
 /// section states repeating to 1e-11: two attracting cycles at the same parameters.
 #[test]
 fn fig9_period_1_and_period_2_cycles_coexist_next_to_the_doubling() {
-    use jeffcott::continuation::backward::branch::continue_backward;
-    use jeffcott::continuation::periodic::CycleParam;
-    let mu = 0.26126262626262625;
+    let mu = FIG9_ROW;
     let w = 0.2049074689815847;
-    let set = jeffcott::options::ContinuationOptions {
-        max_points: Some(400),
-        ..Default::default()
-    }
-    .cycle_settings()
-    .unwrap();
-    let largest = |f: &jeffcott::continuation::periodic::floquet::Floquet| {
-        (0..f.multipliers.len())
-            .filter(|&k| Some(k) != f.trivial)
-            .map(|k| f.multipliers[k].0.hypot(f.multipliers[k].1))
-            .fold(0.0, f64::max)
-    };
-    let b1 = continue_backward(&exact(0.21, mu), CycleParam::Omega, 0.21, 0.15, &set, 40).unwrap();
-    let pd = b1.points.iter().find(|q| q.label == "PD").expect("PD");
-    let w2 = 0.19116440753857022;
-    let b2 = continue_backward(&exact(w2, mu), CycleParam::Omega, w2, 0.21, &set, 40).unwrap();
+    let pd = &fig9_row_pd();
+    let b2 = fig9_row_branch(0.19116440753857022, 0.21);
     let lpc: Vec<f64> = b2
         .points
         .iter()
@@ -547,7 +548,7 @@ fn fig9_period_1_and_period_2_cycles_coexist_next_to_the_doubling() {
     let q = b2
         .points
         .iter()
-        .filter(|q| largest(&q.info.floquet) < 1.0 && q.p <= fold)
+        .filter(|q| largest_nontrivial(&q.info.floquet) < 1.0 && q.p <= fold)
         .min_by(|a, b| (a.p - w).abs().total_cmp(&(b.p - w).abs()))
         .expect("a stable doubled point");
     println!("stable doubled point nearest {w}: Omega {:.6}", q.p);
