@@ -1025,13 +1025,18 @@ fn fig7_continuation(
     out
 }
 
-/// The backward-whirl region at `(Omega, mu_o)` with exact set-valued friction, as the
-/// figures compute Figs. 9 and 10 (`jeffcott map backward-whirl`, `jeffcott cycle`).
-fn backward_region(omega: f64, mu_o: f64) -> BackwardRegion {
+/// The parameters at `(Omega, mu_o)` with exact set-valued friction, as the figures
+/// compute Figs. 9 and 10 (`jeffcott map backward-whirl`, `jeffcott cycle`).
+fn backward_params(omega: f64, mu_o: f64) -> Params {
     let mut p = Params::default().with_mu_o(mu_o);
     p.omega = omega;
     p.friction.sign = crate::SignModel::Exact;
-    backward_cycle(&p, &BackwardSettings::default()).region
+    p
+}
+
+/// The backward-whirl region at `(Omega, mu_o)` ([`backward_params`]) from the rolling start.
+fn backward_region(omega: f64, mu_o: f64) -> BackwardRegion {
+    backward_cycle(&backward_params(omega, mu_o), &BackwardSettings::default()).region
 }
 
 /// The map's scan at `mu` (`Omega` 0.1 to 1.5, step 0.05, from the rolling start as the
@@ -1086,10 +1091,7 @@ fn fig9_doubling() -> Vec<(f64, BackwardRegion, usize)> {
     [0.2049074689815847, 0.19116440753857022, 0.17834308769319093]
         .into_iter()
         .map(|w| {
-            let mut p = Params::default().with_mu_o(mu);
-            p.omega = w;
-            p.friction.sign = crate::SignModel::Exact;
-            let c = backward_cycle(&p, &BackwardSettings::default());
+            let c = backward_cycle(&backward_params(w, mu), &BackwardSettings::default());
             (w, c.region, c.steady.period)
         })
         .collect()
@@ -1112,12 +1114,7 @@ fn fig9_coexistence() -> Result<Fig9Coexistence, String> {
     use crate::continuation::backward::branch::continue_backward;
     use crate::continuation::periodic::CycleParam;
     let mu = 0.26126262626262625;
-    let at = |w: f64| {
-        let mut p = Params::default().with_mu_o(mu);
-        p.omega = w;
-        p.friction.sign = SignModel::Exact;
-        p
-    };
+    let at = |w: f64| backward_params(w, mu);
     let set = crate::options::ContinuationOptions {
         max_points: Some(400),
         ..Default::default()
@@ -1139,16 +1136,10 @@ fn fig9_coexistence() -> Result<Fig9Coexistence, String> {
         .map(|q| q.p)
         .fold(f64::NAN, f64::max);
     let omega = 0.2049074689815847;
-    let stable = |q: &&crate::continuation::backward::branch::BackwardPoint| {
-        let f = &q.info.floquet;
-        (0..f.multipliers.len())
-            .filter(|&k| Some(k) != f.trivial)
-            .all(|k| f.multipliers[k].0.hypot(f.multipliers[k].1) < 1.0)
-    };
     let q = b2
         .points
         .iter()
-        .filter(stable)
+        .filter(|q| q.info.floquet.max_modulus() < 1.0)
         .min_by(|a, b| (a.p - omega).abs().total_cmp(&(b.p - omega).abs()))
         .ok_or("no stable point on the period-2 branch")?;
     let mut s = BackwardSettings::default();

@@ -433,14 +433,6 @@ fn fig9_row_pd() -> jeffcott::continuation::backward::branch::BackwardPoint {
         .expect("a PD on the period-1 branch")
 }
 
-/// The largest modulus of the non-trivial Floquet multipliers.
-fn largest_nontrivial(f: &jeffcott::continuation::periodic::floquet::Floquet) -> f64 {
-    (0..f.multipliers.len())
-        .filter(|&k| Some(k) != f.trivial)
-        .map(|k| f.multipliers[k].0.hypot(f.multipliers[k].1))
-        .fold(0.0, f64::max)
-}
-
 /// Fig. 9 on its log grid (`jeffcott figures`: `--omega 0.1:10:200:log`): along the row
 /// `mu_o = 0.26126` (row 86 of 100) the rolling start settles, as `Omega` falls from the
 /// pure-stick region towards lift-off, on stick-slip cycles of period 1, 2 and 4 (points
@@ -491,7 +483,7 @@ fn fig9_log_grid_row_doubles_the_period_towards_lift_off() {
         assert!((ta - tb).abs() < 1e-8, "{w}: cycle time {ta} against {tb}");
         let f = &a.shooting.as_ref().expect("shooting info").floquet;
         let m = &f.multipliers;
-        let largest = largest_nontrivial(f);
+        let largest = f.max_modulus();
         assert!(f.trivial_error() < 1e-8, "{w}: {m:?}");
         assert!(
             largest < 0.9,
@@ -548,7 +540,7 @@ fn fig9_period_1_and_period_2_cycles_coexist_next_to_the_doubling() {
     let q = b2
         .points
         .iter()
-        .filter(|q| largest_nontrivial(&q.info.floquet) < 1.0 && q.p <= fold)
+        .filter(|q| q.info.floquet.max_modulus() < 1.0 && q.p <= fold)
         .min_by(|a, b| (a.p - w).abs().total_cmp(&(b.p - w).abs()))
         .expect("a stable doubled point");
     println!("stable doubled point nearest {w}: Omega {:.6}", q.p);
