@@ -287,57 +287,86 @@ pub fn start_at_pd(
 ) -> Result<Start, ContinuationError> {
     let end = sys.orbit(p, &u[..4], u[4], true)?;
     let m = end.phi.ok_or(ContinuationError::Singular)?;
-    let mut a = nalgebra::Matrix4::from_row_slice(&m);
-    a += nalgebra::Matrix4::identity();
-    let svd = a.svd(false, true);
-    let vt = svd.v_t.ok_or(ContinuationError::Singular)?;
-    let k = (0..4)
-        .min_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]))
-        .unwrap();
-    let v: Vec<f64> = (0..4).map(|j| vt[(k, j)]).collect();
+    doubled_start(&Shooting(sys.clone()), &m, u, p, eps, 1e-11)
+}
+
+/// The start of the doubled branch at a period doubling `(u, p)` of a shooting problem
+/// `u = (z0, T)`, from the monodromy `m` there (row-major `n x n`): `prob` is the shooting
+/// problem of the doubled orbit (period about `2 T`); the flip vector `v` (null vector of
+/// `M + I`, [`flip_vector`]) and two solutions of [`amplitude_solve`] at `eps / 2` and
+/// `eps` (Newton until its step is below `tol`) give the point and the secant tangent. The
+/// doubled orbit through `z_PD + eps v` and through `z_PD - eps v` is the same orbit
+/// shifted by `T`, so one sign is the whole branch.
+pub fn doubled_start<P: ContinuationProblem + ?Sized>(
+    prob: &P,
+    m: &[f64],
+    u: &[f64],
+    p: f64,
+    eps: f64,
+    tol: f64,
+) -> Result<Start, ContinuationError> {
+    let n = u.len() - 1;
+    let v = flip_vector(m, n).ok_or(ContinuationError::Singular)?;
     let solve = |e: f64| -> Result<(Vec<f64>, f64), ContinuationError> {
-        let mut x: Vec<f64> = (0..4).map(|i| u[i] + e * v[i]).collect();
-        x.push(2.0 * u[4]);
-        amplitude_solve(sys, &x, p, &u[..4], &v, e)
+        let mut x: Vec<f64> = (0..n).map(|i| u[i] + e * v[i]).collect();
+        x.push(2.0 * u[n]);
+        amplitude_solve(prob, &x, p, &u[..n], &v, e, tol)
     };
     let (u1, p1) = solve(0.5 * eps)?;
     let (u2, p2) = solve(eps)?;
     Ok(secant_start(&u1, p1, u2, p2))
 }
 
-/// Shooting plus `<v, z0 - z_ref> = eps` in `(z0, T, p)` by Newton.
-fn amplitude_solve(
-    sys: &RigidCycles,
+/// The unit right singular vector of `M + I` for its smallest singular value (`M`
+/// row-major `n x n`): the eigenvector of the multiplier -1 at a period doubling.
+pub fn flip_vector(m: &[f64], n: usize) -> Option<Vec<f64>> {
+    let mut a = nalgebra::DMatrix::from_row_slice(n, n, m);
+    for i in 0..n {
+        a[(i, i)] += 1.0;
+    }
+    let svd = a.svd(false, true);
+    let vt = svd.v_t?;
+    let k = (0..n).min_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]))?;
+    Some((0..n).map(|j| vt[(k, j)]).collect())
+}
+
+/// Shooting plus `<v, z0 - z_ref> = eps` in `(z0, T, p)` by Newton (`prob`'s unknowns
+/// `(z0, T)`, `z_ref` and `v` of the length of `z0`), until the Newton step's norm is
+/// below `tol`; at most 30 iterations.
+pub fn amplitude_solve<P: ContinuationProblem + ?Sized>(
+    prob: &P,
     x0: &[f64],
     p0: f64,
     z_ref: &[f64],
     v: &[f64],
     eps: f64,
+    tol: f64,
 ) -> Result<(Vec<f64>, f64), ContinuationError> {
-    let prob = Shooting(sys.clone());
+    let m = prob.dim();
+    let w = m + 1;
     let (mut u, mut p) = (x0.to_vec(), p0);
-    let (mut ju, mut jp, mut f) = ([0.0; 25], [0.0; 5], [0.0; 5]);
+    let (mut ju, mut jp, mut f) = (vec![0.0; m * m], vec![0.0; m], vec![0.0; m]);
     for _ in 0..30 {
         prob.residual(&u, p, &mut f)?;
         prob.jacobian(&u, p, &mut ju, &mut jp)?;
-        let (mut a, mut rhs) = ([0.0; 36], [0.0; 6]);
-        for i in 0..5 {
-            a[i * 6..i * 6 + 5].copy_from_slice(&ju[i * 5..i * 5 + 5]);
-            a[i * 6 + 5] = jp[i];
+        let (mut a, mut rhs) = (vec![0.0; w * w], vec![0.0; w]);
+        for i in 0..m {
+            a[i * w..i * w + m].copy_from_slice(&ju[i * m..i * m + m]);
+            a[i * w + m] = jp[i];
             rhs[i] = -f[i];
         }
         let mut c = -eps;
-        for k in 0..4 {
-            a[30 + k] = v[k];
+        for k in 0..z_ref.len() {
+            a[m * w + k] = v[k];
             c += v[k] * (u[k] - z_ref[k]);
         }
-        rhs[5] = -c;
-        let d = solve_dense(&a, &rhs, 6).ok_or(ContinuationError::Singular)?;
-        for i in 0..5 {
+        rhs[m] = -c;
+        let d = solve_dense(&a, &rhs, w).ok_or(ContinuationError::Singular)?;
+        for i in 0..m {
             u[i] += d[i];
         }
-        p += d[5];
-        if d.iter().map(|x| x * x).sum::<f64>().sqrt() < 1e-11 {
+        p += d[m];
+        if d.iter().map(|x| x * x).sum::<f64>().sqrt() < tol {
             return Ok((u, p));
         }
     }
