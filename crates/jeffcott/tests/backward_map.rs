@@ -572,3 +572,192 @@ fn fig9_period_1_and_period_2_cycles_coexist_next_to_the_doubling() {
         doubled.steady.returns
     );
 }
+
+/// Branch switching at the period-1 branch's first `PD` on `FIG9_ROW` (`jeffcott continue
+/// backward-whirl --from-branch D --at PD`: the flip vector of the monodromy with
+/// saltation, the doubled cycle over two turns) against two computations that do not
+/// switch: the period-2 branch continued from the rolling start's period-2 cycle at
+/// `Omega` 0.1912 (`fig9_row_branch`, a start by direct iteration) and the map's cells.
+/// The switched branch starts at the `PD` with twice its period, is unstable there (the
+/// doubling is subcritical), folds where the branch from the rolling start folds (to 1e-6
+/// in `Omega`), is stable below the fold, and doubles again (period 2 -> 4) between the
+/// map's period-2 and period-4 cells (0.1912 and 0.1783, direct iteration in
+/// `fig9_log_grid_row_doubles_the_period_towards_lift_off`).
+#[test]
+fn fig9_doubled_branch_switched_at_the_pd_is_the_rolling_starts_period_2_branch() {
+    use jeffcott::continuation::backward::doubling::{continue_backward_at_pd, PdPoint};
+    use jeffcott::continuation::periodic::CycleParam;
+    let pd = fig9_row_pd();
+    let set = jeffcott::options::ContinuationOptions {
+        max_points: Some(400),
+        ..Default::default()
+    }
+    .cycle_settings()
+    .unwrap();
+    let at = PdPoint {
+        base: exact(0.21, FIG9_ROW),
+        param: CycleParam::Omega,
+        turns: 1,
+        p: pd.p,
+        u: pd.u.clone(),
+        stick_start: pd.stick_start,
+    };
+    let b = continue_backward_at_pd(&at, (0.25, 0.15), &set, 40).unwrap();
+    assert_eq!(b.turns, 2);
+    let first = &b.points[0];
+    println!(
+        "PD {:.8} (period {:.8}); switched branch starts at {:.8}, period {:.8}, {} points, end {:?}",
+        pd.p,
+        pd.info.period,
+        first.p,
+        first.info.period,
+        b.points.len(),
+        b.end
+    );
+    assert!((first.p - pd.p).abs() < 1e-3, "{}", first.p);
+    assert!((first.info.period / pd.info.period - 2.0).abs() < 1e-2);
+    assert!(
+        first.info.floquet.max_modulus() > 1.0,
+        "unstable next to a subcritical PD"
+    );
+    for q in b.points.iter().filter(|q| !q.label.is_empty()) {
+        println!(
+            "  {} at {:.8}, period {:.8}, |mu|max {:.6}",
+            q.label,
+            q.p,
+            q.info.period,
+            q.info.floquet.max_modulus()
+        );
+    }
+    let fold = |br: &jeffcott::continuation::backward::branch::BackwardBranch| {
+        br.points
+            .iter()
+            .filter(|q| q.label == "LPC")
+            .map(|q| q.p)
+            .fold(f64::MIN, f64::max)
+    };
+    let from_rolling = fold(&fig9_row_branch(0.19116440753857022, 0.21));
+    let switched = fold(&b);
+    assert!(
+        (switched - from_rolling).abs() < 1e-6,
+        "fold {switched} (switched) against {from_rolling} (from the rolling start)"
+    );
+    // Below the fold, the first PD of the switched branch: stable between it and the fold.
+    let k_fold = b.points.iter().position(|q| q.p == switched).unwrap();
+    let k_pd = (k_fold..b.points.len())
+        .find(|&k| b.points[k].label == "PD")
+        .expect("a PD below the fold");
+    let pd2 = b.points[k_pd].p;
+    assert!(
+        pd2 > 0.17834308769319093 && pd2 < 0.19116440753857022,
+        "period-2 -> 4 doubling at {pd2}"
+    );
+    for q in &b.points[k_fold + 1..k_pd] {
+        assert!(q.info.floquet.max_modulus() < 1.0, "unstable at {}", q.p);
+    }
+    fig9_period_4_bubble(&b, k_pd);
+}
+
+/// The period-4 branch switched at the period-2 branch `b2`'s first `PD` (point `k_pd`):
+/// it starts there with twice the period, folds above it (at 0.18049: the period-2 -> 4
+/// doubling is subcritical too), is stable below that fold, where a stable period-2 and a
+/// stable period-4 cycle coexist (both reached by direct iteration at one `Omega`), and
+/// ends where it merges with the period-2 cycle again at that branch's next `PD` (0.16572:
+/// a period-doubling bubble; past it the continuation would follow the period-2 cycle
+/// traversed twice).
+fn fig9_period_4_bubble(
+    b2: &jeffcott::continuation::backward::branch::BackwardBranch,
+    k_pd: usize,
+) {
+    use jeffcott::continuation::arclength::EndReason;
+    use jeffcott::continuation::backward::doubling::{continue_backward_at_pd, PdPoint};
+    let q2 = &b2.points[k_pd];
+    let set = jeffcott::options::ContinuationOptions {
+        max_points: Some(400),
+        ..Default::default()
+    }
+    .cycle_settings()
+    .unwrap();
+    let at = PdPoint {
+        base: b2.base,
+        param: b2.param,
+        turns: b2.turns,
+        p: q2.p,
+        u: q2.u.clone(),
+        stick_start: q2.stick_start,
+    };
+    let b4 = continue_backward_at_pd(&at, (0.25, 0.15), &set, 40).unwrap();
+    assert_eq!(b4.turns, 4);
+    let first = &b4.points[0];
+    assert!((first.p - q2.p).abs() < 1e-5, "{}", first.p);
+    assert!((first.info.period / q2.info.period - 2.0).abs() < 1e-3);
+    let fold4 = b4
+        .points
+        .iter()
+        .filter(|q| q.label == "LPC")
+        .map(|q| q.p)
+        .fold(f64::MIN, f64::max);
+    println!(
+        "period-2 PD {:.8}; period-4 branch fold {fold4:.8}, end {:?}",
+        q2.p, b4.end
+    );
+    assert!(fold4 > q2.p + 1e-3, "fold {fold4} above the PD {}", q2.p);
+    // A stable period-4 point between the PD and the fold, and the period-2 branch's
+    // stable point nearest it: direct iteration from each at the period-4 point's Omega.
+    let q4 = b4
+        .points
+        .iter()
+        .filter(|q| q.p > q2.p + 3e-4 && q.p < fold4 && q.info.floquet.max_modulus() < 1.0)
+        .min_by(|a, c| (a.p - 0.1800).abs().total_cmp(&(c.p - 0.1800).abs()))
+        .expect("a stable period-4 point above the period-2 PD");
+    let near2 = b2.points[..k_pd]
+        .iter()
+        .min_by(|a, c| (a.p - q4.p).abs().total_cmp(&(c.p - q4.p).abs()))
+        .unwrap();
+    assert!(near2.info.floquet.max_modulus() < 1.0);
+    // The period-2 cycle at q4's Omega, by Newton from that point.
+    let flow2 = jeffcott::continuation::backward::BackwardFlow::new(
+        b2.base,
+        b2.param,
+        b2.turns,
+        near2.stick_start,
+    );
+    let shoot = jeffcott::continuation::periodic::shooting::Shooting(flow2);
+    let (u2, _) = jeffcott::continuation::periodic::shooting::newton_fixed_p(
+        &shoot, &near2.u, q4.p, 1e-10, 12,
+    )
+    .expect("the period-2 cycle at the period-4 point's Omega");
+    let p = exact(q4.p, FIG9_ROW);
+    let mut s = BackwardSettings::default();
+    s.steady.shooting = false;
+    s.capture = false;
+    s.steady.rtol = 1e-12;
+    s.steady.atol = 1e-13;
+    s.steady.tol = 1e-11;
+    s.steady.t_max = 2e4;
+    for (u, period) in [(&q4.u, 4), (&u2, 2)] {
+        let c = jeffcott::dynamics::backward::cycle_from(&p, &u[..4], &s);
+        assert_eq!(c.region, BackwardRegion::StickSlip, "{:?}", c.error);
+        assert_eq!(c.steady.period, period, "at Omega {}", q4.p);
+        println!(
+            "Omega {:.6}: from the period-{period} branch, period {} (cycle time {:.8})",
+            q4.p, c.steady.period, c.steady.cycle_time
+        );
+    }
+    assert_eq!(
+        b4.end,
+        EndReason::Terminal {
+            label: "merge".into()
+        }
+    );
+    let last = b4.points.last().unwrap().p;
+    let merge = b2
+        .points
+        .iter()
+        .filter(|q| q.label == "PD" && (q.p - last).abs() < 1e-5)
+        .count();
+    assert_eq!(
+        merge, 1,
+        "the bubble ends at {last}, at a PD of the period-2 branch"
+    );
+}

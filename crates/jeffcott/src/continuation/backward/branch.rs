@@ -212,8 +212,7 @@ pub fn continue_backward(
     set: &Settings,
     max_pieces: usize,
 ) -> Result<BackwardBranch, String> {
-    let (mut flow, u) = start_cycle(base, param, p0)?;
-    let turns = flow.turns;
+    let (flow, u) = start_cycle(base, param, p0)?;
     let mut set = *set;
     let dir = if p1 >= p0 { 1.0 } else { -1.0 };
     // The start's side of the range widened by a rounding margin: the engine's correction
@@ -224,18 +223,37 @@ pub fn continue_backward(
     set.p_min = p0.min(p1) - if dir > 0.0 { margin } else { 0.0 };
     set.p_max = p0.max(p1) + if dir < 0.0 { margin } else { 0.0 };
     set.direction = dir;
-    let mut start = Start {
+    let start = Start {
         u,
         p: p0,
         tangent: None,
     };
+    continue_from(base, param, flow, start, &set, max_pieces)
+}
+
+/// Continue from `start` on `flow`'s shooting problem within `set`'s bounds, first in
+/// `set.direction` (or along `start.tangent` when it is given); at most `max_pieces`
+/// pieces (module doc).
+pub(crate) fn continue_from(
+    base: &Params,
+    param: CycleParam,
+    mut flow: BackwardFlow,
+    mut start: Start,
+    set: &Settings,
+    max_pieces: usize,
+) -> Result<BackwardBranch, String> {
+    let set = *set;
+    let turns = flow.turns;
     let mut points: Vec<BackwardPoint> = Vec::new();
     let mut pieces = Vec::new();
     let mut end = EndReason::MaxPoints;
     // The direction the branch moves in the parameter at its last point: a new piece goes
-    // on that way (past a fold it is the opposite of `dir`; the first direction would send
+    // on that way (past a fold it is the opposite of the first direction, which would send
     // the piece back down the branch it came from, to the fold again).
-    let mut moving = dir;
+    let mut moving = match &start.tangent {
+        Some(t) if t[t.len() - 1] != 0.0 => t[t.len() - 1].signum(),
+        _ => set.direction,
+    };
     for piece in 0..max_pieces.max(1) {
         let mut s = set;
         s.direction = moving;

@@ -27,6 +27,7 @@
 
 pub mod branch;
 pub mod curves;
+pub mod doubling;
 pub mod grazing;
 pub mod grazing_branch;
 pub mod grazing_curve;
