@@ -1,6 +1,8 @@
 //! `jeffcott continue backward-whirl`: the backward-whirl cycle of the rigid model with
 //! exact friction continued in `--param omega|mu_o` over `--range A:B` (from A towards B;
-//! `jeffcott::continuation::backward::branch`); writes `branch.csv`, `branch.json` and
+//! `jeffcott::continuation::backward::branch`), or the doubled cycle switched onto at a
+//! period doubling of an earlier branch (`--from-branch D --at PD|PD:N`:
+//! `jeffcott::continuation::backward::doubling`); writes `branch.csv`, `branch.json` and
 //! `branch.png`/`.svg`.
 
 use crate::continue_cmd::{parse_range, special_series, stability_runs, CommonArgs, ParamArg};
@@ -12,10 +14,13 @@ use clap::Args;
 use jeffcott::continuation::backward::branch::{
     backward_rows, continue_backward, BackwardBranch, BackwardRow,
 };
+use jeffcott::continuation::backward::doubling::{
+    continue_backward_at_pd, parse_at, BranchFile, PdPoint,
+};
 use jeffcott::continuation::periodic::CycleParam;
 use jeffcott::continuation::Settings;
 use jeffcott::{Params, SignModel};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Options of `jeffcott continue backward-whirl`.
 #[derive(Args, Clone, Debug)]
@@ -24,9 +29,17 @@ pub struct BackwardArgs {
     /// The continued parameter
     #[arg(long, value_enum, default_value = "omega")]
     pub param: ParamArg,
-    /// A:B, from A towards B (the branch starts at the cycle the rolling start reaches at A)
+    /// A:B, from A towards B (the branch starts at the cycle the rolling start reaches at A;
+    /// with --from-branch, the bounds of the doubled branch, which must contain the PD)
     #[arg(long, allow_hyphen_values = true)]
     pub range: String,
+    /// Start on the doubled cycle at a period doubling of the backward-whirl branch in this
+    /// directory (its branch.json; with --at; the branch's parameters and --param are used)
+    #[arg(long = "from-branch")]
+    pub from_branch: Option<PathBuf>,
+    /// The period doubling of --from-branch to switch at: PD (the first) or PD:N (the N-th)
+    #[arg(long)]
+    pub at: Option<String>,
     #[command(flatten)]
     pub common: CommonArgs,
     #[command(flatten)]
@@ -43,6 +56,8 @@ pub struct BackwardJob {
     pub range: (f64, f64),
     /// Engine settings.
     pub settings: Settings,
+    /// With --from-branch: the period doubling switched at, and its `--at`.
+    pub switch: Option<(PdPoint, String)>,
 }
 
 /// Parse and validate (no files touched).
@@ -52,7 +67,16 @@ pub fn prepare(a: &BackwardArgs) -> Result<BackwardJob, String> {
         Some(p) => read_config(p)?,
         None => ParamConfig::default(),
     };
-    let params = build_params(&a.params, Some(&cfg))?;
+    let switch = match (&a.from_branch, &a.at) {
+        (Some(dir), Some(at)) => Some((read_pd(dir, parse_at(at)?)?, at.clone())),
+        (Some(_), None) => return Err("--from-branch needs --at (PD or PD:N)".into()),
+        (None, Some(_)) => return Err("--at applies to --from-branch only".into()),
+        (None, None) => None,
+    };
+    let params = match &switch {
+        Some((pd, _)) => pd.base,
+        None => build_params(&a.params, Some(&cfg))?,
+    };
     if params.friction.sign != SignModel::Exact {
         return Err(
             "continue backward-whirl needs exact friction (--friction-mode exact, the default): \
@@ -60,9 +84,10 @@ pub fn prepare(a: &BackwardArgs) -> Result<BackwardJob, String> {
                 .into(),
         );
     }
-    let param = match a.param {
-        ParamArg::Omega => CycleParam::Omega,
-        ParamArg::MuO => CycleParam::MuO,
+    let param = match (&switch, a.param) {
+        (Some((pd, _)), _) => pd.param,
+        (None, ParamArg::Omega) => CycleParam::Omega,
+        (None, ParamArg::MuO) => CycleParam::MuO,
     };
     for v in [range.0, range.1] {
         let (w, m) = match param {
@@ -74,13 +99,31 @@ pub fn prepare(a: &BackwardArgs) -> Result<BackwardJob, String> {
             .validate()
             .map_err(|e| format!("--range: {e}"))?;
     }
+    if let Some((pd, _)) = &switch {
+        pd.check_range(range)?;
+    }
     let settings = backward_settings(&a.common, 400)?;
     Ok(BackwardJob {
         params,
         param,
         range,
         settings,
+        switch,
     })
+}
+
+/// The `n`-th PD of the backward-whirl branch in `dir` (its branch.json).
+fn read_pd(dir: &Path, n: usize) -> Result<PdPoint, String> {
+    let path = dir.join("branch.json");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| format!("--from-branch: cannot read {}: {e}", path.display()))?;
+    let file: BranchFile = serde_json::from_str(&text).map_err(|e| {
+        format!(
+            "--from-branch: {} is not a backward-whirl branch.json: {e}",
+            path.display()
+        )
+    })?;
+    file.pd_point(n, &dir.display().to_string())
 }
 
 /// The continuation settings of the backward-whirl branches and curves: the library's
@@ -102,14 +145,17 @@ pub fn check(a: &BackwardArgs) -> Result<(), String> {
 pub fn run(a: &BackwardArgs) -> Result<(), String> {
     let job = prepare(a)?;
     check_out_dir(&a.common.out, a.common.force)?;
-    let b = continue_backward(
-        &job.params,
-        job.param,
-        job.range.0,
-        job.range.1,
-        &job.settings,
-        40,
-    )
+    let b = match &job.switch {
+        Some((pd, _)) => continue_backward_at_pd(pd, job.range, &job.settings, 40),
+        None => continue_backward(
+            &job.params,
+            job.param,
+            job.range.0,
+            job.range.1,
+            &job.settings,
+            40,
+        ),
+    }
     .map_err(|e| format!("continue backward-whirl: {e}"))?;
     let rows = backward_rows(&b);
     write_branch(&a.common.out, &b, &rows, &job)?;
@@ -161,6 +207,9 @@ fn write_branch(
         "parameters": params_json(&job.params),
         "params_exact": job.params,
         "settings": job.settings,
+        "switched_at": job.switch.as_ref().map(|(pd, at)| serde_json::json!({
+            "at": at, "p": pd.p, "turns": pd.turns, "period": pd.u[4],
+        })),
         "turns": b.turns,
         "end": b.end,
         "pieces": b.pieces,
@@ -207,9 +256,21 @@ fn plot_branch(dir: &Path, rows: &[BackwardRow], job: &BackwardJob) -> Result<()
         panel.legend_outside = true;
         panels.push(panel);
     }
+    let what = match &job.switch {
+        Some((pd, at)) => format!(
+            "Doubled backward whirl ({} turns, switched at {at}, {} = {:.6})",
+            2 * pd.turns,
+            match job.param {
+                CycleParam::Omega => "Ω",
+                CycleParam::MuO => "μ₀",
+            },
+            pd.p
+        ),
+        None => "Backward whirl".to_string(),
+    };
     let fig = Figure {
         title: format!(
-            "Backward whirl of the rigid model (exact friction) continued in {} (ζ_t = {}, μ₀ = {}, Ω = {})",
+            "{what} of the rigid model (exact friction) continued in {} (ζ_t = {}, μ₀ = {}, Ω = {})",
             job.param.name(),
             job.params.zeta_t,
             job.params.mu_o(),

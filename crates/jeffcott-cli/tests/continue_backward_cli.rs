@@ -148,3 +148,113 @@ fn backward_whirl_curves_files_and_columns() {
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("--mu-o"));
 }
+
+/// `--from-branch D --at PD`: the doubled cycle at the period-1 branch's first PD on Fig.
+/// 9's row mu_o = 0.26126 (tests/backward_map.rs in the library checks it against the
+/// period-2 branch from the rolling start); its files, `switched_at`, twice the turns and
+/// the period, and every bad `--from-branch`/`--at`/`--range` an exit 2 naming it.
+#[test]
+fn backward_whirl_switches_at_a_period_doubling() {
+    let dir = tempfile::tempdir().unwrap();
+    let one = dir.path().join("one");
+    let two = dir.path().join("two");
+    let mu = "0.26126262626262625";
+    let r = run(&[
+        "continue",
+        "backward-whirl",
+        "--mu-o",
+        mu,
+        "--range",
+        "0.21:0.15",
+        "--no-plots",
+        "--out",
+        one.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let read = |d: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("branch.json")).unwrap()).unwrap()
+    };
+    let j1 = read(&one);
+    let pd = j1["special_points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["type"] == "PD")
+        .expect("a PD on the period-1 branch")
+        .clone();
+    let r = run(&[
+        "continue",
+        "backward-whirl",
+        "--from-branch",
+        one.to_str().unwrap(),
+        "--at",
+        "PD",
+        "--range",
+        "0.25:0.15",
+        "--out",
+        two.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for f in ["branch.csv", "branch.json", "branch.png", "branch.svg"] {
+        assert!(two.join(f).exists(), "{f}");
+    }
+    let j2 = read(&two);
+    assert_eq!(j2["kind"], "backward-whirl");
+    assert_eq!(j2["turns"], 2);
+    assert_eq!(j2["switched_at"]["at"], "PD");
+    assert_eq!(j2["switched_at"]["p"], pd["p"]);
+    assert_eq!(j2["params_exact"], j1["params_exact"]);
+    let csv = std::fs::read_to_string(two.join("branch.csv")).unwrap();
+    let first: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let (w0, t0) = (
+        first[1].parse::<f64>().unwrap(),
+        first[6].parse::<f64>().unwrap(),
+    );
+    assert!((w0 - pd["omega"].as_f64().unwrap()).abs() < 1e-4, "{w0}");
+    assert!(
+        (t0 / pd["period"].as_f64().unwrap() - 2.0).abs() < 1e-3,
+        "{t0}"
+    );
+    assert!(csv.lines().any(|l| l.split(',').nth(3) == Some("LPC")));
+
+    let o = dir.path().join("x");
+    let out = o.to_str().unwrap();
+    let fake = dir.path().join("fake");
+    std::fs::create_dir(&fake).unwrap();
+    std::fs::write(fake.join("branch.json"), r#"{"kind": "cycles"}"#).unwrap();
+    let (d1, df) = (one.to_str().unwrap(), fake.to_str().unwrap());
+    for (args, needle) in [
+        (vec!["--from-branch", d1, "--range", "0.25:0.15"], "--at"),
+        (
+            vec!["--at", "PD", "--range", "0.25:0.15"],
+            "--at applies to --from-branch",
+        ),
+        (
+            vec!["--from-branch", d1, "--at", "LPC", "--range", "0.25:0.15"],
+            "invalid --at LPC",
+        ),
+        (
+            vec!["--from-branch", d1, "--at", "PD:9", "--range", "0.25:0.15"],
+            "--at PD:9",
+        ),
+        (
+            vec!["--from-branch", d1, "--at", "PD", "--range", "0.3:0.25"],
+            "invalid --range",
+        ),
+        (
+            vec!["--from-branch", df, "--at", "PD", "--range", "0.3:0.1"],
+            "not a backward-whirl",
+        ),
+        (
+            vec!["--from-branch", out, "--at", "PD", "--range", "0.3:0.1"],
+            "cannot read",
+        ),
+    ] {
+        let mut a = vec!["continue", "backward-whirl", "--out", out];
+        a.extend(args.iter());
+        let r = run(&a);
+        assert_eq!(r.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
