@@ -5,6 +5,9 @@
 use crate::convert::{self, param_options, value_error};
 use jeffcott::continuation::backward::branch::{backward_rows, continue_backward};
 use jeffcott::continuation::backward::curves::{backward_curves, boundary_settings, CurveBox};
+use jeffcott::continuation::backward::doubling::{
+    continue_backward_at_pd, parse_at, BranchFile, PdPoint,
+};
 use jeffcott::continuation::equilibria::EqParam;
 use jeffcott::continuation::periodic::CycleParam;
 use jeffcott::maps::MapBase;
@@ -38,14 +41,45 @@ fn settings(
     .map_err(value_error)
 }
 
+/// The period doubling `at` (`PD` or `PD:N`) of the backward-whirl branch whose
+/// branch.json text is `text` (named `name` in messages), checked against `range`.
+fn switch_point(
+    text: Option<&str>,
+    name: &str,
+    at: Option<&str>,
+    range: (f64, f64),
+) -> PyResult<Option<PdPoint>> {
+    let (text, at) = match (text, at) {
+        (Some(t), Some(a)) => (t, a),
+        (Some(_), None) => return Err(value_error("--from-branch needs --at (PD or PD:N)")),
+        (None, Some(_)) => return Err(value_error("--at applies to --from-branch only")),
+        (None, None) => return Ok(None),
+    };
+    let n = parse_at(at).map_err(value_error)?;
+    let file: BranchFile = serde_json::from_str(text).map_err(|e| {
+        value_error(format!(
+            "--from-branch: {name} is not a backward-whirl branch.json: {e}"
+        ))
+    })?;
+    let pd = file.pd_point(n, name).map_err(value_error)?;
+    pd.check_range(range).map_err(value_error)?;
+    Ok(Some(pd))
+}
+
 /// The backward-whirl cycle of the rigid model with exact friction continued in `param`
-/// over `range` (from A towards B): branch.csv's rows and branch.json's content as JSON.
+/// over `range` (from A towards B), or the doubled cycle at a period doubling of an earlier
+/// branch (`from_branch`: the text of its branch.json, named `branch_name`; `at`: `PD` or
+/// `PD:N`; its parameters and `param`): branch.csv's rows and branch.json's content as JSON.
 #[pyfunction]
-#[pyo3(signature = (*, range, param="omega", ds=None, ds_max=None, max_points=None,
-    **params))]
+#[pyo3(signature = (*, range, from_branch=None, branch_name="the branch", at=None,
+    param="omega", ds=None, ds_max=None, max_points=None, **params))]
+#[allow(clippy::too_many_arguments)]
 fn continue_backward_whirl<'py>(
     py: Python<'py>,
     range: (f64, f64),
+    from_branch: Option<&str>,
+    branch_name: &str,
+    at: Option<&str>,
     param: &str,
     ds: Option<f64>,
     ds_max: Option<f64>,
@@ -53,18 +87,30 @@ fn continue_backward_whirl<'py>(
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<String> {
     let range = crate::check_range("--range", range)?;
-    let p = param_options("continue_backward_whirl", params)?
-        .build()
-        .map_err(value_error)?;
+    let switch = switch_point(from_branch, branch_name, at, range)?;
+    if let (Some(_), Some(d)) = (&switch, params.filter(|d| !d.is_empty())) {
+        let keys: Vec<String> = d.keys().iter().map(|k| k.to_string()).collect();
+        return Err(value_error(format!(
+            "from_branch takes the branch's parameters: do not give {}",
+            keys.join(", ")
+        )));
+    }
+    let p = match &switch {
+        Some(pd) => pd.base,
+        None => param_options("continue_backward_whirl", params)?
+            .build()
+            .map_err(value_error)?,
+    };
     if p.friction.sign != SignModel::Exact {
         return Err(value_error(
             "continue backward-whirl needs exact friction (--friction-mode exact, the default): \
              the cycles' stick and slip segments are the modes of the set-valued law",
         ));
     }
-    let param = match convert::eq_param(param)? {
-        EqParam::Omega => CycleParam::Omega,
-        EqParam::MuO => CycleParam::MuO,
+    let param = match (&switch, convert::eq_param(param)?) {
+        (Some(pd), _) => pd.param,
+        (None, EqParam::Omega) => CycleParam::Omega,
+        (None, EqParam::MuO) => CycleParam::MuO,
     };
     for v in [range.0, range.1] {
         let (w, m) = match param {
@@ -78,7 +124,10 @@ fn continue_backward_whirl<'py>(
     }
     let set = settings(ds, ds_max, max_points, 400)?;
     let b = py
-        .detach(|| continue_backward(&p, param, range.0, range.1, &set, 40))
+        .detach(|| match &switch {
+            Some(pd) => continue_backward_at_pd(pd, range, &set, 40),
+            None => continue_backward(&p, param, range.0, range.1, &set, 40),
+        })
         .map_err(|e| PyRuntimeError::new_err(format!("continue backward-whirl: {e}")))?;
     let rows = backward_rows(&b);
     let specials: Vec<serde_json::Value> = rows
@@ -94,9 +143,15 @@ fn continue_backward_whirl<'py>(
             })
         })
         .collect();
+    let switched_at = switch.as_ref().map(|pd| {
+        serde_json::json!({
+            "at": at, "p": pd.p, "turns": pd.turns, "period": pd.u[4],
+        })
+    });
     json(&serde_json::json!({
-        "rows": rows, "param": param.name(), "range": [range.0, range.1],
-        "parameters": ParamsRecord::from(&p), "settings": set, "turns": b.turns,
+        "kind": "backward-whirl", "rows": rows, "param": param.name(),
+        "range": [range.0, range.1], "parameters": ParamsRecord::from(&p),
+        "params_exact": p, "settings": set, "switched_at": switched_at, "turns": b.turns,
         "end": b.end, "pieces": b.pieces, "sequence_changes": b.sequence_changes,
         "points": b.points.len(), "special_points": specials,
     }))

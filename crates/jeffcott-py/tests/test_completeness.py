@@ -230,6 +230,45 @@ def test_backward_whirl_branch_is_the_command_lines(cli, tmp_path):
                                          friction_mode="regularised")
 
 
+# Branch switching at a period doubling of the backward whirl (Fig. 9's row mu_o = 0.26126,
+# the period-1 branch's first PD, subcritical: tests/backward_map.rs in the library): the
+# doubled branch from a BackwardBranch and from the command line's directory are the
+# command line's `--from-branch D --at PD` rows; bad switches are ValueErrors naming them.
+def test_backward_whirl_switches_at_pd_as_the_command_line(cli, tmp_path):
+    mu = 0.26126262626262625
+    one = jeffcott.continue_backward_whirl(mu_o=mu, range=(0.21, 0.15))
+    assert one.summary["switched_at"] is None
+    d1, d2 = tmp_path / "one", tmp_path / "two"
+    cli("continue", "backward-whirl", "--mu-o", repr(mu), "--range", "0.21:0.15",
+        "--out", d1, "--no-plots")
+    cli("continue", "backward-whirl", "--from-branch", d1, "--at", "PD", "--range",
+        "0.25:0.15", "--out", d2, "--no-plots")
+    header, rows = read_csv(d2 / "branch.csv")
+    for src in (one, d1):
+        two = jeffcott.continue_backward_whirl(from_branch=src, at="PD", range=(0.25, 0.15))
+        assert two.summary["turns"] == 2
+        assert two.summary["switched_at"] == read_json(d2 / "branch.json")["switched_at"]
+        assert list(two.type) == [r[3] for r in rows]
+        assert same(two.omega, [num(r[1]) for r in rows])
+        assert same(two.period, [num(r[6]) for r in rows])
+    pd = next(s for s in one.specials if s["type"] == "PD")
+    assert abs(two.period[0] / pd["period"] - 2) < 1e-3
+    # The doubled branch switches in turn (period 2 -> 4).
+    four = jeffcott.continue_backward_whirl(from_branch=two, at="PD", range=(0.25, 0.15))
+    assert four.summary["turns"] == 4
+    for kw, match in [
+        (dict(from_branch=one, range=(0.25, 0.15)), "needs --at"),
+        (dict(at="PD", mu_o=mu, range=(0.25, 0.15)), "--at applies to --from-branch"),
+        (dict(from_branch=one, at="LPC", range=(0.25, 0.15)), "invalid --at LPC"),
+        (dict(from_branch=one, at="PD:9", range=(0.25, 0.15)), "--at PD:9"),
+        (dict(from_branch=one, at="PD", range=(0.3, 0.25)), "invalid --range"),
+        (dict(from_branch=one, at="PD", mu_o=0.2, range=(0.25, 0.15)), "do not give mu_o"),
+        (dict(from_branch=tmp_path / "none", at="PD", range=(0.25, 0.15)), "cannot read"),
+    ]:
+        with pytest.raises(ValueError, match=match):
+            jeffcott.continue_backward_whirl(**kw)
+
+
 def test_backward_whirl_curves_are_the_command_lines(cli, tmp_path):
     out = tmp_path / "c"
     cli("continue", "backward-whirl-curves", "--mu-o", "0.08:0.12", "--omega", "0.2:2",

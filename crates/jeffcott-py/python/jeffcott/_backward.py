@@ -17,8 +17,10 @@ class BackwardBranch(_Columns):
 
     ``columns``: branch.csv's (``pt, omega, mu_o, type, motion, stable, period,
     stick_fraction, f_n_min, max_multiplier``), also attributes; ``specials``: branch.json's
-    ``special_points``; ``summary``: the rest of branch.json (``param``, ``range``,
-    ``parameters``, ``settings``, ``turns``, ``end``, ``pieces``, ``sequence_changes``).
+    ``special_points``; ``summary``: the rest of branch.json (``kind``, ``param``,
+    ``range``, ``parameters``, ``params_exact``, ``settings``, ``switched_at`` (None, or
+    the PD switched at: ``at``, ``p``, ``turns``, ``period``), ``turns``, ``end``,
+    ``pieces``, ``sequence_changes``).
     """
 
     def __init__(self, raw):
@@ -58,15 +60,38 @@ class BackwardBranch(_Columns):
         return fig
 
 
-def continue_backward_whirl(config=None, **kwargs):
+def continue_backward_whirl(config=None, from_branch=None, **kwargs):
     """The backward-whirl cycle of the rigid model with exact friction continued in
     ``param`` ("omega", the default, or "mu_o") over ``range`` (A, B), from A towards B
     (``jeffcott continue backward-whirl``). Keywords: ``ds``, ``ds_max``, ``max_points``
-    (default 400), every parameter, ``config`` (TOML file, as ``--config``). Returns a
-    :class:`BackwardBranch`.
+    (default 400), every parameter, ``config`` (TOML file, as ``--config``).
+
+    ``from_branch`` with ``at="PD"`` (the first period doubling) or ``at="PD:N"`` (the
+    N-th): the doubled cycle (twice the turns) switched onto at a period doubling of an
+    earlier branch, a :class:`BackwardBranch` returned by this function or a directory
+    written by ``jeffcott continue backward-whirl`` (``--from-branch D --at PD``), whose
+    parameters and ``param`` it takes; ``range`` gives the bounds and must contain the PD.
+    Returns a :class:`BackwardBranch`.
     """
     kwargs = _with_config(config, kwargs, "continue_backward_whirl")
-    return BackwardBranch(_json.loads(_jeffcott.continue_backward_whirl(**kwargs)))
+    if from_branch is not None:
+        if isinstance(from_branch, BackwardBranch):
+            kwargs["from_branch"] = from_branch._branch_text
+            kwargs["branch_name"] = "the given BackwardBranch"
+        else:
+            import os
+
+            path = os.path.join(os.fspath(from_branch), "branch.json")
+            try:
+                with open(path) as f:
+                    kwargs["from_branch"] = f.read()
+            except OSError as e:
+                raise ValueError(f"--from-branch: cannot read {path}: {e}") from None
+            kwargs["branch_name"] = path
+    text = _jeffcott.continue_backward_whirl(**kwargs)
+    branch = BackwardBranch(_json.loads(text))
+    branch._branch_text = text
+    return branch
 
 
 class BackwardCurves(_Columns):
