@@ -1097,21 +1097,57 @@ fn fig9_doubling() -> Vec<(f64, BackwardRegion, usize)> {
         .collect()
 }
 
-/// Coexistence next to Fig. 9's first doubling, row `mu_o` = 0.26126: the period-1 branch's
-/// `PD` (continued from `Omega` 0.21 down), the fold of the period-2 branch (continued from
-/// the map's period-2 cell 0.19116 up), and the periods the rolling start and a start on
-/// the doubled branch settle on at the map's cell 0.2049 (docs/backward-whirl.md;
-/// `tests/backward_map.rs`, `fig9_period_1_and_period_2_cycles_coexist_next_to_the_doubling`).
+/// Coexistence next to Fig. 9's first doublings, row `mu_o` = 0.26126: the period-1
+/// branch's `PD` (continued from `Omega` 0.21 down), the period-2 branch switched onto
+/// there and its fold, the periods the rolling start and a start on the doubled branch
+/// settle on at the map's cell 0.2049; then the period-2 branch's `PD`, the period-4 branch
+/// switched onto there, its fold, the periods two starts (on the period-2 and the period-4
+/// branch) settle on at the period-4 branch's stable point nearest 0.18, and where the
+/// period-4 branch merges with the period-2 cycle again (docs/backward-whirl.md;
+/// `tests/backward_map.rs`, `fig9_period_1_and_period_2_cycles_coexist_next_to_the_doubling`
+/// and `fig9_doubled_branch_switched_at_the_pd_is_the_rolling_starts_period_2_branch`).
 struct Fig9Coexistence {
     pd: f64,
     fold: f64,
     omega: f64,
     from_rolling: usize,
     from_doubled: usize,
+    pd2: f64,
+    fold4: f64,
+    omega4: f64,
+    from_p2: usize,
+    from_p4: usize,
+    merge: Option<f64>,
+}
+
+/// The `PD` point `q` of `b` as the start of a switch.
+fn pd_of(
+    b: &crate::continuation::backward::branch::BackwardBranch,
+    q: &crate::continuation::backward::branch::BackwardPoint,
+) -> crate::continuation::backward::doubling::PdPoint {
+    crate::continuation::backward::doubling::PdPoint {
+        base: b.base,
+        param: b.param,
+        turns: b.turns,
+        p: q.p,
+        u: q.u.clone(),
+        stick_start: q.stick_start,
+    }
+}
+
+/// The highest fold of `b` (NaN if none).
+fn top_fold(b: &crate::continuation::backward::branch::BackwardBranch) -> f64 {
+    b.points
+        .iter()
+        .filter(|q| q.label == "LPC")
+        .map(|q| q.p)
+        .fold(f64::NAN, f64::max)
 }
 
 fn fig9_coexistence() -> Result<Fig9Coexistence, String> {
+    use crate::continuation::arclength::EndReason;
     use crate::continuation::backward::branch::continue_backward;
+    use crate::continuation::backward::doubling::continue_backward_at_pd;
     use crate::continuation::periodic::CycleParam;
     let mu = 0.26126262626262625;
     let at = |w: f64| backward_params(w, mu);
@@ -1121,38 +1157,67 @@ fn fig9_coexistence() -> Result<Fig9Coexistence, String> {
     }
     .cycle_settings()?;
     let b1 = continue_backward(&at(0.21), CycleParam::Omega, 0.21, 0.15, &set, 40)?;
-    let pd = b1
+    let q1 = b1
         .points
         .iter()
         .find(|q| q.label == "PD")
-        .ok_or("no PD on the period-1 branch")?
-        .p;
-    let w2 = 0.19116440753857022;
-    let b2 = continue_backward(&at(w2), CycleParam::Omega, w2, 0.21, &set, 40)?;
-    let fold = b2
-        .points
-        .iter()
-        .filter(|q| q.label == "LPC")
-        .map(|q| q.p)
-        .fold(f64::NAN, f64::max);
+        .ok_or("no PD on the period-1 branch")?;
+    let b2 = continue_backward_at_pd(&pd_of(&b1, q1), (0.21, 0.175), &set, 40)?;
+    let fold = top_fold(&b2);
+    let stable_nearest =
+        |b: &crate::continuation::backward::branch::BackwardBranch, lo: f64, hi: f64, w: f64| {
+            b.points
+                .iter()
+                .filter(|q| q.p > lo && q.p < hi && q.info.floquet.max_modulus() < 1.0)
+                .min_by(|a, c| (a.p - w).abs().total_cmp(&(c.p - w).abs()))
+                .cloned()
+        };
     let omega = 0.2049074689815847;
-    let q = b2
-        .points
-        .iter()
-        .filter(|q| q.info.floquet.max_modulus() < 1.0)
-        .min_by(|a, b| (a.p - omega).abs().total_cmp(&(b.p - omega).abs()))
+    let q = stable_nearest(&b2, 0.0, f64::INFINITY, omega)
         .ok_or("no stable point on the period-2 branch")?;
     let mut s = BackwardSettings::default();
     s.steady.shooting = false;
-    let from_doubled = crate::dynamics::backward::cycle_from(&at(omega), &q.u[..4], &s);
+    let settle = |w: f64, z: &[f64]| crate::dynamics::backward::cycle_from(&at(w), z, &s);
+    let from_doubled = settle(omega, &q.u[..4]);
+    let q2 = b2
+        .points
+        .iter()
+        .find(|q| q.label == "PD")
+        .ok_or("no PD on the period-2 branch")?;
+    let b4 = continue_backward_at_pd(&pd_of(&b2, q2), (0.21, 0.16), &set, 40)?;
+    let fold4 = top_fold(&b4);
+    let q4 = stable_nearest(&b4, q2.p, fold4, 0.18)
+        .ok_or("no stable point of the period-4 branch above the period-2 branch's PD")?;
+    // The period-2 cycle at the period-4 point's Omega, by Newton from the branch's
+    // stable point nearest it.
+    let near2 = stable_nearest(&b2, 0.0, f64::INFINITY, q4.p).ok_or("no stable period-2 point")?;
+    let flow2 = crate::continuation::backward::BackwardFlow::new(
+        b2.base,
+        b2.param,
+        b2.turns,
+        near2.stick_start,
+    );
+    let (_, u2) = crate::continuation::backward::branch::solve_at(&flow2, &near2.u, q4.p)
+        .ok_or("no period-2 cycle at the period-4 point")?;
     Ok(Fig9Coexistence {
-        pd,
+        pd: q1.p,
         fold,
         omega,
         from_rolling: backward_cycle(&at(omega), &BackwardSettings::default())
             .steady
             .period,
         from_doubled: from_doubled.steady.period,
+        pd2: q2.p,
+        fold4,
+        omega4: q4.p,
+        from_p2: settle(q4.p, &u2[..4]).steady.period,
+        from_p4: settle(q4.p, &q4.u[..4]).steady.period,
+        merge: (b4.end
+            == EndReason::Terminal {
+                label: "merge".into(),
+            })
+        .then(|| b4.points.last().map(|q| q.p))
+        .flatten(),
     })
 }
 
@@ -1253,14 +1318,25 @@ pub fn fig9() -> Vec<Claim> {
                     .join(", "),
                 match fig9_coexistence() {
                     Ok(c) => format!(
-                        "; the period-1 cycle's PD at Omega = {:.5}, the period-2 branch's fold at {:.5} ({}): at Omega = {:.4} the rolling start settles on period {}, a start on the period-2 branch on period {}{}",
+                        "; the period-1 cycle's PD at Omega = {:.5}, the period-2 branch (switched at it) folds at {:.5} ({}): at Omega = {:.4} the rolling start settles on period {}, a start on the period-2 branch on period {}{}; the period-2 branch's PD at {:.5}, the period-4 branch (switched at it) folds at {:.5} ({}): at Omega = {:.5} starts on the period-2 and period-4 branches settle on periods {} and {}{}; the period-4 branch {}",
                         c.pd,
                         c.fold,
                         if c.fold > c.pd { "above it: a subcritical PD" } else { "not above it" },
                         c.omega,
                         c.from_rolling,
                         c.from_doubled,
-                        if c.from_rolling != c.from_doubled { " (coexistence)" } else { "" }
+                        if c.from_rolling != c.from_doubled { " (coexistence)" } else { "" },
+                        c.pd2,
+                        c.fold4,
+                        if c.fold4 > c.pd2 { "above it: subcritical again" } else { "not above it" },
+                        c.omega4,
+                        c.from_p2,
+                        c.from_p4,
+                        if c.from_p2 != c.from_p4 { " (coexistence)" } else { "" },
+                        match c.merge {
+                            Some(w) => format!("merges with the period-2 cycle at Omega = {w:.5}"),
+                            None => "does not merge in 0.16..0.21".to_string(),
+                        }
                     ),
                     Err(e) => format!("; coexistence at mu_o = 0.2613 not computed: {e}"),
                 }
