@@ -1120,21 +1120,6 @@ struct Fig9Coexistence {
     merge: Option<f64>,
 }
 
-/// The `PD` point `q` of `b` as the start of a switch.
-fn pd_of(
-    b: &crate::continuation::backward::branch::BackwardBranch,
-    q: &crate::continuation::backward::branch::BackwardPoint,
-) -> crate::continuation::backward::doubling::PdPoint {
-    crate::continuation::backward::doubling::PdPoint {
-        base: b.base,
-        param: b.param,
-        turns: b.turns,
-        p: q.p,
-        u: q.u.clone(),
-        stick_start: q.stick_start,
-    }
-}
-
 /// The highest fold of `b` (NaN if none).
 fn top_fold(b: &crate::continuation::backward::branch::BackwardBranch) -> f64 {
     b.points
@@ -1162,7 +1147,12 @@ fn fig9_coexistence() -> Result<Fig9Coexistence, String> {
         .iter()
         .find(|q| q.label == "PD")
         .ok_or("no PD on the period-1 branch")?;
-    let b2 = continue_backward_at_pd(&pd_of(&b1, q1), (0.21, 0.175), &set, 40)?;
+    let b2 = continue_backward_at_pd(
+        &crate::continuation::backward::cascade::pd_of(&b1, q1),
+        (0.21, 0.175),
+        &set,
+        40,
+    )?;
     let fold = top_fold(&b2);
     let stable_nearest =
         |b: &crate::continuation::backward::branch::BackwardBranch, lo: f64, hi: f64, w: f64| {
@@ -1184,7 +1174,12 @@ fn fig9_coexistence() -> Result<Fig9Coexistence, String> {
         .iter()
         .find(|q| q.label == "PD")
         .ok_or("no PD on the period-2 branch")?;
-    let b4 = continue_backward_at_pd(&pd_of(&b2, q2), (0.21, 0.16), &set, 40)?;
+    let b4 = continue_backward_at_pd(
+        &crate::continuation::backward::cascade::pd_of(&b2, q2),
+        (0.21, 0.16),
+        &set,
+        40,
+    )?;
     let fold4 = top_fold(&b4);
     let q4 = stable_nearest(&b4, q2.p, fold4, 0.18)
         .ok_or("no stable point of the period-4 branch above the period-2 branch's PD")?;

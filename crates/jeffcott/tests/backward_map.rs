@@ -761,3 +761,127 @@ fn fig9_period_4_bubble(
         "the bubble ends at {last}, at a PD of the period-2 branch"
     );
 }
+
+/// The cascade along `FIG9_ROW` (`jeffcott continue backward-whirl-cascade --mu-o
+/// 0.26126262626262625 --range 0.21:0.15`, depth 3): every coexistence interval it reports
+/// is confirmed by direct iteration, and the first is the one found by hand above. At the
+/// midpoint of each interval wider than 1e-4, each stable cycle present (by Newton at the
+/// midpoint from its branch's nearest stable point) is iterated directly (the section map
+/// alone, rtol 1e-12) and keeps its period: distinct attracting cycles at one `Omega`. The
+/// interval of periods 1 and 2 starts at the period-1 branch's `PD` and ends at the fold
+/// of the period-2 branch started from the rolling start's period-2 cycle (to 1e-6: an
+/// independent start), and one of periods 2 and 4 follows the second doubling; there is a
+/// period-8 branch, and more than one doubled branch of the period-1 branch. No `PD` is
+/// switched at twice, and every `PD` not switched at says why.
+#[test]
+fn fig9_cascade_coexistence_is_confirmed_by_direct_iteration() {
+    use jeffcott::continuation::backward::cascade::backward_cascade;
+    use jeffcott::continuation::backward::BackwardFlow;
+    use jeffcott::continuation::periodic::shooting::{newton_fixed_p, Shooting};
+    use jeffcott::continuation::periodic::CycleParam;
+    let set = jeffcott::options::ContinuationOptions {
+        max_points: Some(400),
+        ..Default::default()
+    }
+    .cycle_settings()
+    .unwrap();
+    let base = exact(0.21, FIG9_ROW);
+    let c = backward_cascade(&base, CycleParam::Omega, (0.21, 0.15), 3, &set, 16).unwrap();
+    for b in &c.branches {
+        println!(
+            "branch {} ({} turns) from {:?} at {:?}: {} points, end {:?}",
+            b.index,
+            b.branch.turns,
+            b.parent,
+            b.switched_at,
+            b.branch.points.len(),
+            b.branch.end
+        );
+    }
+    for f in &c.failures {
+        println!(
+            "not switched at {} of branch {}: {}",
+            f.at, f.branch, f.reason
+        );
+        assert!(!f.reason.is_empty());
+    }
+    let mut seen: Vec<(usize, f64)> = c
+        .branches
+        .iter()
+        .filter_map(|b| b.parent.zip(b.switched_at))
+        .collect();
+    let n = seen.len();
+    seen.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    seen.dedup();
+    assert_eq!(seen.len(), n, "a PD switched at twice");
+    let turns: Vec<Vec<usize>> = c.coexistence.iter().map(|x| x.turns.clone()).collect();
+    println!(
+        "coexistence: {:?}",
+        c.coexistence
+            .iter()
+            .map(|x| (x.from, x.to, &x.turns))
+            .collect::<Vec<_>>()
+    );
+    let first = c
+        .coexistence
+        .iter()
+        .find(|x| x.turns == [1, 2])
+        .expect("periods 1 and 2 coexist");
+    assert_eq!(first.from, fig9_row_pd().p);
+    let fold = fig9_row_branch(0.19116440753857022, 0.21)
+        .points
+        .iter()
+        .filter(|q| q.label == "LPC")
+        .map(|q| q.p)
+        .fold(f64::MIN, f64::max);
+    assert!(
+        (first.to - fold).abs() < 1e-6,
+        "{} against {fold}",
+        first.to
+    );
+    assert!(turns.contains(&vec![2, 4]), "{turns:?}");
+    assert!(
+        c.branches.iter().any(|b| b.branch.turns == 8),
+        "a period-8 branch"
+    );
+    assert!(c.branches.iter().filter(|b| b.parent == Some(0)).count() >= 2);
+    let mut s = BackwardSettings::default();
+    s.steady.shooting = false;
+    s.capture = false;
+    s.steady.rtol = 1e-12;
+    s.steady.atol = 1e-13;
+    s.steady.tol = 1e-11;
+    s.steady.t_max = 2e4;
+    for x in c.coexistence.iter().filter(|x| x.to - x.from > 1e-4) {
+        let mid = 0.5 * (x.from + x.to);
+        for &k in &x.segments {
+            let seg = &c.segments[k];
+            let b = &c.branches[seg.branch].branch;
+            let q = b
+                .points
+                .iter()
+                .filter(|q| q.p >= seg.from && q.p <= seg.to && q.info.floquet.max_modulus() <= 1.0)
+                .min_by(|a, c| (a.p - mid).abs().total_cmp(&(c.p - mid).abs()))
+                .expect("a stable point in the segment");
+            let u = [q.stick_start, !q.stick_start]
+                .into_iter()
+                .find_map(|st| {
+                    let f = BackwardFlow::new(b.base, b.param, b.turns, st);
+                    newton_fixed_p(&Shooting(f), &q.u, mid, 1e-10, 12).ok()
+                })
+                .map(|(u, _)| u)
+                .expect("the cycle at the midpoint");
+            let d = jeffcott::dynamics::backward::cycle_from(&exact(mid, FIG9_ROW), &u[..4], &s);
+            println!(
+                "Omega {mid:.6}: branch {} ({} turns) -> period {}",
+                seg.branch, seg.turns, d.steady.period
+            );
+            assert_eq!(d.region, BackwardRegion::StickSlip, "{:?}", d.error);
+            assert_eq!(
+                d.steady.period, seg.turns,
+                "at {mid} from branch {}",
+                seg.branch
+            );
+        }
+    }
+}

@@ -26,6 +26,7 @@
 //! [`curves`] Fig. 9's boundary curves, [`walk`] their steps across runs of kinks.
 
 pub mod branch;
+pub mod cascade;
 pub mod curves;
 pub mod doubling;
 pub mod grazing;
