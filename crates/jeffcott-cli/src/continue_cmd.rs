@@ -55,6 +55,8 @@ pub enum ContinueCommand {
     NsCurve(CurveArgs),
     /// A branch of backward-whirl cycles (rigid model, exact friction, stick-slip) in Omega or mu_o
     BackwardWhirl(crate::continue_backward::BackwardArgs),
+    /// The backward whirl's period-doubling cascade along one parameter (every PD switched at) and where stable cycles coexist
+    BackwardWhirlCascade(crate::continue_backward_cascade::CascadeArgs),
     /// Fig. 9's boundaries (stick onset, lift-off) of the backward whirl as curves in (Omega, mu_o)
     BackwardWhirlCurves(crate::continue_backward_curves::CurvesArgs),
 }
@@ -208,6 +210,7 @@ pub fn run(a: &ContinueArgs) -> Result<(), String> {
         ContinueCommand::PdCurve(c) => crate::continue_cycle_curves::run(c, PeriodDoubling),
         ContinueCommand::NsCurve(c) => crate::continue_cycle_curves::run(c, NeimarkSacker),
         ContinueCommand::BackwardWhirl(c) => crate::continue_backward::run(c),
+        ContinueCommand::BackwardWhirlCascade(c) => crate::continue_backward_cascade::run(c),
         ContinueCommand::BackwardWhirlCurves(c) => crate::continue_backward_curves::run(c),
     }
 }
@@ -224,6 +227,7 @@ pub fn check(a: &ContinueArgs) -> Result<(), String> {
         | ContinueCommand::PdCurve(c)
         | ContinueCommand::NsCurve(c) => crate::continue_cycle_curves::prepare(c).map(|_| ()),
         ContinueCommand::BackwardWhirl(c) => crate::continue_backward::check(c),
+        ContinueCommand::BackwardWhirlCascade(c) => crate::continue_backward_cascade::check(c),
         ContinueCommand::BackwardWhirlCurves(c) => crate::continue_backward_curves::check(c),
     }
 }

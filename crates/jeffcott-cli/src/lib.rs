@@ -7,6 +7,7 @@ pub mod bifurcation_cmd;
 pub mod bifurcation_overlay;
 pub mod cli;
 pub mod continue_backward;
+pub mod continue_backward_cascade;
 pub mod continue_backward_curves;
 pub mod continue_cmd;
 pub mod continue_cycle_curves;

@@ -258,3 +258,103 @@ fn backward_whirl_switches_at_a_period_doubling() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// `continue backward-whirl-cascade` on Fig. 9's row mu_o = 0.26126 over 0.21..0.19, depth 1:
+/// the period-1 branch and the period-2 branch switched at its PD; the files and their
+/// columns, the coexistence of 1 and 2 turns from that PD, and bad options exit 2.
+#[test]
+fn backward_whirl_cascade_files_and_coexistence() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("c");
+    let r = run(&[
+        "continue",
+        "backward-whirl-cascade",
+        "--mu-o",
+        "0.26126262626262625",
+        "--range",
+        "0.21:0.19",
+        "--depth",
+        "1",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for f in [
+        "branches.csv",
+        "segments.csv",
+        "coexistence.csv",
+        "cascade.json",
+        "cascade.png",
+        "cascade.svg",
+    ] {
+        assert!(d.join(f).exists(), "{f}");
+    }
+    let text = |f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    let branches = text("branches.csv");
+    assert_eq!(
+        branches.lines().next().unwrap(),
+        "branch,parent,turns,pt,omega,mu_o,type,motion,stable,period,stick_fraction,f_n_min,max_multiplier"
+    );
+    assert_eq!(
+        text("segments.csv").lines().next().unwrap(),
+        "branch,turns,from,to"
+    );
+    let coex = text("coexistence.csv");
+    let mut lines = coex.lines();
+    assert_eq!(lines.next().unwrap(), "from,to,turns,branches");
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let j: serde_json::Value = serde_json::from_str(&text("cascade.json")).unwrap();
+    assert_eq!(j["kind"], "backward-whirl-cascade");
+    let b = j["branches"].as_array().unwrap();
+    assert_eq!(b.len(), 2, "{b:?}");
+    assert_eq!(b[1]["parent"], 0);
+    assert_eq!(b[1]["turns"], 2);
+    let pd = b[1]["switched_at"].as_f64().unwrap();
+    assert!(b[0]["special_points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|s| s["type"] == "PD" && s["p"].as_f64() == Some(pd)));
+    let one_two: Vec<&Vec<&str>> = rows.iter().filter(|r| r[2] == "1;2").collect();
+    assert_eq!(one_two.len(), 1, "{rows:?}");
+    assert_eq!(one_two[0][3], "0;1");
+    assert_eq!(one_two[0][0].parse::<f64>().unwrap(), pd);
+    assert!(one_two[0][1].parse::<f64>().unwrap() > pd);
+    assert_eq!(j["coexistence"].as_array().unwrap().len(), rows.len());
+    for r in branches.lines().skip(1) {
+        let f: Vec<&str> = r.split(',').collect();
+        assert!(
+            f[0] == "0" && f[1].is_empty() && f[2] == "1"
+                || f[0] == "1" && f[1] == "0" && f[2] == "2",
+            "{r}"
+        );
+    }
+    let out = dir.path().join("x");
+    for (args, needle) in [
+        (vec!["--range", "0.21:0.19", "--depth", "0"], "--depth"),
+        (vec!["--range", "0.21:0.19", "--depth", "7"], "--depth"),
+        (
+            vec!["--range", "0.21:0.19", "--max-branches", "0"],
+            "--max-branches",
+        ),
+        (
+            vec!["--range", "0.21:0.19", "--friction-mode", "regularised"],
+            "exact friction",
+        ),
+        (vec!["--range", "0.21:x"], "--range"),
+    ] {
+        let mut a = vec![
+            "continue",
+            "backward-whirl-cascade",
+            "--mu-o",
+            "0.26",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        a.extend(args.iter());
+        let r = run(&a);
+        assert_eq!(r.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
