@@ -4,6 +4,7 @@
 
 use crate::convert::{self, param_options, value_error};
 use jeffcott::continuation::backward::branch::{backward_rows, continue_backward};
+use jeffcott::continuation::backward::cascade::{backward_cascade, check_options};
 use jeffcott::continuation::backward::curves::{backward_curves, boundary_settings, CurveBox};
 use jeffcott::continuation::backward::doubling::{
     continue_backward_at_pd, parse_at, BranchFile, PdPoint,
@@ -39,6 +40,70 @@ fn settings(
     }
     .cycle_settings()
     .map_err(value_error)
+}
+
+/// Exact friction, and valid parameters at both ends of `range` (the command line's
+/// checks of `continue backward-whirl`).
+fn check_branch_params(p: &jeffcott::Params, param: CycleParam, range: (f64, f64)) -> PyResult<()> {
+    if p.friction.sign != SignModel::Exact {
+        return Err(value_error(
+            "continue backward-whirl needs exact friction (--friction-mode exact, the default): \
+             the cycles' stick and slip segments are the modes of the set-valued law",
+        ));
+    }
+    for v in [range.0, range.1] {
+        let (w, m) = match param {
+            CycleParam::Omega => (v, p.mu_o()),
+            CycleParam::MuO => (p.omega, v),
+        };
+        MapBase::new(*p)
+            .at(w, m)
+            .validate()
+            .map_err(|e| value_error(format!("--range: {e}")))?;
+    }
+    Ok(())
+}
+
+/// The backward whirl's period-doubling cascade along `param` over `range` (`jeffcott
+/// continue backward-whirl-cascade`): branches.csv's rows (`rows`), the stable
+/// `segments`, the `coexistence` intervals (and `coexistence_rows`, coexistence.csv's),
+/// the `branches` of cascade.json and its `failures`, as JSON.
+#[pyfunction]
+#[pyo3(signature = (*, range, param="omega", depth=3, max_branches=16, ds=None,
+    ds_max=None, max_points=None, **params))]
+#[allow(clippy::too_many_arguments)]
+fn continue_backward_whirl_cascade<'py>(
+    py: Python<'py>,
+    range: (f64, f64),
+    param: &str,
+    depth: usize,
+    max_branches: usize,
+    ds: Option<f64>,
+    ds_max: Option<f64>,
+    max_points: Option<usize>,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<String> {
+    let range = crate::check_range("--range", range)?;
+    check_options(depth, max_branches).map_err(value_error)?;
+    let p = param_options("continue_backward_whirl_cascade", params)?
+        .build()
+        .map_err(value_error)?;
+    let param = match convert::eq_param(param)? {
+        EqParam::Omega => CycleParam::Omega,
+        EqParam::MuO => CycleParam::MuO,
+    };
+    check_branch_params(&p, param, range)?;
+    let set = settings(ds, ds_max, max_points, 400)?;
+    let c = py
+        .detach(|| backward_cascade(&p, param, range, depth, &set, max_branches))
+        .map_err(|e| PyRuntimeError::new_err(format!("continue backward-whirl-cascade: {e}")))?;
+    json(&serde_json::json!({
+        "kind": "backward-whirl-cascade", "param": param.name(), "range": [range.0, range.1],
+        "depth": depth, "max_branches": max_branches, "parameters": ParamsRecord::from(&p),
+        "params_exact": p, "settings": set, "rows": c.rows(), "branches": c.summaries(),
+        "segments": c.segments, "coexistence": c.coexistence,
+        "coexistence_rows": c.coexistence_rows(), "failures": c.failures,
+    }))
 }
 
 /// The period doubling `at` (`PD` or `PD:N`) of the backward-whirl branch whose
@@ -101,27 +166,12 @@ fn continue_backward_whirl<'py>(
             .build()
             .map_err(value_error)?,
     };
-    if p.friction.sign != SignModel::Exact {
-        return Err(value_error(
-            "continue backward-whirl needs exact friction (--friction-mode exact, the default): \
-             the cycles' stick and slip segments are the modes of the set-valued law",
-        ));
-    }
     let param = match (&switch, convert::eq_param(param)?) {
         (Some(pd), _) => pd.param,
         (None, EqParam::Omega) => CycleParam::Omega,
         (None, EqParam::MuO) => CycleParam::MuO,
     };
-    for v in [range.0, range.1] {
-        let (w, m) = match param {
-            CycleParam::Omega => (v, p.mu_o()),
-            CycleParam::MuO => (p.omega, v),
-        };
-        MapBase::new(p)
-            .at(w, m)
-            .validate()
-            .map_err(|e| value_error(format!("--range: {e}")))?;
-    }
+    check_branch_params(&p, param, range)?;
     let set = settings(ds, ds_max, max_points, 400)?;
     let b = py
         .detach(|| match &switch {
@@ -230,6 +280,7 @@ fn continue_backward_whirl_curves<'py>(
 /// Register the bindings.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(continue_backward_whirl, m)?)?;
+    m.add_function(wrap_pyfunction!(continue_backward_whirl_cascade, m)?)?;
     m.add_function(wrap_pyfunction!(continue_backward_whirl_curves, m)?)?;
     Ok(())
 }

@@ -269,6 +269,36 @@ def test_backward_whirl_switches_at_pd_as_the_command_line(cli, tmp_path):
             jeffcott.continue_backward_whirl(**kw)
 
 
+# The cascade (period-1 branch and its doubled branches, coexistence intervals) equals the
+# command line's files; bad options are ValueErrors naming them.
+def test_backward_whirl_cascade_is_the_command_lines(cli, tmp_path):
+    mu = 0.26126262626262625
+    out = tmp_path / "c"
+    cli("continue", "backward-whirl-cascade", "--mu-o", repr(mu), "--range", "0.21:0.19",
+        "--depth", "1", "--out", out, "--no-plots")
+    header, rows = read_csv(out / "branches.csv")
+    c = jeffcott.continue_backward_whirl_cascade(mu_o=mu, range=(0.21, 0.19), depth=1)
+    assert list(c.columns) == header
+    assert list(c.branch) == [int(r[0]) for r in rows]
+    assert list(c.parent) == [int(r[1]) if r[1] else -1 for r in rows]
+    assert list(c.type) == [r[6] for r in rows]
+    assert same(c.omega, [num(r[4]) for r in rows])
+    assert same(c.period, [num(r[9]) for r in rows])
+    j = read_json(out / "cascade.json")
+    assert c.coexistence == j["coexistence"] and c.segments == j["segments"]
+    assert c.branches == j["branches"] and c.failures == j["failures"]
+    assert [x["turns"] for x in c.coexistence] == [[1, 2]]
+    for kw, match in [(dict(depth=0), "--depth"), (dict(max_branches=65), "--max-branches"),
+                      (dict(friction_mode="regularised"), "exact friction")]:
+        with pytest.raises(ValueError, match=match):
+            jeffcott.continue_backward_whirl_cascade(mu_o=mu, range=(0.21, 0.19), **kw)
+    mpl = pytest.importorskip("matplotlib")
+    mpl.use("Agg")
+    from matplotlib.figure import Figure
+
+    assert isinstance(c.plot(), Figure)
+
+
 def test_backward_whirl_curves_are_the_command_lines(cli, tmp_path):
     out = tmp_path / "c"
     cli("continue", "backward-whirl-curves", "--mu-o", "0.08:0.12", "--omega", "0.2:2",

@@ -35,6 +35,7 @@ __all__ = [
     "pd_curve",
     "ns_curve",
     "continue_backward_whirl",
+    "continue_backward_whirl_cascade",
     "continue_backward_whirl_curves",
     "basins",
     "MAP_KINDS",
@@ -580,8 +581,10 @@ def bifurcation(config=None, **kwargs):
 from ._map import MAP_KINDS, Map, map  # noqa: E402  (after the helpers it uses)
 from ._backward import (  # noqa: E402
     BackwardBranch,
+    BackwardCascade,
     BackwardCurves,
     continue_backward_whirl,
+    continue_backward_whirl_cascade,
     continue_backward_whirl_curves,
 )
 from ._basins import Basins, basins  # noqa: E402

@@ -94,6 +94,75 @@ def continue_backward_whirl(config=None, from_branch=None, **kwargs):
     return branch
 
 
+class BackwardCascade(_Columns):
+    """The backward whirl's period-doubling cascade along one parameter, every PD switched
+    at, and where stable cycles coexist (``jeffcott continue backward-whirl-cascade``).
+
+    ``columns``: branches.csv's (``branch``, ``parent`` (-1 for the period-1 branch),
+    ``turns``, then branch.csv's ``pt, omega, mu_o, type, motion, stable, period,
+    stick_fraction, f_n_min, max_multiplier``), also attributes; ``branches``: each
+    branch's summary (``branch``, ``parent``, ``switched_at``, ``generation``, ``turns``,
+    ``end``, ``points``, ``special_points``); ``segments``: where each branch is stable
+    (``branch``, ``turns``, ``from``, ``to``); ``coexistence``: the intervals where distinct
+    stable cycles coexist (``from``, ``to``, ``turns``, ``segments``); ``failures``: the PDs
+    not switched at, with the reason; ``summary``: the rest of cascade.json.
+    """
+
+    def __init__(self, raw):
+        rows = raw.pop("rows")
+        for r in rows:
+            if r["parent"] is None:
+                r["parent"] = -1
+        self.columns = _table(rows, ["branch", "parent", "turns"] + _BRANCH_COLUMNS)
+        self.branches = raw.pop("branches")
+        self.segments = raw.pop("segments")
+        self.coexistence = raw.pop("coexistence")
+        raw.pop("coexistence_rows")
+        self.failures = raw.pop("failures")
+        self.param = raw["param"]
+        self.summary = raw
+
+    def __repr__(self):
+        return (f"BackwardCascade({self.param!r}, branches={len(self.branches)}, "
+                f"coexistence={[(c['from'], c['to'], c['turns']) for c in self.coexistence]})")
+
+    def plot(self):
+        """Smallest F_n along every branch (stable solid, unstable dashed), the coexistence
+        intervals as black bars along the bottom: a matplotlib Figure."""
+        plt = _pyplot()
+        fig, ax = plt.subplots(figsize=(9, 5.5))
+        x_all = self.omega if self.param == "omega" else self.mu_o
+        for k, b in enumerate(self.branches):
+            m = self.branch == b["branch"]
+            x, y, st = x_all[m], self.f_n_min[m], self.stable[m]
+            c = f"C{k % 10}"
+            ax.plot(_np.where(st, x, _np.nan), _np.where(st, y, _np.nan), "-", color=c,
+                    label=f"branch {b['branch']}: {b['turns']} turns")
+            ax.plot(_np.where(~st, x, _np.nan), _np.where(~st, y, _np.nan), "--", color=c)
+        y0 = _np.nanmin(self.f_n_min)
+        for c in self.coexistence:
+            ax.plot([c["from"], c["to"]], [y0, y0], "k-", lw=3)
+        ax.set_xlabel("Ω (non-dimensional)" if self.param == "omega"
+                      else "μ₀ (non-dimensional)")
+        ax.set_ylabel("min F_n over the orbit (non-dimensional)")
+        ax.legend(fontsize="small")
+        ax.set_title("Backward whirl: the period-doubling cascade")
+        fig.tight_layout()
+        return fig
+
+
+def continue_backward_whirl_cascade(config=None, **kwargs):
+    """The period-1 backward-whirl branch over ``range`` (A, B) from the rolling start at A,
+    the doubled branches switched onto at every period doubling down to ``depth``
+    doublings (default 3), at most ``max_branches`` branches (default 16), and the
+    intervals where distinct stable cycles coexist (``jeffcott continue
+    backward-whirl-cascade``). Keywords: ``param``, ``ds``, ``ds_max``, ``max_points``,
+    every parameter, ``config``. Returns a :class:`BackwardCascade`.
+    """
+    kwargs = _with_config(config, kwargs, "continue_backward_whirl_cascade")
+    return BackwardCascade(_json.loads(_jeffcott.continue_backward_whirl_cascade(**kwargs)))
+
+
 class BackwardCurves(_Columns):
     """Fig. 9's backward-whirl boundaries in (Omega, mu_o), continued in two parameters
     (``jeffcott continue backward-whirl-curves``).
