@@ -76,13 +76,16 @@ pub struct CommonArgs {
     /// Skip the pictures
     #[arg(long = "no-plots")]
     pub no_plots: bool,
-    /// First arclength step [default 0.01]
+    /// First arclength step [default 0.01 for equilibria and their curves, 0.02 for periodic
+    /// orbits: cycles, the backward whirl and their curves]
     #[arg(long)]
     pub ds: Option<f64>,
-    /// Largest arclength step [default 0.05]
+    /// Largest arclength step [default 0.05 for equilibria and their curves, 0.1 for
+    /// periodic orbits]
     #[arg(long = "ds-max")]
     pub ds_max: Option<f64>,
-    /// Largest number of points per branch [default 2000]
+    /// Largest number of points per branch [default 2000 for equilibria and their curves,
+    /// 400 for periodic orbits, 300 per curve of backward-whirl-curves]
     #[arg(long = "max-points")]
     pub max_points: Option<usize>,
 }

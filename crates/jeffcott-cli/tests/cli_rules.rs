@@ -434,3 +434,56 @@ fn help_says_what_actually_runs() {
     }
     assert!(help(&["--help"]).contains("(Figs. 3, 5, 6, 8, 9)"));
 }
+
+/// `--ds`, `--ds-max` and `--max-points` say the defaults that run: branch.json's
+/// settings of an equilibrium branch (0.01, 0.05, 2000) and of a backward-whirl branch
+/// (periodic orbits: 0.02, 0.1, 400), each as `--help` states them.
+#[test]
+fn continuation_step_defaults_in_help_are_the_settings_that_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let help = String::from_utf8_lossy(&ok(&["continue", "backward-whirl", "--help"]).stdout)
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    for want in [
+        "default 0.01 for equilibria and their curves, 0.02 for periodic orbits",
+        "default 0.05 for equilibria and their curves, 0.1 for periodic orbits",
+        "default 2000 for equilibria and their curves, 400 for periodic orbits",
+    ] {
+        assert!(help.contains(want), "{want}: {help}");
+    }
+    let eq = dir.path().join("eq");
+    ok(&[
+        "continue",
+        "equilibria",
+        "--zeta-t",
+        "0.01",
+        "--mu-o",
+        "0.1",
+        "--range",
+        "1:1.2",
+        "--no-plots",
+        "--out",
+        eq.to_str().unwrap(),
+    ]);
+    let bw = dir.path().join("bw");
+    ok(&[
+        "continue",
+        "backward-whirl",
+        "--mu-o",
+        "0.1",
+        "--range",
+        "2:1.9",
+        "--no-plots",
+        "--out",
+        bw.to_str().unwrap(),
+    ]);
+    for (d, ds, ds_max, n) in [(&eq, 0.01, 0.05, 2000), (&bw, 0.02, 0.1, 400)] {
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("branch.json")).unwrap()).unwrap();
+        let s = &j["settings"];
+        assert_eq!(s["ds"].as_f64(), Some(ds), "{s}");
+        assert_eq!(s["ds_max"].as_f64(), Some(ds_max), "{s}");
+        assert_eq!(s["max_points"].as_u64(), Some(n), "{s}");
+    }
+}
