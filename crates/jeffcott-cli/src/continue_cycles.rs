@@ -1,7 +1,7 @@
 //! `jeffcott continue cycles`: the branch of periodic orbits of the rigid model
 //! (`jeffcott::continuation::periodic`), started at a Hopf point of the forward whirl
 //! (`--from-hopf V`: the Hopf point nearest V) or at a period doubling of an earlier branch
-//! (`--from-branch D --at PD`: the doubled orbit, same parameters); writes `branch.csv`,
+//! (`--from-branch D --at PD|PD:N`: the doubled orbit, same parameters); writes `branch.csv`,
 //! `branch.json` and `branch.png`/`.svg`.
 
 use crate::continue_cmd::{parse_range, special_series, stability_runs, CommonArgs, ParamArg};
@@ -11,12 +11,12 @@ use crate::plot::{save_figure, Figure, Panel};
 use crate::sweep::check_out_dir;
 use clap::Args;
 use jeffcott::continuation::periodic::branch::{
-    continue_cycles, cycle_rows, cycle_specials, start_at_hopf, start_at_pd, CycleBranch, CycleRow,
+    continue_cycles, cycle_rows, cycle_specials, parse_at, start_at_hopf, start_at_pd, CycleBranch,
+    CycleBranchFile, CycleRow,
 };
 use jeffcott::continuation::periodic::hopf::nearest_hopf;
 use jeffcott::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
 use jeffcott::continuation::Settings;
-use jeffcott::Params;
 use std::path::{Path, PathBuf};
 
 /// Options of `jeffcott continue cycles`.
@@ -35,7 +35,7 @@ pub struct CyclesArgs {
     /// Start from a special point of the cycle branch in this directory (with --at)
     #[arg(long = "from-branch")]
     pub from_branch: Option<PathBuf>,
-    /// The special point of --from-branch to switch at: PD
+    /// The period doubling of --from-branch to switch at: PD (the first) or PD:N (the N-th)
     #[arg(long)]
     pub at: Option<String>,
     #[command(flatten)]
@@ -43,9 +43,6 @@ pub struct CyclesArgs {
     #[command(flatten)]
     pub params: ParamArgs,
 }
-
-/// The special points a branch can be switched at.
-const SWITCHABLE: [&str; 1] = ["PD"];
 
 struct CyclesJob {
     sys: RigidCycles,
@@ -109,14 +106,8 @@ fn prepare(a: &CyclesArgs) -> Result<CyclesJob, String> {
         (None, Some(dir)) => {
             let at =
                 a.at.as_deref()
-                    .ok_or("--from-branch needs --at (one of: PD)")?;
-            if !SWITCHABLE.contains(&at) {
-                return Err(format!(
-                    "invalid --at {at}: branch switching is available at {}",
-                    SWITCHABLE.join(", ")
-                ));
-            }
-            let (sys, u, p) = read_special(dir, at)?;
+                    .ok_or("--from-branch needs --at (PD or PD:N)")?;
+            let (sys, u, p) = read_special(dir, parse_at(at)?)?;
             Ok(CyclesJob {
                 sys,
                 range,
@@ -131,45 +122,18 @@ fn prepare(a: &CyclesArgs) -> Result<CyclesJob, String> {
     }
 }
 
-/// The parameters and the first special point `at` of the branch in `dir`.
-fn read_special(dir: &Path, at: &str) -> Result<(RigidCycles, Vec<f64>, f64), String> {
+/// The parameters and the `n`-th PD of the cycle branch in `dir` (its branch.json).
+fn read_special(dir: &Path, n: usize) -> Result<(RigidCycles, Vec<f64>, f64), String> {
     let path = dir.join("branch.json");
     let text = std::fs::read_to_string(&path)
         .map_err(|e| format!("--from-branch: cannot read {}: {e}", path.display()))?;
-    let v: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| format!("--from-branch: {} is not JSON: {e}", path.display()))?;
-    if v["kind"] != "cycles" {
-        return Err(format!(
-            "--from-branch: {} is not a cycle branch",
+    let file: CycleBranchFile = serde_json::from_str(&text).map_err(|e| {
+        format!(
+            "--from-branch: {} is not a cycle branch.json: {e}",
             path.display()
-        ));
-    }
-    let params: Params = serde_json::from_value(v["params_exact"].clone())
-        .map_err(|e| format!("--from-branch: bad parameters in {}: {e}", path.display()))?;
-    let param = match v["param"].as_str() {
-        Some("mu_o") => CycleParam::MuO,
-        _ => CycleParam::Omega,
-    };
-    let sp = v["special_points"]
-        .as_array()
-        .and_then(|a| a.iter().find(|s| s["type"] == at))
-        .ok_or_else(|| {
-            format!(
-                "--at {at}: the branch in {} has no {at} point",
-                dir.display()
-            )
-        })?;
-    let u: Vec<f64> = serde_json::from_value(sp["u"].clone())
-        .map_err(|e| format!("--from-branch: bad state of {at}: {e}"))?;
-    let p = sp["p"]
-        .as_f64()
-        .ok_or("--from-branch: no parameter value at the point")?;
-    let sys = RigidCycles {
-        base: params,
-        param,
-        opts: OrbitOptions::default(),
-    };
-    Ok((sys, u, p))
+        )
+    })?;
+    file.pd_point(n, &dir.display().to_string())
 }
 
 /// Parse and validate without running.

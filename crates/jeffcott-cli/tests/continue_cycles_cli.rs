@@ -68,6 +68,46 @@ fn cycles_from_hopf_then_the_doubled_orbit_from_pd() {
         (t2 - 2.0 * t_pd).abs() < 1e-2,
         "doubled period {t2} vs 2 x {t_pd}"
     );
+    // `--at PD:1` is `--at PD`; past the branch's count, the count is the error.
+    let d3 = dir.path().join("d3");
+    let r = run(&[
+        "continue",
+        "cycles",
+        "--from-branch",
+        d.to_str().unwrap(),
+        "--at",
+        "PD:1",
+        "--range",
+        "2.2:3",
+        "--out",
+        d3.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(
+        std::fs::read_to_string(d3.join("branch.csv")).unwrap(),
+        csv2
+    );
+    let n_pd = sp.iter().filter(|s| s["type"] == "PD").count();
+    let past = format!("PD:{}", n_pd + 1);
+    let r = run(&[
+        "continue",
+        "cycles",
+        "--from-branch",
+        d.to_str().unwrap(),
+        "--at",
+        &past,
+        "--range",
+        "2.2:3",
+        "--out",
+        d3.to_str().unwrap(),
+        "--force",
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains(&format!("--at {past}")) && err.contains(&format!("has {n_pd} PD point")),
+        "{err}"
+    );
 }
 
 #[test]

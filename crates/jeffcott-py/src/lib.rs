@@ -275,46 +275,23 @@ enum Origin {
     Pd { u: Vec<f64>, p: f64 },
 }
 
-/// The parameters and the first special point `at` of a cycle branch given as the text of
-/// its branch.json (`jeffcott continue cycles --from-branch D --at PD` reads D/branch.json;
-/// `where_` names it in messages).
+/// The cycles' system and the `n`-th PD of the cycle branch whose branch.json text is
+/// `text` (named `where_` in messages).
 fn read_special(
     text: &str,
     where_: &str,
-    at: &str,
+    n: usize,
 ) -> Result<(RigidCycles, Vec<f64>, f64), String> {
-    let v: serde_json::Value = serde_json::from_str(text)
-        .map_err(|e| format!("--from-branch: {where_} is not JSON: {e}"))?;
-    if v["kind"] != "cycles" {
-        return Err(format!("--from-branch: {where_} is not a cycle branch"));
-    }
-    let params: jeffcott::Params = serde_json::from_value(v["params_exact"].clone())
-        .map_err(|e| format!("--from-branch: bad parameters in {where_}: {e}"))?;
-    let param = match v["param"].as_str() {
-        Some("mu_o") => CycleParam::MuO,
-        _ => CycleParam::Omega,
-    };
-    let sp = v["special_points"]
-        .as_array()
-        .and_then(|a| a.iter().find(|s| s["type"] == at))
-        .ok_or_else(|| format!("--at {at}: the branch in {where_} has no {at} point"))?;
-    let u: Vec<f64> = serde_json::from_value(sp["u"].clone())
-        .map_err(|e| format!("--from-branch: bad state of {at}: {e}"))?;
-    let p = sp["p"]
-        .as_f64()
-        .ok_or("--from-branch: no parameter value at the point")?;
-    let sys = RigidCycles {
-        base: params,
-        param,
-        opts: OrbitOptions::default(),
-    };
-    Ok((sys, u, p))
+    let file: jeffcott::continuation::periodic::branch::CycleBranchFile =
+        serde_json::from_str(text)
+            .map_err(|e| format!("--from-branch: {where_} is not a cycle branch.json: {e}"))?;
+    file.pd_point(n, where_)
 }
 
 /// A branch of periodic orbits of the rigid model (`jeffcott continue cycles`), from a
 /// Hopf point of the forward whirl (`from_hopf`) or by switching at a period doubling of
 /// an earlier branch (`from_branch`: the text of its branch.json, named `branch_name`;
-/// `at="PD"`): the rows of branch.csv and the special points, and `branch_json`, the text
+/// `at="PD"` or `"PD:N"`): the rows of branch.csv and the special points, and `branch_json`, the text
 /// of its branch.json (so that it can be switched from in turn), as JSON.
 #[pyfunction]
 #[pyo3(signature = (*, range, from_hopf=None, from_branch=None, branch_name="the branch",
@@ -368,13 +345,9 @@ fn continue_cycles<'py>(
             (sys, Origin::Hopf(v))
         }
         (None, Some(text)) => {
-            let at = at.ok_or_else(|| value_error("--from-branch needs --at (one of: PD)"))?;
-            if at != "PD" {
-                return Err(value_error(format!(
-                    "invalid --at {at}: branch switching is available at PD"
-                )));
-            }
-            let (sys, u, p) = read_special(text, branch_name, at).map_err(value_error)?;
+            let at = at.ok_or_else(|| value_error("--from-branch needs --at (PD or PD:N)"))?;
+            let n = jeffcott::continuation::periodic::branch::parse_at(at).map_err(value_error)?;
+            let (sys, u, p) = read_special(text, branch_name, n).map_err(value_error)?;
             (sys, Origin::Pd { u, p })
         }
         (Some(_), Some(_)) => {

@@ -195,6 +195,10 @@ def test_cycles_from_a_branch_at_pd_are_the_command_lines(cli, tmp_path):
                 assert list(col) == [r[j] == "true" for r in rows], name
             else:
                 assert same(col, [num(r[j]) for r in rows]), name
+    again = jeffcott.continue_cycles(from_branch=first, at="PD:1", range=(2.2, 3))
+    assert same(again.period, b.period)
+    with pytest.raises(ValueError, match="has 1 PD point|has [0-9]+ PD points"):
+        jeffcott.continue_cycles(from_branch=first, at="PD:99", range=(2.2, 3))
     with pytest.raises(ValueError, match="--from-branch needs --at"):
         jeffcott.continue_cycles(from_branch=first, range=(2.2, 3))
     with pytest.raises(ValueError, match="invalid --at XX"):

@@ -22,6 +22,7 @@ use super::branch::{continue_from, BackwardBranch};
 use super::shooting::BackwardFlow;
 use crate::continuation::arclength::{EndReason, Settings, Start};
 use crate::continuation::periodic::branch::doubled_start;
+pub use crate::continuation::periodic::branch::parse_at;
 use crate::continuation::periodic::rigid::CycleParam;
 use crate::continuation::periodic::shooting::{PeriodicFlow, Shooting};
 use crate::continuation::ContinuationProblem;
@@ -80,19 +81,6 @@ pub struct SpecialRecord {
     pub stick_start: bool,
 }
 
-/// `--at PD` (the first period doubling of the branch, 1) or `--at PD:N` (the `N`-th,
-/// `N >= 1`, in the branch's order).
-pub fn parse_at(at: &str) -> Result<usize, String> {
-    let bad = || {
-        format!("invalid --at {at}: branch switching is available at PD (the first) or PD:N (the N-th, N >= 1)")
-    };
-    match at.split_once(':') {
-        None if at == "PD" => Ok(1),
-        Some(("PD", n)) => n.parse::<usize>().ok().filter(|&n| n >= 1).ok_or_else(bad),
-        _ => Err(bad()),
-    }
-}
-
 impl BranchFile {
     /// The `n`-th `PD` (1-based) of the branch in `where_` (named in messages).
     pub fn pd_point(&self, n: usize, where_: &str) -> Result<PdPoint, String> {
@@ -113,8 +101,13 @@ impl BranchFile {
             .filter(|s| s.kind == "PD")
             .collect();
         let s = n.checked_sub(1).and_then(|i| pds.get(i)).ok_or_else(|| {
+            let at = if n == 1 {
+                "PD".to_string()
+            } else {
+                format!("PD:{n}")
+            };
             format!(
-                "--at PD:{n}: the branch in {where_} has {} PD point{}",
+                "--at {at}: the branch in {where_} has {} PD point{}",
                 pds.len(),
                 if pds.len() == 1 { "" } else { "s" }
             )

@@ -22,7 +22,7 @@ use crate::continuation::arclength::{
 };
 use crate::continuation::{ContinuationError, ContinuationProblem};
 use crate::stability::solve_dense;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Test-function names, in order.
 pub const CYCLE_TESTS: [&str; 4] = ["PD", "NS", "LPC", "GR"];
@@ -315,6 +315,92 @@ pub fn doubled_start<P: ContinuationProblem + ?Sized>(
     let (u1, p1) = solve(0.5 * eps)?;
     let (u2, p2) = solve(eps)?;
     Ok(secant_start(&u1, p1, u2, p2))
+}
+
+/// `--at PD` (the first period doubling of the branch, 1) or `--at PD:N` (the `N`-th,
+/// `N >= 1`, in the branch's order): the switch point of `continue cycles` and `continue
+/// backward-whirl`.
+pub fn parse_at(at: &str) -> Result<usize, String> {
+    let bad = || {
+        format!(
+            "invalid --at {at}: branch switching is available at PD (the first) or PD:N (the N-th, N >= 1)"
+        )
+    };
+    match at.split_once(':') {
+        None if at == "PD" => Ok(1),
+        Some(("PD", n)) => n.parse::<usize>().ok().filter(|&n| n >= 1).ok_or_else(bad),
+        _ => Err(bad()),
+    }
+}
+
+/// The parts of a cycle branch's `branch.json` (`jeffcott continue cycles`, and the
+/// Python call's `branch_json`) that a switch at a `PD` reads; other keys are ignored.
+#[derive(Clone, Debug, Deserialize)]
+pub struct CycleBranchFile {
+    /// `"cycles"`.
+    pub kind: String,
+    /// The branch's parameters, exactly.
+    pub params_exact: crate::params::Params,
+    /// `"omega"` or `"mu_o"`.
+    pub param: String,
+    /// The labelled points (`type`, `p`, `u`).
+    pub special_points: Vec<CycleSpecialRecord>,
+}
+
+/// A labelled point of [`CycleBranchFile`].
+#[derive(Clone, Debug, Deserialize)]
+pub struct CycleSpecialRecord {
+    /// The label.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Parameter value.
+    pub p: f64,
+    /// `(z0, T)`.
+    pub u: Vec<f64>,
+}
+
+impl CycleBranchFile {
+    /// The cycles' system and the `n`-th `PD` (1-based) of the branch in `where_` (named in
+    /// messages): `(system, u, p)`.
+    pub fn pd_point(&self, n: usize, where_: &str) -> Result<(RigidCycles, Vec<f64>, f64), String> {
+        if self.kind != "cycles" {
+            return Err(format!("--from-branch: {where_} is not a cycle branch"));
+        }
+        let param = match self.param.as_str() {
+            "omega" => super::rigid::CycleParam::Omega,
+            "mu_o" => super::rigid::CycleParam::MuO,
+            other => return Err(format!("--from-branch: {where_} has param {other:?}")),
+        };
+        let pds: Vec<&CycleSpecialRecord> = self
+            .special_points
+            .iter()
+            .filter(|s| s.kind == "PD")
+            .collect();
+        let s = n.checked_sub(1).and_then(|i| pds.get(i)).ok_or_else(|| {
+            let at = if n == 1 {
+                "PD".to_string()
+            } else {
+                format!("PD:{n}")
+            };
+            format!(
+                "--at {at}: the branch in {where_} has {} PD point{}",
+                pds.len(),
+                if pds.len() == 1 { "" } else { "s" }
+            )
+        })?;
+        if s.u.len() != 5 {
+            return Err(format!(
+                "--from-branch: bad state of PD in {where_}: {} values, not 5",
+                s.u.len()
+            ));
+        }
+        let sys = RigidCycles {
+            base: self.params_exact,
+            param,
+            opts: super::orbit::OrbitOptions::default(),
+        };
+        Ok((sys, s.u.clone(), s.p))
+    }
 }
 
 /// The unit right singular vector of `M + I` for its smallest singular value (`M`
