@@ -3,6 +3,12 @@
 //! point, steps at most 0.005 in arclength, with the Floquet multipliers and the PD, NS,
 //! LPC and GR test functions at every point (the Hopf location and the first cycles
 //! included).
+//!
+//! And the backward whirl's period doublings on Fig. 9's row `mu_o` = 0.26126 (rigid model,
+//! exact friction, default parameters): the switch at the period-1 branch's first `PD` and
+//! the doubled branch over `Omega` 0.25..0.15 (`continue backward-whirl --from-branch --at
+//! PD`), and the cascade over 0.21..0.15 to depth 2 (`continue backward-whirl-cascade
+//! --depth 2`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use jeffcott::continuation::periodic::branch::{continue_cycles, start_at_hopf};
@@ -108,5 +114,39 @@ fn cycles(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, cycles);
+fn backward_doublings(c: &mut Criterion) {
+    use jeffcott::continuation::backward::branch::continue_backward;
+    use jeffcott::continuation::backward::cascade::{backward_cascade, pd_of};
+    use jeffcott::continuation::backward::doubling::continue_backward_at_pd;
+    let mu = 0.26126262626262625;
+    let mut base = Params::default().with_mu_o(mu);
+    base.omega = 0.21;
+    base.friction.sign = jeffcott::SignModel::Exact;
+    let set = jeffcott::options::ContinuationOptions {
+        max_points: Some(400),
+        ..Default::default()
+    }
+    .cycle_settings()
+    .unwrap();
+    let b1 = continue_backward(&base, CycleParam::Omega, 0.21, 0.15, &set, 40).unwrap();
+    let q = b1.points.iter().find(|q| q.label == "PD").unwrap();
+    let pd = pd_of(&b1, q);
+    let mut g = c.benchmark_group("backward_doublings");
+    g.sample_size(10);
+    g.bench_function("switch_at_pd_fig9_row", |b| {
+        b.iter(|| {
+            let d = continue_backward_at_pd(&pd, (0.25, 0.15), &set, 40).unwrap();
+            black_box(d.points.len())
+        })
+    });
+    g.bench_function("cascade_depth_2_fig9_row", |b| {
+        b.iter(|| {
+            let c = backward_cascade(&base, CycleParam::Omega, (0.21, 0.15), 2, &set, 16).unwrap();
+            black_box(c.coexistence.len())
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, cycles, backward_doublings);
 criterion_main!(benches);
