@@ -4,9 +4,10 @@
 //!
 //! The period-1 branch is continued from the rolling start ([`continue_backward`]); at
 //! every `PD` of a branch the doubled branch is switched onto ([`continue_backward_at_pd`]),
-//! down to `depth` doublings, each branch within the same bounds. A `PD` is skipped where a
-//! doubled branch already ends by merging ([`super::doubling`]: the bubble's other end,
-//! within [`SAME_PD`]), so a bubble is computed once.
+//! down to `depth` doublings, each branch within the same bounds, the `PD`s of one
+//! generation in parallel (rayon). A `PD` where a sibling taken before it ends by merging
+//! ([`super::doubling`]: the bubble's other end, within [`SAME_PD`]) is dropped, so a bubble
+//! is listed once; the result is that of taking the `PD`s one after the other.
 //!
 //! **Stable segments.** Each branch is cut into runs of consecutive points without a
 //! non-trivial multiplier outside the unit circle, each run split where the parameter turns
@@ -27,6 +28,7 @@ use super::doubling::{continue_backward_at_pd, PdPoint};
 use crate::continuation::arclength::{EndReason, Settings};
 use crate::continuation::periodic::rigid::CycleParam;
 use crate::params::Params;
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// Relative distance in the parameter within which a `PD` is the end of a bubble already
@@ -366,50 +368,61 @@ pub fn backward_cascade(
         branch: b0,
     }];
     let mut failures = Vec::new();
-    let mut i = 0;
-    while i < branches.len() {
-        if branches[i].generation < depth {
-            let pds: Vec<BackwardPoint> = branches[i]
-                .branch
-                .points
-                .iter()
-                .filter(|q| q.label == "PD")
-                .cloned()
-                .collect();
-            for q in pds {
-                if known(&branches, i, q.p) {
-                    continue;
-                }
-                if branches.len() >= max_branches {
-                    failures.push(CascadeFailure {
-                        branch: i,
-                        at: q.p,
-                        reason: format!("the budget of {max_branches} branches is spent"),
+    // Generation by generation: every PD of the generation's branches is switched at in
+    // parallel, then the results are taken in order (branch, then PD along it), as one
+    // after the other would take them: a PD that a sibling taken before it ends at is
+    // dropped (its branch was computed for nothing), the budget counts taken branches.
+    let mut first = 0;
+    while first < branches.len() {
+        let last = branches.len();
+        let cands: Vec<(usize, BackwardPoint)> = (first..last)
+            .filter(|&i| branches[i].generation < depth)
+            .flat_map(|i| {
+                branches[i]
+                    .branch
+                    .points
+                    .iter()
+                    .filter(|q| q.label == "PD")
+                    .map(move |q| (i, q.clone()))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        let results: Vec<Result<BackwardBranch, String>> = cands
+            .par_iter()
+            .map(|(i, q)| continue_backward_at_pd(&pd_of(&branches[*i].branch, q), range, set, 40))
+            .collect();
+        for ((i, q), r) in cands.into_iter().zip(results) {
+            if known(&branches, i, q.p) {
+                continue;
+            }
+            if branches.len() >= max_branches {
+                failures.push(CascadeFailure {
+                    branch: i,
+                    at: q.p,
+                    reason: format!("the budget of {max_branches} branches is spent"),
+                });
+                continue;
+            }
+            match r {
+                Ok(b) => {
+                    let index = branches.len();
+                    let generation = branches[i].generation + 1;
+                    branches.push(CascadeBranch {
+                        index,
+                        parent: Some(i),
+                        switched_at: Some(q.p),
+                        generation,
+                        branch: b,
                     });
-                    continue;
                 }
-                let pd = pd_of(&branches[i].branch, &q);
-                match continue_backward_at_pd(&pd, range, set, 40) {
-                    Ok(b) => {
-                        let index = branches.len();
-                        let generation = branches[i].generation + 1;
-                        branches.push(CascadeBranch {
-                            index,
-                            parent: Some(i),
-                            switched_at: Some(q.p),
-                            generation,
-                            branch: b,
-                        });
-                    }
-                    Err(reason) => failures.push(CascadeFailure {
-                        branch: i,
-                        at: q.p,
-                        reason,
-                    }),
-                }
+                Err(reason) => failures.push(CascadeFailure {
+                    branch: i,
+                    at: q.p,
+                    reason,
+                }),
             }
         }
-        i += 1;
+        first = last;
     }
     let segments: Vec<StableSegment> = branches.iter().flat_map(stable_segments).collect();
     let coexistence = coexistence(&segments);
