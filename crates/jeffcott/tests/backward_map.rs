@@ -23,7 +23,10 @@ fn map_cell(omega: f64, mu_o: f64) -> Params {
     jeffcott::map::map_base(p, None).at(omega, mu_o)
 }
 
-fn run(p: &Params, shooting: bool, tight: bool) -> BackwardCycle {
+/// The map's settings (`shooting`: Newton with the capture test) or direct iteration of
+/// the section map alone; `tight`: rtol 1e-12, section states repeating to 1e-11, up to
+/// `t` = 2e4.
+fn settings(shooting: bool, tight: bool) -> BackwardSettings {
     let mut s = BackwardSettings::default();
     s.steady.shooting = shooting;
     s.capture = shooting;
@@ -33,7 +36,22 @@ fn run(p: &Params, shooting: bool, tight: bool) -> BackwardCycle {
         s.steady.tol = 1e-11;
         s.steady.t_max = 2e4;
     }
-    backward_cycle(p, &s)
+    s
+}
+
+fn run(p: &Params, shooting: bool, tight: bool) -> BackwardCycle {
+    backward_cycle(p, &settings(shooting, tight))
+}
+
+/// `jeffcott continue backward-whirl`'s engine settings (the library's cycle settings,
+/// 400 points).
+fn branch_settings() -> jeffcott::continuation::Settings {
+    jeffcott::options::ContinuationOptions {
+        max_points: Some(400),
+        ..Default::default()
+    }
+    .cycle_settings()
+    .unwrap()
 }
 
 /// The map's settings: Newton and direct iteration give the same region in every cell of a
@@ -415,13 +433,15 @@ const FIG9_ROW: f64 = 0.26126262626262625;
 fn fig9_row_branch(w0: f64, w1: f64) -> jeffcott::continuation::backward::branch::BackwardBranch {
     use jeffcott::continuation::backward::branch::continue_backward;
     use jeffcott::continuation::periodic::CycleParam;
-    let set = jeffcott::options::ContinuationOptions {
-        max_points: Some(400),
-        ..Default::default()
-    }
-    .cycle_settings()
-    .unwrap();
-    continue_backward(&exact(w0, FIG9_ROW), CycleParam::Omega, w0, w1, &set, 40).unwrap()
+    continue_backward(
+        &exact(w0, FIG9_ROW),
+        CycleParam::Omega,
+        w0,
+        w1,
+        &branch_settings(),
+        40,
+    )
+    .unwrap()
 }
 
 /// The period-1 branch's first `PD` on `FIG9_ROW` (continued from `Omega` 0.21 down).
@@ -548,13 +568,7 @@ fn fig9_period_1_and_period_2_cycles_coexist_next_to_the_doubling() {
     let from_rolling = run(&p, true, true);
     assert_eq!(from_rolling.region, BackwardRegion::StickSlip);
     assert_eq!(from_rolling.steady.period, 1);
-    let mut s = BackwardSettings::default();
-    s.steady.shooting = false;
-    s.capture = false;
-    s.steady.rtol = 1e-12;
-    s.steady.atol = 1e-13;
-    s.steady.tol = 1e-11;
-    s.steady.t_max = 2e4;
+    let s = settings(false, true);
     let doubled = jeffcott::dynamics::backward::cycle_from(&p, &q.u[..4], &s);
     assert_eq!(
         doubled.region,
@@ -588,12 +602,7 @@ fn fig9_doubled_branch_switched_at_the_pd_is_the_rolling_starts_period_2_branch(
     use jeffcott::continuation::backward::doubling::{continue_backward_at_pd, PdPoint};
     use jeffcott::continuation::periodic::CycleParam;
     let pd = fig9_row_pd();
-    let set = jeffcott::options::ContinuationOptions {
-        max_points: Some(400),
-        ..Default::default()
-    }
-    .cycle_settings()
-    .unwrap();
+    let set = branch_settings();
     let at = PdPoint {
         base: exact(0.21, FIG9_ROW),
         param: CycleParam::Omega,
@@ -670,22 +679,10 @@ fn fig9_period_4_bubble(
     k_pd: usize,
 ) {
     use jeffcott::continuation::arclength::EndReason;
-    use jeffcott::continuation::backward::doubling::{continue_backward_at_pd, PdPoint};
+    use jeffcott::continuation::backward::doubling::continue_backward_at_pd;
     let q2 = &b2.points[k_pd];
-    let set = jeffcott::options::ContinuationOptions {
-        max_points: Some(400),
-        ..Default::default()
-    }
-    .cycle_settings()
-    .unwrap();
-    let at = PdPoint {
-        base: b2.base,
-        param: b2.param,
-        turns: b2.turns,
-        p: q2.p,
-        u: q2.u.clone(),
-        stick_start: q2.stick_start,
-    };
+    let set = branch_settings();
+    let at = jeffcott::continuation::backward::cascade::pd_of(b2, q2);
     let b4 = continue_backward_at_pd(&at, (0.25, 0.15), &set, 40).unwrap();
     assert_eq!(b4.turns, 4);
     let first = &b4.points[0];
@@ -728,13 +725,7 @@ fn fig9_period_4_bubble(
     )
     .expect("the period-2 cycle at the period-4 point's Omega");
     let p = exact(q4.p, FIG9_ROW);
-    let mut s = BackwardSettings::default();
-    s.steady.shooting = false;
-    s.capture = false;
-    s.steady.rtol = 1e-12;
-    s.steady.atol = 1e-13;
-    s.steady.tol = 1e-11;
-    s.steady.t_max = 2e4;
+    let s = settings(false, true);
     for (u, period) in [(&q4.u, 4), (&u2, 2)] {
         let c = jeffcott::dynamics::backward::cycle_from(&p, &u[..4], &s);
         assert_eq!(c.region, BackwardRegion::StickSlip, "{:?}", c.error);
@@ -779,12 +770,7 @@ fn fig9_cascade_coexistence_is_confirmed_by_direct_iteration() {
     use jeffcott::continuation::backward::BackwardFlow;
     use jeffcott::continuation::periodic::shooting::{newton_fixed_p, Shooting};
     use jeffcott::continuation::periodic::CycleParam;
-    let set = jeffcott::options::ContinuationOptions {
-        max_points: Some(400),
-        ..Default::default()
-    }
-    .cycle_settings()
-    .unwrap();
+    let set = branch_settings();
     let base = exact(0.21, FIG9_ROW);
     let c = backward_cascade(&base, CycleParam::Omega, (0.21, 0.15), 3, &set, 16).unwrap();
     for b in &c.branches {
@@ -845,13 +831,7 @@ fn fig9_cascade_coexistence_is_confirmed_by_direct_iteration() {
         "a period-8 branch"
     );
     assert!(c.branches.iter().filter(|b| b.parent == Some(0)).count() >= 2);
-    let mut s = BackwardSettings::default();
-    s.steady.shooting = false;
-    s.capture = false;
-    s.steady.rtol = 1e-12;
-    s.steady.atol = 1e-13;
-    s.steady.tol = 1e-11;
-    s.steady.t_max = 2e4;
+    let s = settings(false, true);
     for x in c.coexistence.iter().filter(|x| x.to - x.from > 1e-4) {
         let mid = 0.5 * (x.from + x.to);
         for &k in &x.segments {

@@ -492,21 +492,28 @@ def continue_cycles(config=None, from_branch=None, **kwargs):
     file, as ``--config``). Returns a :class:`CycleBranch`.
     """
     kwargs = _with_config(config, kwargs, "continue_cycles")
-    if from_branch is not None:
-        if isinstance(from_branch, CycleBranch):
-            kwargs["from_branch"] = from_branch._branch_text
-            kwargs["branch_name"] = "the given CycleBranch"
-        else:
-            import os
-
-            path = os.path.join(os.fspath(from_branch), "branch.json")
-            try:
-                with open(path) as f:
-                    kwargs["from_branch"] = f.read()
-            except OSError as e:
-                raise ValueError(f"--from-branch: cannot read {path}: {e}") from None
-            kwargs["branch_name"] = path
+    _switch_source(from_branch, CycleBranch, kwargs)
     return CycleBranch(_json.loads(_jeffcott.continue_cycles(**kwargs)))
+
+
+def _switch_source(from_branch, cls, kwargs):
+    """``from_branch`` (a ``cls`` result, or a directory a command wrote) as the text of
+    its branch.json and its name in messages, into ``kwargs``; ``None`` leaves them."""
+    if from_branch is None:
+        return
+    if isinstance(from_branch, cls):
+        kwargs["from_branch"] = from_branch._branch_text
+        kwargs["branch_name"] = f"the given {cls.__name__}"
+        return
+    import os
+
+    path = os.path.join(os.fspath(from_branch), "branch.json")
+    try:
+        with open(path) as f:
+            kwargs["from_branch"] = f.read()
+    except OSError as e:
+        raise ValueError(f"--from-branch: cannot read {path}: {e}") from None
+    kwargs["branch_name"] = path
 
 
 class Bifurcation(_Columns):

@@ -5,7 +5,8 @@ import json as _json
 
 import numpy as _np
 
-from . import _jeffcott, _pyplot, _with_config, _Columns, _table, _special_marks
+from . import (_jeffcott, _pyplot, _with_config, _Columns, _table, _special_marks,
+               _switch_source)
 
 _BRANCH_COLUMNS = ["pt", "omega", "mu_o", "type", "motion", "stable", "period",
                    "stick_fraction", "f_n_min", "max_multiplier"]
@@ -74,20 +75,7 @@ def continue_backward_whirl(config=None, from_branch=None, **kwargs):
     Returns a :class:`BackwardBranch`.
     """
     kwargs = _with_config(config, kwargs, "continue_backward_whirl")
-    if from_branch is not None:
-        if isinstance(from_branch, BackwardBranch):
-            kwargs["from_branch"] = from_branch._branch_text
-            kwargs["branch_name"] = "the given BackwardBranch"
-        else:
-            import os
-
-            path = os.path.join(os.fspath(from_branch), "branch.json")
-            try:
-                with open(path) as f:
-                    kwargs["from_branch"] = f.read()
-            except OSError as e:
-                raise ValueError(f"--from-branch: cannot read {path}: {e}") from None
-            kwargs["branch_name"] = path
+    _switch_source(from_branch, BackwardBranch, kwargs)
     text = _jeffcott.continue_backward_whirl(**kwargs)
     branch = BackwardBranch(_json.loads(text))
     branch._branch_text = text

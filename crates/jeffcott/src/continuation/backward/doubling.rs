@@ -21,8 +21,8 @@
 use super::branch::{continue_from, BackwardBranch};
 use super::shooting::BackwardFlow;
 use crate::continuation::arclength::{EndReason, Settings, Start};
-use crate::continuation::periodic::branch::doubled_start;
 pub use crate::continuation::periodic::branch::parse_at;
+use crate::continuation::periodic::branch::{doubled_start, nth_pd, param_named};
 use crate::continuation::periodic::rigid::CycleParam;
 use crate::continuation::periodic::shooting::{PeriodicFlow, Shooting};
 use crate::continuation::ContinuationProblem;
@@ -90,28 +90,13 @@ impl BranchFile {
                 self.kind
             ));
         }
-        let param = match self.param.as_str() {
-            "omega" => CycleParam::Omega,
-            "mu_o" => CycleParam::MuO,
-            other => return Err(format!("--from-branch: {where_} has param {other:?}")),
-        };
-        let pds: Vec<&SpecialRecord> = self
-            .special_points
-            .iter()
-            .filter(|s| s.kind == "PD")
-            .collect();
-        let s = n.checked_sub(1).and_then(|i| pds.get(i)).ok_or_else(|| {
-            let at = if n == 1 {
-                "PD".to_string()
-            } else {
-                format!("PD:{n}")
-            };
-            format!(
-                "--at {at}: the branch in {where_} has {} PD point{}",
-                pds.len(),
-                if pds.len() == 1 { "" } else { "s" }
-            )
-        })?;
+        let param = param_named(&self.param, where_)?;
+        let k = nth_pd(
+            self.special_points.iter().map(|s| s.kind.as_str()),
+            n,
+            where_,
+        )?;
+        let s = &self.special_points[k];
         self.params_exact
             .validate()
             .map_err(|e| format!("--from-branch: bad parameters in {where_}: {e}"))?;

@@ -359,24 +359,31 @@ pub struct CycleSpecialRecord {
     pub u: Vec<f64>,
 }
 
-impl CycleBranchFile {
-    /// The cycles' system and the `n`-th `PD` (1-based) of the branch in `where_` (named in
-    /// messages): `(system, u, p)`.
-    pub fn pd_point(&self, n: usize, where_: &str) -> Result<(RigidCycles, Vec<f64>, f64), String> {
-        if self.kind != "cycles" {
-            return Err(format!("--from-branch: {where_} is not a cycle branch"));
-        }
-        let param = match self.param.as_str() {
-            "omega" => super::rigid::CycleParam::Omega,
-            "mu_o" => super::rigid::CycleParam::MuO,
-            other => return Err(format!("--from-branch: {where_} has param {other:?}")),
-        };
-        let pds: Vec<&CycleSpecialRecord> = self
-            .special_points
-            .iter()
-            .filter(|s| s.kind == "PD")
-            .collect();
-        let s = n.checked_sub(1).and_then(|i| pds.get(i)).ok_or_else(|| {
+/// The continued parameter as a branch.json names it (`omega` or `mu_o`).
+pub fn param_named(name: &str, where_: &str) -> Result<super::rigid::CycleParam, String> {
+    match name {
+        "omega" => Ok(super::rigid::CycleParam::Omega),
+        "mu_o" => Ok(super::rigid::CycleParam::MuO),
+        other => Err(format!("--from-branch: {where_} has param {other:?}")),
+    }
+}
+
+/// The index in `labels` of the `n`-th (1-based) `PD` of the branch in `where_`, or the
+/// error naming `--at` and how many `PD`s it has.
+pub fn nth_pd<'a>(
+    labels: impl IntoIterator<Item = &'a str>,
+    n: usize,
+    where_: &str,
+) -> Result<usize, String> {
+    let pds: Vec<usize> = labels
+        .into_iter()
+        .enumerate()
+        .filter(|(_, l)| *l == "PD")
+        .map(|(k, _)| k)
+        .collect();
+    n.checked_sub(1)
+        .and_then(|i| pds.get(i).copied())
+        .ok_or_else(|| {
             let at = if n == 1 {
                 "PD".to_string()
             } else {
@@ -387,7 +394,23 @@ impl CycleBranchFile {
                 pds.len(),
                 if pds.len() == 1 { "" } else { "s" }
             )
-        })?;
+        })
+}
+
+impl CycleBranchFile {
+    /// The cycles' system and the `n`-th `PD` (1-based) of the branch in `where_` (named in
+    /// messages): `(system, u, p)`.
+    pub fn pd_point(&self, n: usize, where_: &str) -> Result<(RigidCycles, Vec<f64>, f64), String> {
+        if self.kind != "cycles" {
+            return Err(format!("--from-branch: {where_} is not a cycle branch"));
+        }
+        let param = param_named(&self.param, where_)?;
+        let k = nth_pd(
+            self.special_points.iter().map(|s| s.kind.as_str()),
+            n,
+            where_,
+        )?;
+        let s = &self.special_points[k];
         if s.u.len() != 5 {
             return Err(format!(
                 "--from-branch: bad state of PD in {where_}: {} values, not 5",
