@@ -34,7 +34,8 @@ pub struct BackwardArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub range: String,
     /// Start on the doubled cycle at a period doubling of the backward-whirl branch in this
-    /// directory (its branch.json; with --at; the branch's parameters and --param are used)
+    /// directory (its branch.json; with --at; the branch's parameters and --param are used,
+    /// parameter options are refused)
     #[arg(long = "from-branch")]
     pub from_branch: Option<PathBuf>,
     /// The period doubling of --from-branch to switch at: PD (the first) or PD:N (the N-th)
@@ -73,7 +74,16 @@ pub fn prepare(a: &BackwardArgs) -> Result<BackwardJob, String> {
         (None, Some(_)) => return Err("--at applies to --from-branch only".into()),
         (None, None) => None,
     };
+    let given = a.params.options() != jeffcott::options::ParamOptions::default()
+        || a.common.config.is_some();
     let params = match &switch {
+        Some(_) if given => {
+            return Err(
+                "--from-branch takes the branch's parameters: do not give parameter \
+                        options or --config with it"
+                    .into(),
+            )
+        }
         Some((pd, _)) => pd.base,
         None => build_params(&a.params, Some(&cfg))?,
     };

@@ -249,6 +249,19 @@ fn backward_whirl_switches_at_a_period_doubling() {
             vec!["--from-branch", out, "--at", "PD", "--range", "0.3:0.1"],
             "cannot read",
         ),
+        (
+            vec![
+                "--from-branch",
+                d1,
+                "--at",
+                "PD",
+                "--mu-o",
+                "0.2",
+                "--range",
+                "0.25:0.15",
+            ],
+            "takes the branch's parameters",
+        ),
     ] {
         let mut a = vec!["continue", "backward-whirl", "--out", out];
         a.extend(args.iter());

@@ -30,7 +30,8 @@ use crate::params::Params;
 use crate::SignModel;
 use serde::Deserialize;
 
-/// Amplitudes `eps` tried along the flip vector, largest first.
+/// Amplitudes `eps` tried along the flip vector, smallest first (the branch then starts
+/// next to the `PD`: the doubled branch moves in the parameter as `eps^2`).
 pub const PD_AMPLITUDES: [f64; 3] = [0.002, 0.01, 0.02];
 
 /// A period-doubling point of a backward-whirl branch (a `PD` row of `branch.json`:
