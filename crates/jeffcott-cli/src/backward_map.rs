@@ -95,5 +95,55 @@ pub fn outputs(
         Series::dashed("Eq. (28), mass M (paper)", rx, ry).color((0, 0, 0)),
         Series::dashed("Eq. (28), mass M + m", tx, ty).color((0, 114, 178)),
     ];
+    // `--coexistence`: the cells inside a coexistence interval of their row's cascade.
+    if d.coexisting_counts.0 > 0 {
+        map.outline = Some(crate::plot::Hatch {
+            cells: d.coexisting.clone(),
+            label: "two stable cycles coexist (the row's period-doubling cascade)".into(),
+            color: (200, 0, 120),
+        });
+    }
     Ok(())
+}
+
+/// `--coexistence`: write `coexistence.csv` (`mu_o`, `from`, `to`, `turns`: one row per
+/// interval of a continued row, `turns` `;`-separated) and return map.json's
+/// `coexistence` (`rows_continued`, `cells_marked`, `cells_unmarked` of the continued
+/// rows, and per continued row its `range`, `branches`, `intervals` and `failures`).
+pub fn write_coexistence(
+    out: &std::path::Path,
+    rows: &[jeffcott::map::backward_coexistence::RowCoexistence],
+    d: &MapDigest,
+) -> Result<Value, String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(["mu_o", "from", "to", "turns"])
+        .map_err(|e| e.to_string())?;
+    for r in rows {
+        for x in &r.intervals {
+            let turns: Vec<String> = x.turns.iter().map(|t| t.to_string()).collect();
+            w.serialize((r.mu_o, x.from, x.to, turns.join(";")))
+                .map_err(|e| e.to_string())?;
+        }
+    }
+    crate::output::write_atomic(
+        &out.join("coexistence.csv"),
+        &w.into_inner().map_err(|e| e.to_string())?,
+    )?;
+    let per_row: Vec<Value> = rows
+        .iter()
+        .map(|r| {
+            json!({
+                "mu_o": r.mu_o, "range": [r.range.0, r.range.1], "branches": r.branches,
+                "intervals": r.intervals.iter().map(|x| json!({"from": x.from, "to": x.to, "turns": x.turns})).collect::<Vec<_>>(),
+                "failures": r.failures,
+            })
+        })
+        .collect();
+    Ok(json!({
+        "depth": jeffcott::map::backward_coexistence::ROW_DEPTH,
+        "rows_continued": rows.len(),
+        "cells_marked": d.coexisting_counts.0,
+        "cells_unmarked": d.coexisting_counts.1,
+        "rows": per_row,
+    }))
 }

@@ -143,6 +143,12 @@ pub struct MapArgs {
     /// map.shard.csv for `jeffcott merge`
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
+    /// backward-whirl: after the cells, continue the period-doubling cascade along every row
+    /// whose cells show doubling (period > 1 or unconverged) and mark the cells where two
+    /// stable cycles coexist (coexistence.csv, outlined in the map; seconds per such row;
+    /// exact friction, not with --shard)
+    #[arg(long)]
+    pub coexistence: bool,
     /// Continue the interrupted sweep in --out (same command and parameters)
     #[arg(long, conflicts_with = "force")]
     pub resume: bool,
@@ -244,6 +250,12 @@ impl BackwardSpec {
 pub fn prepare(a: &MapArgs) -> Result<(MapSpec, Option<Shard>), String> {
     let grid = parse_grid(a)?;
     let shard = a.shard.as_deref().map(Shard::parse).transpose()?;
+    if a.coexistence && a.kind != MapKind::BackwardWhirl {
+        return Err("--coexistence applies to map backward-whirl only".into());
+    }
+    if a.coexistence && shard.is_some() {
+        return Err("--coexistence needs the whole map: not with --shard".into());
+    }
     let cfg: ParamConfig = match &a.config {
         Some(path) => read_config(path)?,
         None => ParamConfig::default(),
@@ -299,6 +311,13 @@ pub fn prepare(a: &MapArgs) -> Result<(MapSpec, Option<Shard>), String> {
             stick_tol: a.stick_tol,
         };
         b.settings(&base)?;
+        if a.coexistence && base.params.friction.sign != jeffcott::SignModel::Exact {
+            return Err(
+                "--coexistence needs exact friction (--friction-mode exact, the default): the \
+                 cascade continues the cycles of the set-valued law"
+                    .into(),
+            );
+        }
         Some(b)
     } else {
         None
@@ -419,9 +438,30 @@ pub fn run(a: &MapArgs) -> Result<(), String> {
                 threads: rayon::current_num_threads(),
                 wall_time_s: t0.elapsed().as_secs_f64(),
             };
-            let stream = stream.take().ok_or("internal: a map without cells")?;
+            let mut stream = stream.take().ok_or("internal: a map without cells")?;
             let failed = stream.digest.failure_count;
-            stream.finish(&spec, &a.out, a.no_plots, &prov)?;
+            let coexistence = if a.coexistence {
+                let tc = Instant::now();
+                let rows = jeffcott::map::backward_coexistence::mark_coexistence(
+                    &cells.req.base,
+                    &cells.req.omega,
+                    &cells.req.mu_o,
+                    &mut stream.digest,
+                );
+                eprintln!(
+                    "jeffcott map: the cascade along {} rows in {:.2} s",
+                    rows.len(),
+                    tc.elapsed().as_secs_f64()
+                );
+                Some(crate::backward_map::write_coexistence(
+                    &a.out,
+                    &rows,
+                    &stream.digest,
+                )?)
+            } else {
+                None
+            };
+            stream.finish(&spec, &a.out, a.no_plots, &prov, coexistence)?;
             sweep::complete(&a.out, "map")?;
             eprintln!(
                 "jeffcott map {}: {} cells ({resumed} from the checkpoint, {failed} failed) in {:.2} s -> {out}",

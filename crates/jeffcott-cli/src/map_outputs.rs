@@ -61,6 +61,7 @@ impl MapStream {
         out: &Path,
         no_plots: bool,
         prov: &Provenance,
+        coexistence: Option<Value>,
     ) -> Result<(), String> {
         if self.digest.len() != spec.grid.len() {
             return Err(format!(
@@ -70,7 +71,7 @@ impl MapStream {
             ));
         }
         self.csv.commit()?;
-        write_summary(spec, &self.digest, out, no_plots, prov)
+        write_summary(spec, &self.digest, out, no_plots, prov, coexistence)
     }
 }
 
@@ -136,7 +137,7 @@ pub fn write_outputs(
     for r in rows {
         m.push_text(r)?;
     }
-    m.finish(spec, out, no_plots, prov)
+    m.finish(spec, out, no_plots, prov, None)
 }
 
 /// `curves.csv`, `map.json` and the picture, from the digest of the cells.
@@ -146,6 +147,7 @@ fn write_summary(
     out: &Path,
     no_plots: bool,
     prov: &Provenance,
+    coexistence: Option<Value>,
 ) -> Result<(), String> {
     let req: MapRequest = spec.request()?;
     let lc = MapCurves::compute(&req, d);
@@ -209,6 +211,9 @@ fn write_summary(
     write_atomic(&out.join("curves.csv"), &curves_csv(&lc)?)?;
     if !no_plots {
         save_region_map(&map, &out.join("map")).map_err(|e| e.to_string())?;
+    }
+    if let Some(c) = coexistence {
+        obj.insert("coexistence".into(), c);
     }
     obj.insert("wall_time_s".into(), json!(prov.wall_time_s));
     let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;

@@ -64,7 +64,7 @@ pub fn run(a: &MergeArgs) -> Result<(), String> {
             // map.csv streamed from the shard files in cell order; only the digest kept.
             let mut stream = MapStream::create(&spec, &a.out)?;
             merged.stream(&mut |_, fields| stream.push_text(fields))?;
-            stream.finish(&spec, &a.out, a.no_plots, &prov)?;
+            stream.finish(&spec, &a.out, a.no_plots, &prov, None)?;
         }
         "basins" => {
             let spec: crate::basins_cmd::BasinSpec =

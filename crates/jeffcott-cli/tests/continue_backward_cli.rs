@@ -371,3 +371,128 @@ fn backward_whirl_cascade_files_and_coexistence() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// `map backward-whirl --coexistence` on two rows next to Fig. 9's doublings: the rows
+/// whose cells show doubling are continued; the row mu_o = 0.26126's intervals are those of
+/// `continue backward-whirl-cascade` over the same range and depth (2); `cells_marked` is
+/// the number of cells inside the intervals (recounted here from map.csv), among them the
+/// period-1 cell 0.205 of that row (a period-2 cycle coexists: the library's
+/// `fig9_cascade_coexistence_is_confirmed_by_direct_iteration`). Bad uses exit 2.
+#[test]
+fn backward_map_coexistence_marks_the_cells_of_the_rows_cascade() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("m");
+    let mu = "0.26126262626262625";
+    let grid_mu = format!("{mu}:0.27:2");
+    let r = run(&[
+        "map",
+        "backward-whirl",
+        "--omega",
+        "0.17:0.21:9",
+        "--mu-o",
+        &grid_mu,
+        "--coexistence",
+        "--no-plots",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let coex = std::fs::read_to_string(d.join("coexistence.csv")).unwrap();
+    let mut lines = coex.lines();
+    assert_eq!(lines.next().unwrap(), "mu_o,from,to,turns");
+    let rows: Vec<(f64, f64, f64, String)> = lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (
+                f[0].parse().unwrap(),
+                f[1].parse().unwrap(),
+                f[2].parse().unwrap(),
+                f[3].to_string(),
+            )
+        })
+        .collect();
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("map.json")).unwrap()).unwrap();
+    let c = &j["coexistence"];
+    assert_eq!(c["rows_continued"], 2, "{c}");
+    let range = c["rows"][0]["range"].as_array().unwrap().clone();
+    let (a, b) = (range[0].as_f64().unwrap(), range[1].as_f64().unwrap());
+    let cas = dir.path().join("c");
+    let r = run(&[
+        "continue",
+        "backward-whirl-cascade",
+        "--mu-o",
+        mu,
+        "--range",
+        &format!("{a}:{b}"),
+        "--depth",
+        "2",
+        "--no-plots",
+        "--out",
+        cas.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let cc = std::fs::read_to_string(cas.join("coexistence.csv")).unwrap();
+    let from_cascade: Vec<(String, String, String)> = cc
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0].to_string(), f[1].to_string(), f[2].to_string())
+        })
+        .collect();
+    let mu_f: f64 = mu.parse().unwrap();
+    let in_map: Vec<(String, String, String)> = coex
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').next().unwrap().parse::<f64>().unwrap() == mu_f)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[1].to_string(), f[2].to_string(), f[3].to_string())
+        })
+        .collect();
+    assert_eq!(in_map, from_cascade);
+    assert!(in_map.iter().any(|x| x.2 == "1;2"));
+    // Recount the marked cells from map.csv.
+    let csv = std::fs::read_to_string(d.join("map.csv")).unwrap();
+    let mut marked = 0;
+    let mut cell_0205 = false;
+    for l in csv.lines().skip(1) {
+        let f: Vec<&str> = l.split(',').collect();
+        let (w, m): (f64, f64) = (f[0].parse().unwrap(), f[1].parse().unwrap());
+        if rows.iter().any(|r| r.0 == m && w >= r.1 && w <= r.2) {
+            marked += 1;
+            cell_0205 |= m == mu_f && w == 0.205;
+        }
+    }
+    assert_eq!(c["cells_marked"].as_u64(), Some(marked), "{c}");
+    assert!(cell_0205, "the period-1 cell 0.205 of row {mu}");
+    let out = dir.path().join("x");
+    for (args, needle) in [
+        (
+            vec!["map", "forward-whirl", "--coexistence"],
+            "backward-whirl only",
+        ),
+        (
+            vec!["map", "backward-whirl", "--coexistence", "--shard", "1/2"],
+            "--shard",
+        ),
+        (
+            vec![
+                "map",
+                "backward-whirl",
+                "--coexistence",
+                "--friction-mode",
+                "regularised",
+            ],
+            "exact friction",
+        ),
+    ] {
+        let mut a = args.clone();
+        a.extend(["--out", out.to_str().unwrap()]);
+        let r = run(&a);
+        assert_eq!(r.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

@@ -76,6 +76,9 @@ pub struct MapDigest {
     pub max_stick_slip_mu: f64,
     /// backward-whirl: the slowest good cell.
     pub slowest: Option<Slowest>,
+    /// backward-whirl: section points per period of each cell's cycle (0 for a failed
+    /// cell), for [`super::backward_coexistence`].
+    pub period: Vec<u32>,
 }
 
 impl MapDigest {
@@ -98,6 +101,7 @@ impl MapDigest {
             steady_status: BTreeMap::new(),
             max_stick_slip_mu: f64::NAN,
             slowest: None,
+            period: Vec::new(),
         }
     }
 
@@ -171,8 +175,10 @@ impl MapDigest {
 
     fn push_backward(&mut self, k: usize, cell: &MapCell) {
         let MapCell::Backward(r) = cell else {
+            self.period.push(0);
             return;
         };
+        self.period.push(r.period.min(u32::MAX as usize) as u32);
         *self.steady_status.entry(r.status.name()).or_default() += 1;
         if r.region == crate::dynamics::backward::BackwardRegion::StickSlip {
             self.max_stick_slip_mu = self.max_stick_slip_mu.max(r.mu_o);

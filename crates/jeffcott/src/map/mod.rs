@@ -35,6 +35,7 @@
 //! The cells' numbers are those of the per-cell analyses, bit for bit: [`MapRequest::cell`]
 //! only calls them and copies fields.
 
+pub mod backward_coexistence;
 pub mod cells;
 pub mod curves;
 pub mod digest;
