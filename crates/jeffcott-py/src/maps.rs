@@ -54,7 +54,8 @@ fn run_map(py: Python<'_>, req: &MapRequest) -> PyResult<(MapResult, f64)> {
     rtol=None, atol=None, cycle_tol=None, transient=None, t_max=None, max_period=None,
     no_shooting=false, no_limit_cycles=false, no_compliant=false, lc_method=None,
     lc_perturbation=None, lc_growth_lengths=None, lc_t_max=None, lc_rtol=None,
-    lc_literal_start=false, max_steps=None, bartha_mass=None, mass_ratio=0.9, **params))]
+    lc_literal_start=false, max_steps=None, bartha_mass=None, mass_ratio=0.9,
+    coexistence=false, **params))]
 #[allow(clippy::too_many_arguments)]
 fn map<'py>(
     py: Python<'py>,
@@ -82,6 +83,7 @@ fn map<'py>(
     max_steps: Option<u64>,
     bartha_mass: Option<&str>,
     mass_ratio: f64,
+    coexistence: bool,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let k = MapKind::from_name(kind).ok_or_else(|| {
@@ -148,9 +150,36 @@ fn map<'py>(
             .backward(stick_tol, None, exact)
             .map_err(value_error)?;
     }
-    let (m, wall) = run_map(py, &req)?;
+    if coexistence && k != MapKind::BackwardWhirl {
+        return Err(value_error(
+            "--coexistence applies to map backward-whirl only",
+        ));
+    }
+    if coexistence && req.base.params.friction.sign != SignModel::Exact {
+        return Err(value_error(
+            "--coexistence needs exact friction (--friction-mode exact, the default): the \
+             cascade continues the cycles of the set-valued law",
+        ));
+    }
+    let (mut m, wall) = run_map(py, &req)?;
+    // `coexistence`: the rows' cascades after the cells (the command line's post-pass).
+    let rows = coexistence.then(|| {
+        let (omega, mu_o) = (m.omega.clone(), m.mu_o.clone());
+        let base = req.base;
+        let digest = &mut m.digest;
+        py.detach(|| {
+            jeffcott::map::backward_coexistence::mark_coexistence(&base, &omega, &mu_o, digest)
+        })
+    });
+    let coexisting = m.digest.coexisting.clone();
     let d = result_dict(py, m)?;
     d.set_item("wall_time_s", wall)?;
+    if let Some(rows) = rows {
+        let text =
+            serde_json::to_string(&rows).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        d.set_item("coexistence", text)?;
+        d.set_item("coexisting", coexisting)?;
+    }
     Ok(d)
 }
 

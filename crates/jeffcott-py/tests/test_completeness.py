@@ -303,6 +303,34 @@ def test_backward_whirl_cascade_is_the_command_lines(cli, tmp_path):
     assert isinstance(c.plot(), Figure)
 
 
+# `map(..., coexistence=True)` is `map backward-whirl --coexistence`: the same intervals,
+# the same marked cells; bad uses are ValueErrors.
+def test_backward_map_coexistence_is_the_command_lines(cli, tmp_path):
+    mu = 0.26126262626262625
+    out = tmp_path / "m"
+    cli("map", "backward-whirl", "--omega", "0.17:0.21:9", "--mu-o", f"{mu!r}:0.27:2",
+        "--coexistence", "--no-plots", "--out", out)
+    m = jeffcott.map("backward-whirl", omega=np.linspace(0.17, 0.21, 9),
+                     mu_o=np.linspace(mu, 0.27, 2), coexistence=True)
+    j = read_json(out / "map.json")["coexistence"]
+    assert [r["mu_o"] for r in m.coexistence] == [r["mu_o"] for r in j["rows"]]
+    for a, b in zip(m.coexistence, j["rows"]):
+        assert [(x["from"], x["to"], x["turns"]) for x in a["intervals"]] == \
+            [(x["from"], x["to"], x["turns"]) for x in b["intervals"]]
+    assert int(m.coexisting.sum()) == j["cells_marked"] > 0
+    assert m.coexisting.shape == m.region.shape
+    mpl = pytest.importorskip("matplotlib")
+    mpl.use("Agg")
+    assert m.plot().axes[0].get_legend() is not None
+    plain = jeffcott.map("backward-whirl", omega=[0.2, 0.21], mu_o=[0.26])
+    assert plain.coexistence is None and plain.coexisting is None
+    with pytest.raises(ValueError, match="backward-whirl only"):
+        jeffcott.map("forward-whirl", omega=[1.0], mu_o=[0.1], coexistence=True)
+    with pytest.raises(ValueError, match="exact friction"):
+        jeffcott.map("backward-whirl", omega=[0.2], mu_o=[0.26], coexistence=True,
+                     friction_mode="regularised")
+
+
 def test_backward_whirl_curves_are_the_command_lines(cli, tmp_path):
     out = tmp_path / "c"
     cli("continue", "backward-whirl-curves", "--mu-o", "0.08:0.12", "--omega", "0.2:2",

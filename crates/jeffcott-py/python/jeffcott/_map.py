@@ -1,5 +1,7 @@
 """``jeffcott.map``: steady-state maps over an (Omega, mu_o) grid (``jeffcott map``)."""
 
+import json as _json
+
 import numpy as _np
 
 from . import _jeffcott
@@ -24,7 +26,11 @@ class Map:
     ``text_columns``: its other word columns; ``error``: the error message of each cell
     (empty for a good one); ``curves``: the boundary curves of curves.csv, name to an
     ``(n, 2)`` array of (Omega, mu_o) points; ``counts``: cells per region;
-    ``log_omega``: whether ``plot()`` draws Omega on a log axis.
+    ``log_omega``: whether ``plot()`` draws Omega on a log axis. With
+    ``coexistence=True`` (backward-whirl): ``coexistence``, the continued rows (``mu_o``,
+    ``range``, ``intervals`` with ``from``, ``to``, ``turns``, ``segments``, ``branches``,
+    ``failures``), and ``coexisting``, a 2-D bool array of the cells inside an interval;
+    otherwise both None.
     """
 
     def __init__(self, kind, raw):
@@ -37,6 +43,11 @@ class Map:
         self.counts = raw["counts"]
         self.failure_count = raw["failure_count"]
         self.wall_time_s = raw["wall_time_s"]
+        if "coexistence" in raw:
+            self.coexistence = _json.loads(raw["coexistence"])
+            self.coexisting = _np.asarray(raw["coexisting"], dtype=bool).reshape(self._shape)
+        else:
+            self.coexistence = self.coexisting = None
         # map.csv's other columns stay typed in Rust until first asked for (one pass over
         # the cells builds them all): a map is often only looked at through its regions.
         self._cells = raw["cells"]
@@ -106,6 +117,11 @@ class Map:
         for name, pts in self.curves.items():
             if len(pts):
                 ax.plot(pts[:, 0], pts[:, 1], "k.", ms=1.5)
+        if self.coexisting is not None and self.coexisting.any():
+            jj, ii = _np.nonzero(self.coexisting)
+            ax.plot(self.omega[ii], self.mu_o[jj], "s", mfc="none", mec="m", ms=6,
+                    label="two stable cycles coexist")
+            ax.legend(fontsize="small")
         if self.log_omega:
             ax.set_xscale("log")
         ax.set_xlim(self.omega.min(), self.omega.max())
@@ -129,7 +145,8 @@ def map(kind, omega, mu_o, config=None, **params):  # noqa: A001 - the issue's n
     "simulate"), ``lc_perturbation``, ``lc_growth_lengths``, ``lc_t_max``, ``lc_rtol``,
     ``lc_literal_start``,
     ``max_steps`` (forward-whirl-torsion); ``bartha_mass``, ``mass_ratio`` (backward
-    kinds). Uses every core; Ctrl-C interrupts it (KeyboardInterrupt). Returns a
+    kinds); ``coexistence`` (backward-whirl, as ``--coexistence``: each row's
+    period-doubling cascade after the cells). Uses every core; Ctrl-C interrupts it (KeyboardInterrupt). Returns a
     :class:`Map`.
     """
     params = _with_config(config, params, "map")
