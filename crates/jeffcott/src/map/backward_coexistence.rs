@@ -130,8 +130,7 @@ pub fn mark_coexistence(
             .iter()
             .position(|&m| m == r.mu_o)
             .expect("a row of the grid");
-        for i in 0..n {
-            let w = omega[i];
+        for (i, &w) in omega.iter().enumerate() {
             let inside = r.intervals.iter().any(|x| w >= x.from && w <= x.to);
             d.coexisting[j * n + i] = inside;
             if inside {
