@@ -10,6 +10,18 @@ fn run(args: &[&str]) -> std::process::Output {
         .expect("run jeffcott")
 }
 
+/// Each case (`prefix`, then its arguments) exits 2 with its needle on stderr.
+fn refused(prefix: &[&str], cases: &[(Vec<&str>, &str)]) {
+    for (args, needle) in cases {
+        let mut a = prefix.to_vec();
+        a.extend(args.iter());
+        let r = run(&a);
+        assert_eq!(r.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
+
 #[test]
 fn backward_whirl_branch_files_and_columns() {
     let dir = tempfile::tempdir().unwrap();
@@ -79,7 +91,7 @@ fn backward_whirl_bad_input_exits_2() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path().join("d");
     let out = d.to_str().unwrap();
-    for (args, needle) in [
+    let cases = [
         (vec!["--range", "2:2"], "--range"),
         (vec!["--range", "2:x"], "--range"),
         (
@@ -88,14 +100,11 @@ fn backward_whirl_bad_input_exits_2() {
         ),
         (vec!["--range", "2:-1"], "--range"),
         (vec!["--range", "2:0.2", "--ds", "-1"], "--ds"),
-    ] {
-        let mut a = vec!["continue", "backward-whirl", "--mu-o", "0.1", "--out", out];
-        a.extend(args.iter());
-        let r = run(&a);
-        assert_eq!(r.status.code(), Some(2), "{args:?}");
-        let err = String::from_utf8_lossy(&r.stderr);
-        assert!(err.contains(needle), "{args:?}: {err}");
-    }
+    ];
+    refused(
+        &["continue", "backward-whirl", "--mu-o", "0.1", "--out", out],
+        &cases,
+    );
 }
 
 #[test]
@@ -223,7 +232,7 @@ fn backward_whirl_switches_at_a_period_doubling() {
     std::fs::create_dir(&fake).unwrap();
     std::fs::write(fake.join("branch.json"), r#"{"kind": "cycles"}"#).unwrap();
     let (d1, df) = (one.to_str().unwrap(), fake.to_str().unwrap());
-    for (args, needle) in [
+    let cases = [
         (vec!["--from-branch", d1, "--range", "0.25:0.15"], "--at"),
         (
             vec!["--at", "PD", "--range", "0.25:0.15"],
@@ -262,14 +271,8 @@ fn backward_whirl_switches_at_a_period_doubling() {
             ],
             "takes the branch's parameters",
         ),
-    ] {
-        let mut a = vec!["continue", "backward-whirl", "--out", out];
-        a.extend(args.iter());
-        let r = run(&a);
-        assert_eq!(r.status.code(), Some(2), "{args:?}");
-        let err = String::from_utf8_lossy(&r.stderr);
-        assert!(err.contains(needle), "{args:?}: {err}");
-    }
+    ];
+    refused(&["continue", "backward-whirl", "--out", out], &cases);
 }
 
 /// `continue backward-whirl-cascade` on Fig. 9's row mu_o = 0.26126 over 0.21..0.19, depth 1:
@@ -343,7 +346,7 @@ fn backward_whirl_cascade_files_and_coexistence() {
         );
     }
     let out = dir.path().join("x");
-    for (args, needle) in [
+    let cases = [
         (vec!["--range", "0.21:0.19", "--depth", "0"], "--depth"),
         (vec!["--range", "0.21:0.19", "--depth", "7"], "--depth"),
         (
@@ -355,21 +358,19 @@ fn backward_whirl_cascade_files_and_coexistence() {
             "exact friction",
         ),
         (vec!["--range", "0.21:x"], "--range"),
-    ] {
-        let mut a = vec![
+    ];
+    let o = out.to_str().unwrap();
+    refused(
+        &[
             "continue",
             "backward-whirl-cascade",
             "--mu-o",
             "0.26",
             "--out",
-            out.to_str().unwrap(),
-        ];
-        a.extend(args.iter());
-        let r = run(&a);
-        assert_eq!(r.status.code(), Some(2), "{args:?}");
-        let err = String::from_utf8_lossy(&r.stderr);
-        assert!(err.contains(needle), "{args:?}: {err}");
-    }
+            o,
+        ],
+        &cases,
+    );
 }
 
 /// `map backward-whirl --coexistence` on two rows next to Fig. 9's doublings: the rows
@@ -468,31 +469,16 @@ fn backward_map_coexistence_marks_the_cells_of_the_rows_cascade() {
     assert_eq!(c["cells_marked"].as_u64(), Some(marked), "{c}");
     assert!(cell_0205, "the period-1 cell 0.205 of row {mu}");
     let out = dir.path().join("x");
-    for (args, needle) in [
-        (
-            vec!["map", "forward-whirl", "--coexistence"],
-            "backward-whirl only",
-        ),
-        (
-            vec!["map", "backward-whirl", "--coexistence", "--shard", "1/2"],
-            "--shard",
-        ),
-        (
-            vec![
-                "map",
-                "backward-whirl",
-                "--coexistence",
-                "--friction-mode",
-                "regularised",
-            ],
-            "exact friction",
-        ),
-    ] {
-        let mut a = args.clone();
-        a.extend(["--out", out.to_str().unwrap()]);
-        let r = run(&a);
-        assert_eq!(r.status.code(), Some(2), "{args:?}");
-        let err = String::from_utf8_lossy(&r.stderr);
-        assert!(err.contains(needle), "{args:?}: {err}");
-    }
+    let o = out.to_str().unwrap();
+    refused(
+        &["map", "forward-whirl", "--out", o],
+        &[(vec!["--coexistence"], "backward-whirl only")],
+    );
+    refused(
+        &["map", "backward-whirl", "--coexistence", "--out", o],
+        &[
+            (vec!["--shard", "1/2"], "--shard"),
+            (vec!["--friction-mode", "regularised"], "exact friction"),
+        ],
+    );
 }
