@@ -18,9 +18,10 @@
 //! resolution.
 //!
 //! **Coexistence.** Where two or more segments overlap, two stable cycles exist at the same
-//! parameter, unless they are one cycle: segments of the same turns whose periods agree
-//! at the overlap's midpoint to [`SAME_CYCLE`] (linear interpolation along each segment)
-//! count once (a branch that runs a loop twice, the orbit shifted by one period). The
+//! parameter, unless they are one cycle: segments of the same turns whose periods and
+//! smallest normal forces agree at the overlap's midpoint to [`SAME_CYCLE`] (linear
+//! interpolation along each segment) count once (a branch that runs a loop twice, the orbit
+//! shifted by some turns, or one cycle family reached from two `PD`s). The
 //! overlaps are reported as intervals with the segments present.
 
 use super::branch::{backward_rows, continue_backward, BackwardBranch, BackwardPoint};
@@ -35,9 +36,12 @@ use serde::Serialize;
 /// computed (a merged branch's last point lies within about 1e-6 of the `PD` it met).
 pub const SAME_PD: f64 = 1e-5;
 
-/// Relative difference of the periods below which two overlapping stable segments of the
-/// same turns are one cycle.
-pub const SAME_CYCLE: f64 = 1e-6;
+/// Relative difference of the periods and of the smallest normal forces below which two
+/// overlapping stable segments of the same turns are one cycle. Both are invariants of the
+/// orbit (a copy shifted by some turns has other section points but the same period and
+/// `F_n` range); each is interpolated linearly between a segment's points, whose spacing
+/// (up to about 1e-3 in `Omega` on Fig. 9's rows) limits the comparison to about this.
+pub const SAME_CYCLE: f64 = 1e-3;
 
 /// One branch of the cascade.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -65,26 +69,32 @@ pub struct StableSegment {
     pub from: f64,
     /// Upper end.
     pub to: f64,
-    /// The points `(p, period)` of the run, in the branch's order.
+    /// The points `(p, period, f_n_min)` of the run, in the branch's order.
     #[serde(skip)]
-    pub points: Vec<(f64, f64)>,
+    pub points: Vec<(f64, f64, f64)>,
 }
 
 impl StableSegment {
-    /// The period at `p` by linear interpolation between the run's points.
-    pub fn period_at(&self, p: f64) -> f64 {
+    /// The period and the smallest `F_n` at `p` by linear interpolation between the run's
+    /// points.
+    pub fn at(&self, p: f64) -> (f64, f64) {
         let pts = &self.points;
         for w in pts.windows(2) {
-            let ((p0, t0), (p1, t1)) = (w[0], w[1]);
+            let ((p0, t0, f0), (p1, t1, f1)) = (w[0], w[1]);
             if (p - p0) * (p - p1) <= 0.0 {
-                return if p1 == p0 {
-                    t0
-                } else {
-                    t0 + (t1 - t0) * (p - p0) / (p1 - p0)
-                };
+                if p1 == p0 {
+                    return (t0, f0);
+                }
+                let r = (p - p0) / (p1 - p0);
+                return (t0 + (t1 - t0) * r, f0 + (f1 - f0) * r);
             }
         }
-        pts.first().map_or(f64::NAN, |q| q.1)
+        pts.first().map_or((f64::NAN, f64::NAN), |q| (q.1, q.2))
+    }
+
+    /// The period at `p` ([`StableSegment::at`]).
+    pub fn period_at(&self, p: f64) -> f64 {
+        self.at(p).0
     }
 }
 
@@ -438,8 +448,8 @@ pub fn backward_cascade(
 /// The stable segments of a branch (module doc).
 pub fn stable_segments(c: &CascadeBranch) -> Vec<StableSegment> {
     let mut out = Vec::new();
-    let mut run: Vec<(f64, f64)> = Vec::new();
-    let flush = |run: &mut Vec<(f64, f64)>, out: &mut Vec<StableSegment>| {
+    let mut run: Vec<(f64, f64, f64)> = Vec::new();
+    let flush = |run: &mut Vec<(f64, f64, f64)>, out: &mut Vec<StableSegment>| {
         if run.len() >= 2 {
             let (lo, hi) = run
                 .iter()
@@ -463,10 +473,10 @@ pub fn stable_segments(c: &CascadeBranch) -> Vec<StableSegment> {
         // may start the next (its own multipliers are on the unit circle to rounding).
         if q.label == "PD" || q.label == "LPC" {
             if !run.is_empty() {
-                run.push((q.p, q.info.period));
+                run.push((q.p, q.info.period, q.info.f_n_min));
             }
             flush(&mut run, &mut out);
-            run.push((q.p, q.info.period));
+            run.push((q.p, q.info.period, q.info.f_n_min));
             continue;
         }
         if q.info.floquet.n_unstable() > 0 {
@@ -482,7 +492,7 @@ pub fn stable_segments(c: &CascadeBranch) -> Vec<StableSegment> {
                 run.push(last);
             }
         }
-        run.push((q.p, q.info.period));
+        run.push((q.p, q.info.period, q.info.f_n_min));
     }
     flush(&mut run, &mut out);
     out
@@ -504,8 +514,10 @@ pub fn coexistence(segments: &[StableSegment]) -> Vec<Coexistence> {
             }
             let same = present.iter().any(|&j| {
                 let o = &segments[j];
-                let (t0, t1) = (o.period_at(m), s.period_at(m));
-                o.turns == s.turns && (t0 - t1).abs() <= SAME_CYCLE * t0.abs()
+                let ((t0, f0), (t1, f1)) = (o.at(m), s.at(m));
+                o.turns == s.turns
+                    && (t0 - t1).abs() <= SAME_CYCLE * t0.abs()
+                    && (f0 - f1).abs() <= SAME_CYCLE * (1.0 + f0.abs())
             });
             if !same {
                 present.push(k);
@@ -537,7 +549,7 @@ mod tests {
             turns,
             from: pts.iter().map(|q| q.0).fold(f64::INFINITY, f64::min),
             to: pts.iter().map(|q| q.0).fold(f64::NEG_INFINITY, f64::max),
-            points: pts.to_vec(),
+            points: pts.iter().map(|&(p, t)| (p, t, 1.0)).collect(),
         }
     }
 
@@ -556,5 +568,14 @@ mod tests {
             vec![(0.18, 0.1805, vec![2, 4]), (0.20, 0.205, vec![1, 2])]
         );
         assert!((two.period_at(0.1925) - 6.15).abs() < 1e-12);
+        // The same turns and periods but another smallest F_n: another cycle.
+        let mut other = seg(4, 2, &[(0.19, 6.22), (0.205, 5.8)]);
+        other.points.iter_mut().for_each(|q| q.2 = 1.5);
+        let c = coexistence(&[two, other]);
+        assert_eq!(c.len(), 1);
+        assert_eq!(
+            (c[0].from, c[0].to, c[0].turns.clone()),
+            (0.19, 0.205, vec![2, 2])
+        );
     }
 }
