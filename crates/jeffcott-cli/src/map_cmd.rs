@@ -250,9 +250,6 @@ impl BackwardSpec {
 pub fn prepare(a: &MapArgs) -> Result<(MapSpec, Option<Shard>), String> {
     let grid = parse_grid(a)?;
     let shard = a.shard.as_deref().map(Shard::parse).transpose()?;
-    if a.coexistence && a.kind != MapKind::BackwardWhirl {
-        return Err("--coexistence applies to map backward-whirl only".into());
-    }
     if a.coexistence && shard.is_some() {
         return Err("--coexistence needs the whole map: not with --shard".into());
     }
@@ -300,6 +297,12 @@ pub fn prepare(a: &MapArgs) -> Result<(MapSpec, Option<Shard>), String> {
         literal_start: a.lc_literal_start,
     }
     .torsion()?;
+    if a.coexistence {
+        jeffcott::map::backward_coexistence::check_applies(
+            a.kind.lib(),
+            base.params.friction.sign,
+        )?;
+    }
     let backward = a.kind == MapKind::BackwardWhirlBound;
     let whirl = a.kind == MapKind::BackwardWhirl;
     let backward_spec = if whirl {
@@ -311,13 +314,6 @@ pub fn prepare(a: &MapArgs) -> Result<(MapSpec, Option<Shard>), String> {
             stick_tol: a.stick_tol,
         };
         b.settings(&base)?;
-        if a.coexistence && base.params.friction.sign != jeffcott::SignModel::Exact {
-            return Err(
-                "--coexistence needs exact friction (--friction-mode exact, the default): the \
-                 cascade continues the cycles of the set-valued law"
-                    .into(),
-            );
-        }
         Some(b)
     } else {
         None

@@ -150,16 +150,9 @@ fn map<'py>(
             .backward(stick_tol, None, exact)
             .map_err(value_error)?;
     }
-    if coexistence && k != MapKind::BackwardWhirl {
-        return Err(value_error(
-            "--coexistence applies to map backward-whirl only",
-        ));
-    }
-    if coexistence && req.base.params.friction.sign != SignModel::Exact {
-        return Err(value_error(
-            "--coexistence needs exact friction (--friction-mode exact, the default): the \
-             cascade continues the cycles of the set-valued law",
-        ));
+    if coexistence {
+        jeffcott::map::backward_coexistence::check_applies(k, req.base.params.friction.sign)
+            .map_err(value_error)?;
     }
     let (mut m, wall) = run_map(py, &req)?;
     // `coexistence`: the rows' cascades after the cells (the command line's post-pass).

@@ -32,6 +32,23 @@ pub const ROW_BRANCHES: usize = 16;
 /// may start (module doc).
 pub const HEADROOM: usize = 2;
 
+/// Whether `--coexistence` applies to a map of `kind` with friction `sign`: the
+/// backward-whirl map with exact friction (the cascade continues the set-valued law's
+/// cycles). The errors name `--coexistence`.
+pub fn check_applies(kind: super::MapKind, sign: crate::SignModel) -> Result<(), String> {
+    if kind != super::MapKind::BackwardWhirl {
+        return Err("--coexistence applies to map backward-whirl only".into());
+    }
+    if sign != crate::SignModel::Exact {
+        return Err(
+            "--coexistence needs exact friction (--friction-mode exact, the default): the \
+             cascade continues the cycles of the set-valued law"
+                .into(),
+        );
+    }
+    Ok(())
+}
+
 /// One continued row.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RowCoexistence {
