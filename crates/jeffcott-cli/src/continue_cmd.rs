@@ -378,13 +378,15 @@ fn write_branch(dir: &Path, b: &EqBranch, job: &EqJob) -> Result<(), String> {
 
 const STABLE: (u8, u8, u8) = (31, 119, 180);
 /// The special points of every branch kind (equilibria, then cycles) and their colours.
-const SPECIAL: [(&str, (u8, u8, u8)); 12] = [
+const SPECIAL: [(&str, (u8, u8, u8)); 14] = [
     ("HB", (214, 39, 40)),
     ("SS", (23, 190, 207)),
     ("LP", (44, 160, 44)),
     ("LO", (148, 103, 189)),
     ("GH", (255, 127, 14)),
     ("BT", (140, 86, 75)),
+    ("ZH", (227, 119, 194)),
+    ("HH", (0, 0, 0)),
     ("PD", (214, 39, 40)),
     ("NS", (255, 127, 14)),
     ("LPC", (44, 160, 44)),

@@ -4,7 +4,7 @@
 //! the compliant whirl's own Newton solve, and direct simulation near a Hopf point for the
 //! sign of the first Lyapunov coefficient.
 
-use jeffcott::continuation::codim2::{run_curve, CurveKind, ParamBox};
+use jeffcott::continuation::codim2::{run_curve, CurveKind, CurveProblem, ParamBox};
 use jeffcott::continuation::equilibria::{equilibrium_branch, EqBranch, EqModel, EqParam};
 use jeffcott::continuation::Settings;
 use jeffcott::dynamics::frame::PsiFrame;
@@ -15,6 +15,7 @@ use jeffcott::maps::boundaries::fold_points;
 use jeffcott::maps::torsion::hopf_in_omega;
 use jeffcott::maps::{LawFamily, MapBase, MuM};
 use jeffcott::ode::{dop853::Dop853, integrate, Options, OutputTimes};
+use jeffcott::stability::eigenvalues;
 use jeffcott::{FrictionLaw, Params, SignModel};
 
 /// Fig. 6's parameters: MODEL.md's defaults with `zeta_t = 0.01` and Coulomb friction.
@@ -284,6 +285,125 @@ fn the_hopf_curve_meets_the_bisected_boundary_and_ends_on_lift_off() {
             curve.points[i + 1].l1.unwrap(),
         );
         assert!(a * b < 0.0, "GH at {i}: l1 {a} then {b}");
+        // A zero, not the pole l1 has where an eigenvalue beside the pair is 0 (a ZH point,
+        // through which l1 changes sign too): small against its neighbours.
+        let at = curve.points[i].l1.unwrap();
+        assert!(
+            at.abs() < 1e-3 * a.abs().max(b.abs()),
+            "GH at {i}: l1 {at} between {a} and {b}"
+        );
+    }
+}
+
+/// The angle between two directions (radians, either orientation), in `[0, pi/2]`.
+fn angle(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(std::f64::consts::PI);
+    d.min(std::f64::consts::PI - d)
+}
+
+/// The one `ZH` of a curve, as `(Omega, mu_o)`.
+fn zero_hopf(c: &jeffcott::continuation::codim2::Curve) -> (f64, f64) {
+    let zh: Vec<_> = c.specials.iter().filter(|s| s.label == "ZH").collect();
+    assert_eq!(zh.len(), 1, "{:?}", c.specials);
+    assert!(zh[0].located);
+    (zh[0].omega, zh[0].mu_o)
+}
+
+#[test]
+fn the_fold_hopf_point_is_where_the_hopf_curve_meets_the_fold_curve() {
+    // Figs. 6(a) and 6(b): the Hopf curve touches the fold curve of Eq. (24) at a fold-Hopf
+    // (zero-Hopf) point. Two defining systems locate it: on the Hopf curve (Re lambda = 0)
+    // the zero of det F_z, on the fold curve (det F_z = 0) the zero of the other
+    // eigenvalues' bialternate product; the closed-form fold edge is a third witness.
+    // Fig. 8 too (cubic law, v_m = 1), and docs/continuation.md prints the three points.
+    let docs = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/continuation.md"),
+    )
+    .unwrap();
+    let cubic = LawFamily::Cubic {
+        v_m: 1.0,
+        mu_m: MuM::Ratio(1.5),
+    };
+    for (zeta_t, family, hopf_from, fold_from) in [
+        (0.0, LawFamily::Coulomb, (2.5546, 0.3535), (4.0, 0.9)),
+        (0.01, LawFamily::Coulomb, (2.5546, 0.3535), (4.0, 0.9)),
+        (0.01, cubic, (2.5, 0.3), (3.0, 0.9)),
+    ] {
+        let mut p = Params {
+            zeta_t,
+            ..fig6(0.35)
+        };
+        p.friction.law = family.law(0.35);
+        let run = |kind, from| {
+            run_curve(
+                p,
+                EqModel::Rigid,
+                kind,
+                from,
+                fig6_box(),
+                &Settings::default(),
+            )
+            .unwrap()
+        };
+        let hopf = run(CurveKind::Hopf, hopf_from);
+        let fold = run(CurveKind::Fold, fold_from);
+        let (wh, mh) = zero_hopf(&hopf);
+        let (wf, mf) = zero_hopf(&fold);
+        eprintln!("zeta_t {zeta_t}: ZH hopf ({wh}, {mh}), fold ({wf}, {mf})");
+        assert!((wh - wf).abs() < 1e-6 && (mh - mf).abs() < 1e-6);
+        let printed = format!("`({wh:.6}, {mh:.6})`");
+        assert!(
+            docs.contains(&printed),
+            "docs/continuation.md should print {printed}"
+        );
+        let base = MapBase { params: p, family };
+        let a = existence_argument(&base.at(wh, mh));
+        assert!((a.abs() - 1.0).abs() < 1e-7, "|A| = {}", a.abs());
+        // There: a real eigenvalue at 0 beside the Hopf pair (Newton's 1e-9 on either
+        // condition over slopes of order 1; the eigenvalues' rounding ~1e-13).
+        let i = hopf
+            .specials
+            .iter()
+            .find(|s| s.label == "ZH")
+            .unwrap()
+            .index;
+        let eq = CurveProblem::new(p, EqModel::Rigid, CurveKind::Hopf).at_mu(mh);
+        let e = eigenvalues(&eq.jacobian_z(&hopf.points[i].z, wh).unwrap(), 4);
+        let real0 = (0..4)
+            .filter(|&k| e.im[k].abs() < 1e-12)
+            .map(|k| e.re[k].abs())
+            .fold(f64::INFINITY, f64::min);
+        let pair = (0..4).find(|&k| e.im[k] > 0.1).map(|k| e.re[k].abs());
+        assert!(real0 < 1e-8 && pair.is_some_and(|r| r < 1e-8), "{e:?}");
+        // l1 has its pole there, not a zero: no GH within 1e-3 of the ZH on the Hopf curve.
+        assert!(
+            !hopf
+                .specials
+                .iter()
+                .any(|s| s.label == "GH" && (s.omega - wh).abs() + (s.mu_o - mh).abs() < 1e-3),
+            "{:?}",
+            hopf.specials
+        );
+        // The unfolding (Kuznetsov, Sec. 8.5): the Hopf curve is tangent to the fold
+        // curve at ZH (it is the parabola beta_1 = -beta_2^2 / theta^2 there). Each curve's
+        // chord between its points on either side of the ZH gives its direction there to
+        // within the angle between its two half-chords (how much it turns over the chord):
+        // the two directions agree within the sum of those turns.
+        let dirs = |c: &jeffcott::continuation::codim2::Curve| {
+            let i = c.specials.iter().find(|s| s.label == "ZH").unwrap().index;
+            let (r, z, q) = (&c.points[i - 1], &c.points[i], &c.points[i + 1]);
+            let d = |a: &jeffcott::continuation::codim2::CurvePoint,
+                     b: &jeffcott::continuation::codim2::CurvePoint| {
+                (b.omega - a.omega).atan2(b.mu_o - a.mu_o)
+            };
+            (d(r, q), angle(d(r, z), d(z, q)))
+        };
+        let ((th, turn_h), (tf, turn_f)) = (dirs(&hopf), dirs(&fold));
+        eprintln!(
+            "directions {th} {tf}: {} within {turn_h} + {turn_f}",
+            angle(th, tf)
+        );
+        assert!(angle(th, tf) <= turn_h + turn_f);
     }
 }
 

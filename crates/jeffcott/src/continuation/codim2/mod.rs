@@ -6,9 +6,13 @@
 //!
 //! - **Hopf** ([`CurveKind::Hopf`]): `g = Re lambda_c`, the real part of the complex pair of
 //!   `F_z` nearest the imaginary axis. Test functions along it: `GH` (the first Lyapunov
-//!   coefficient, zero at a generalised Hopf point), `LO` (`F_n`, terminal: the Hopf curve
-//!   ends on the lift-off boundary).
-//! - **fold** ([`CurveKind::Fold`]): `g = det F_z`. Test: `LO` (terminal).
+//!   coefficient, zero at a generalised Hopf point; a sign change through its pole at a
+//!   zero eigenvalue is not one), `ZH` (`det F_z`: fold-Hopf), `HH` (the other eigenvalues'
+//!   bialternate product: double Hopf), `LO` (`F_n`, terminal: the Hopf curve ends on the
+//!   lift-off boundary); [`degeneracies`].
+//! - **fold** ([`CurveKind::Fold`]): `g = det F_z`. Tests: `BT` (the principal minors' sum:
+//!   Bogdanov-Takens), `ZH` (the nonzero eigenvalues' bialternate product: fold-Hopf), `LO`
+//!   (terminal).
 //! - **lift-off** ([`CurveKind::LiftOff`]): `g = F_n`. Tests: `HB` (the Hopf product of
 //!   [`super::equilibria`]: the Hopf curve meets lift-off) and `LP` (`det F_z`: the fold
 //!   meets lift-off).
@@ -19,6 +23,7 @@
 //! ends on a terminal test, leaves the box or fails (an `EP` with the reason).
 
 pub mod cycles;
+pub mod degeneracies;
 
 use super::arclength::{continue_branch, Branch, EndReason, Point, Settings, Start, TestFunctions};
 use super::equilibria::{
@@ -155,8 +160,8 @@ pub struct CurveTests {
 impl TestFunctions<CurveProblem> for CurveTests {
     fn names(&self) -> Vec<String> {
         let mut v: Vec<String> = match self.kind {
-            CurveKind::Hopf => vec!["GH".into(), "LO".into()],
-            CurveKind::Fold => vec!["LO".into()],
+            CurveKind::Hopf => vec!["GH".into(), "ZH".into(), "HH".into(), "LO".into()],
+            CurveKind::Fold => vec!["BT".into(), "ZH".into(), "LO".into()],
             CurveKind::LiftOff => vec!["HB".into(), "LP".into()],
         };
         v.push("EP".into());
@@ -179,9 +184,24 @@ impl TestFunctions<CurveProblem> for CurveTests {
                 let l1 = hopf_coefficient(&eq, z, p)
                     .map(|h| h.l1)
                     .unwrap_or(f64::NAN);
-                vec![l1, eq.observe(z, p)?.2]
+                let j = eq.jacobian_z(z, p)?;
+                let hh = degeneracies::others_than_pair(&eigenvalues(&j, n))
+                    .map(|o| hopf_product(&o))
+                    .unwrap_or(f64::NAN);
+                let det = DMatrix::from_row_slice(n, n, &j).determinant();
+                vec![l1, det, hh, eq.observe(z, p)?.2]
             }
-            CurveKind::Fold => vec![eq.observe(z, p)?.2],
+            CurveKind::Fold => {
+                let j = eq.jacobian_z(z, p)?;
+                let zh = degeneracies::others_than_zero(&eigenvalues(&j, n))
+                    .map(|o| hopf_product(&o))
+                    .unwrap_or(f64::NAN);
+                vec![
+                    degeneracies::principal_minor_sum(&j, n),
+                    zh,
+                    eq.observe(z, p)?.2,
+                ]
+            }
             CurveKind::LiftOff => {
                 let j = eq.jacobian_z(z, p)?;
                 let e = eigenvalues(&j, n);
@@ -201,17 +221,26 @@ impl TestFunctions<CurveProblem> for CurveTests {
         names[k] == "EP" || names[k] == "LO"
     }
 
-    /// On the lift-off curve a zero of the Hopf product is kept only with a complex pair.
+    /// A zero of a Hopf product (`HB` on the lift-off curve, `HH` on the Hopf curve, `ZH`
+    /// on the fold curve) is kept only with a complex pair; a sign change of `l1` (`GH`)
+    /// only where it is not the pole at a zero eigenvalue (then the curve's `ZH` is there).
     fn confirm(&self, k: usize, prob: &CurveProblem, pt: &Point) -> bool {
-        if self.kind == CurveKind::LiftOff && k == 0 {
-            let n = prob.n();
-            let eq = prob.at_mu(pt.u[n]);
-            return eq
-                .jacobian_z(&pt.u[..n], pt.p)
-                .map(|j| hopf_is_complex(&eigenvalues(&j, n)))
-                .unwrap_or(false);
+        let n = prob.n();
+        let eq = prob.at_mu(pt.u[n]);
+        let Ok(e) = eq.jacobian_z(&pt.u[..n], pt.p).map(|j| eigenvalues(&j, n)) else {
+            return false;
+        };
+        match (self.kind, self.names()[k].as_str()) {
+            (CurveKind::LiftOff, "HB") => hopf_is_complex(&e),
+            (CurveKind::Hopf, "GH") => !degeneracies::is_pole_of_l1(&e),
+            (CurveKind::Hopf, "HH") => {
+                degeneracies::others_than_pair(&e).is_some_and(|o| hopf_is_complex(&o))
+            }
+            (CurveKind::Fold, "ZH") => {
+                degeneracies::others_than_zero(&e).is_some_and(|o| hopf_is_complex(&o))
+            }
+            _ => true,
         }
-        true
     }
 }
 
@@ -222,7 +251,7 @@ pub struct CurvePoint {
     pub omega: f64,
     /// Zero-speed friction coefficient.
     pub mu_o: f64,
-    /// `GH`, `LO`, `HB`, `LP`, `EP`, or empty.
+    /// `GH`, `ZH`, `HH`, `BT`, `LO`, `HB`, `LP`, `EP`, or empty.
     pub label: String,
     /// The equilibrium state.
     pub z: Vec<f64>,
