@@ -18,7 +18,7 @@ use crate::simulate_cmd::ModelArg;
 use crate::sweep::check_out_dir;
 use clap::{Args, Subcommand, ValueEnum};
 use jeffcott::continuation::codim2::cycles::CycleCurveKind::{
-    Grazing, NeimarkSacker, PeriodDoubling,
+    Fold, Grazing, NeimarkSacker, PeriodDoubling,
 };
 use jeffcott::continuation::codim2::{run_curve, Curve, CurveKind, ParamBox};
 use jeffcott::continuation::equilibria::{equilibrium_branch, EqBranch, EqModel, EqParam, EqPoint};
@@ -53,6 +53,8 @@ pub enum ContinueCommand {
     PdCurve(CurveArgs),
     /// The Neimark-Sacker curve of the cycles (rigid model, the doubled orbits too) in (Omega, mu_o)
     NsCurve(CurveArgs),
+    /// The fold-of-cycles (LPC) curve of the Hopf-born cycles (rigid model) in (Omega, mu_o)
+    LpcCurve(CurveArgs),
     /// A branch of backward-whirl cycles (rigid model, exact friction, stick-slip) in Omega or mu_o
     BackwardWhirl(crate::continue_backward::BackwardArgs),
     /// The backward whirl's period-doubling cascade along one parameter (every PD switched at) and where stable cycles coexist
@@ -212,6 +214,7 @@ pub fn run(a: &ContinueArgs) -> Result<(), String> {
         ContinueCommand::GrazingCurve(c) => crate::continue_cycle_curves::run(c, Grazing),
         ContinueCommand::PdCurve(c) => crate::continue_cycle_curves::run(c, PeriodDoubling),
         ContinueCommand::NsCurve(c) => crate::continue_cycle_curves::run(c, NeimarkSacker),
+        ContinueCommand::LpcCurve(c) => crate::continue_cycle_curves::run(c, Fold),
         ContinueCommand::BackwardWhirl(c) => crate::continue_backward::run(c),
         ContinueCommand::BackwardWhirlCascade(c) => crate::continue_backward_cascade::run(c),
         ContinueCommand::BackwardWhirlCurves(c) => crate::continue_backward_curves::run(c),
@@ -228,7 +231,8 @@ pub fn check(a: &ContinueArgs) -> Result<(), String> {
         ContinueCommand::Cycles(c) => crate::continue_cycles::check(c),
         ContinueCommand::GrazingCurve(c)
         | ContinueCommand::PdCurve(c)
-        | ContinueCommand::NsCurve(c) => crate::continue_cycle_curves::prepare(c).map(|_| ()),
+        | ContinueCommand::NsCurve(c)
+        | ContinueCommand::LpcCurve(c) => crate::continue_cycle_curves::prepare(c).map(|_| ()),
         ContinueCommand::BackwardWhirl(c) => crate::continue_backward::check(c),
         ContinueCommand::BackwardWhirlCascade(c) => crate::continue_backward_cascade::check(c),
         ContinueCommand::BackwardWhirlCurves(c) => crate::continue_backward_curves::check(c),
@@ -378,7 +382,7 @@ fn write_branch(dir: &Path, b: &EqBranch, job: &EqJob) -> Result<(), String> {
 
 const STABLE: (u8, u8, u8) = (31, 119, 180);
 /// The special points of every branch kind (equilibria, then cycles) and their colours.
-const SPECIAL: [(&str, (u8, u8, u8)); 14] = [
+const SPECIAL: [(&str, (u8, u8, u8)); 21] = [
     ("HB", (214, 39, 40)),
     ("SS", (23, 190, 207)),
     ("LP", (44, 160, 44)),
@@ -386,12 +390,19 @@ const SPECIAL: [(&str, (u8, u8, u8)); 14] = [
     ("GH", (255, 127, 14)),
     ("BT", (140, 86, 75)),
     ("ZH", (227, 119, 194)),
-    ("HH", (0, 0, 0)),
+    ("HH", (174, 199, 232)),
     ("PD", (214, 39, 40)),
     ("NS", (255, 127, 14)),
     ("LPC", (44, 160, 44)),
     ("GR", (148, 103, 189)),
     ("GS", (188, 189, 34)),
+    ("LPPD", (0, 0, 0)),
+    ("PDNS", (227, 119, 194)),
+    ("LPNS", (188, 189, 34)),
+    ("R1", (140, 86, 75)),
+    ("R2", (214, 39, 40)),
+    ("R3", (44, 160, 44)),
+    ("R4", (148, 103, 189)),
     ("EP", (90, 90, 90)),
 ];
 

@@ -1,4 +1,4 @@
-//! `jeffcott continue grazing-curve | pd-curve | ns-curve`: curves of cycle bifurcations of the rigid
+//! `jeffcott continue grazing-curve | pd-curve | ns-curve | lpc-curve`: curves of cycle bifurcations of the rigid
 //! model in `(Omega, mu_o)` (`jeffcott::continuation::codim2::cycles`), through the special
 //! point of the Hopf-born cycle branch nearest `--from OMEGA,MU_O`, inside `--omega A:B` x
 //! `--mu-o A:B`; writes `curve.csv`, `curve.json`, `curve.png`/`.svg`.
@@ -17,6 +17,7 @@ fn name(k: CycleCurveKind) -> &'static str {
         CycleCurveKind::Grazing => "grazing-curve",
         CycleCurveKind::PeriodDoubling => "pd-curve",
         CycleCurveKind::NeimarkSacker => "ns-curve",
+        CycleCurveKind::Fold => "lpc-curve",
     }
 }
 
@@ -51,7 +52,7 @@ pub(crate) fn prepare(a: &CurveArgs) -> Result<CurveJob, String> {
     Ok(job)
 }
 
-/// Run `jeffcott continue grazing-curve | pd-curve | ns-curve`.
+/// Run `jeffcott continue grazing-curve | pd-curve | ns-curve | lpc-curve`.
 pub fn run(a: &CurveArgs, kind: CycleCurveKind) -> Result<(), String> {
     let job = prepare(a)?;
     check_out_dir(&a.common.out, a.common.force)?;
@@ -68,6 +69,12 @@ pub fn run(a: &CurveArgs, kind: CycleCurveKind) -> Result<(), String> {
         c.start.1,
         c.points.len()
     );
+    for s in &c.specials {
+        println!(
+            "{:<4} omega = {:.8}, mu_o = {:.8}",
+            s.label, s.omega, s.mu_o
+        );
+    }
     for k in &c.kinks {
         let q = &c.points[k.index];
         println!(
@@ -117,6 +124,7 @@ fn write_curve(dir: &Path, c: &CycleCurve, job: &CurveJob) -> Result<(), String>
             CycleCurveKind::Grazing => "min over the orbit of F_n",
             CycleCurveKind::PeriodDoubling => "det(M + I)",
             CycleCurveKind::NeimarkSacker => "det(C2(M) - I), C2 the second compound",
+            CycleCurveKind::Fold => "sum of the principal 3-minors of M - I",
         },
         "from": [job.from.0, job.from.1],
         "start": [c.start.0, c.start.1],
@@ -126,6 +134,7 @@ fn write_curve(dir: &Path, c: &CycleCurve, job: &CurveJob) -> Result<(), String>
         "closed": c.closed,
         "ends": c.ends,
         "kinks": c.kinks,
+        "special_points": c.specials,
         "points": c.points,
     });
     write_json(&dir.join("curve.json"), &json)
@@ -136,6 +145,7 @@ fn plot_curve(dir: &Path, c: &CycleCurve, job: &CurveJob) -> Result<(), String> 
         CycleCurveKind::Grazing => "Grazing curve",
         CycleCurveKind::PeriodDoubling => "Period-doubling curve",
         CycleCurveKind::NeimarkSacker => "Neimark-Sacker curve",
+        CycleCurveKind::Fold => "Fold-of-cycles curve",
     };
     let p = &job.params;
     let mut panel = Panel::new(
@@ -170,6 +180,17 @@ fn plot_curve(dir: &Path, c: &CycleCurve, job: &CurveJob) -> Result<(), String> 
             .color((90, 90, 90)),
         );
     }
+    let sp: Vec<(String, f64, f64, String)> = c
+        .specials
+        .iter()
+        .map(|s| {
+            let at = format!("({:.3}, {:.3})", s.omega + 0.0, s.mu_o + 0.0);
+            (s.label.clone(), s.omega, s.mu_o, at)
+        })
+        .collect();
+    panel
+        .series
+        .extend(crate::continue_cmd::special_series(&sp, true));
     panel.x_range = Some(c.bounds.omega);
     panel.y_range = Some(c.bounds.mu_o);
     let fig = Figure {

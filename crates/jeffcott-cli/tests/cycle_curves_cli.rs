@@ -194,3 +194,129 @@ fn bad_options_name_themselves_and_exit_2() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// `continue lpc-curve`: the fold-of-cycles curve of Fig. 6(b) from the `LPC` of the
+/// cycles born at the Hopf point near 3.6 at `mu_o = 0.216`: its start is that branch's
+/// `LPC` (as `continue cycles` prints it), it passes a fold-flip (`LPPD`, a row of
+/// `curve.csv` and an entry of `curve.json`'s `special_points` with its multipliers, -1 and
+/// a double 1 among them) and ends at the generalised Hopf point (`GH`) and on the box
+/// edge (`EP`); `pd-curve` labels the same `LPPD`.
+#[test]
+fn the_lpc_curve_labels_its_fold_flip_and_ends_at_gh() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("lpc");
+    let r = run(&[
+        "continue",
+        "lpc-curve",
+        "--zeta-t",
+        "0.01",
+        "--from",
+        "3.82,0.216",
+        "--omega",
+        "0.5:4.8",
+        "--mu-o",
+        "0:1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let stdout = String::from_utf8_lossy(&r.stdout).to_string();
+    let b = run(&[
+        "continue",
+        "cycles",
+        "--zeta-t",
+        "0.01",
+        "--mu-o",
+        "0.216",
+        "--from-hopf",
+        "3.6",
+        "--range",
+        "3.6:4.8",
+        "--out",
+        dir.path().join("b").to_str().unwrap(),
+        "--no-plots",
+    ]);
+    let bout = String::from_utf8_lossy(&b.stdout).to_string();
+    let lpc_line = bout
+        .lines()
+        .find(|l| l.starts_with("LPC"))
+        .expect("the branch folds");
+    let omega = lpc_line
+        .split("omega = ")
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap();
+    assert!(
+        stdout.contains(&format!("LPC start omega = {omega}")),
+        "{stdout}\nbranch: {lpc_line}"
+    );
+    let text = std::fs::read_to_string(out.join("curve.csv")).unwrap();
+    let types: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(3).unwrap())
+        .collect();
+    assert!(types.contains(&"LPPD"), "{types:?}");
+    let ends = [types[0], *types.last().unwrap()];
+    assert!(ends.contains(&"GH") && ends.contains(&"EP"), "{ends:?}");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("curve.json")).unwrap()).unwrap();
+    assert_eq!(j["kind"], "lpc-curve");
+    let sp = j["special_points"].as_array().unwrap();
+    let lppd = sp
+        .iter()
+        .find(|s| s["label"] == "LPPD")
+        .expect("an LPPD entry");
+    assert_eq!(lppd["located"], true);
+    let m: Vec<(f64, f64)> = lppd["multipliers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| (v[0].as_f64().unwrap(), v[1].as_f64().unwrap()))
+        .collect();
+    assert!(
+        m.iter().any(|(re, im)| (re + 1.0).hypot(*im) < 1e-6),
+        "{m:?}"
+    );
+    assert!(
+        m.iter().any(|(re, im)| (re - 1.0).hypot(*im) < 1e-5),
+        "{m:?}"
+    );
+    assert!(sp.iter().any(|s| s["label"] == "GH"), "{sp:?}");
+    assert!(stdout.lines().any(|l| l.starts_with("LPPD")), "{stdout}");
+    let w: f64 = lppd["omega"].as_f64().unwrap();
+    // The PD curve of Fig. 7(b) labels the same fold-flip (two defining systems).
+    let pd = dir.path().join("pd");
+    let r = run(&[
+        "continue",
+        "pd-curve",
+        "--zeta-t",
+        "0.01",
+        "--from",
+        "2.2087,0.1",
+        "--omega",
+        "0.5:4.8",
+        "--mu-o",
+        "0:1",
+        "--out",
+        pd.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(pd.join("curve.json")).unwrap()).unwrap();
+    assert!(
+        j["special_points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|s| s["label"] == "LPPD" && (s["omega"].as_f64().unwrap() - w).abs() < 1e-7),
+        "{}",
+        j["special_points"]
+    );
+    for f in ["curve.png", "curve.svg"] {
+        assert!(out.join(f).exists(), "no {f}");
+    }
+}

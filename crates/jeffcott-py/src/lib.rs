@@ -202,7 +202,7 @@ fn continue_equilibria<'py>(
 }
 
 /// A curve of special points in `(Omega, mu_o)` (`jeffcott continue hopf-curve`,
-/// `fold-curve`, `lift-off-curve`, `grazing-curve`, `pd-curve`, `ns-curve`): the library's
+/// `fold-curve`, `lift-off-curve`, `grazing-curve`, `pd-curve`, `ns-curve`, `lpc-curve`): the library's
 /// typed curve as JSON.
 #[pyfunction]
 #[pyo3(signature = (kind, *, from_, omega, mu_o, model=None, ds=None, ds_max=None,
@@ -248,6 +248,7 @@ fn curve<'py>(
         "grazing-curve" => CycleCurveKind::Grazing,
         "pd-curve" => CycleCurveKind::PeriodDoubling,
         "ns-curve" => CycleCurveKind::NeimarkSacker,
+        "lpc-curve" => CycleCurveKind::Fold,
         _ => return Err(value_error(format!("unknown curve kind '{kind}'"))),
     };
     if eq_model(model)? == EqModel::Full {

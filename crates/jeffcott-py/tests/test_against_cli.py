@@ -134,6 +134,24 @@ def test_equilibria_and_curve_are_the_command_line(cli, tmp_path):
     assert c.closed == read_json(out / "curve.json")["closed"]
 
 
+def test_lpc_curve_and_its_codim_2_points_are_the_command_line(cli, tmp_path):
+    # The fold-of-cycles curve of Fig. 6(b): its fold-flip (LPPD) and its end at the
+    # generalised Hopf point (GH), as rows of curve.csv and entries of special_points.
+    out = tmp_path / "lpc"
+    cli("continue", "lpc-curve", "--zeta-t", "0.01", "--from", "3.82,0.216", "--omega",
+        "0.5:4.8", "--mu-o", "0:1", "--out", out, "--no-plots")
+    header, rows = read_csv(out / "curve.csv")
+    c = jeffcott.lpc_curve(zeta_t=0.01, from_=(3.82, 0.216), omega=(0.5, 4.8), mu_o=(0, 1))
+    assert same(c.omega, [float(r[1]) for r in rows])
+    assert same(c.mu_o, [float(r[2]) for r in rows])
+    assert list(c.type) == [r[3] for r in rows]
+    assert "LPPD" in list(c.type) and "GH" in list(c.type)
+    want = [s["label"] for s in read_json(out / "curve.json")["special_points"]]
+    assert [s["label"] for s in c.specials] == want
+    lppd = next(s for s in c.specials if s["label"] == "LPPD")
+    assert any(abs(complex(*m) + 1) < 1e-6 for m in lppd["multipliers"])
+
+
 @pytest.mark.parametrize(
     "args, kw",
     [

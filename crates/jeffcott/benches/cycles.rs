@@ -78,8 +78,8 @@ fn cycles(c: &mut Criterion) {
         })
     });
     // The PD and NS curves of Fig. 7(b)'s cycles over the Fig. 6 box (zeta_t = 0.01), from
-    // the PD of the period-1 branch and the NS of the doubled orbit at mu_o = 0.1, starts
-    // included.
+    // the PD of the period-1 branch and the NS of the doubled orbit at mu_o = 0.1, and the
+    // fold-of-cycles curve from the LPC at mu_o = 0.216 (its own mu_o), starts included.
     let mut pb = Params {
         zeta_t: 0.01,
         ..Params::default()
@@ -100,13 +100,19 @@ fn cycles(c: &mut Criterion) {
             jeffcott::continuation::codim2::cycles::CycleCurveKind::NeimarkSacker,
             (2.7278, 0.1),
         ),
+        (
+            "fig6b_lpc_curve_fig6_box",
+            jeffcott::continuation::codim2::cycles::CycleCurveKind::Fold,
+            (3.82, 0.216),
+        ),
     ] {
         g.bench_function(name, |b| {
             b.iter(|| {
                 use jeffcott::continuation::codim2::cycles::{
                     cycle_curve_settings, run_cycle_curve,
                 };
-                let cv = run_cycle_curve(pb, kind, from, full, &cycle_curve_settings()).unwrap();
+                let p = pb.with_mu_o(from.1);
+                let cv = run_cycle_curve(p, kind, from, full, &cycle_curve_settings()).unwrap();
                 black_box(cv)
             })
         });

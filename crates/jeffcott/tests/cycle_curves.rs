@@ -217,6 +217,8 @@ fn ns_curve_of_the_doubled_orbit_is_a_closed_loop_of_torus_points() {
     )
     .unwrap();
     assert!(c.closed, "ends {:?}", c.ends);
+    // No codim-2 point on the loop (docs/cycle-curves.md says so).
+    assert!(c.specials.is_empty(), "{:?}", c.specials);
     for q in &c.points {
         let mut p = params(0.01, q.mu_o);
         p.omega = q.omega;
@@ -476,6 +478,7 @@ fn condition_derivatives_equal_differences_of_the_conditions() {
     for kind in [
         CycleCurveKind::PeriodDoubling,
         CycleCurveKind::NeimarkSacker,
+        CycleCurveKind::Fold,
     ] {
         let e = 1e-6;
         let fd = (multiplier_condition(kind, &(m + dm * e))
@@ -489,9 +492,10 @@ fn condition_derivatives_equal_differences_of_the_conditions() {
     }
 }
 
-/// The `PD` and `NS` curves' Jacobians (the monodromy's rows, `g'(M)[dM]` with `dM/dT = J M`
+/// The `PD`, `NS` and `LPC` curves' Jacobians (the monodromy's rows, `g'(M)[dM]` with `dM/dT = J M`
 /// exact and forward differences of `M` in the other unknowns) equal central differences of
-/// the whole residual at their starts (Fig. 7(b)'s PD and the doubled orbit's NS). Forward
+/// the whole residual at their starts (Fig. 7(b)'s PD, the doubled orbit's NS, Fig. 6(b)'s
+/// fold of cycles at `mu_o = 0.216`). Forward
 /// differences at `1e-5` carry a truncation of about `1e-5` relative and the orbit's error
 /// (`rtol 1e-11`) over the step, `1e-6`; the reference's central differences `2e-6`. `1e-3`
 /// of each row's largest entry leaves a margin of 50 over both.
@@ -504,12 +508,17 @@ fn multiplier_jacobians_equal_central_differences() {
         omega: (0.5, 4.8),
         mu_o: (0.05, 0.15),
     };
-    let pb = params(0.01, 0.1);
-    for (kind, w0) in [
-        (CycleCurveKind::PeriodDoubling, 2.2087),
-        (CycleCurveKind::NeimarkSacker, 2.7278),
+    for (kind, w0, m0) in [
+        (CycleCurveKind::PeriodDoubling, 2.2087, 0.1),
+        (CycleCurveKind::NeimarkSacker, 2.7278, 0.1),
+        (CycleCurveKind::Fold, 3.82, 0.216),
     ] {
-        let (u, w) = find_cycle_start(pb, kind, (w0, 0.1), &b, &settings()).unwrap();
+        let pb = params(0.01, m0);
+        let b = ParamBox {
+            mu_o: (m0 - 0.05, m0 + 0.05),
+            ..b
+        };
+        let (u, w) = find_cycle_start(pb, kind, (w0, m0), &b, &settings()).unwrap();
         let prob = CycleCurveProblem::new(pb, kind);
         let (mut ja, mut pa_) = (vec![0.0; 36], vec![0.0; 6]);
         prob.jacobian(&u, w, &mut ja, &mut pa_).unwrap();
@@ -629,16 +638,24 @@ fn broyden_curve_points_are_newton_points() {
     for (kind, from) in [
         (CycleCurveKind::PeriodDoubling, (2.2087, 0.1)),
         (CycleCurveKind::NeimarkSacker, (2.7278, 0.1)),
+        (CycleCurveKind::Fold, (3.82, 0.216)),
     ] {
-        let prob = CycleCurveProblem::new(params(0.01, 0.1), kind);
+        let prob = CycleCurveProblem::new(params(0.01, from.1), kind);
         assert!(prob.prefers_quasi_newton());
-        let c = run_cycle_curve(params(0.01, 0.1), kind, from, b, &settings()).unwrap();
+        let c = run_cycle_curve(params(0.01, from.1), kind, from, b, &settings()).unwrap();
         assert!(c.points.len() >= 20, "{kind:?}: {} points", c.points.len());
         let mut worst = 0.0f64;
-        for q in &c.points {
+        // Not the LPC curve's GH end: its condition is O(amplitude^2) there, and Newton's
+        // steps at 1e-11 do not settle (docs/cycle-curves.md, "Why the LPC curve stops").
+        for q in c.points.iter().filter(|q| q.label != "GH") {
             let mut u = q.u.clone();
             u.push(q.mu_o);
-            let (v, _) = newton_fixed_p(&prob, &u, q.omega, 1e-11, 8).unwrap();
+            let Ok((v, _)) = newton_fixed_p(&prob, &u, q.omega, 1e-11, 8) else {
+                panic!(
+                    "{kind:?} ({}, {}) {}: Newton at 1e-11 fails",
+                    q.omega, q.mu_o, q.label
+                );
+            };
             let scale = 1.0 + u.iter().fold(q.omega.abs(), |m, x| m.max(x.abs()));
             let moved = u
                 .iter()
@@ -655,6 +672,216 @@ fn broyden_curve_points_are_newton_points() {
         eprintln!(
             "{kind:?}: {} points, largest move {worst:e} (1 + |x|)",
             c.points.len()
+        );
+    }
+}
+
+/// The box of Fig. 6(b).
+fn fig6b_box() -> ParamBox {
+    ParamBox {
+        omega: (0.5, 4.8),
+        mu_o: (0.0, 1.0),
+    }
+}
+
+/// The `gamma_hat` amplitude `|gamma''(0)| (T / 2 pi)^2` of a curve point's orbit.
+fn amplitude(
+    kind: CycleCurveKind,
+    q: &jeffcott::continuation::codim2::cycles::CycleCurvePoint,
+) -> f64 {
+    use jeffcott::continuation::codim2::cycles::CycleCurveProblem;
+    let prob = CycleCurveProblem::new(params(0.01, q.mu_o), kind);
+    let sys = prob.at_mu(q.mu_o).unwrap();
+    let o = sys.orbit(q.omega, &q.u[..4], q.u[4], false).unwrap();
+    let (f, _, _) = sys.field(q.omega).unwrap().value(o.mode_start, &q.u[..4]);
+    f[2].abs() * (q.u[4] / std::f64::consts::TAU).powi(2)
+}
+
+/// Fig. 6(b)'s fold-of-cycles curve (from the `LPC` of the cycles born at the Hopf point
+/// near `Omega = 3.6` at `mu_o = 0.216`): each point is the fold of the one-parameter
+/// cycle branch at its `mu_o` (located there as the zero of the tangent's `Omega`
+/// component, not from the multipliers: two defining systems of one fold).
+#[test]
+fn lpc_curve_points_are_the_branch_folds() {
+    let c = run_cycle_curve(
+        params(0.01, 0.216),
+        CycleCurveKind::Fold,
+        (3.82, 0.216),
+        fig6b_box(),
+        &settings(),
+    )
+    .unwrap();
+    let mut checked = 0;
+    for q in c
+        .points
+        .iter()
+        .step_by(6)
+        .filter(|q| q.label.is_empty() && q.omega > 3.4)
+    {
+        let w = branch_point(0.01, CycleCurveKind::Fold, q.omega, q.mu_o, &fig6b_box());
+        // Both hold their conditions to Newton's 1e-9, the branch's fold located to 1e-9
+        // in arclength (they agree to 2e-10).
+        assert!(
+            (w - q.omega).abs() < 1e-8,
+            "({}, {}): branch LPC {w}",
+            q.omega,
+            q.mu_o
+        );
+        checked += 1;
+    }
+    assert!(checked >= 4, "{checked}");
+}
+
+/// The angle between two directions (radians, either orientation), in `[0, pi/2]`.
+fn angle(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(std::f64::consts::PI);
+    d.min(std::f64::consts::PI - d)
+}
+
+/// Fig. 6(b)'s fold-of-cycles curve between two codim-2 points of other curves.
+/// - It meets the period-doubling curve (from Fig. 7(b)'s PD) at a fold-flip point: the
+///   `LPPD` of the `LPC` curve (zero of `det(M + I)` on `prod (mu - 1) = 0`) and of the `PD`
+///   curve (zero of `prod (mu - 1)` on `det(M + I) = 0`) agree, and the two curves are
+///   tangent there (the flip curve is a parabola tangent to the fold curve in the fold-flip
+///   unfolding, as at a fold-Hopf point), within the angle each turns over its chord.
+/// - It ends at the generalised Hopf point of the equilibria's Hopf curve (`l1 = 0`, an
+///   independent computation): in the Bautin normal form the `LPC` curve reaches the `GH`
+///   at a parameter distance proportional to the cycle's amplitude squared, so along the
+///   curve `d / a^2` stays bounded as `a` falls (it would grow like `1 / a^2` if the curve
+///   ended elsewhere), and the end (amplitude 0.03) lies within `2 a^2 = 1.8e-3` of the `GH`.
+#[test]
+fn the_lpc_curve_meets_the_pd_curve_at_a_fold_flip_and_ends_at_the_gh() {
+    use jeffcott::continuation::codim2::{run_curve, CurveKind};
+    use jeffcott::continuation::equilibria::EqModel;
+    let lpc = run_cycle_curve(
+        params(0.01, 0.216),
+        CycleCurveKind::Fold,
+        (3.82, 0.216),
+        fig6b_box(),
+        &settings(),
+    )
+    .unwrap();
+    let pd = run_cycle_curve(
+        params(0.01, 0.1),
+        CycleCurveKind::PeriodDoubling,
+        (2.2087, 0.1),
+        fig6b_box(),
+        &settings(),
+    )
+    .unwrap();
+    let at = |c: &jeffcott::continuation::codim2::cycles::CycleCurve| {
+        let s: Vec<_> = c
+            .specials
+            .iter()
+            .filter(|s| s.label == "LPPD" && s.mu_o > 0.1)
+            .collect();
+        assert_eq!(s.len(), 1, "{:?}", c.specials);
+        assert!(s[0].located);
+        s[0].index
+    };
+    let (i, j) = (at(&lpc), at(&pd));
+    let (a, b) = (&lpc.points[i], &pd.points[j]);
+    eprintln!(
+        "LPPD on LPC ({}, {}), on PD ({}, {})",
+        a.omega, a.mu_o, b.omega, b.mu_o
+    );
+    assert!((a.omega - b.omega).abs() < 1e-7 && (a.mu_o - b.mu_o).abs() < 1e-7);
+    let dirs = |c: &jeffcott::continuation::codim2::cycles::CycleCurve, k: usize| {
+        let (r, z, q) = (&c.points[k - 1], &c.points[k], &c.points[k + 1]);
+        let d = |a: &jeffcott::continuation::codim2::cycles::CycleCurvePoint,
+                 b: &jeffcott::continuation::codim2::cycles::CycleCurvePoint| {
+            (b.omega - a.omega).atan2(b.mu_o - a.mu_o)
+        };
+        (d(r, q), angle(d(r, z), d(z, q)))
+    };
+    let ((tl, turn_l), (tp, turn_p)) = (dirs(&lpc, i), dirs(&pd, j));
+    eprintln!(
+        "directions {tl} {tp}: {} within {turn_l} + {turn_p}",
+        angle(tl, tp)
+    );
+    assert!(angle(tl, tp) <= turn_l + turn_p);
+    // The GH of the equilibria's Hopf curve nearest the LPC curve's end.
+    let hopf = run_curve(
+        params(0.01, 0.35),
+        EqModel::Rigid,
+        CurveKind::Hopf,
+        (2.5546, 0.3535),
+        fig6b_box(),
+        &Settings::default(),
+    )
+    .unwrap();
+    let end = lpc
+        .points
+        .iter()
+        .find(|q| q.label == "GH")
+        .expect("the LPC curve ends at GH");
+    let gh = hopf
+        .specials
+        .iter()
+        .filter(|s| s.label == "GH")
+        .min_by(|x, y| {
+            let d = |s: &&jeffcott::continuation::codim2::CurveSpecial| {
+                (s.omega - end.omega).hypot(s.mu_o - end.mu_o)
+            };
+            d(x).total_cmp(&d(y))
+        })
+        .unwrap();
+    let dist = |q: &jeffcott::continuation::codim2::cycles::CycleCurvePoint| {
+        (q.omega - gh.omega).hypot(q.mu_o - gh.mu_o)
+    };
+    let mut ratios = Vec::new();
+    for q in &lpc.points {
+        let amp = amplitude(CycleCurveKind::Fold, q);
+        if (0.03..0.2).contains(&amp) {
+            eprintln!(
+                "a {amp:.4} d {:.3e} d/a^2 {:.4}",
+                dist(q),
+                dist(q) / (amp * amp)
+            );
+            ratios.push(dist(q) / (amp * amp));
+        }
+    }
+    let a_end = amplitude(CycleCurveKind::Fold, end);
+    eprintln!(
+        "end ({}, {}) a {a_end} d {:e}; GH ({}, {})",
+        end.omega,
+        end.mu_o,
+        dist(end),
+        gh.omega,
+        gh.mu_o
+    );
+    assert!(ratios.len() >= 3, "{ratios:?}");
+    let (lo, hi) = ratios
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, h), r| (l.min(*r), h.max(*r)));
+    assert!(hi < 1.5 * lo, "d / a^2 from {lo} to {hi}");
+    assert!(
+        dist(end) < 2.0 * a_end * a_end,
+        "end {:e} from the GH at amplitude {a_end}",
+        dist(end)
+    );
+    // docs/cycle-curves.md prints these numbers.
+    let docs = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/cycle-curves.md"),
+    )
+    .unwrap();
+    let flat = docs.split_whitespace().collect::<Vec<_>>().join(" ");
+    let lower = pd
+        .specials
+        .iter()
+        .find(|s| s.label == "LPPD" && s.mu_o < 0.1)
+        .unwrap();
+    for want in [
+        format!(
+            "`({:.6}, {:.6})` and `({:.6}, {:.6})`",
+            a.omega, a.mu_o, lower.omega, lower.mu_o
+        ),
+        format!("`({:.6}, {:.6})`", gh.omega, gh.mu_o),
+        format!("`d / a^2` between {lo:.3} and {hi:.3}"),
+    ] {
+        assert!(
+            flat.contains(&want),
+            "docs/cycle-curves.md should print {want}"
         );
     }
 }

@@ -34,6 +34,7 @@ __all__ = [
     "grazing_curve",
     "pd_curve",
     "ns_curve",
+    "lpc_curve",
     "continue_backward_whirl",
     "continue_backward_whirl_cascade",
     "continue_backward_whirl_curves",
@@ -435,6 +436,7 @@ lift_off_curve = _curve("lift-off-curve")
 grazing_curve = _curve("grazing-curve")
 pd_curve = _curve("pd-curve")
 ns_curve = _curve("ns-curve")
+lpc_curve = _curve("lpc-curve")
 
 
 class CycleBranch(_Columns):

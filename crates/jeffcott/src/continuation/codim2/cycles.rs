@@ -21,9 +21,15 @@
 //! - **period doubling** ([`CycleCurveKind::PeriodDoubling`]): `g = det(M + I)` with `M` the
 //!   monodromy (saltation included): `2 prod (1 + mu_i)` over the non-trivial multipliers,
 //!   smooth, zero when a real multiplier passes -1; **Neimark-Sacker**
-//!   ([`CycleCurveKind::NeimarkSacker`]): `g = det(C2(M) - I)` ([`ns_condition`]). Their
-//!   row of the Jacobian by the chain rule through `M`
-//!   ([`CycleCurveProblem::multiplier_jacobian`]).
+//!   ([`CycleCurveKind::NeimarkSacker`]): `g = det(C2(M) - I)` ([`ns_condition`]); **fold
+//!   of cycles** ([`CycleCurveKind::Fold`]): `g` the sum of the principal 3-minors of
+//!   `M - I`, which is `prod (mu_i - 1)` over the non-trivial multipliers (the trivial one
+//!   being 1), zero when a multiplier passes +1 (`LPC`). Their row of the Jacobian by the
+//!   chain rule through `M` ([`CycleCurveProblem::multiplier_jacobian`]).
+//!
+//! Along the `PD`, `NS` and `LPC` curves the codim-2 points (fold-flip, the strong
+//! resonances, fold-NS, flip-NS) are located and labelled ([`codim2_names`],
+//! [`super::degeneracies`]); they do not end the curve.
 //!
 //! A curve starts from the special point of the one-parameter cycle branch (in `Omega`, at
 //! the start's `mu_o`, born at the whirl's Hopf point nearest the start's `Omega` inside
@@ -35,11 +41,13 @@
 //! towards such a change (`segment_margin`), the piece ends ahead of it and the half
 //! jumps it (`jump_segment_change`) instead of creeping up to it.
 
+use super::degeneracies;
 use super::{end_text, ParamBox};
 use crate::continuation::arclength::{continue_branch, null_tangent, EndReason, Settings, Start};
 use crate::continuation::arclength::{Point, TestFunctions};
 use crate::continuation::periodic::branch::{continue_cycles, start_at_hopf, start_at_pd};
 use crate::continuation::periodic::dual::Dual;
+use crate::continuation::periodic::floquet::floquet;
 use crate::continuation::periodic::hopf::nearest_hopf;
 use crate::continuation::periodic::orbit::OrbitEnd;
 use crate::continuation::periodic::shooting::newton_fixed_p;
@@ -60,6 +68,8 @@ pub enum CycleCurveKind {
     PeriodDoubling,
     /// Neimark-Sacker (`NS`): a complex pair of multipliers on the unit circle.
     NeimarkSacker,
+    /// Fold of cycles (`LPC`): a non-trivial multiplier at +1.
+    Fold,
 }
 
 impl CycleCurveKind {
@@ -69,6 +79,7 @@ impl CycleCurveKind {
             CycleCurveKind::Grazing => "GR",
             CycleCurveKind::PeriodDoubling => "PD",
             CycleCurveKind::NeimarkSacker => "NS",
+            CycleCurveKind::Fold => "LPC",
         }
     }
 }
@@ -170,27 +181,44 @@ impl CycleCurveProblem {
 /// The condition of a `PD` (`det(M + I)`) or `NS` ([`ns_condition`]) curve at the
 /// monodromy `m`.
 pub fn multiplier_condition(kind: CycleCurveKind, m: &Matrix4<f64>) -> f64 {
-    if kind == CycleCurveKind::PeriodDoubling {
-        (m + Matrix4::identity()).determinant()
-    } else {
-        ns_condition(m)
+    match kind {
+        CycleCurveKind::PeriodDoubling => (m + Matrix4::identity()).determinant(),
+        CycleCurveKind::Fold => {
+            let a = m - Matrix4::identity();
+            (0..4).map(|k| principal_minor(&a, k).determinant()).sum()
+        }
+        _ => ns_condition(m),
     }
+}
+
+/// The principal 3 x 3 minor of `a` without row and column `k`.
+fn principal_minor(a: &Matrix4<f64>, k: usize) -> nalgebra::Matrix3<f64> {
+    let idx: Vec<usize> = (0..4).filter(|&i| i != k).collect();
+    nalgebra::Matrix3::from_fn(|r, c| a[(idx[r], idx[c])])
 }
 
 /// The derivative of [`multiplier_condition`] at `m` in the direction `dm`, by Jacobi's
 /// formula: `d det(A) = sum_i det(A with its row i replaced by row i of dA)` (exact: `det`
-/// is linear in each row), with `dA = dM` for `PD` and `dA = dC2(M)[dM]` for `NS` (the
-/// minors' product rule).
+/// is linear in each row), with `dA = dM` for `PD`, `dA = dC2(M)[dM]` for `NS` (the
+/// minors' product rule), and for `LPC` the sum over the principal 3-minors of `M - I`
+/// with their minors of `dM`.
 pub fn multiplier_condition_derivative(
     kind: CycleCurveKind,
     m: &Matrix4<f64>,
     dm: &Matrix4<f64>,
 ) -> f64 {
-    if kind == CycleCurveKind::PeriodDoubling {
-        det_derivative(&(m + Matrix4::identity()), dm)
-    } else {
-        let c = second_compound(m) - nalgebra::Matrix6::identity();
-        det_derivative(&c, &second_compound_derivative(m, dm))
+    match kind {
+        CycleCurveKind::PeriodDoubling => det_derivative(&(m + Matrix4::identity()), dm),
+        CycleCurveKind::Fold => {
+            let a = m - Matrix4::identity();
+            (0..4)
+                .map(|k| det_derivative(&principal_minor(&a, k), &principal_minor(dm, k)))
+                .sum()
+        }
+        _ => {
+            let c = second_compound(m) - nalgebra::Matrix6::identity();
+            det_derivative(&c, &second_compound_derivative(m, dm))
+        }
     }
 }
 
@@ -545,6 +573,8 @@ fn check_period(t: f64) -> Result<f64, ContinuationError> {
 /// continued past it the curve would retrace itself (the cycle family reflected through
 /// the equilibrium).
 pub struct CycleCurveTests {
+    /// The curve kind (its codim-2 tests, [`codim2_names`]).
+    pub kind: CycleCurveKind,
     /// The box.
     pub bounds: ParamBox,
     /// The whirl's lift-off line (grazing curves only).
@@ -577,6 +607,7 @@ impl CycleCurveTests {
             })
             .flatten();
         CycleCurveTests {
+            kind,
             bounds,
             lift_off,
             segments_off: std::sync::atomic::AtomicBool::new(false),
@@ -592,6 +623,10 @@ impl TestFunctions<CycleCurveProblem> for CycleCurveTests {
         }
         v.push(SECTION_ON_SWITCH.into());
         v.push(SHORT_SEGMENT.into());
+        if self.kind == CycleCurveKind::Fold {
+            v.push("GH".into());
+        }
+        v.extend(codim2_names(self.kind).iter().map(|s| s.to_string()));
         v
     }
     fn eval(
@@ -613,11 +648,87 @@ impl TestFunctions<CycleCurveProblem> for CycleCurveTests {
                 segment_margin(prob, u, p)?
             },
         );
+        if self.kind == CycleCurveKind::Fold {
+            v.push(small_amplitude(prob, u, p)?);
+        }
+        match self.kind {
+            CycleCurveKind::Grazing => {}
+            CycleCurveKind::PeriodDoubling => {
+                v.extend(degeneracies::pd_curve_tests(&monodromy(prob, u, p)?).0)
+            }
+            CycleCurveKind::NeimarkSacker => {
+                v.extend(degeneracies::ns_curve_tests(&monodromy(prob, u, p)?))
+            }
+            CycleCurveKind::Fold => {
+                v.extend(degeneracies::lpc_curve_tests(&monodromy(prob, u, p)?).0)
+            }
+        }
         Ok(v)
     }
-    fn terminal(&self, _k: usize) -> bool {
-        true
+    /// Every test ends a piece but the codim-2 points, which are labelled on the way.
+    fn terminal(&self, k: usize) -> bool {
+        let n = self.names().len();
+        k + codim2_names(self.kind).len() < n
     }
+    /// `PDNS` on a `PD` curve and `LPNS` on an `LPC` curve only where the two other
+    /// multipliers are a complex pair.
+    fn confirm(&self, k: usize, prob: &CycleCurveProblem, pt: &Point) -> bool {
+        match (self.kind, self.names()[k].as_str()) {
+            (CycleCurveKind::PeriodDoubling, "PDNS") => {
+                monodromy(prob, &pt.u, pt.p).is_ok_and(|m| degeneracies::pd_curve_tests(&m).1)
+            }
+            (CycleCurveKind::Fold, "LPNS") => {
+                monodromy(prob, &pt.u, pt.p).is_ok_and(|m| degeneracies::lpc_curve_tests(&m).1)
+            }
+            _ => true,
+        }
+    }
+}
+
+/// The codim-2 points labelled along a curve of `kind` ([`degeneracies`]: fold-flip, 1:2
+/// resonance and flip-Neimark-Sacker on a `PD` curve; the strong resonances 1:1 to 1:4,
+/// fold-NS and flip-NS on an `NS` curve; fold-flip and fold-NS on an `LPC` curve), in the
+/// order of their test functions.
+pub fn codim2_names(kind: CycleCurveKind) -> &'static [&'static str] {
+    match kind {
+        CycleCurveKind::Grazing => &[],
+        CycleCurveKind::PeriodDoubling => &["LPPD", "R2", "PDNS"],
+        CycleCurveKind::NeimarkSacker => &["R1", "R2", "R3", "R4", "LPNS", "PDNS"],
+        CycleCurveKind::Fold => &["LPPD", "LPNS"],
+    }
+}
+
+/// The monodromy (with saltation) of the critical cycle `u = (z0, T, mu_o)` at `Omega = p`,
+/// row-major (the residual's variational orbit when it was at the same point).
+fn monodromy(prob: &CycleCurveProblem, u: &[f64], p: f64) -> Result<Vec<f64>, ContinuationError> {
+    prob.variational_orbit(u, p)?
+        .phi
+        .map(|m| m.to_vec())
+        .ok_or(ContinuationError::Singular)
+}
+
+/// Where an `LPC` curve ends near its generalised Hopf point: the orbit's amplitude
+/// `|gamma''(0)| (T / 2 pi)^2` (its `gamma_hat` amplitude for a near-harmonic orbit) at
+/// this value.
+pub const GH_AMPLITUDE: f64 = 0.03;
+
+/// `|gamma''(0)| (T / 2 pi)^2 - GH_AMPLITUDE`, `gamma''(0)` the section crossing's
+/// curvature, zero where the orbit has shrunk onto the equilibrium. A fold of cycles is
+/// born at a generalised Hopf point of the Hopf curve (Bautin: in the normal form the
+/// `LPC` curve is `beta_1 = -beta_2^2 / 4` with the cycle's amplitude `r^2 = beta_2 / 2`,
+/// so the curve reaches the `GH` at a distance `O(r^2)` in the parameters), and an `LPC`
+/// curve ends there (`GH`, terminal). Not at zero amplitude: there the condition
+/// `prod (mu_i - 1)` is `O(r^2)` on every orbit near the Hopf curve (the multiplier of the
+/// Hopf pair tends to 1), so Newton's `1e-9` fixes the curve only to about `1e-9 / r^2`
+/// (Fig. 6(b): 1.2e-3 off the `GH` at `r = 1e-3`), and past it the curve retraces itself
+/// (the family reflected through the equilibrium). At `r = 0.03` the curve is fixed to
+/// about `1e-4` (two step sizes give ends `4.5e-5` apart) and the `O(r^2)` distance is
+/// about `6e-4` (docs/cycle-curves.md).
+fn small_amplitude(prob: &CycleCurveProblem, u: &[f64], p: f64) -> Result<f64, ContinuationError> {
+    let mode = prob.variational_orbit(u, p)?.mode_start;
+    let (f, _, _) = prob.at_mu(u[5])?.field(p)?.value(mode, &u[..4]);
+    let w = u[4] / std::f64::consts::TAU;
+    Ok(f[2].abs() * w * w - GH_AMPLITUDE)
 }
 
 /// The internal label of the test [`section_margin`] (terminal: the half re-anchors its
@@ -738,12 +849,30 @@ pub struct CycleCurvePoint {
     pub omega: f64,
     /// Friction coefficient.
     pub mu_o: f64,
-    /// Empty, or `EP` at an end.
+    /// Empty, `EP` (or `LO`) at an end, or a codim-2 point's label.
     pub label: String,
     /// `(z0, T)` of the critical cycle.
     pub u: Vec<f64>,
     /// The condition `g` there (0 to Newton's tolerance).
     pub condition: f64,
+}
+
+/// A codim-2 point on a cycle curve.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CycleCurveSpecial {
+    /// `LPPD`, `R2`, `PDNS` (`PD` curve), `R1`..`R4`, `LPNS`, `PDNS` (`NS` curve), `LPPD`,
+    /// `LPNS` (`LPC` curve), or `GH`, the end of an `LPC` curve at a generalised Hopf point.
+    pub label: String,
+    /// Drive speed.
+    pub omega: f64,
+    /// Friction coefficient.
+    pub mu_o: f64,
+    /// Index in [`CycleCurve::points`].
+    pub index: usize,
+    /// Whether the zero was located to the engine's `locate_tol`.
+    pub located: bool,
+    /// The non-trivial Floquet multipliers there `(re, im)`, by decreasing modulus.
+    pub multipliers: Vec<(f64, f64)>,
 }
 
 /// A two-parameter curve of cycle bifurcations.
@@ -755,6 +884,8 @@ pub struct CycleCurve {
     pub start: (f64, f64),
     /// Points in order (the backward half reversed, then the forward).
     pub points: Vec<CycleCurvePoint>,
+    /// The codim-2 points located along it ([`codim2_names`]), in curve order.
+    pub specials: Vec<CycleCurveSpecial>,
     /// Where the curve crossed a kink of its defining system (a change of the orbit's
     /// segment sequence), in curve order.
     pub kinks: Vec<CurveKink>,
@@ -883,9 +1014,31 @@ pub fn cycle_curve_from(
     };
     let mut points = Vec::new();
     let mut ends = Vec::new();
+    let mut specials = Vec::new();
+    let special = |points: &[CycleCurvePoint], i: usize, label: &str, located: bool| {
+        let q = &points[i];
+        let mut u = q.u.clone();
+        u.push(q.mu_o);
+        CycleCurveSpecial {
+            label: label.to_string(),
+            omega: q.omega,
+            mu_o: q.mu_o,
+            index: i,
+            located,
+            multipliers: monodromy(&prob, &u, q.omega)
+                .map(|m| floquet(&m, 4, true).nontrivial())
+                .unwrap_or_default(),
+        }
+    };
     if let Some(b) = &back {
         let n = b.points.len();
         points.extend(b.points.iter().rev().map(point));
+        specials.extend(
+            b.specials
+                .iter()
+                .rev()
+                .map(|(i, l, located)| special(&points, n - 1 - i, l, *located)),
+        );
         // A kink at index i of the half (its first point past the kink) lies between the
         // curve's points n - 1 - i and n - i.
         kinks.extend(
@@ -899,6 +1052,15 @@ pub fn cycle_curve_from(
     let skip = usize::from(back.is_some());
     let off = points.len();
     points.extend(fwd.points.iter().skip(skip).map(point));
+    specials.extend(
+        fwd.specials
+            .iter()
+            .filter(|s| s.0 >= skip)
+            .map(|(i, l, located)| special(&points, off + i - skip, l, *located)),
+    );
+    for s in &specials {
+        points[s.index].label = s.label.clone();
+    }
     kinks.extend(
         fwd.kinks
             .iter()
@@ -921,6 +1083,7 @@ pub fn cycle_curve_from(
         kind,
         start: (w, u[5]),
         points,
+        specials,
         kinks,
         closed: fwd.end == EndReason::Closed,
         ends,
@@ -964,10 +1127,12 @@ struct HalfKink {
     jump: Jump,
 }
 
-/// One half of a curve, with its kinks.
+/// One half of a curve, with its kinks and its codim-2 points (index into `points`,
+/// label, located).
 struct Half {
     points: Vec<Point>,
     kinks: Vec<HalfKink>,
+    specials: Vec<(usize, String, bool)>,
     end: EndReason,
 }
 
@@ -994,6 +1159,7 @@ fn continue_half(
     let mut half = Half {
         points: Vec::new(),
         kinks: Vec::new(),
+        specials: Vec::new(),
         end: EndReason::MaxPoints,
     };
     let mut start = start.clone();
@@ -1007,6 +1173,12 @@ fn continue_half(
         };
         let b = continue_branch(prob, tests, &start, &piece_set)?;
         let first_new = half.points.len();
+        half.specials.extend(
+            b.specials
+                .iter()
+                .filter(|s| s.label == "GH" || codim2_names(tests.kind).contains(&s.label.as_str()))
+                .map(|s| (first_new + s.after + 1, s.label.clone(), s.located)),
+        );
         half.points.extend(b.points);
         half.end = b.end;
         // The engine tests closure against its piece's first point only: after a kink,
@@ -1096,6 +1268,8 @@ fn continue_half(
             .store(false, std::sync::atomic::Ordering::Relaxed);
         start = next;
     }
+    let len = half.points.len();
+    half.specials.retain(|s| s.0 < len);
     Ok(half)
 }
 

@@ -17,10 +17,32 @@
 //!   product of the nonzero eigenvalues; `ZH` by the bialternate product of the eigenvalues
 //!   other than the zero one, kept only for a complex pair.
 //!
+//! And along the **cycle curves** of [`super::cycles`] (Kuznetsov Sec. 9.5 and 10.3.2;
+//! MatCont's `LPPD`, `PDNS`, `R1`-`R4`, `LPNS`), from the monodromy `M` (with saltation) of
+//! the critical cycle of the rigid model (4 states, one trivial multiplier 1):
+//!
+//! - on a **`PD` curve** (a multiplier at -1): `LPPD` (fold-flip: another multiplier at
+//!   +1, an `LPC` curve meets the `PD` curve) by the principal 3-minors' sum of `M - I`,
+//!   the product of `mu - 1` over the non-trivial multipliers (the trivial one is 1, so
+//!   no multiplier need be told apart); `R2` (1:2 resonance: a second multiplier at -1)
+//!   by that of `M + I`; `PDNS` (flip-Neimark-Sacker: the two others a pair on the unit
+//!   circle) by `mu_a mu_b - 1` of the two multipliers other than the trivial one and the
+//!   one nearest -1, kept only if they are complex.
+//! - on an **`NS` curve** (a pair `mu mu' = 1`): with `kappa = Re(mu + mu') / 2` (`cos
+//!   theta` on the unit circle, `> 1` or `< -1` on a neutral-saddle part of the curve),
+//!   `R1` (`kappa = 1`, 1:1), `R2` (`-1`, 1:2), `R3` (`-1/2`, 1:3), `R4` (`0`, 1:4); with
+//!   the third non-trivial multiplier `mu_r` (real), `LPNS` (`mu_r = 1`) and `PDNS`
+//!   (`mu_r = -1`).
+//! - on an **`LPC` curve** (a non-trivial multiplier at +1): `LPPD` (another at -1) by
+//!   `det(M + I)`; `LPNS` (the two others a pair on the unit circle) by `mu_a mu_b - 1`
+//!   of the multipliers other than the trivial one and the one nearest +1, kept only if
+//!   they are complex.
+//!
 //! Written here because no crate computes bifurcation test functions for a field given by
 //! its Jacobian; nalgebra gives the eigenvalues and determinants.
 
 pub use crate::continuation::equilibria::{hopf_is_complex, hopf_product};
+use crate::continuation::periodic::floquet::floquet;
 use crate::stability::Eigen;
 use nalgebra::DMatrix;
 
@@ -73,6 +95,81 @@ pub fn principal_minor_sum(a: &[f64], n: usize) -> f64 {
             DMatrix::from_fn(n - 1, n - 1, |r, c| a[idx[r] * n + idx[c]]).determinant()
         })
         .sum()
+}
+
+/// The test functions `LPPD`, `R2`, `PDNS` of a `PD` curve at its monodromy `m`
+/// (row-major 4 x 4) and whether the `PDNS` pair is complex (module doc).
+pub fn pd_curve_tests(m: &[f64]) -> ([f64; 3], bool) {
+    let shifted = |s: f64| -> Vec<f64> {
+        (0..16)
+            .map(|k| m[k] + if k % 5 == 0 { s } else { 0.0 })
+            .collect()
+    };
+    let lppd = principal_minor_sum(&shifted(-1.0), 4);
+    let r2 = principal_minor_sum(&shifted(1.0), 4);
+    let (pdns, complex) = other_pair(m, -1.0);
+    ([lppd, r2, pdns], complex)
+}
+
+/// `mu_a mu_b - 1` of the two non-trivial multipliers of `m` other than the one nearest
+/// `at` (+1 or -1), and whether they are complex; NaN unless there are two.
+fn other_pair(m: &[f64], at: f64) -> (f64, bool) {
+    let nt = floquet(m, 4, true).nontrivial();
+    let skip = (0..nt.len()).min_by(|&a, &b| {
+        let d = |k: usize| (nt[k].0 - at).hypot(nt[k].1);
+        d(a).total_cmp(&d(b))
+    });
+    let others: Vec<(f64, f64)> = (0..nt.len())
+        .filter(|&k| Some(k) != skip)
+        .map(|k| nt[k])
+        .collect();
+    match others.as_slice() {
+        [a, b] => (
+            a.0 * b.0 - a.1 * b.1 - 1.0,
+            a.1.abs() > 1e-9 * (1.0 + a.0.abs()),
+        ),
+        _ => (f64::NAN, false),
+    }
+}
+
+/// The test functions `LPPD`, `LPNS` of an `LPC` curve at its monodromy `m` (row-major
+/// 4 x 4) and whether the `LPNS` pair is complex (module doc).
+pub fn lpc_curve_tests(m: &[f64]) -> ([f64; 2], bool) {
+    let plus: Vec<f64> = (0..16)
+        .map(|k| m[k] + if k % 5 == 0 { 1.0 } else { 0.0 })
+        .collect();
+    let lppd = DMatrix::from_row_slice(4, 4, &plus).determinant();
+    let (lpns, complex) = other_pair(m, 1.0);
+    ([lppd, lpns], complex)
+}
+
+/// The test functions `R1`, `R2`, `R3`, `R4`, `LPNS`, `PDNS` of an `NS` curve at its
+/// monodromy `m` (row-major 4 x 4; module doc): `kappa - 1`, `kappa + 1`, `kappa + 1/2`,
+/// `kappa`, `mu_r - 1`, `mu_r + 1`, the pair the two non-trivial multipliers whose product
+/// is nearest 1.
+pub fn ns_curve_tests(m: &[f64]) -> [f64; 6] {
+    let nt = floquet(m, 4, true).nontrivial();
+    if nt.len() != 3 {
+        return [f64::NAN; 6];
+    }
+    let product = |i: usize, j: usize| {
+        let (a, b) = (nt[i], nt[j]);
+        (a.0 * b.0 - a.1 * b.1 - 1.0).hypot(a.0 * b.1 + a.1 * b.0)
+    };
+    let (i, j) = [(0, 1), (0, 2), (1, 2)]
+        .into_iter()
+        .min_by(|a, b| product(a.0, a.1).total_cmp(&product(b.0, b.1)))
+        .unwrap_or((0, 1));
+    let kappa = 0.5 * (nt[i].0 + nt[j].0);
+    let r = nt[3 - i - j].0;
+    [
+        kappa - 1.0,
+        kappa + 1.0,
+        kappa + 0.5,
+        kappa,
+        r - 1.0,
+        r + 1.0,
+    ]
 }
 
 /// Whether a sign change of `l1` located on a Hopf curve is the pole at a zero eigenvalue
@@ -134,6 +231,78 @@ mod tests {
         assert_eq!(o.re.len(), 3);
         // (-1 - 2)(-1 + 3)(-2 + 3) = -6
         assert_eq!(hopf_product(&o), -6.0);
+    }
+
+    /// `S diag-blocks S^-1`: a 4 x 4 monodromy with the multipliers `real` (real ones) and
+    /// the pairs `r e^(+-i t)` of `pairs`, in a non-orthogonal basis.
+    fn monodromy(real: &[f64], pairs: &[(f64, f64)]) -> Vec<f64> {
+        let mut d = DMatrix::<f64>::zeros(4, 4);
+        let mut k = 0;
+        for &(r, t) in pairs {
+            d[(k, k)] = r * t.cos();
+            d[(k, k + 1)] = -r * t.sin();
+            d[(k + 1, k)] = r * t.sin();
+            d[(k + 1, k + 1)] = r * t.cos();
+            k += 2;
+        }
+        for &x in real {
+            d[(k, k)] = x;
+            k += 1;
+        }
+        let s = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                1.0, 0.3, 0.0, 0.2, 0.1, 1.0, 0.4, 0.0, 0.0, 0.2, 1.0, 0.3, 0.5, 0.0, 0.1, 1.0,
+            ],
+        );
+        let m = &s * d * s.clone().try_inverse().unwrap();
+        (0..16).map(|k| m[(k / 4, k % 4)]).collect()
+    }
+
+    #[test]
+    fn pd_curve_tests_vanish_at_fold_flip_1_2_and_flip_ns() {
+        // Multipliers 1 (trivial), -1 (the PD), and the others: (mu_o - 1)(mu_s - 1)(-2) and
+        // 2 (mu_o + 1)(mu_s + 1).
+        let ([lppd, r2, pdns], complex) = pd_curve_tests(&monodromy(&[1.0, -1.0, 0.5, 0.2], &[]));
+        assert!((lppd - (-2.0 * -0.5 * -0.8)).abs() < 1e-12, "{lppd}");
+        assert!((r2 - 2.0 * 1.5 * 1.2).abs() < 1e-12, "{r2}");
+        assert!((pdns - (0.1 - 1.0)).abs() < 1e-12 && !complex);
+        let ([lppd, ..], _) = pd_curve_tests(&monodromy(&[1.0, -1.0, 1.0, 0.2], &[]));
+        assert!(lppd.abs() < 1e-12, "fold-flip: {lppd}");
+        let ([_, r2, _], _) = pd_curve_tests(&monodromy(&[1.0, -1.0, -1.0, 0.2], &[]));
+        assert!(r2.abs() < 1e-12, "1:2: {r2}");
+        let ([_, _, pdns], complex) = pd_curve_tests(&monodromy(&[1.0, -1.0], &[(1.0, 0.7)]));
+        assert!(pdns.abs() < 1e-12 && complex, "flip-NS: {pdns}");
+    }
+
+    #[test]
+    fn lpc_curve_tests_vanish_at_fold_flip_and_fold_ns() {
+        // Multipliers 1 (trivial), 1 (the fold), and the others: det(M + I) = 4 (1 + a)(1 + b).
+        let ([lppd, lpns], complex) = lpc_curve_tests(&monodromy(&[1.0, 1.0, 0.5, -0.2], &[]));
+        assert!((lppd - 4.0 * 1.5 * 0.8).abs() < 1e-12, "{lppd}");
+        assert!((lpns - (-0.1 - 1.0)).abs() < 1e-12 && !complex);
+        let ([lppd, _], _) = lpc_curve_tests(&monodromy(&[1.0, 1.0, -1.0, 0.3], &[]));
+        assert!(lppd.abs() < 1e-12, "fold-flip: {lppd}");
+        let ([_, lpns], complex) = lpc_curve_tests(&monodromy(&[1.0, 1.0], &[(1.0, 0.4)]));
+        assert!(lpns.abs() < 1e-12 && complex, "fold-NS: {lpns}");
+    }
+
+    #[test]
+    fn ns_curve_tests_are_kappa_and_the_third_multiplier() {
+        for (t, want) in [
+            (0.7f64, 0.7f64.cos()),
+            (2.0 * std::f64::consts::PI / 3.0, -0.5),
+        ] {
+            let v = ns_curve_tests(&monodromy(&[1.0, 0.3], &[(1.0, t)]));
+            assert!((v[3] - want).abs() < 1e-12, "kappa {} for {want}", v[3]);
+            assert!((v[2] - (want + 0.5)).abs() < 1e-12);
+            assert!((v[4] + 0.7).abs() < 1e-12 && (v[5] - 1.3).abs() < 1e-12);
+        }
+        // A neutral saddle (2, 1/2): kappa = 1.25, past R1.
+        let v = ns_curve_tests(&monodromy(&[1.0, 2.0, 0.5, -0.4], &[]));
+        assert!((v[0] - 0.25).abs() < 1e-12, "{v:?}");
+        assert!((v[5] - 0.6).abs() < 1e-12, "{v:?}");
     }
 
     #[test]

@@ -309,6 +309,9 @@ pub(super) fn end_text(e: &EndReason) -> String {
     match e {
         EndReason::ParameterBound { bound } => format!("box edge Omega = {bound}"),
         EndReason::Terminal { label } if label == "EP" => "box edge in mu_o".into(),
+        EndReason::Terminal { label } if label == "GH" => {
+            "GH: the fold of cycles ends at a generalised Hopf point (continued down to the amplitude 0.03, O(amplitude^2) from it)".into()
+        }
         EndReason::Terminal { label } => {
             format!("{label}: the curve ends on the lift-off boundary")
         }
