@@ -382,7 +382,7 @@ fn write_branch(dir: &Path, b: &EqBranch, job: &EqJob) -> Result<(), String> {
 
 const STABLE: (u8, u8, u8) = (31, 119, 180);
 /// The special points of every branch kind (equilibria, then cycles) and their colours.
-const SPECIAL: [(&str, (u8, u8, u8)); 21] = [
+const SPECIAL: [(&str, (u8, u8, u8)); 22] = [
     ("HB", (214, 39, 40)),
     ("SS", (23, 190, 207)),
     ("LP", (44, 160, 44)),
@@ -391,6 +391,7 @@ const SPECIAL: [(&str, (u8, u8, u8)); 21] = [
     ("BT", (140, 86, 75)),
     ("ZH", (227, 119, 194)),
     ("HH", (174, 199, 232)),
+    ("CP", (23, 190, 207)),
     ("PD", (214, 39, 40)),
     ("NS", (255, 127, 14)),
     ("LPC", (44, 160, 44)),

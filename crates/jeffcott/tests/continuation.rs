@@ -659,3 +659,93 @@ fn lift_off_and_fold_points_of_branches_are_located_to_1e_8() {
         "{lp:?} vs {closed:?}"
     );
 }
+
+/// The cusp test's coefficient `a = <p, B(q, q)> / 2` (`degeneracies::fold_quadratic`)
+/// against an independent measurement: past a fold of the branch in `Omega` at fixed
+/// `mu_o`, the two equilibria are `z0 +- s q + s^2 w + O(s^3)` with
+/// `a s^2 + <p, F_Omega> delta = O(s^3)`; solved here by Newton at `Omega0 + delta` from
+/// either side, their half distance `s' = |z+ - z-| / 2` gives
+/// `a' = -<p, F_Omega> delta / s'^2 = a (1 + O(s^2))` (the odd terms shift both roots
+/// alike). Asserted: the error of `a'` falls like `s^2` (ratio 4 from `s = 1e-3` to
+/// `5e-4`, within 10 %), and its Richardson extrapolation equals `a` to `1e-6` relative. No `CP`
+/// on the Fig. 6 fold curve: `a` keeps its sign along it (oriented point to point).
+#[test]
+fn the_fold_coefficient_is_how_the_two_equilibria_split_past_the_fold() {
+    use jeffcott::continuation::codim2::degeneracies::fold_quadratic;
+    use nalgebra::{DMatrix, DVector};
+    let p = fig6(0.9);
+    let c = run_curve(
+        p,
+        EqModel::Rigid,
+        CurveKind::Fold,
+        (4.0, 0.9),
+        fig6_box(),
+        &Settings::default(),
+    )
+    .unwrap();
+    assert!(c.specials.iter().all(|s| s.label != "CP"));
+    let mut checked = 0;
+    let mut prev: Option<(Vec<f64>, Vec<f64>)> = None;
+    let mut prev_a: Option<f64> = None;
+    for (k, q) in c.points.iter().enumerate() {
+        let eq = CurveProblem::new(p, EqModel::Rigid, CurveKind::Fold).at_mu(q.mu_o);
+        let field = |w: f64, z: &[f64]| {
+            let mut out = vec![0.0; 4];
+            eq.field_at(w, z, &mut out).unwrap();
+            out
+        };
+        let j = eq.jacobian_z(&q.z, q.omega).unwrap();
+        let r = prev.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice()));
+        let (a, nq, np) = fold_quadratic(&j, 4, &q.z, r, |x, out| {
+            eq.field_at(q.omega, x, out).map(|_| ())
+        })
+        .unwrap();
+        // The sign of a is p's: with p oriented point to point, it never changes here.
+        assert!(
+            prev_a.is_none_or(|a0| a0 * a > 0.0),
+            "({}, {}): a changes sign",
+            q.omega,
+            q.mu_o
+        );
+        prev_a = Some(a);
+        prev = Some((nq.clone(), np.clone()));
+        if k % 7 != 0 {
+            continue;
+        }
+        let h = 1e-5;
+        let (fp, fm) = (field(q.omega + h, &q.z), field(q.omega - h, &q.z));
+        let pf: f64 = (0..4).map(|i| np[i] * (fp[i] - fm[i]) / (2.0 * h)).sum();
+        let measured = |s: f64| {
+            let delta = -a * s * s / pf;
+            let w = q.omega + delta;
+            let solve = |sign: f64| {
+                let mut z: Vec<f64> = (0..4).map(|i| q.z[i] + sign * s * nq[i]).collect();
+                for _ in 0..30 {
+                    let f = DVector::from_vec(field(w, &z));
+                    let jz = DMatrix::from_row_slice(4, 4, &eq.jacobian_z(&z, w).unwrap());
+                    let dz = jz.lu().solve(&f).unwrap();
+                    z.iter_mut().zip(dz.iter()).for_each(|(a, b)| *a -= b);
+                    if dz.norm() < 1e-14 {
+                        break;
+                    }
+                }
+                assert!(DVector::from_vec(field(w, &z)).norm() < 1e-12);
+                z
+            };
+            let (zp, zm) = (solve(1.0), solve(-1.0));
+            let half: f64 = (0..4).map(|i| (zp[i] - zm[i]).powi(2)).sum::<f64>().sqrt() / 2.0;
+            -pf * delta / (half * half)
+        };
+        let (m1, m2) = (measured(1e-3), measured(5e-4));
+        let ratio = (m1 - a) / (m2 - a);
+        let extrapolated = (4.0 * m2 - m1) / 3.0;
+        assert!(
+            (ratio - 4.0).abs() < 0.4 && (extrapolated - a).abs() < 1e-6 * a.abs(),
+            "({}, {}): a {a}, from the split {m1} (s 1e-3), {m2} (s 5e-4): ratio {ratio}",
+            q.omega,
+            q.mu_o
+        );
+        checked += 1;
+    }
+    assert!(checked > 10, "{checked} points checked");
+}

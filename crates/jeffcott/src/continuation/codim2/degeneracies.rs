@@ -15,7 +15,12 @@
 //!   eigenvalue reaches 0) by the sum of the principal `(n-1)`-minors of `A`, the
 //!   coefficient of `lambda` in its characteristic polynomial, which on the curve is the
 //!   product of the nonzero eigenvalues; `ZH` by the bialternate product of the eigenvalues
-//!   other than the zero one, kept only for a complex pair.
+//!   other than the zero one, kept only for a complex pair; `CP` (cusp: the fold's
+//!   quadratic coefficient vanishes) by [`fold_quadratic`], `<p, B(q, q)> / 2` with the
+//!   unit null vectors `q` of `A` and `p` of `A^T`, oriented continuously along the curve
+//!   (each aligned with the previous point's: the coefficient's sign is that of `p` and
+//!   means nothing alone, so only the continuity of the orientation makes its sign change
+//!   a zero).
 //!
 //! And along the **cycle curves** of [`super::cycles`] (Kuznetsov Sec. 9.5 and 10.3.2;
 //! MatCont's `LPPD`, `PDNS`, `R1`-`R4`, `LPNS`), from the monodromy `M` (with saltation) of
@@ -43,6 +48,7 @@
 
 pub use crate::continuation::equilibria::{hopf_is_complex, hopf_product};
 use crate::continuation::periodic::floquet::floquet;
+use crate::continuation::problem::ContinuationError;
 use crate::stability::Eigen;
 use nalgebra::DMatrix;
 
@@ -95,6 +101,61 @@ pub fn principal_minor_sum(a: &[f64], n: usize) -> f64 {
             DMatrix::from_fn(n - 1, n - 1, |r, c| a[idx[r] * n + idx[c]]).determinant()
         })
         .sum()
+}
+
+/// Unit null vectors of a fold, `q` of `A` and `p` of `A^T` (`A = F_z`, row-major
+/// `n x n`): the right and left singular vectors of its smallest singular value.
+pub fn null_vectors(a: &[f64], n: usize) -> (Vec<f64>, Vec<f64>) {
+    let svd = DMatrix::from_row_slice(n, n, a).svd(true, true);
+    let k = (0..n)
+        .min_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]))
+        .unwrap_or(0);
+    let (u, vt) = (svd.u.as_ref(), svd.v_t.as_ref());
+    let q = vt.map_or_else(Vec::new, |v| v.row(k).iter().copied().collect());
+    let p = u.map_or_else(Vec::new, |u| u.column(k).iter().copied().collect());
+    (q, p)
+}
+
+/// `v`, or `-v` if that points the way of `reference` (`v . reference >= 0`).
+fn aligned(mut v: Vec<f64>, reference: Option<&[f64]>) -> Vec<f64> {
+    if let Some(r) = reference {
+        if v.iter().zip(r).map(|(a, b)| a * b).sum::<f64>() < 0.0 {
+            v.iter_mut().for_each(|x| *x = -*x);
+        }
+    }
+    v
+}
+
+/// The quadratic coefficient of a fold of `F(z) = 0` (the cusp test, Kuznetsov
+/// Sec. 8.2 and 10.2.2): `a = <p, B(q, q)> / 2`, with the unit null vectors `q` of
+/// `A = F_z` and `p` of `A^T` ([`null_vectors`]), each turned to point the way of
+/// `reference` (`(q, p)` of the previous point of the curve), and `B(q, q)` the second
+/// central difference of `F` along `q`, step `h = eps^(1/4) max(|z|, 1)` (truncation
+/// `O(h^2)`, rounding `eps |F| / h^2`, both ~1e-8 relative). Returns `(a, q, p)`.
+///
+/// Near a fold of a one-parameter family in `lambda` the two equilibria are
+/// `z0 +- s q + O(s^2)` with `a s^2 = -<p, F_lambda> (lambda - lambda0)`: `a = 0` is a cusp,
+/// where three equilibria meet.
+pub fn fold_quadratic(
+    a: &[f64],
+    n: usize,
+    z: &[f64],
+    reference: Option<(&[f64], &[f64])>,
+    mut field: impl FnMut(&[f64], &mut [f64]) -> Result<(), ContinuationError>,
+) -> Result<(f64, Vec<f64>, Vec<f64>), ContinuationError> {
+    let (q, p) = null_vectors(a, n);
+    let q = aligned(q, reference.map(|r| r.0));
+    let p = aligned(p, reference.map(|r| r.1));
+    let h = f64::EPSILON.powf(0.25) * z.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    let shifted = |s: f64| -> Vec<f64> { z.iter().zip(&q).map(|(a, b)| a + s * b).collect() };
+    let (mut fp, mut fm, mut f0) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    field(&shifted(h), &mut fp)?;
+    field(&shifted(-h), &mut fm)?;
+    field(z, &mut f0)?;
+    let pbqq: f64 = (0..n)
+        .map(|i| p[i] * (fp[i] + fm[i] - 2.0 * f0[i]) / (h * h))
+        .sum();
+    Ok((0.5 * pbqq, q, p))
 }
 
 /// The test functions `LPPD`, `R2`, `PDNS` of a `PD` curve at its monodromy `m`
@@ -210,6 +271,45 @@ mod tests {
         let o = others_than_pair(&real).unwrap();
         assert!((hopf_product(&o)).abs() < 1e-15);
         assert!(!hopf_is_complex(&o), "a neutral saddle is no Hopf pair");
+    }
+
+    /// `F = (beta x - x^3 + y^2 x, x^2 - y)` with `beta = 3 x^2 - 5 x^4` and `y = x^2`:
+    /// `F_z = [[beta - 3x^2 + y^2, 2xy], [2x, -1]]` is singular, with `q = (1, 2x)/|.|`
+    /// and `p = (1, 2xy)/|.|`; by hand `<p, B(q, q)> = (-6x + 20 x^3) / (|q|^2 |p|)` for those unnormalised
+    /// (`B_0 = -6x q0^2 + 4y q0 q1 + 2x q1^2`, `B_1 = 2 q0^2`), zero at `x = 0`: the cusp.
+    #[test]
+    fn the_fold_coefficient_is_the_hand_computed_second_derivative_and_vanishes_at_the_cusp() {
+        let mut prev: Option<(Vec<f64>, Vec<f64>)> = None;
+        let mut signs = Vec::new();
+        for k in -4..=4 {
+            let x = 0.1 * k as f64 + 0.013;
+            let y = x * x;
+            let beta = 3.0 * x * x - 5.0 * x.powi(4);
+            let field = |z: &[f64], out: &mut [f64]| -> Result<(), ContinuationError> {
+                out[0] = beta * z[0] - z[0].powi(3) + z[1] * z[1] * z[0];
+                out[1] = z[0] * z[0] - z[1];
+                Ok(())
+            };
+            let a = [beta - 3.0 * x * x + y * y, 2.0 * x * y, 2.0 * x, -1.0];
+            let r = prev.as_ref().map(|(q, p)| (q.as_slice(), p.as_slice()));
+            let (c, q, p) = fold_quadratic(&a, 2, &[x, y], r, field).unwrap();
+            let nq = (1.0 + 4.0 * x * x).sqrt();
+            let np = (1.0 + 4.0 * x * x * y * y).sqrt();
+            assert!(
+                (q[1] / q[0] - 2.0 * x).abs() < 1e-12 && (p[1] / p[0] - 2.0 * x * y).abs() < 1e-12
+            );
+            // B(q, q) is even in q; the sign is p's.
+            let exact = p[0].signum() * 0.5 * (-6.0 * x + 20.0 * x.powi(3)) / (nq * nq * np);
+            assert!((c - exact).abs() < 1e-7, "x {x}: {c} against {exact}");
+            signs.push(c.signum());
+            prev = Some((q, p));
+        }
+        // The orientation follows the previous point: one sign change, at the cusp
+        // (between x = -0.087 and 0.013).
+        let changes: Vec<usize> = (1..signs.len())
+            .filter(|&i| signs[i] != signs[i - 1])
+            .collect();
+        assert_eq!(changes, vec![4], "{signs:?}");
     }
 
     #[test]

@@ -11,8 +11,8 @@
 //!   bialternate product: double Hopf), `LO` (`F_n`, terminal: the Hopf curve ends on the
 //!   lift-off boundary); [`degeneracies`].
 //! - **fold** ([`CurveKind::Fold`]): `g = det F_z`. Tests: `BT` (the principal minors' sum:
-//!   Bogdanov-Takens), `ZH` (the nonzero eigenvalues' bialternate product: fold-Hopf), `LO`
-//!   (terminal).
+//!   Bogdanov-Takens), `ZH` (the nonzero eigenvalues' bialternate product: fold-Hopf), `CP`
+//!   (the fold's quadratic coefficient: cusp), `LO` (terminal).
 //! - **lift-off** ([`CurveKind::LiftOff`]): `g = F_n`. Tests: `HB` (the Hopf product of
 //!   [`super::equilibria`]: the Hopf curve meets lift-off) and `LP` (`det F_z`: the fold
 //!   meets lift-off).
@@ -35,6 +35,7 @@ use crate::params::Params;
 use crate::stability::eigenvalues;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
 
 /// Which special point a curve follows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -155,13 +156,45 @@ pub struct CurveTests {
     pub kind: CurveKind,
     /// The box.
     pub bounds: ParamBox,
+    /// The fold's null vectors `(q, p)` at the last point evaluated, which orient the next
+    /// ones (`CP`, [`degeneracies::fold_quadratic`]); one `CurveTests` per run.
+    orientation: RefCell<Option<(Vec<f64>, Vec<f64>)>>,
+}
+
+impl CurveTests {
+    /// The tests of a curve of `kind` in `bounds`, with no orientation yet.
+    pub fn new(kind: CurveKind, bounds: ParamBox) -> Self {
+        CurveTests {
+            kind,
+            bounds,
+            orientation: RefCell::new(None),
+        }
+    }
+
+    /// `CP`'s value at a point `(z, Omega)` of a fold curve with Jacobian `j`, turning the
+    /// null vectors the way of the previous point's and keeping them.
+    fn cusp(
+        &self,
+        eq: &Equilibria,
+        z: &[f64],
+        omega: f64,
+        j: &[f64],
+    ) -> Result<f64, ContinuationError> {
+        let mut o = self.orientation.borrow_mut();
+        let reference = o.as_ref().map(|(q, p)| (q.as_slice(), p.as_slice()));
+        let (a, q, p) = degeneracies::fold_quadratic(j, z.len(), z, reference, |x, out| {
+            eq.field_at(omega, x, out).map(|_| ())
+        })?;
+        *o = Some((q, p));
+        Ok(a)
+    }
 }
 
 impl TestFunctions<CurveProblem> for CurveTests {
     fn names(&self) -> Vec<String> {
         let mut v: Vec<String> = match self.kind {
             CurveKind::Hopf => vec!["GH".into(), "ZH".into(), "HH".into(), "LO".into()],
-            CurveKind::Fold => vec!["BT".into(), "ZH".into(), "LO".into()],
+            CurveKind::Fold => vec!["BT".into(), "ZH".into(), "CP".into(), "LO".into()],
             CurveKind::LiftOff => vec!["HB".into(), "LP".into()],
         };
         v.push("EP".into());
@@ -199,6 +232,7 @@ impl TestFunctions<CurveProblem> for CurveTests {
                 vec![
                     degeneracies::principal_minor_sum(&j, n),
                     zh,
+                    self.cusp(&eq, z, p, &j)?,
                     eq.observe(z, p)?.2,
                 ]
             }
@@ -251,7 +285,7 @@ pub struct CurvePoint {
     pub omega: f64,
     /// Zero-speed friction coefficient.
     pub mu_o: f64,
-    /// `GH`, `ZH`, `HH`, `BT`, `LO`, `HB`, `LP`, `EP`, or empty.
+    /// `GH`, `ZH`, `HH`, `BT`, `CP`, `LO`, `HB`, `LP`, `EP`, or empty.
     pub label: String,
     /// The equilibrium state.
     pub z: Vec<f64>,
@@ -392,7 +426,6 @@ pub fn run_curve(
 ) -> Result<Curve, ContinuationError> {
     let (z, w, m) = find_start(params, model, kind, from, &bounds, settings)?;
     let prob = CurveProblem::new(params, model, kind);
-    let tests = CurveTests { kind, bounds };
     let mut u = z;
     u.push(m);
     // The conditions hold difference Jacobians (rounding ~1e-10 in g): Newton's residual
@@ -410,7 +443,7 @@ pub fn run_curve(
     };
     let fwd = continue_branch(
         &prob,
-        &tests,
+        &CurveTests::new(kind, bounds),
         &start,
         &Settings {
             direction: 1.0,
@@ -422,7 +455,7 @@ pub fn run_curve(
     } else {
         Some(continue_branch(
             &prob,
-            &tests,
+            &CurveTests::new(kind, bounds),
             &start,
             &Settings {
                 direction: -1.0,
