@@ -753,14 +753,6 @@ fn angle(a: f64, b: f64) -> f64 {
 fn the_lpc_curve_meets_the_pd_curve_at_a_fold_flip_and_ends_at_the_gh() {
     use jeffcott::continuation::codim2::{run_curve, CurveKind};
     use jeffcott::continuation::equilibria::EqModel;
-    let lpc = run_cycle_curve(
-        params(0.01, 0.216),
-        CycleCurveKind::Fold,
-        (3.82, 0.216),
-        fig6b_box(),
-        &settings(),
-    )
-    .unwrap();
     let pd = run_cycle_curve(
         params(0.01, 0.1),
         CycleCurveKind::PeriodDoubling,
@@ -769,17 +761,84 @@ fn the_lpc_curve_meets_the_pd_curve_at_a_fold_flip_and_ends_at_the_gh() {
         &settings(),
     )
     .unwrap();
+    let hopf = run_curve(
+        params(0.01, 0.35),
+        EqModel::Rigid,
+        CurveKind::Hopf,
+        (2.5546, 0.3535),
+        fig6b_box(),
+        &Settings::default(),
+    )
+    .unwrap();
+    // The two LPC curves: from the LPC of the cycles born near Omega 3.6 at mu_o 0.216
+    // (through the PD curve's upper LPPD) and from that of the cycles born near 3.4 at
+    // mu_o 0.02405 (through its lower one).
+    let upper = lpc_between_lppd_and_gh(&pd, &hopf, (3.82, 0.216), true);
+    let lower = lpc_between_lppd_and_gh(&pd, &hopf, (3.4, 0.02405), false);
+    // docs/cycle-curves.md prints these numbers.
+    let docs = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/cycle-curves.md"),
+    )
+    .unwrap();
+    let flat = docs.split_whitespace().collect::<Vec<_>>().join(" ");
+    let pt = |p: (f64, f64)| format!("`({:.6}, {:.6})`", p.0, p.1);
+    for want in [
+        format!("{} and {}", pt(upper.lppd), pt(lower.lppd)),
+        pt(upper.gh),
+        pt(lower.gh),
+        format!(
+            "`d / a^2` between {:.3} and {:.3}",
+            upper.ratios.0, upper.ratios.1
+        ),
+        format!(
+            "between {:.3} and {:.3} on the second",
+            lower.ratios.0, lower.ratios.1
+        ),
+    ] {
+        assert!(
+            flat.contains(&want),
+            "docs/cycle-curves.md should print {want}"
+        );
+    }
+}
+
+/// What [`lpc_between_lppd_and_gh`] found: the fold-flip point, the `GH` the curve ends
+/// at, and the range of `d / a^2` along it.
+struct LpcEnds {
+    lppd: (f64, f64),
+    gh: (f64, f64),
+    ratios: (f64, f64),
+}
+
+/// The `LPC` curve from `from` against the `PD` curve `pd` and the Hopf curve `hopf`
+/// (the test above): its one `LPPD` with `mu_o` above 0.1 (`upper`) or below is the `PD`
+/// curve's to 1e-7 and the curves are tangent there; it ends at a `GH` of the Hopf curve
+/// with `d / a^2` bounded.
+fn lpc_between_lppd_and_gh(
+    pd: &jeffcott::continuation::codim2::cycles::CycleCurve,
+    hopf: &jeffcott::continuation::codim2::Curve,
+    from: (f64, f64),
+    upper: bool,
+) -> LpcEnds {
+    let lpc = run_cycle_curve(
+        params(0.01, from.1),
+        CycleCurveKind::Fold,
+        from,
+        fig6b_box(),
+        &settings(),
+    )
+    .unwrap();
     let at = |c: &jeffcott::continuation::codim2::cycles::CycleCurve| {
         let s: Vec<_> = c
             .specials
             .iter()
-            .filter(|s| s.label == "LPPD" && s.mu_o > 0.1)
+            .filter(|s| s.label == "LPPD" && (s.mu_o > 0.1) == upper)
             .collect();
         assert_eq!(s.len(), 1, "{:?}", c.specials);
         assert!(s[0].located);
         s[0].index
     };
-    let (i, j) = (at(&lpc), at(&pd));
+    let (i, j) = (at(&lpc), at(pd));
     let (a, b) = (&lpc.points[i], &pd.points[j]);
     eprintln!(
         "LPPD on LPC ({}, {}), on PD ({}, {})",
@@ -794,22 +853,13 @@ fn the_lpc_curve_meets_the_pd_curve_at_a_fold_flip_and_ends_at_the_gh() {
         };
         (d(r, q), angle(d(r, z), d(z, q)))
     };
-    let ((tl, turn_l), (tp, turn_p)) = (dirs(&lpc, i), dirs(&pd, j));
+    let ((tl, turn_l), (tp, turn_p)) = (dirs(&lpc, i), dirs(pd, j));
     eprintln!(
         "directions {tl} {tp}: {} within {turn_l} + {turn_p}",
         angle(tl, tp)
     );
     assert!(angle(tl, tp) <= turn_l + turn_p);
     // The GH of the equilibria's Hopf curve nearest the LPC curve's end.
-    let hopf = run_curve(
-        params(0.01, 0.35),
-        EqModel::Rigid,
-        CurveKind::Hopf,
-        (2.5546, 0.3535),
-        fig6b_box(),
-        &Settings::default(),
-    )
-    .unwrap();
     let end = lpc
         .points
         .iter()
@@ -860,28 +910,9 @@ fn the_lpc_curve_meets_the_pd_curve_at_a_fold_flip_and_ends_at_the_gh() {
         "end {:e} from the GH at amplitude {a_end}",
         dist(end)
     );
-    // docs/cycle-curves.md prints these numbers.
-    let docs = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/cycle-curves.md"),
-    )
-    .unwrap();
-    let flat = docs.split_whitespace().collect::<Vec<_>>().join(" ");
-    let lower = pd
-        .specials
-        .iter()
-        .find(|s| s.label == "LPPD" && s.mu_o < 0.1)
-        .unwrap();
-    for want in [
-        format!(
-            "`({:.6}, {:.6})` and `({:.6}, {:.6})`",
-            a.omega, a.mu_o, lower.omega, lower.mu_o
-        ),
-        format!("`({:.6}, {:.6})`", gh.omega, gh.mu_o),
-        format!("`d / a^2` between {lo:.3} and {hi:.3}"),
-    ] {
-        assert!(
-            flat.contains(&want),
-            "docs/cycle-curves.md should print {want}"
-        );
+    LpcEnds {
+        lppd: (a.omega, a.mu_o),
+        gh: (gh.omega, gh.mu_o),
+        ratios: (lo, hi),
     }
 }

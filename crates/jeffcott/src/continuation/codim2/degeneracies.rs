@@ -275,8 +275,9 @@ mod tests {
 
     /// `F = (beta x - x^3 + y^2 x, x^2 - y)` with `beta = 3 x^2 - 5 x^4` and `y = x^2`:
     /// `F_z = [[beta - 3x^2 + y^2, 2xy], [2x, -1]]` is singular, with `q = (1, 2x)/|.|`
-    /// and `p = (1, 2xy)/|.|`; by hand `<p, B(q, q)> = (-6x + 20 x^3) / (|q|^2 |p|)` for those unnormalised
-    /// (`B_0 = -6x q0^2 + 4y q0 q1 + 2x q1^2`, `B_1 = 2 q0^2`), zero at `x = 0`: the cusp.
+    /// and `p = (1, 2xy)/|.|`; by hand, with `|q|`, `|p|` those vectors' norms,
+    /// `<p, B(q, q)> = (-6x + 20 x^3) / (|q|^2 |p|)` (`B_0 = -6x q0^2 + 4y q0 q1 + 2x q1^2`,
+    /// `B_1 = 2 q0^2`), zero at `x = 0`: the cusp.
     #[test]
     fn the_fold_coefficient_is_the_hand_computed_second_derivative_and_vanishes_at_the_cusp() {
         let mut prev: Option<(Vec<f64>, Vec<f64>)> = None;
