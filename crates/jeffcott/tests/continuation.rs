@@ -749,3 +749,131 @@ fn the_fold_coefficient_is_how_the_two_equilibria_split_past_the_fold() {
     }
     assert!(checked > 10, "{checked} points checked");
 }
+
+/// The full model's Hopf curve over the Fig. 6(b) box against the rigid model's, as kappa
+/// grows (2500, 5000, 10^4): it has exactly the rigid curve's three `GH` points and its
+/// `ZH`, each closer to the rigid one by a factor near 2 for each doubling of kappa (the
+/// indentation `F_n / kappa` is the only difference: `O(1/kappa)`; asserted 1.6 to 2.4),
+/// and two double Hopf points (`HH`) of the stator's contact mode (near `sqrt(kappa)`)
+/// crossing the torsional pair, each located with two pairs of eigenvalues on the
+/// imaginary axis, converging like `1/kappa` to the limits docs/continuation.md prints
+/// (until 2026-12-25 the curve's pair, the one nearest the axis, switched to the contact
+/// pair there, and they were not located). Until then `l1`
+/// was differenced with steps shrunk to a fifth of `rho - 1` (the distance to the contact
+/// kink), whose rounding `eps |f| / h^3` gave spurious sign changes: 9, 12 and 41 `GH`
+/// on these curves (3 genuine). It now differences the field with the contact force continued
+/// past lift-off (`equilibria::field_in_contact`), which has the same derivatives at the
+/// equilibrium and steps on the unit scale.
+#[test]
+fn the_full_models_hopf_curve_has_the_rigid_models_gh_points_within_1_over_kappa() {
+    let curve = |model: EqModel, kappa: f64| {
+        run_curve(
+            Params { kappa, ..fig6(0.1) },
+            model,
+            CurveKind::Hopf,
+            (2.0653, 0.1),
+            fig6_box(),
+            &Settings::default(),
+        )
+        .unwrap()
+    };
+    let labelled = |c: &jeffcott::continuation::codim2::Curve, l: &str| -> Vec<(f64, f64)> {
+        c.specials
+            .iter()
+            .filter(|s| s.label == l)
+            .map(|s| (s.omega, s.mu_o))
+            .collect()
+    };
+    let rigid = curve(EqModel::Rigid, 1e4);
+    let targets: Vec<(f64, f64)> = [labelled(&rigid, "GH"), labelled(&rigid, "ZH")].concat();
+    assert_eq!(targets.len(), 4, "{targets:?}");
+    let mut distances = Vec::new();
+    let mut double_hopf = Vec::new();
+    for kappa in [2500.0, 5000.0, 1e4] {
+        let full = curve(EqModel::Full, kappa);
+        let (gh, zh) = (labelled(&full, "GH"), labelled(&full, "ZH"));
+        assert_eq!(
+            (gh.len(), zh.len()),
+            (3, 1),
+            "kappa {kappa}: GH {gh:?}, ZH {zh:?}"
+        );
+        let found = [gh, zh].concat();
+        let d: Vec<f64> = targets
+            .iter()
+            .map(|t| {
+                found
+                    .iter()
+                    .map(|f| (f.0 - t.0).hypot(f.1 - t.1))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        eprintln!("kappa {kappa}: distances {d:?}");
+        distances.push(d);
+        // Each located HH: the Hopf pair and a second pair on the imaginary axis. (Where
+        // the contact pair crosses the axis the Hopf curve's condition, the real part of
+        // the pair nearest the axis, may switch to it, so a location there can fail; such
+        // an HH is reported with `located: false`, and not asserted here.)
+        let hh: Vec<_> = full
+            .specials
+            .iter()
+            .filter(|s| s.label == "HH" && s.located)
+            .collect();
+        assert_eq!(hh.len(), 2, "kappa {kappa}: {:?}", full.specials);
+        let mut at: Vec<(f64, f64)> = hh.iter().map(|s| (s.omega, s.mu_o)).collect();
+        at.sort_by(|a, b| a.0.total_cmp(&b.0));
+        double_hopf.push(at);
+        for s in hh {
+            let q = &full.points[s.index];
+            let eq = CurveProblem::new(
+                Params { kappa, ..fig6(0.1) },
+                EqModel::Full,
+                CurveKind::Hopf,
+            )
+            .at_mu(q.mu_o);
+            let e = eigenvalues(&eq.jacobian_z(&q.z, q.omega).unwrap(), 6);
+            let scale = (0..6).map(|k| e.re[k].hypot(e.im[k])).fold(0.0, f64::max);
+            let on_axis: Vec<f64> = (0..6)
+                .filter(|&k| e.im[k] > 0.0 && e.re[k].abs() < 1e-8 * scale)
+                .map(|k| e.im[k])
+                .collect();
+            eprintln!(
+                "kappa {kappa}: HH ({}, {}) frequencies {on_axis:?}",
+                q.omega, q.mu_o
+            );
+            assert_eq!(on_axis.len(), 2, "{e:?}");
+            // The second pair is the stator's contact mode, near sqrt(kappa).
+            let contact = on_axis.iter().fold(0.0f64, |a, w| a.max(*w));
+            assert!((contact / kappa.sqrt() - 1.0).abs() < 0.05, "{on_axis:?}");
+        }
+    }
+    // The HH points converge too, like 1/kappa (successive differences halve); their
+    // limits (Richardson) are in docs/continuation.md.
+    let docs = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/continuation.md"),
+    )
+    .unwrap();
+    for k in 0..2 {
+        let h: Vec<(f64, f64)> = double_hopf.iter().map(|v| v[k]).collect();
+        let step = |i: usize| (h[i + 1].0 - h[i].0).hypot(h[i + 1].1 - h[i].1);
+        let r = step(0) / step(1);
+        assert!((1.6..2.4).contains(&r), "HH {k}: {h:?}, ratio {r}");
+        let limit = (2.0 * h[2].0 - h[1].0, 2.0 * h[2].1 - h[1].1);
+        let printed = format!("`({:.3}, {:.4})`", limit.0, limit.1);
+        eprintln!("HH {k} limit {printed}");
+        assert!(
+            docs.contains(&printed),
+            "docs/continuation.md should print {printed}"
+        );
+    }
+    for k in 0..targets.len() {
+        for i in 0..2 {
+            let r = distances[i][k] / distances[i + 1][k];
+            assert!(
+                (1.6..2.4).contains(&r),
+                "{:?}: kappa doubled, distance ratio {r} ({:?})",
+                targets[k],
+                distances.iter().map(|d| d[k]).collect::<Vec<_>>()
+            );
+        }
+    }
+}

@@ -110,6 +110,25 @@ impl Equilibria {
     /// `mu_o`): `mu(v; -mu_o) = -mu(v; mu_o)`. That has no physical meaning; it lets a
     /// curve cross the box edge `mu_o = 0`, so that the edge is located like any other zero.
     pub fn field_at(&self, p: f64, z: &[f64], out: &mut [f64]) -> Result<f64, ContinuationError> {
+        let (par, sign) = self.signed_params(p);
+        field(self.model, &par, sign, z, out)
+    }
+
+    /// [`Equilibria::field_at`] with the contact force continued analytically past lift-off
+    /// ([`field_in_contact`]): the same field wherever `rho > 1`, smooth across `rho = 1`.
+    pub fn field_in_contact_at(
+        &self,
+        p: f64,
+        z: &[f64],
+        out: &mut [f64],
+    ) -> Result<f64, ContinuationError> {
+        let (par, sign) = self.signed_params(p);
+        field_in_contact(self.model, &par, sign, z, out)
+    }
+
+    /// The parameters at `p` and the sign of `mu` (the odd continuation below `mu_o = 0`,
+    /// [`Equilibria::field_at`]).
+    fn signed_params(&self, p: f64) -> (Params, f64) {
         let (w, m) = self.omega_mu(p);
         let odd = matches!(
             self.base.family,
@@ -120,9 +139,9 @@ impl Equilibria {
                 }
         );
         if m < 0.0 && odd {
-            field(self.model, &self.base.at(w, -m), -1.0, z, out)
+            (self.base.at(w, -m), -1.0)
         } else {
-            field(self.model, &self.base.at(w, m), 1.0, z, out)
+            (self.base.at(w, m), 1.0)
         }
     }
 
@@ -266,6 +285,41 @@ pub fn field(
     }
 }
 
+/// [`field`] with the full model's contact force continued analytically past `rho = 1`:
+/// `F_n = kappa (rho - 1)` and the friction force `mu F_n` whatever the sign of `rho - 1`
+/// (`FullModel::friction_split` with `contact`); the rigid model's field is [`field`].
+/// At an equilibrium in contact the two fields agree within `|rho - 1|` of it, so their
+/// derivatives there are the same, and the continued one has them on the unit scale: the
+/// difference steps of the first Lyapunov coefficient ([`hopf_coefficient`]) need not
+/// shrink with the distance to lift-off.
+pub fn field_in_contact(
+    model: EqModel,
+    par: &Params,
+    sign: f64,
+    z: &[f64],
+    out: &mut [f64],
+) -> Result<f64, ContinuationError> {
+    match model {
+        EqModel::Rigid => field(model, par, sign, z, out),
+        EqModel::Full => {
+            let m = FullModel::new(*par).map_err(|e| ContinuationError::Domain(e.to_string()))?;
+            let w = par.omega;
+            let (u, v, du, dv) = (z[0], z[1], z[3], z[4]);
+            let y = [u, v, z[2], du - w * v, dv + w * u, z[5]];
+            let mu = sign * mu_of(par, m.v_rel(&y))?;
+            let (f0, d, f_n) = m.friction_split(0.0, &y, u.hypot(v), true);
+            let f: Vec<f64> = (0..6).map(|i| f0[i] + mu * f_n * d[i]).collect();
+            out[0] = du;
+            out[1] = dv;
+            out[2] = z[5];
+            out[3] = f[3] + w * w * u + 2.0 * w * dv;
+            out[4] = f[4] + w * w * v - 2.0 * w * du;
+            out[5] = f[5];
+            Ok(f_n)
+        }
+    }
+}
+
 impl ContinuationProblem for Equilibria {
     fn dim(&self) -> usize {
         self.states()
@@ -316,12 +370,32 @@ pub fn hopf_product(e: &Eigen) -> f64 {
 /// The complex eigenvalue (positive imaginary part) nearest the imaginary axis, as
 /// `(re, im)`; `None` if all are real.
 pub fn critical_pair(e: &Eigen) -> Option<(f64, f64)> {
+    critical_pair_in(e, None)
+}
+
+/// The frequencies `(lo, hi)` a Hopf curve's critical pair is taken from (`None`: any).
+pub type Band = Option<(f64, f64)>;
+
+/// The index in `e` of the critical eigenvalue (`Im > 0`): of those with `Im` in `band`,
+/// the nearest the imaginary axis; without one in the band, of all complex ones.
+///
+/// A Hopf curve follows one pair; where another pair crosses the axis (a double Hopf
+/// point, e.g. the full model's stator contact mode near `sqrt(kappa)` crossing the
+/// torsional pair near 3.2) the pair nearest the axis alone would switch between the two,
+/// and the curve's condition with it. A band around the start's frequency keeps the pair.
+pub fn critical_index(e: &Eigen, band: Band) -> Option<usize> {
     let scale = e.re.iter().chain(&e.im).fold(1.0f64, |a, v| a.max(v.abs()));
-    e.re.iter()
-        .zip(&e.im)
-        .filter(|(_, im)| **im > 1e-9 * scale)
-        .min_by(|a, b| a.0.abs().total_cmp(&b.0.abs()))
-        .map(|(r, i)| (*r, *i))
+    let pick = |in_band: &dyn Fn(f64) -> bool| {
+        (0..e.re.len())
+            .filter(|&i| e.im[i] > 1e-9 * scale && in_band(e.im[i]))
+            .min_by(|&a, &b| e.re[a].abs().total_cmp(&e.re[b].abs()))
+    };
+    pick(&|w| band.is_none_or(|(lo, hi)| (lo..=hi).contains(&w))).or_else(|| pick(&|_| true))
+}
+
+/// [`critical_pair`] taken from `band` ([`critical_index`]).
+pub fn critical_pair_in(e: &Eigen, band: Band) -> Option<(f64, f64)> {
+    critical_index(e, band).map(|i| (e.re[i], e.im[i]))
 }
 
 /// Number of eigenvalues with positive real part.
@@ -454,22 +528,29 @@ pub struct EqBranch {
 /// The first Lyapunov coefficient of the equilibrium `z` at parameter `p`, with the
 /// frequency of its critical pair.
 pub fn hopf_coefficient(prob: &Equilibria, z: &[f64], p: f64) -> Option<HopfCoefficient> {
+    hopf_coefficient_in(prob, z, p, None)
+}
+
+/// [`hopf_coefficient`] of the critical pair taken from `band` ([`critical_index`]).
+pub fn hopf_coefficient_in(
+    prob: &Equilibria,
+    z: &[f64],
+    p: f64,
+    band: Band,
+) -> Option<HopfCoefficient> {
     let jac = prob.jacobian_z(z, p).ok()?;
-    let (_, w) = critical_pair(&eigenvalues(&jac, prob.states()))?;
+    let (_, w) = critical_pair_in(&eigenvalues(&jac, prob.states()), band)?;
+    // The field with the contact force continued past lift-off: the same derivatives at an
+    // equilibrium in contact, smooth on the unit scale, so the difference steps are
+    // eps^(1/4) and eps^(1/5) whatever rho - 1 (steps limited to a fifth of rho - 1, as
+    // until 2026-12-25, made the third differences' rounding eps |f| / h^3 reach l1's size
+    // near lift-off: dozens of spurious GH on the full model's Hopf curve).
     let f = |x: &[f64], out: &mut [f64]| {
-        if prob.field_at(p, x, out).is_err() {
+        if prob.field_in_contact_at(p, x, out).is_err() {
             out.fill(f64::NAN);
         }
     };
-    // The third differences step eps^(1/5) = 7.4e-4 (times the scale): for the full
-    // model, a fifth of the distance rho - 1 to the contact kink at most.
-    let scale = match prob.model {
-        EqModel::Rigid => 1.0,
-        EqModel::Full => {
-            (0.2 * (z[0].hypot(z[1]) - 1.0).abs() / f64::EPSILON.powf(0.2)).clamp(1e-6, 1.0)
-        }
-    };
-    first_lyapunov(&f, z, &jac, w, scale)
+    first_lyapunov(&f, z, &jac, w, 1.0)
 }
 
 fn end_reason_text(e: &EndReason) -> String {
@@ -596,4 +677,69 @@ pub fn equilibrium_branch(
         &set,
     )?;
     annotate(&prob, &b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_critical_pair_stays_in_its_band_where_another_is_nearer_the_axis() {
+        // A contact pair at 50 nearer the axis than the torsional pair at 3.3.
+        let e = Eigen {
+            re: vec![1e-12, 1e-12, 2e-9, 2e-9, -0.2, -0.2],
+            im: vec![50.0, -50.0, 3.3, -3.3, 2.6, -2.6],
+        };
+        assert_eq!(critical_pair(&e), Some((1e-12, 50.0)));
+        assert_eq!(critical_pair_in(&e, Some((1.6, 6.4))), Some((2e-9, 3.3)));
+        assert_eq!(
+            critical_pair_in(&e, Some((25.0, 100.0))),
+            Some((1e-12, 50.0))
+        );
+        // No pair in the band: the nearest the axis.
+        assert_eq!(
+            critical_pair_in(&e, Some((200.0, 400.0))),
+            Some((1e-12, 50.0))
+        );
+    }
+
+    #[test]
+    fn the_contact_continued_field_is_the_field_in_contact_and_smooth_across_lift_off() {
+        let p = Params {
+            zeta_t: 0.01,
+            ..Params::default()
+        }
+        .with_mu_o(0.3);
+        let (mut a, mut b) = ([0.0; 6], [0.0; 6]);
+        // In contact (rho = 1.002): the same numbers as the model's field.
+        let z = [1.001, 0.0632, 0.01, 0.02, -0.03, 0.1];
+        let fa = field(EqModel::Full, &p, 1.0, &z, &mut a).unwrap();
+        let fb = field_in_contact(EqModel::Full, &p, 1.0, &z, &mut b).unwrap();
+        assert!(fa > 0.0 && (fa - fb).abs() < 1e-9 * fa);
+        for i in 0..6 {
+            assert!(
+                (a[i] - b[i]).abs() < 1e-9 * (1.0 + a[i].abs()),
+                "{i}: {a:?} {b:?}"
+            );
+        }
+        // Across rho = 1 the continued field is smooth: its second difference along x
+        // is that of a smooth function (O(h^2)), where the model's has the kink's O(kappa h).
+        let second = |f: &dyn Fn(&[f64], &mut [f64]) -> f64, x0: f64, h: f64| {
+            let at = |x: f64| {
+                let mut out = [0.0; 6];
+                f(&[x, 0.0, 0.01, 0.02, -0.03, 0.1], &mut out);
+                out[3]
+            };
+            (at(x0 + h) - 2.0 * at(x0) + at(x0 - h)) / (h * h)
+        };
+        let model = |z: &[f64], out: &mut [f64]| field(EqModel::Full, &p, 1.0, z, out).unwrap();
+        let continued =
+            |z: &[f64], out: &mut [f64]| field_in_contact(EqModel::Full, &p, 1.0, z, out).unwrap();
+        let (c1, c2) = (second(&continued, 1.0, 1e-3), second(&continued, 1.0, 5e-4));
+        assert!((c1 - c2).abs() < 1e-3 * (1.0 + c1.abs()), "{c1} {c2}");
+        // The kink of kappa (rho - 1)_+ gives kappa / h: 1e7 here.
+        let k = second(&model, 1.0, 1e-3);
+        assert!(k.abs() > 0.5 * p.kappa / 1e-3, "the model's kink: {k}");
+        assert!(c1.abs() < 1e-3 * k.abs());
+    }
 }

@@ -46,6 +46,7 @@
 //! Written here because no crate computes bifurcation test functions for a field given by
 //! its Jacobian; nalgebra gives the eigenvalues and determinants.
 
+use crate::continuation::equilibria::{critical_index, Band};
 pub use crate::continuation::equilibria::{hopf_is_complex, hopf_product};
 use crate::continuation::periodic::floquet::floquet;
 use crate::continuation::problem::ContinuationError;
@@ -61,13 +62,10 @@ fn without(e: &Eigen, skip: &[usize]) -> Eigen {
     }
 }
 
-/// The indices of the critical pair (the complex pair nearest the imaginary axis, as
-/// [`crate::continuation::equilibria::critical_pair`] picks it) and of its conjugate.
-fn critical_indices(e: &Eigen) -> Option<[usize; 2]> {
-    let scale = e.re.iter().chain(&e.im).fold(1.0f64, |a, v| a.max(v.abs()));
-    let i = (0..e.re.len())
-        .filter(|&i| e.im[i] > 1e-9 * scale)
-        .min_by(|&a, &b| e.re[a].abs().total_cmp(&e.re[b].abs()))?;
+/// The indices of the critical pair (the complex pair nearest the imaginary axis with its
+/// frequency in `band`, as [`critical_index`] picks it) and of its conjugate.
+fn critical_indices(e: &Eigen, band: Band) -> Option<[usize; 2]> {
+    let i = critical_index(e, band)?;
     let j = (0..e.re.len()).filter(|&j| j != i).min_by(|&a, &b| {
         let d = |k: usize| (e.re[k] - e.re[i]).hypot(e.im[k] + e.im[i]);
         d(a).total_cmp(&d(b))
@@ -75,10 +73,10 @@ fn critical_indices(e: &Eigen) -> Option<[usize; 2]> {
     Some([i, j])
 }
 
-/// The eigenvalues on a Hopf curve other than the critical pair; `None` without a complex
-/// pair.
-pub fn others_than_pair(e: &Eigen) -> Option<Eigen> {
-    critical_indices(e).map(|ij| without(e, &ij))
+/// The eigenvalues on a Hopf curve other than the critical pair (taken from `band`);
+/// `None` without a complex pair.
+pub fn others_than_pair(e: &Eigen, band: Band) -> Option<Eigen> {
+    critical_indices(e, band).map(|ij| without(e, &ij))
 }
 
 /// The eigenvalues on a fold curve other than the real one nearest 0; `None` if there is
@@ -237,9 +235,9 @@ pub fn ns_curve_tests(m: &[f64]) -> [f64; 6] {
 /// (a `ZH` point) rather than a zero (`GH`): some eigenvalue other than the critical pair
 /// is within `1e-6` of 0 relative to the spectrum's scale. At a located zero of `l1` the
 /// other eigenvalues are generically of order 1.
-pub fn is_pole_of_l1(e: &Eigen) -> bool {
+pub fn is_pole_of_l1(e: &Eigen, band: Band) -> bool {
     let scale = e.re.iter().chain(&e.im).fold(1.0f64, |a, v| a.max(v.abs()));
-    others_than_pair(e).is_some_and(|o| {
+    others_than_pair(e, band).is_some_and(|o| {
         o.re.iter()
             .zip(&o.im)
             .any(|(r, i)| r.hypot(*i) < 1e-6 * scale)
@@ -263,12 +261,12 @@ mod tests {
     fn the_critical_pair_is_removed_with_its_conjugate() {
         let e = eig(&[(0.0, 2.0), (0.0, -2.0), (-0.5, 1.0), (-0.5, -1.0)]);
         // Both pairs have Re <= 0; the one nearest the axis is the critical one.
-        let o = others_than_pair(&e).unwrap();
+        let o = others_than_pair(&e, None).unwrap();
         assert_eq!(o.re, vec![-0.5, -0.5]);
         assert_eq!(hopf_product(&o), -1.0);
         assert!(hopf_is_complex(&o));
         let real = eig(&[(1e-3, 3.0), (1e-3, -3.0), (0.7, 0.0), (-0.7, 0.0)]);
-        let o = others_than_pair(&real).unwrap();
+        let o = others_than_pair(&real, None).unwrap();
         assert!((hopf_product(&o)).abs() < 1e-15);
         assert!(!hopf_is_complex(&o), "a neutral saddle is no Hopf pair");
     }
@@ -409,8 +407,8 @@ mod tests {
     #[test]
     fn a_small_real_eigenvalue_beside_the_pair_is_the_pole() {
         let zh = eig(&[(0.0, 3.0), (0.0, -3.0), (2e-9, 0.0), (-1.0, 0.0)]);
-        assert!(is_pole_of_l1(&zh));
+        assert!(is_pole_of_l1(&zh, None));
         let gh = eig(&[(0.0, 3.0), (0.0, -3.0), (-0.2, 0.0), (-1.0, 0.0)]);
-        assert!(!is_pole_of_l1(&gh));
+        assert!(!is_pole_of_l1(&gh, None));
     }
 }

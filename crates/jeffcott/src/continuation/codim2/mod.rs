@@ -27,8 +27,8 @@ pub mod degeneracies;
 
 use super::arclength::{continue_branch, Branch, EndReason, Point, Settings, Start, TestFunctions};
 use super::equilibria::{
-    critical_pair, equilibrium_branch, hopf_coefficient, hopf_is_complex, hopf_product,
-    scaled_jacobian, EqModel, EqParam, Equilibria,
+    critical_pair, critical_pair_in, equilibrium_branch, hopf_coefficient_in, hopf_is_complex,
+    hopf_product, scaled_jacobian, Band, EqModel, EqParam, Equilibria,
 };
 use super::problem::{ContinuationError, ContinuationProblem};
 use crate::params::Params;
@@ -76,15 +76,24 @@ pub struct CurveProblem {
     pub eq: Equilibria,
     /// The curve kind.
     pub kind: CurveKind,
+    /// Hopf curve: the frequencies its critical pair is taken from
+    /// ([`super::equilibria::critical_index`]; `run_curve` sets half to twice the start's).
+    pub band: Band,
 }
 
 impl CurveProblem {
-    /// The problem for `params` (all but `Omega` and `mu_o` held).
+    /// The problem for `params` (all but `Omega` and `mu_o` held), any frequency.
     pub fn new(params: Params, model: EqModel, kind: CurveKind) -> Self {
         CurveProblem {
             eq: Equilibria::new(params, model, EqParam::Omega),
             kind,
+            band: None,
         }
+    }
+
+    /// The same problem with the critical pair taken from `band`.
+    pub fn with_band(self, band: Band) -> Self {
+        CurveProblem { band, ..self }
     }
 
     /// The equilibrium problem at `mu_o`, continued in `Omega`.
@@ -106,7 +115,7 @@ impl CurveProblem {
             CurveKind::LiftOff => Ok(eq.observe(z, omega)?.2),
             CurveKind::Hopf => {
                 let e = eigenvalues(&eq.jacobian_z(z, omega)?, self.n());
-                critical_pair(&e)
+                critical_pair_in(&e, self.band)
                     .map(|(re, _)| re)
                     .ok_or_else(|| ContinuationError::Domain("no complex eigenvalue pair".into()))
             }
@@ -214,11 +223,11 @@ impl TestFunctions<CurveProblem> for CurveTests {
         let eq = prob.at_mu(mu_o);
         let mut v = match prob.kind {
             CurveKind::Hopf => {
-                let l1 = hopf_coefficient(&eq, z, p)
+                let l1 = hopf_coefficient_in(&eq, z, p, prob.band)
                     .map(|h| h.l1)
                     .unwrap_or(f64::NAN);
                 let j = eq.jacobian_z(z, p)?;
-                let hh = degeneracies::others_than_pair(&eigenvalues(&j, n))
+                let hh = degeneracies::others_than_pair(&eigenvalues(&j, n), prob.band)
                     .map(|o| hopf_product(&o))
                     .unwrap_or(f64::NAN);
                 let det = DMatrix::from_row_slice(n, n, &j).determinant();
@@ -266,9 +275,9 @@ impl TestFunctions<CurveProblem> for CurveTests {
         };
         match (self.kind, self.names()[k].as_str()) {
             (CurveKind::LiftOff, "HB") => hopf_is_complex(&e),
-            (CurveKind::Hopf, "GH") => !degeneracies::is_pole_of_l1(&e),
+            (CurveKind::Hopf, "GH") => !degeneracies::is_pole_of_l1(&e, prob.band),
             (CurveKind::Hopf, "HH") => {
-                degeneracies::others_than_pair(&e).is_some_and(|o| hopf_is_complex(&o))
+                degeneracies::others_than_pair(&e, prob.band).is_some_and(|o| hopf_is_complex(&o))
             }
             (CurveKind::Fold, "ZH") => {
                 degeneracies::others_than_zero(&e).is_some_and(|o| hopf_is_complex(&o))
@@ -425,7 +434,13 @@ pub fn run_curve(
     settings: &Settings,
 ) -> Result<Curve, ContinuationError> {
     let (z, w, m) = find_start(params, model, kind, from, &bounds, settings)?;
-    let prob = CurveProblem::new(params, model, kind);
+    let mut prob = CurveProblem::new(params, model, kind);
+    if kind == CurveKind::Hopf {
+        // The pair of the start's Hopf point: half to twice its frequency.
+        let eq = prob.at_mu(m);
+        let e = eigenvalues(&eq.jacobian_z(&z, w)?, prob.n());
+        prob = prob.with_band(critical_pair(&e).map(|(_, f)| (0.5 * f, 2.0 * f)));
+    }
     let mut u = z;
     u.push(m);
     // The conditions hold difference Jacobians (rounding ~1e-10 in g): Newton's residual
@@ -481,7 +496,7 @@ fn curve_point(prob: &CurveProblem, q: &Point) -> CurvePoint {
     let eq = prob.at_mu(mu_o);
     let f_n = eq.observe(z, q.p).map(|o| o.2).unwrap_or(f64::NAN);
     let (frequency, l1) = if prob.kind == CurveKind::Hopf {
-        let h = hopf_coefficient(&eq, z, q.p);
+        let h = hopf_coefficient_in(&eq, z, q.p, prob.band);
         (h.map(|h| h.frequency), h.map(|h| h.l1))
     } else {
         (None, None)
