@@ -877,3 +877,64 @@ fn the_full_models_hopf_curve_has_the_rigid_models_gh_points_within_1_over_kappa
         }
     }
 }
+
+/// The full model's fold curve (`det F_z` over its rows' norms, since 2026-12-25: the
+/// plain determinant is `kappa`-sized and Newton could not bring it below `1e-9` at the
+/// start) against two independent references: its `ZH` is the `ZH` of the full model's
+/// Hopf curve (two defining systems) to `1e-6`, and the curve tends to the rigid model's
+/// closed-form fold edge (Eq. 24's `|A| = 1`, `fold_points`) like `1/kappa`: the largest
+/// `mu_o` distance over the curve falls by a factor near 4 from `kappa` 2500 to 10^4
+/// (asserted 3.2 to 4.8).
+#[test]
+fn the_full_models_fold_curve_meets_its_hopf_curve_and_tends_to_eq_24s_edge() {
+    let mut worst = Vec::new();
+    for kappa in [2500.0, 1e4] {
+        let p = Params { kappa, ..fig6(0.9) };
+        let run = |kind: CurveKind, from: (f64, f64)| {
+            run_curve(
+                p,
+                EqModel::Full,
+                kind,
+                from,
+                fig6_box(),
+                &Settings::default(),
+            )
+            .unwrap()
+        };
+        let fold = run(CurveKind::Fold, (4.0, 0.9));
+        let hopf = run(CurveKind::Hopf, (2.0653, 0.1));
+        let zh = |c: &jeffcott::continuation::codim2::Curve| {
+            let s: Vec<_> = c.specials.iter().filter(|s| s.label == "ZH").collect();
+            assert_eq!(s.len(), 1, "{:?}", c.specials);
+            (s[0].omega, s[0].mu_o)
+        };
+        let (a, b) = (zh(&fold), zh(&hopf));
+        eprintln!("kappa {kappa}: ZH fold {a:?}, Hopf {b:?}");
+        assert!((a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6);
+        let base = MapBase::new(p);
+        let d = fold
+            .points
+            .iter()
+            .map(|q| {
+                fold_points(&base, q.omega)
+                    .iter()
+                    .map(|f| (f.mu_o - q.mu_o).abs())
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0, f64::max);
+        eprintln!("kappa {kappa}: largest distance to Eq. 24's edge {d:e}");
+        worst.push(d);
+    }
+    let r = worst[0] / worst[1];
+    assert!((3.2..4.8).contains(&r), "{worst:?}: ratio {r}");
+    let docs = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/continuation.md"),
+    )
+    .unwrap();
+    let flat = docs.split_whitespace().collect::<Vec<_>>().join(" ");
+    let printed = format!("`{:.1e}` at 2500, `{:.1e}` at 10^4", worst[0], worst[1]);
+    assert!(
+        flat.contains(&printed),
+        "docs/continuation.md should print {printed}"
+    );
+}

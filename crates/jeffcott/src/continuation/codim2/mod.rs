@@ -10,7 +10,8 @@
 //!   zero eigenvalue is not one), `ZH` (`det F_z`: fold-Hopf), `HH` (the other eigenvalues'
 //!   bialternate product: double Hopf), `LO` (`F_n`, terminal: the Hopf curve ends on the
 //!   lift-off boundary); [`degeneracies`].
-//! - **fold** ([`CurveKind::Fold`]): `g = det F_z`. Tests: `BT` (the principal minors' sum:
+//! - **fold** ([`CurveKind::Fold`]): `g = det F_z` (full model: over the product of its
+//!   rows' norms, which are `kappa`-sized). Tests: `BT` (the principal minors' sum:
 //!   Bogdanov-Takens), `ZH` (the nonzero eigenvalues' bialternate product: fold-Hopf), `CP`
 //!   (the fold's quadratic coefficient: cusp), `LO` (terminal).
 //! - **lift-off** ([`CurveKind::LiftOff`]): `g = F_n`. Tests: `HB` (the Hopf product of
@@ -121,7 +122,14 @@ impl CurveProblem {
             }
             CurveKind::Fold => {
                 let n = self.n();
-                Ok(DMatrix::from_row_slice(n, n, &eq.jacobian_z(z, omega)?).determinant())
+                let a = DMatrix::from_row_slice(n, n, &eq.jacobian_z(z, omega)?);
+                // The full model's rows hold kappa-sized entries: det F_z over the rows'
+                // norms (a smooth positive factor: the same zeros and signs) is O(1).
+                let norms: f64 = match self.eq.model {
+                    EqModel::Rigid => 1.0,
+                    EqModel::Full => a.row_iter().map(|r| r.norm()).product(),
+                };
+                Ok(a.determinant() / norms)
             }
         }
     }
