@@ -261,28 +261,41 @@ pub fn field(
             out[0] = par.omega - z[2] + z[3];
             Ok(f_n)
         }
-        EqModel::Full => {
-            // As `forward_whirl::rotating_rhs`, with `mu` given.
-            let m = FullModel::new(*par).map_err(domain)?;
-            let w = par.omega;
-            let (u, v, du, dv) = (z[0], z[1], z[3], z[4]);
-            let y = [u, v, z[2], du - w * v, dv + w * u, z[5]];
-            let mu = if m.in_contact(&y) {
-                sign * mu_of(par, m.v_rel(&y))?
+        EqModel::Full => rotating_full(par, z, out, |m, y, f| {
+            let mu = if m.in_contact(y) {
+                sign * mu_of(par, m.v_rel(y))?
             } else {
                 0.0
             };
-            let mut f = [0.0; 6];
-            m.rhs_mu(0.0, &y, mu, &mut f);
-            out[0] = du;
-            out[1] = dv;
-            out[2] = z[5];
-            out[3] = f[3] + w * w * u + 2.0 * w * dv;
-            out[4] = f[4] + w * w * v - 2.0 * w * du;
-            out[5] = f[5];
-            Ok(par.kappa * (u.hypot(v) - 1.0))
-        }
+            m.rhs_mu(0.0, y, mu, f);
+            Ok(par.kappa * (y[0].hypot(y[1]) - 1.0))
+        }),
     }
+}
+
+/// The full model's field in the frame rotating at `Omega` (as
+/// `forward_whirl::rotating_rhs`): `z = [u, v, theta, u', v', theta']` to the inertial
+/// state `y`, `inertial(model, y, f)` writing the inertial field `f` and returning the
+/// signed normal force, and `f` back to the rotating frame in `out`.
+fn rotating_full(
+    par: &Params,
+    z: &[f64],
+    out: &mut [f64],
+    inertial: impl FnOnce(&FullModel, &[f64; 6], &mut [f64; 6]) -> Result<f64, ContinuationError>,
+) -> Result<f64, ContinuationError> {
+    let m = FullModel::new(*par).map_err(|e| ContinuationError::Domain(e.to_string()))?;
+    let w = par.omega;
+    let (u, v, du, dv) = (z[0], z[1], z[3], z[4]);
+    let y = [u, v, z[2], du - w * v, dv + w * u, z[5]];
+    let mut f = [0.0; 6];
+    let f_n = inertial(&m, &y, &mut f)?;
+    out[0] = du;
+    out[1] = dv;
+    out[2] = z[5];
+    out[3] = f[3] + w * w * u + 2.0 * w * dv;
+    out[4] = f[4] + w * w * v - 2.0 * w * du;
+    out[5] = f[5];
+    Ok(f_n)
 }
 
 /// [`field`] with the full model's contact force continued analytically past `rho = 1`:
@@ -301,22 +314,14 @@ pub fn field_in_contact(
 ) -> Result<f64, ContinuationError> {
     match model {
         EqModel::Rigid => field(model, par, sign, z, out),
-        EqModel::Full => {
-            let m = FullModel::new(*par).map_err(|e| ContinuationError::Domain(e.to_string()))?;
-            let w = par.omega;
-            let (u, v, du, dv) = (z[0], z[1], z[3], z[4]);
-            let y = [u, v, z[2], du - w * v, dv + w * u, z[5]];
-            let mu = sign * mu_of(par, m.v_rel(&y))?;
-            let (f0, d, f_n) = m.friction_split(0.0, &y, u.hypot(v), true);
-            let f: Vec<f64> = (0..6).map(|i| f0[i] + mu * f_n * d[i]).collect();
-            out[0] = du;
-            out[1] = dv;
-            out[2] = z[5];
-            out[3] = f[3] + w * w * u + 2.0 * w * dv;
-            out[4] = f[4] + w * w * v - 2.0 * w * du;
-            out[5] = f[5];
+        EqModel::Full => rotating_full(par, z, out, |m, y, f| {
+            let mu = sign * mu_of(par, m.v_rel(y))?;
+            let (f0, d, f_n) = m.friction_split(0.0, y, y[0].hypot(y[1]), true);
+            for i in 0..6 {
+                f[i] = f0[i] + mu * f_n * d[i];
+            }
             Ok(f_n)
-        }
+        }),
     }
 }
 
