@@ -846,6 +846,37 @@ fn the_full_models_hopf_curve_has_the_rigid_models_gh_points_within_1_over_kappa
             assert!((contact / kappa.sqrt() - 1.0).abs() < 0.05, "{on_axis:?}");
         }
     }
+    // The contact mode's own Hopf curve (from its Hopf point just above Omega = 1 at
+    // mu_o = 0.1) passes through the same HH points, a second defining system: to 1e-6.
+    // Its l1 is of order 1e-6 to 1e-5 and changes by up to 10x between difference steps: no GH on it
+    // (the sign changes of such an l1 are not reported, `gh_resolved`).
+    let contact = run_curve(
+        Params {
+            kappa: 1e4,
+            ..fig6(0.1)
+        },
+        EqModel::Full,
+        CurveKind::Hopf,
+        (1.05, 0.1),
+        fig6_box(),
+        &Settings::default(),
+    )
+    .unwrap();
+    assert!(
+        contact.specials.iter().all(|s| s.label != "GH"),
+        "{:?}",
+        contact.specials
+    );
+    let mut met: Vec<(f64, f64)> = labelled(&contact, "HH");
+    met.sort_by(|a, b| a.0.total_cmp(&b.0));
+    eprintln!("contact curve HH {met:?}, torsional {:?}", double_hopf[2]);
+    assert_eq!(met.len(), 2);
+    for (a, b) in met.iter().zip(&double_hopf[2]) {
+        assert!(
+            (a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6,
+            "{a:?} {b:?}"
+        );
+    }
     // The HH points converge too, like 1/kappa (successive differences halve); their
     // limits (Richardson) are in docs/continuation.md.
     let docs = std::fs::read_to_string(

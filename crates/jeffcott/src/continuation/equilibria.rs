@@ -543,6 +543,27 @@ pub fn hopf_coefficient_in(
     p: f64,
     band: Band,
 ) -> Option<HopfCoefficient> {
+    hopf_coefficient_scaled(prob, z, p, band, 1.0)
+}
+
+/// The sign of `l1` where it is resolved: `l1` if it and its value with difference steps
+/// twice as long differ by less than a tenth of it, `None` otherwise (rounding or
+/// truncation as large as `l1` itself: the stator's contact mode has `l1` of order
+/// 1e-6 to 1e-5, which changes by up to 10x between step sizes).
+pub fn resolved_l1(prob: &Equilibria, z: &[f64], p: f64, band: Band) -> Option<f64> {
+    let a = hopf_coefficient_scaled(prob, z, p, band, 1.0)?.l1;
+    let b = hopf_coefficient_scaled(prob, z, p, band, 2.0)?.l1;
+    ((a - b).abs() < 0.1 * a.abs()).then_some(a)
+}
+
+/// [`hopf_coefficient_in`] with the difference steps times `scale`.
+fn hopf_coefficient_scaled(
+    prob: &Equilibria,
+    z: &[f64],
+    p: f64,
+    band: Band,
+    scale: f64,
+) -> Option<HopfCoefficient> {
     let jac = prob.jacobian_z(z, p).ok()?;
     let (_, w) = critical_pair_in(&eigenvalues(&jac, prob.states()), band)?;
     // The field with the contact force continued past lift-off: the same derivatives at an
@@ -555,7 +576,7 @@ pub fn hopf_coefficient_in(
             out.fill(f64::NAN);
         }
     };
-    first_lyapunov(&f, z, &jac, w, 1.0)
+    first_lyapunov(&f, z, &jac, w, scale)
 }
 
 fn end_reason_text(e: &EndReason) -> String {

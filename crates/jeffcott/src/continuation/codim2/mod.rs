@@ -29,7 +29,7 @@ pub mod degeneracies;
 use super::arclength::{continue_branch, Branch, EndReason, Point, Settings, Start, TestFunctions};
 use super::equilibria::{
     critical_pair, critical_pair_in, equilibrium_branch, hopf_coefficient_in, hopf_is_complex,
-    hopf_product, scaled_jacobian, Band, EqModel, EqParam, Equilibria,
+    hopf_product, resolved_l1, scaled_jacobian, Band, EqModel, EqParam, Equilibria,
 };
 use super::problem::{ContinuationError, ContinuationProblem};
 use crate::params::Params;
@@ -520,6 +520,29 @@ fn curve_point(prob: &CurveProblem, q: &Point) -> CurvePoint {
     }
 }
 
+/// Whether the `GH` at `points[i]` is a resolved sign change of `l1`: the nearest points
+/// on either side (before the neighbouring `GH`s, `gh` their indices) where `l1` is
+/// resolved ([`resolved_l1`]) have opposite signs. Right beside a zero `l1` is small and
+/// its error relatively large, so the search walks outwards; a sign change of an `l1`
+/// that is nowhere above its differences' error (the contact mode's) is no generalised
+/// Hopf point that can be told.
+fn gh_resolved(prob: &CurveProblem, points: &[CurvePoint], gh: &[usize], i: usize) -> bool {
+    let l1 = |k: usize| {
+        let q = &points[k];
+        resolved_l1(&prob.at_mu(q.mu_o), &q.z, q.omega, prob.band)
+    };
+    let lo = gh.iter().copied().filter(|&k| k < i).max().unwrap_or(0);
+    let hi = gh
+        .iter()
+        .copied()
+        .filter(|&k| k > i)
+        .min()
+        .unwrap_or(points.len());
+    let left = (lo..i).rev().find_map(l1);
+    let right = (i + 1..hi).find_map(l1);
+    matches!((left, right), (Some(x), Some(y)) if x * y < 0.0)
+}
+
 #[allow(clippy::too_many_arguments)]
 fn assemble(
     prob: &CurveProblem,
@@ -578,6 +601,12 @@ fn assemble(
     }
     add_end(last, &fwd.end, &mut specials);
     specials.sort_by_key(|s| s.index);
+    let gh: Vec<usize> = specials
+        .iter()
+        .filter(|s| s.label == "GH")
+        .map(|s| s.index)
+        .collect();
+    specials.retain(|s| s.label != "GH" || gh_resolved(prob, &points, &gh, s.index));
     for s in &specials {
         points[s.index].label = s.label.clone();
     }
