@@ -453,6 +453,18 @@ fn the_compliant_branch_matches_its_own_newton_solve() {
         contact.omega > 1.0 && contact.omega < 1.1 && (w / p.kappa.sqrt() - 1.0).abs() < 0.1,
         "{contact:?}"
     );
+    // Its l1 (order 1e-5) changes by more than 10 % between difference steps: criticality
+    // `unresolved`; the torsional Hopf points have theirs.
+    assert_eq!(contact.criticality.as_deref(), Some("unresolved"));
+    for s in b.specials.iter().filter(|s| s.label == "HB").skip(1) {
+        assert!(
+            matches!(
+                s.criticality.as_deref(),
+                Some("supercritical" | "subcritical")
+            ),
+            "{s:?}"
+        );
+    }
 }
 
 /// `max |z - z_eq|` over `[t0, t1]` of the rigid model in the psi frame at `omega`, from

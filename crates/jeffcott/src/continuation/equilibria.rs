@@ -505,7 +505,8 @@ pub struct EqSpecial {
     pub index: usize,
     /// Frequency and first Lyapunov coefficient at `HB`.
     pub hopf: Option<HopfCoefficient>,
-    /// `supercritical`/`subcritical` at `HB`.
+    /// `supercritical`/`subcritical` at `HB`, or `unresolved` where the sign of `l1` is not
+    /// ([`resolved_l1`]: the full model's contact mode).
     pub criticality: Option<String>,
     /// Why the branch ended, at `EP`.
     pub reason: Option<String>,
@@ -624,7 +625,15 @@ pub fn annotate(prob: &Equilibria, b: &Branch) -> Result<EqBranch, ContinuationE
             omega,
             mu_o,
             index,
-            criticality: hopf.map(|h| h.criticality().to_string()),
+            criticality: hopf.map(|h| {
+                let resolved = resolved_l1(prob, &s.point.u, s.point.p, None).is_some();
+                if resolved {
+                    h.criticality()
+                } else {
+                    "unresolved"
+                }
+                .to_string()
+            }),
             hopf,
             reason: (s.label == "EP").then(|| end_reason_text(&b.end)),
             located: s.located,
