@@ -178,16 +178,29 @@ impl CompliantWhirl {
 /// `z' = T0^{-1} (f(0, T0 z) - T0' z)`, which gives the inertial accelerations plus the
 /// centrifugal `Omega^2 q` and Coriolis `-2 Omega S q'` terms.
 pub fn rotating_rhs(sys: &Regularised<'_, FullModel>, omega: f64, z: &[f64], out: &mut [f64]) {
+    rotating_frame(omega, z, out, |y, f| sys.rhs(0.0, y, f));
+}
+
+/// [`rotating_rhs`] for any inertial field: `z` to the inertial state `y` at `tau = 0`,
+/// `inertial(y, f)` writing the inertial field `f` (its value returned), and `f` back to
+/// the rotating frame in `out`.
+pub fn rotating_frame<R>(
+    omega: f64,
+    z: &[f64],
+    out: &mut [f64],
+    inertial: impl FnOnce(&[f64; 6], &mut [f64; 6]) -> R,
+) -> R {
     let (u, v, du, dv) = (z[0], z[1], z[3], z[4]);
     let y = [u, v, z[2], du - omega * v, dv + omega * u, z[5]];
     let mut f = [0.0; 6];
-    sys.rhs(0.0, &y, &mut f);
+    let r = inertial(&y, &mut f);
     out[0] = du;
     out[1] = dv;
     out[2] = z[5];
     out[3] = f[3] + omega * omega * u + 2.0 * omega * dv;
     out[4] = f[4] + omega * omega * v - 2.0 * omega * du;
     out[5] = f[5];
+    r
 }
 
 /// A difference step that keeps a point at radius `rho > 1` on the contact side of the

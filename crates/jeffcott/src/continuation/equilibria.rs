@@ -23,7 +23,7 @@
 use super::arclength::{continue_branch, Branch, EndReason, Point, Settings, Start, TestFunctions};
 use super::lyapunov::{first_lyapunov, HopfCoefficient};
 use super::problem::{central_jacobian, ContinuationError, ContinuationProblem};
-use crate::forward_whirl::compliant_whirl;
+use crate::forward_whirl::{compliant_whirl, rotating_frame};
 use crate::maps::torsion::{torsion_cell, TorsionOptions};
 use crate::maps::MapBase;
 use crate::model::{ContactModel, FullModel, RigidContactModel};
@@ -273,10 +273,9 @@ pub fn field(
     }
 }
 
-/// The full model's field in the frame rotating at `Omega` (as
-/// `forward_whirl::rotating_rhs`): `z = [u, v, theta, u', v', theta']` to the inertial
-/// state `y`, `inertial(model, y, f)` writing the inertial field `f` and returning the
-/// signed normal force, and `f` back to the rotating frame in `out`.
+/// The full model's field in the frame rotating at `Omega`
+/// ([`crate::forward_whirl::rotating_frame`]), `inertial(model, y, f)` writing the
+/// inertial field and returning the signed normal force.
 fn rotating_full(
     par: &Params,
     z: &[f64],
@@ -284,18 +283,7 @@ fn rotating_full(
     inertial: impl FnOnce(&FullModel, &[f64; 6], &mut [f64; 6]) -> Result<f64, ContinuationError>,
 ) -> Result<f64, ContinuationError> {
     let m = FullModel::new(*par).map_err(|e| ContinuationError::Domain(e.to_string()))?;
-    let w = par.omega;
-    let (u, v, du, dv) = (z[0], z[1], z[3], z[4]);
-    let y = [u, v, z[2], du - w * v, dv + w * u, z[5]];
-    let mut f = [0.0; 6];
-    let f_n = inertial(&m, &y, &mut f)?;
-    out[0] = du;
-    out[1] = dv;
-    out[2] = z[5];
-    out[3] = f[3] + w * w * u + 2.0 * w * dv;
-    out[4] = f[4] + w * w * v - 2.0 * w * du;
-    out[5] = f[5];
-    Ok(f_n)
+    rotating_frame(par.omega, z, out, |y, f| inertial(&m, y, f))
 }
 
 /// [`field`] with the full model's contact force continued analytically past `rho = 1`:
@@ -506,7 +494,7 @@ pub struct EqSpecial {
     /// Frequency and first Lyapunov coefficient at `HB`.
     pub hopf: Option<HopfCoefficient>,
     /// `supercritical`/`subcritical` at `HB`, or `unresolved` where the sign of `l1` is not
-    /// ([`resolved_l1`]: the full model's contact mode).
+    /// ([`l1_resolved`]: the full model's contact mode).
     pub criticality: Option<String>,
     /// Why the branch ended, at `EP`.
     pub reason: Option<String>,
@@ -544,29 +532,33 @@ pub fn hopf_coefficient_in(
     p: f64,
     band: Band,
 ) -> Option<HopfCoefficient> {
-    hopf_coefficient_scaled(prob, z, p, band, 1.0)
+    let jac = prob.jacobian_z(z, p).ok()?;
+    let (_, w) = critical_pair_in(&eigenvalues(&jac, prob.states()), band)?;
+    hopf_coefficient_at(prob, z, p, &jac, w, 1.0)
 }
 
-/// The sign of `l1` where it is resolved: `l1` if it and its value with difference steps
-/// twice as long differ by less than a tenth of it, `None` otherwise (rounding or
-/// truncation as large as `l1` itself: the stator's contact mode has `l1` of order
-/// 1e-6 to 1e-5, which changes by up to 10x between step sizes).
-pub fn resolved_l1(prob: &Equilibria, z: &[f64], p: f64, band: Band) -> Option<f64> {
-    let a = hopf_coefficient_scaled(prob, z, p, band, 1.0)?.l1;
-    let b = hopf_coefficient_scaled(prob, z, p, band, 2.0)?.l1;
-    ((a - b).abs() < 0.1 * a.abs()).then_some(a)
+/// Whether `l1`, the coefficient at `(z, p)` of the pair of frequency `w`, is resolved: it
+/// and its value with difference steps twice as long differ by less than a tenth of it
+/// (otherwise rounding or truncation is as large as `l1` itself: the stator's contact mode
+/// has `l1` of order 1e-6 to 1e-5, which changes by up to 10x between step sizes).
+pub fn l1_resolved(prob: &Equilibria, z: &[f64], p: f64, w: f64, l1: f64) -> bool {
+    let twice = prob
+        .jacobian_z(z, p)
+        .ok()
+        .and_then(|jac| hopf_coefficient_at(prob, z, p, &jac, w, 2.0));
+    twice.is_some_and(|h| (l1 - h.l1).abs() < 0.1 * l1.abs())
 }
 
-/// [`hopf_coefficient_in`] with the difference steps times `scale`.
-fn hopf_coefficient_scaled(
+/// The first Lyapunov coefficient at `(z, p)` with Jacobian `jac`, of the pair of
+/// frequency `w`, with the difference steps times `scale`.
+pub fn hopf_coefficient_at(
     prob: &Equilibria,
     z: &[f64],
     p: f64,
-    band: Band,
+    jac: &[f64],
+    w: f64,
     scale: f64,
 ) -> Option<HopfCoefficient> {
-    let jac = prob.jacobian_z(z, p).ok()?;
-    let (_, w) = critical_pair_in(&eigenvalues(&jac, prob.states()), band)?;
     // The field with the contact force continued past lift-off: the same derivatives at an
     // equilibrium in contact, smooth on the unit scale, so the difference steps are
     // eps^(1/4) and eps^(1/5) whatever rho - 1 (steps limited to a fifth of rho - 1, as
@@ -577,7 +569,7 @@ fn hopf_coefficient_scaled(
             out.fill(f64::NAN);
         }
     };
-    first_lyapunov(&f, z, &jac, w, scale)
+    first_lyapunov(&f, z, jac, w, scale)
 }
 
 fn end_reason_text(e: &EndReason) -> String {
@@ -626,7 +618,7 @@ pub fn annotate(prob: &Equilibria, b: &Branch) -> Result<EqBranch, ContinuationE
             mu_o,
             index,
             criticality: hopf.map(|h| {
-                let resolved = resolved_l1(prob, &s.point.u, s.point.p, None).is_some();
+                let resolved = l1_resolved(prob, &s.point.u, s.point.p, h.frequency, h.l1);
                 if resolved {
                     h.criticality()
                 } else {

@@ -28,8 +28,8 @@ pub mod degeneracies;
 
 use super::arclength::{continue_branch, Branch, EndReason, Point, Settings, Start, TestFunctions};
 use super::equilibria::{
-    critical_pair, critical_pair_in, equilibrium_branch, hopf_coefficient_in, hopf_is_complex,
-    hopf_product, resolved_l1, scaled_jacobian, Band, EqModel, EqParam, Equilibria,
+    critical_pair, critical_pair_in, equilibrium_branch, hopf_coefficient_at, hopf_is_complex,
+    hopf_product, l1_resolved, scaled_jacobian, Band, EqModel, EqParam, Equilibria,
 };
 use super::problem::{ContinuationError, ContinuationProblem};
 use crate::params::Params;
@@ -231,11 +231,13 @@ impl TestFunctions<CurveProblem> for CurveTests {
         let eq = prob.at_mu(mu_o);
         let mut v = match prob.kind {
             CurveKind::Hopf => {
-                let l1 = hopf_coefficient_in(&eq, z, p, prob.band)
+                let j = eq.jacobian_z(z, p)?;
+                let e = eigenvalues(&j, n);
+                let l1 = critical_pair_in(&e, prob.band)
+                    .and_then(|(_, w)| hopf_coefficient_at(&eq, z, p, &j, w, 1.0))
                     .map(|h| h.l1)
                     .unwrap_or(f64::NAN);
-                let j = eq.jacobian_z(z, p)?;
-                let hh = degeneracies::others_than_pair(&eigenvalues(&j, n), prob.band)
+                let hh = degeneracies::others_than_pair(&e, prob.band)
                     .map(|o| hopf_product(&o))
                     .unwrap_or(f64::NAN);
                 let det = DMatrix::from_row_slice(n, n, &j).determinant();
@@ -504,8 +506,17 @@ fn curve_point(prob: &CurveProblem, q: &Point) -> CurvePoint {
     let eq = prob.at_mu(mu_o);
     let f_n = eq.observe(z, q.p).map(|o| o.2).unwrap_or(f64::NAN);
     let (frequency, l1) = if prob.kind == CurveKind::Hopf {
-        let h = hopf_coefficient_in(&eq, z, q.p, prob.band);
-        (h.map(|h| h.frequency), h.map(|h| h.l1))
+        // l1 is the Hopf curve's first test (`GH`, `CurveTests::eval`), already evaluated
+        // at this point with the same pair; only the frequency is left to read.
+        let w = eq
+            .jacobian_z(z, q.p)
+            .ok()
+            .and_then(|j| critical_pair_in(&eigenvalues(&j, n), prob.band))
+            .map(|c| c.1);
+        match q.tests.first().copied().filter(|v| v.is_finite()) {
+            Some(l1) => (w, Some(l1)),
+            None => (None, None),
+        }
     } else {
         (None, None)
     };
@@ -522,14 +533,15 @@ fn curve_point(prob: &CurveProblem, q: &Point) -> CurvePoint {
 
 /// Whether the `GH` at `points[i]` is a resolved sign change of `l1`: the nearest points
 /// on either side (before the neighbouring `GH`s, `gh` their indices) where `l1` is
-/// resolved ([`resolved_l1`]) have opposite signs. Right beside a zero `l1` is small and
+/// resolved ([`l1_resolved`]) have opposite signs. Right beside a zero `l1` is small and
 /// its error relatively large, so the search walks outwards; a sign change of an `l1`
 /// that is nowhere above its differences' error (the contact mode's) is no generalised
 /// Hopf point that can be told.
 fn gh_resolved(prob: &CurveProblem, points: &[CurvePoint], gh: &[usize], i: usize) -> bool {
     let l1 = |k: usize| {
         let q = &points[k];
-        resolved_l1(&prob.at_mu(q.mu_o), &q.z, q.omega, prob.band)
+        let (w, l1) = (q.frequency?, q.l1?);
+        l1_resolved(&prob.at_mu(q.mu_o), &q.z, q.omega, w, l1).then_some(l1)
     };
     let lo = gh.iter().copied().filter(|&k| k < i).max().unwrap_or(0);
     let hi = gh
