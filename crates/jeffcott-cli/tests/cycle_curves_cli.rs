@@ -121,20 +121,10 @@ fn the_cycle_curves_write_their_files() {
             b
         };
         let bout = String::from_utf8_lossy(&b.stdout).to_string();
-        let line = bout
-            .lines()
-            .find(|l| l.starts_with(label))
-            .unwrap_or_else(|| panic!("{cmd}: no {label} in {bout}"));
-        let w = line
-            .split("omega = ")
-            .nth(1)
-            .unwrap()
-            .split(',')
-            .next()
-            .unwrap();
+        let w = printed_omega(&bout, label);
         assert!(
             stdout.contains(&format!("start omega = {w}")),
-            "{cmd}: {stdout} vs branch {line}"
+            "{cmd}: {stdout} vs branch {bout}"
         );
     }
 }
@@ -237,20 +227,10 @@ fn the_lpc_curve_labels_its_fold_flip_and_ends_at_gh() {
         "--no-plots",
     ]);
     let bout = String::from_utf8_lossy(&b.stdout).to_string();
-    let lpc_line = bout
-        .lines()
-        .find(|l| l.starts_with("LPC"))
-        .expect("the branch folds");
-    let omega = lpc_line
-        .split("omega = ")
-        .nth(1)
-        .unwrap()
-        .split(',')
-        .next()
-        .unwrap();
+    let omega = printed_omega(&bout, "LPC");
     assert!(
         stdout.contains(&format!("LPC start omega = {omega}")),
-        "{stdout}\nbranch: {lpc_line}"
+        "{stdout}\nbranch: {bout}"
     );
     let text = std::fs::read_to_string(out.join("curve.csv")).unwrap();
     let types: Vec<&str> = text
@@ -319,4 +299,18 @@ fn the_lpc_curve_labels_its_fold_flip_and_ends_at_gh() {
     for f in ["curve.png", "curve.svg"] {
         assert!(out.join(f).exists(), "no {f}");
     }
+}
+
+/// The `omega = W` of the first line of a command's output that starts with `label` (as
+/// `continue cycles` prints its special points), as printed.
+fn printed_omega(out: &str, label: &str) -> String {
+    let line = out
+        .lines()
+        .find(|l| l.starts_with(label))
+        .unwrap_or_else(|| panic!("no {label} in {out}"));
+    line.split("omega = ")
+        .nth(1)
+        .and_then(|r| r.split(',').next())
+        .unwrap_or_else(|| panic!("no omega in {line}"))
+        .to_string()
 }

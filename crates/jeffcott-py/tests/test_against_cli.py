@@ -126,12 +126,17 @@ def test_equilibria_and_curve_are_the_command_line(cli, tmp_path):
     out = tmp_path / "h"
     cli("continue", "hopf-curve", "--zeta-t", "0.01", "--from", "2.0653,0.1", "--omega",
         "0.5:4.8", "--mu-o", "0:1", "--out", out, "--no-plots")
-    header, rows = read_csv(out / "curve.csv")
     c = jeffcott.hopf_curve(zeta_t=0.01, from_=(2.0653, 0.1), omega=(0.5, 4.8), mu_o=(0, 1))
+    assert_curve_is_cli(c, out)
+    assert c.closed == read_json(out / "curve.json")["closed"]
+
+
+def assert_curve_is_cli(c, out):
+    """The curve `c` has the points and labels of the command line's curve.csv in `out`."""
+    header, rows = read_csv(out / "curve.csv")
     assert same(c.omega, [float(r[1]) for r in rows])
     assert same(c.mu_o, [float(r[2]) for r in rows])
     assert list(c.type) == [r[3] for r in rows]
-    assert c.closed == read_json(out / "curve.json")["closed"]
 
 
 def test_lpc_curve_and_its_codim_2_points_are_the_command_line(cli, tmp_path):
@@ -140,11 +145,8 @@ def test_lpc_curve_and_its_codim_2_points_are_the_command_line(cli, tmp_path):
     out = tmp_path / "lpc"
     cli("continue", "lpc-curve", "--zeta-t", "0.01", "--from", "3.82,0.216", "--omega",
         "0.5:4.8", "--mu-o", "0:1", "--out", out, "--no-plots")
-    header, rows = read_csv(out / "curve.csv")
     c = jeffcott.lpc_curve(zeta_t=0.01, from_=(3.82, 0.216), omega=(0.5, 4.8), mu_o=(0, 1))
-    assert same(c.omega, [float(r[1]) for r in rows])
-    assert same(c.mu_o, [float(r[2]) for r in rows])
-    assert list(c.type) == [r[3] for r in rows]
+    assert_curve_is_cli(c, out)
     assert "LPPD" in list(c.type) and "GH" in list(c.type)
     want = [s["label"] for s in read_json(out / "curve.json")["special_points"]]
     assert [s["label"] for s in c.specials] == want
