@@ -782,16 +782,21 @@ fn the_lpc_curve_meets_the_pd_curve_at_a_fold_flip_and_ends_at_the_gh() {
     .unwrap();
     let flat = docs.split_whitespace().collect::<Vec<_>>().join(" ");
     let pt = |p: (f64, f64)| format!("`({:.6}, {:.6})`", p.0, p.1);
+    // The GH points to 5 decimals: they are zeros of l1, a third-order difference whose
+    // error moves them by about 1e-6 (1.3e-6 in Omega at the upper one when Newton's
+    // stopping rule changed on 2026-12-25, the curve's points moving by 1e-10); so d / a^2
+    // to 2 (at a = 0.03, d = 6e-4, that move is 2e-3 of it).
+    let pt5 = |p: (f64, f64)| format!("`({:.5}, {:.5})`", p.0, p.1);
     for want in [
         format!("{} and {}", pt(upper.lppd), pt(lower.lppd)),
-        pt(upper.gh),
-        pt(lower.gh),
+        pt5(upper.gh),
+        pt5(lower.gh),
         format!(
-            "`d / a^2` between {:.3} and {:.3}",
+            "`d / a^2` between {:.2} and {:.2}",
             upper.ratios.0, upper.ratios.1
         ),
         format!(
-            "between {:.3} and {:.3} on the second",
+            "between {:.2} and {:.2} on the second",
             lower.ratios.0, lower.ratios.1
         ),
     ] {

@@ -315,7 +315,13 @@ pub fn null_tangent<P: ContinuationProblem + ?Sized>(
 }
 
 /// Newton's method on `F(u, p) = 0`, `t . (x - x0) = s` from `guess`; returns the point and
-/// the iterations.
+/// the iterations (Jacobians). Converged when the last step is below `step_tol` and the
+/// residual *at the point it reached* below `newton_tol` (the residual is evaluated there
+/// anyway, for the next iteration). Until 2026-12-25 the test took the residual before the
+/// step, so where a tiny state error gives a large residual (the full model's contact
+/// rows, `kappa (rho - 1)`: `6e-9` from a step of `3e-12` at `kappa = 4e4`) one more
+/// Jacobian was spent to confirm a point already converged, and the step control, which
+/// grows the step only after at most 3 iterations, never grew it.
 pub fn correct<P: ContinuationProblem + ?Sized>(
     prob: &P,
     guess: &[f64],
@@ -326,35 +332,38 @@ pub fn correct<P: ContinuationProblem + ?Sized>(
 ) -> Result<(Vec<f64>, usize), ContinuationError> {
     let n = prob.dim();
     let m = n + 1;
+    let residual = |x: &[f64], r: &mut [f64]| -> Result<(), ContinuationError> {
+        prob.residual(&x[..n], x[n], &mut r[..n])?;
+        r[n] = dot(t, &diff(x, x0)) - s;
+        if r.iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(ContinuationError::Domain("non-finite residual".into()))
+        }
+    };
     let mut x = guess.to_vec();
     let mut r = vec![0.0; m];
-    let mut last = f64::INFINITY;
+    residual(&x, &mut r)?;
     for it in 1..=set.max_newton {
-        prob.residual(&x[..n], x[n], &mut r[..n])?;
-        r[n] = dot(t, &x.iter().zip(x0).map(|(a, b)| a - b).collect::<Vec<_>>()) - s;
-        if !r.iter().all(|v| v.is_finite()) {
-            return Err(ContinuationError::Domain("non-finite residual".into()));
-        }
         let a = bordered(prob, &x, t)?;
         let dx = solve_dense(&a, &r, m).ok_or(ContinuationError::Singular)?;
         x.iter_mut().zip(&dx).for_each(|(a, d)| *a -= d);
         let step = max_norm(&dx);
-        last = max_norm(&r[..n]);
-        if step <= set.step_tol * (1.0 + max_norm(&x)) && last <= set.newton_tol {
-            return Ok((x, it));
-        }
         if !step.is_finite() {
             break;
         }
+        residual(&x, &mut r)?;
+        if step <= set.step_tol * (1.0 + max_norm(&x)) && max_norm(&r[..n]) <= set.newton_tol {
+            return Ok((x, it));
+        }
     }
-    prob.residual(&x[..n], x[n], &mut r[..n])?;
     let res = max_norm(&r[..n]);
     if res <= set.newton_tol && res.is_finite() {
         return Ok((x, set.max_newton));
     }
     Err(ContinuationError::NoConvergence {
         iterations: set.max_newton,
-        residual: res.min(last),
+        residual: res,
     })
 }
 
