@@ -2,7 +2,8 @@
 //! mu_o 0..1, zeta_t = 0.01, Coulomb, exact law) from the issue's start (2.0653, 0.1),
 //! continued both ways with the first Lyapunov coefficient at every point (the start's
 //! search along the equilibrium branches included); and the issue's equilibrium branch
-//! (Omega 1..4.8 at mu_o = 0.1, eigenvalues and the LP/HB/LO tests at every point). One
+//! (Omega 1..4.8 at mu_o = 0.1, eigenvalues and the LP/HB/LO tests at every point); the
+//! full model's Hopf curve over the same box at kappa = 10^4 and 4e4. One
 //! thread: the engine is sequential. Target (issue 12): a curve over the box under 1 s.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -44,6 +45,27 @@ fn continuation(c: &mut Criterion) {
             black_box(c.points.len())
         })
     });
+    // The full model's Hopf curve (compliant stator) at two stiffnesses: its points grow
+    // about like sqrt(kappa) (docs/continuation.md).
+    for (name, kappa) in [
+        ("hopf_curve_fig6_box_full_kappa_1e4", 1e4),
+        ("hopf_curve_fig6_box_full_kappa_4e4", 4e4),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let c = run_curve(
+                    Params { kappa, ..params() },
+                    EqModel::Full,
+                    CurveKind::Hopf,
+                    (2.0653, 0.1),
+                    bounds,
+                    &Settings::default(),
+                )
+                .unwrap();
+                black_box(c.points.len())
+            })
+        });
+    }
     // The fold and lift-off curves over the same box, from the documented starts.
     for (name, kind, from) in [
         ("fold_curve_fig6_box", CurveKind::Fold, (4.0, 0.9)),

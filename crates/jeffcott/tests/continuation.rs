@@ -34,6 +34,19 @@ fn fig6_box() -> ParamBox {
     }
 }
 
+/// Eq. (22)'s lift-off line: with `F_n = 0`, Eq. (22a) gives `cos psi = (1 - Omega^2) /
+/// (m_b Omega^2)` and Eq. (22b) `sin psi = 2 zeta_b Omega / (m_b Omega^2)` whatever `mu`:
+/// with `s = Omega^2`, `(m_b^2 - 1) s^2 + (2 - 4 zeta_b^2) s - 1 = 0`, independent of
+/// `mu_o` (and of `kappa`: at `F_n = 0` the stator is not indented). The lower positive root.
+fn eq_22_lift_off(p: &Params) -> f64 {
+    let (a, b, c) = (p.m_b * p.m_b - 1.0, 2.0 - 4.0 * p.zeta_b * p.zeta_b, -1.0);
+    let disc = (b * b - 4.0 * a * c).sqrt();
+    [(-b + disc) / (2.0 * a), (-b - disc) / (2.0 * a)]
+        .iter()
+        .filter(|s| **s > 0.0)
+        .fold(f64::INFINITY, |m, s| m.min(s.sqrt()))
+}
+
 fn branch(p: Params, model: EqModel, from: f64, to: f64) -> EqBranch {
     equilibrium_branch(p, model, EqParam::Omega, from, to, &Settings::default()).unwrap()
 }
@@ -191,17 +204,8 @@ fn the_fold_curve_is_eq_24s_closed_form_edge() {
 
 #[test]
 fn the_lift_off_curve_is_the_vertical_line_of_eq_22() {
-    // Eq. (22a) with F_n = 0 gives cos psi = (1 - Omega^2)/(m_b Omega^2), Eq. (22b)
-    // sin psi = 2 zeta_b Omega / (m_b Omega^2) whatever mu: with s = Omega^2,
-    // (m_b^2 - 1) s^2 + (2 - 4 zeta_b^2) s - 1 = 0, independent of mu_o.
     let p = fig6(0.1);
-    let (a, b, c) = (p.m_b * p.m_b - 1.0, 2.0 - 4.0 * p.zeta_b * p.zeta_b, -1.0);
-    let disc = (b * b - 4.0 * a * c).sqrt();
-    let s = [(-b + disc) / (2.0 * a), (-b - disc) / (2.0 * a)];
-    let lower = s
-        .iter()
-        .filter(|s| **s > 0.0)
-        .fold(f64::INFINITY, |m, s| m.min(s.sqrt()));
+    let lower = eq_22_lift_off(&p);
     assert!((lower - 0.833712).abs() < 1e-6, "{lower}");
     let curve = run_curve(
         p,
@@ -453,9 +457,41 @@ fn the_compliant_branch_matches_its_own_newton_solve() {
         contact.omega > 1.0 && contact.omega < 1.1 && (w / p.kappa.sqrt() - 1.0).abs() < 0.1,
         "{contact:?}"
     );
-    // Its l1 (order 1e-5) changes by more than 10 % between difference steps: criticality
-    // `unresolved`; the torsional Hopf points have theirs.
-    assert_eq!(contact.criticality.as_deref(), Some("unresolved"));
+    // Its l1 (order 1e-5; frequency 100) is at the rounding of the plain difference steps
+    // (-4.9e-6 with them, -7.2e-6 with twice them: it read `unresolved` until 2026-12-25);
+    // the full model's l1 is now Richardson's from steps times 2 and 4, and it is resolved:
+    // supercritical. Against the plain formula with steps 8 and 16 times the default,
+    // where the rounding is 500 to 4000 times smaller and this mode's truncation still
+    // small (the two agree to 1e-3): within 10 %.
+    assert_eq!(contact.criticality.as_deref(), Some("supercritical"));
+    let eq = jeffcott::continuation::equilibria::Equilibria::new(
+        Params {
+            omega: contact.omega,
+            ..p
+        },
+        EqModel::Full,
+        EqParam::Omega,
+    );
+    let z = &b.points[contact.index].z;
+    let j = eq.jacobian_z(z, contact.omega).unwrap();
+    let f = |x: &[f64], out: &mut [f64]| {
+        eq.field_in_contact_at(contact.omega, x, out).unwrap();
+    };
+    let long: Vec<f64> = [8.0, 16.0]
+        .iter()
+        .map(|sc| {
+            jeffcott::continuation::lyapunov::first_lyapunov(&f, z, &j, w, *sc)
+                .unwrap()
+                .l1
+        })
+        .collect();
+    let l1 = contact.hopf.unwrap().l1;
+    eprintln!("contact mode l1 {l1:e}, plain with long steps {long:?}");
+    assert!(long[0] < 0.0 && (long[0] - long[1]).abs() < 1e-2 * long[0].abs());
+    assert!(
+        (l1 - long[0]).abs() < 0.1 * long[0].abs(),
+        "{l1} vs {long:?}"
+    );
     for s in b.specials.iter().filter(|s| s.label == "HB").skip(1) {
         assert!(
             matches!(
@@ -625,8 +661,7 @@ fn lift_off_and_fold_points_of_branches_are_located_to_1e_8() {
     // LO: continued down in Omega the whirl lifts off on Eq. (22)'s line (derived as in the
     // lift-off-curve test); the branch ends there.
     let p = fig6(0.1);
-    let (a, b) = (p.m_b * p.m_b - 1.0, 2.0 - 4.0 * p.zeta_b * p.zeta_b);
-    let s = (-b + (b * b + 4.0 * a).sqrt()) / (2.0 * a);
+    let lift_off = eq_22_lift_off(&p);
     let down = branch(p, EqModel::Rigid, 1.0, 0.5);
     let last = down
         .specials
@@ -635,10 +670,9 @@ fn lift_off_and_fold_points_of_branches_are_located_to_1e_8() {
         .expect("lift-off");
     // Located to 1e-9 in arclength, |dOmega/ds| <= 1.
     assert!(
-        (last.omega - s.sqrt()).abs() < 1e-8,
-        "{} vs {}",
+        (last.omega - lift_off).abs() < 1e-8,
+        "{} vs {lift_off}",
         last.omega,
-        s.sqrt()
     );
     assert!(down.points.last().unwrap().f_n.abs() < 1e-8);
     // LP: continued in mu_o at Omega = 3 the whirl folds where |A| = 1 (Eq. 24), which
@@ -918,6 +952,95 @@ fn the_full_models_hopf_curve_has_the_rigid_models_gh_points_within_1_over_kappa
                 distances.iter().map(|d| d[k]).collect::<Vec<_>>()
             );
         }
+    }
+}
+
+/// The full model's Hopf curve ends where the rigid model's does, on Eq. (22)'s lift-off
+/// line, for every `kappa` (2500, 10^4, 4e4): at `F_n = 0` the stator is not indented and
+/// the two models' whirl is the same, so the `LO` lies on the line to `1e-8` whatever
+/// `kappa`, and its `mu_o` (where the line meets the curve) tends to the rigid curve's like
+/// `1/kappa` (a factor 3.2 to 4.8 per quadrupling asserted), as do the `GH` and `ZH` points
+/// from 10^4 to 4e4. Both halves end at a located terminal point (`LO`, the box edge).
+/// Until 2026-12-25 neither held: the curve ended next to lift-off with a failed step (the
+/// difference steps of the equilibria's Jacobian shrank with `rho - 1` to stay off the
+/// contact kink, and their rounding grew), and at `kappa = 4e4` it crept (steps of `3e-5`,
+/// its point budget spent on a tenth of the curve: the curve Jacobian's steps were a
+/// quarter of the radial scale `1 / kappa` its condition varies on,
+/// `codim2::full_step_scale`).
+#[test]
+fn the_full_models_hopf_curve_ends_on_eq_22s_lift_off_line_for_every_kappa() {
+    use jeffcott::continuation::EndReason;
+    let p = fig6(0.1);
+    let lift_off = eq_22_lift_off(&p);
+    let curve = |model: EqModel, kappa: f64| {
+        run_curve(
+            Params { kappa, ..p },
+            model,
+            CurveKind::Hopf,
+            (2.0653, 0.1),
+            fig6_box(),
+            &Settings::default(),
+        )
+        .unwrap()
+    };
+    let at = |c: &jeffcott::continuation::codim2::Curve, l: &str| -> Vec<(f64, f64)> {
+        c.specials
+            .iter()
+            .filter(|s| s.label == l && s.located)
+            .map(|s| (s.omega, s.mu_o))
+            .collect()
+    };
+    let rigid = curve(EqModel::Rigid, 1e4);
+    let rigid_lo = at(&rigid, "LO")[0];
+    let targets = [at(&rigid, "GH"), at(&rigid, "ZH")].concat();
+    let mut lo_distance = Vec::new();
+    let mut gh_zh = Vec::new();
+    for kappa in [2500.0, 1e4, 4e4] {
+        let full = curve(EqModel::Full, kappa);
+        assert!(
+            full.ends
+                .iter()
+                .all(|e| matches!(e, EndReason::Terminal { .. })),
+            "kappa {kappa}: {:?}",
+            full.ends
+        );
+        let lo = at(&full, "LO");
+        assert_eq!(lo.len(), 1, "kappa {kappa}: {:?}", full.specials);
+        let end = full.points.iter().find(|q| q.label == "LO").unwrap();
+        eprintln!(
+            "kappa {kappa}: {} points, LO {:?} F_n {:e}",
+            full.points.len(),
+            lo[0],
+            end.f_n
+        );
+        assert!(end.f_n.abs() < 1e-6, "{}", end.f_n);
+        assert!(
+            (lo[0].0 - lift_off).abs() < 1e-8,
+            "kappa {kappa}: {} vs {lift_off}",
+            lo[0].0
+        );
+        lo_distance.push((lo[0].1 - rigid_lo.1).abs());
+        let found = [at(&full, "GH"), at(&full, "ZH")].concat();
+        gh_zh.push(
+            targets
+                .iter()
+                .map(|t| {
+                    found
+                        .iter()
+                        .map(|f| (f.0 - t.0).hypot(f.1 - t.1))
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .collect::<Vec<f64>>(),
+        );
+    }
+    eprintln!("LO mu_o distances {lo_distance:?}; GH, ZH distances {gh_zh:?}");
+    for i in 0..2 {
+        let r = lo_distance[i] / lo_distance[i + 1];
+        assert!((3.2..4.8).contains(&r), "LO: {lo_distance:?}");
+    }
+    for k in 0..targets.len() {
+        let r = gh_zh[1][k] / gh_zh[2][k];
+        assert!((3.2..4.8).contains(&r), "{:?}: {gh_zh:?}", targets[k]);
     }
 }
 

@@ -22,7 +22,7 @@
 //!
 use super::arclength::{continue_branch, Branch, EndReason, Point, Settings, Start, TestFunctions};
 use super::lyapunov::{first_lyapunov, HopfCoefficient};
-use super::problem::{central_jacobian, ContinuationError, ContinuationProblem};
+use super::problem::{ContinuationError, ContinuationProblem};
 use crate::forward_whirl::{compliant_whirl, rotating_frame};
 use crate::maps::torsion::{torsion_cell, TorsionOptions};
 use crate::maps::MapBase;
@@ -184,8 +184,9 @@ impl Equilibria {
         }
     }
 
-    /// `F_z` at `(z, p)`, row-major, by central differences within the contact (steps below
-    /// a twentieth of `rho - 1` for the full model: the kink of Eq. 15).
+    /// `F_z` at `(z, p)`, row-major, by central differences (steps `eps^(1/3) max(|x|, 1)`):
+    /// of the full model's field with the contact force continued past lift-off
+    /// ([`field_in_contact`]; see [`Equilibria`]'s residual), which has no kink.
     pub fn jacobian_z(&self, z: &[f64], p: f64) -> Result<Vec<f64>, ContinuationError> {
         let n = self.states();
         let (mut ju, mut jp) = (vec![0.0; n * n], vec![0.0; n]);
@@ -206,17 +207,6 @@ impl Equilibria {
             EqModel::Full => z[2],
         };
         Ok((wrap(gamma_o), theta_o, f_n))
-    }
-
-    /// Difference step limit for the state (1 for the rigid model).
-    fn smooth_scale(&self, z: &[f64]) -> f64 {
-        match self.model {
-            EqModel::Rigid => 1.0,
-            EqModel::Full => {
-                let rho = z[0].hypot(z[1]);
-                (0.05 * (rho - 1.0).abs() / f64::EPSILON.cbrt()).clamp(1e-6, 1.0)
-            }
-        }
     }
 }
 
@@ -318,27 +308,22 @@ impl ContinuationProblem for Equilibria {
         self.states()
     }
 
+    /// The field, the full model's with the contact force continued past lift-off
+    /// ([`field_in_contact`]): the same field wherever `rho > 1`, so the same equilibria in
+    /// contact and the same derivatives there, and a branch reaching `F_n = 0` crosses it
+    /// smoothly, where its `LO` is located (the real field's kink at `rho = 1`, Eq. 15, is
+    /// the end of the branch, not a wall Newton runs into). Until 2026-12-25 the real field,
+    /// with difference steps shrunk to a twentieth of `rho - 1` to stay off the kink: their
+    /// rounding (`eps kappa / h`) grew without bound towards lift-off, and the full model's
+    /// curves ended there with a failed step, not an `LO`.
     fn residual(&self, u: &[f64], p: f64, out: &mut [f64]) -> Result<(), ContinuationError> {
-        self.field_at(p, u, out)?;
+        self.field_in_contact_at(p, u, out)?;
         if out.iter().all(|v| v.is_finite()) {
             Ok(())
         } else {
             Err(ContinuationError::Domain(format!(
                 "non-finite field at p = {p}"
             )))
-        }
-    }
-
-    fn jacobian(
-        &self,
-        u: &[f64],
-        p: f64,
-        ju: &mut [f64],
-        jp: &mut [f64],
-    ) -> Result<(), ContinuationError> {
-        match self.model {
-            EqModel::Rigid => central_jacobian(self, u, p, ju, jp),
-            EqModel::Full => scaled_jacobian(self, u, p, self.smooth_scale(u), ju, jp),
         }
     }
 }
@@ -494,7 +479,7 @@ pub struct EqSpecial {
     /// Frequency and first Lyapunov coefficient at `HB`.
     pub hopf: Option<HopfCoefficient>,
     /// `supercritical`/`subcritical` at `HB`, or `unresolved` where the sign of `l1` is not
-    /// ([`l1_resolved`]: the full model's contact mode).
+    /// ([`l1_resolved`]).
     pub criticality: Option<String>,
     /// Why the branch ended, at `EP`.
     pub reason: Option<String>,
@@ -540,7 +525,9 @@ pub fn hopf_coefficient_in(
 /// Whether `l1`, the coefficient at `(z, p)` of the pair of frequency `w`, is resolved: it
 /// and its value with difference steps twice as long differ by less than a tenth of it
 /// (otherwise rounding or truncation is as large as `l1` itself: the stator's contact mode
-/// has `l1` of order 1e-6 to 1e-5, which changes by up to 10x between step sizes).
+/// has `l1` of order 1e-6 to 1e-5, which changed by up to 10x between the plain step
+/// sizes, before the full model's `l1` was extrapolated from longer ones,
+/// [`hopf_coefficient_at`]).
 pub fn l1_resolved(prob: &Equilibria, z: &[f64], p: f64, w: f64, l1: f64) -> bool {
     let twice = prob
         .jacobian_z(z, p)
@@ -551,6 +538,17 @@ pub fn l1_resolved(prob: &Equilibria, z: &[f64], p: f64, w: f64, l1: f64) -> boo
 
 /// The first Lyapunov coefficient at `(z, p)` with Jacobian `jac`, of the pair of
 /// frequency `w`, with the difference steps times `scale`.
+///
+/// The full model: Richardson's extrapolation from the steps times `2 scale` and `4
+/// scale`, `(4 l1(2h) - l1(4h)) / 3`. Its contact force is `kappa`-sized, and so are the
+/// difference errors of the second and third derivatives, truncation `O(kappa h^2)` and
+/// rounding `O(eps kappa / h^3)`: at `kappa = 4e4` both near `1e-6` at the plain steps
+/// (measured: `l1` at a `GH` of the Hopf curve from steps times 0.25 to 8 reads 1.3e-6,
+/// 1.1e-6, 9e-8, -3.3e-6, -1.6e-5, -6.9e-5, the truncation growing like `h^2` from
+/// there), which moved the `GH` points by up to `1e-3` along the curve, as far as `kappa`
+/// from 10^4 to 4e4 moves them. The extrapolation removes the `h^2` term, and the longer
+/// steps cut the rounding by 8 to 64 (the same `GH` point: 1.13e-6 from steps times 2
+/// and 4, 1.14e-6 from 4 and 8).
 pub fn hopf_coefficient_at(
     prob: &Equilibria,
     z: &[f64],
@@ -569,7 +567,17 @@ pub fn hopf_coefficient_at(
             out.fill(f64::NAN);
         }
     };
-    first_lyapunov(&f, z, jac, w, scale)
+    match prob.model {
+        EqModel::Rigid => first_lyapunov(&f, z, jac, w, scale),
+        EqModel::Full => {
+            let near = first_lyapunov(&f, z, jac, w, 2.0 * scale)?;
+            let far = first_lyapunov(&f, z, jac, w, 4.0 * scale)?;
+            Some(HopfCoefficient {
+                l1: (4.0 * near.l1 - far.l1) / 3.0,
+                ..near
+            })
+        }
+    }
 }
 
 fn end_reason_text(e: &EndReason) -> String {

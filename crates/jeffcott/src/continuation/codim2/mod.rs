@@ -148,9 +148,10 @@ impl ContinuationProblem for CurveProblem {
         Ok(())
     }
 
-    /// Central differences with steps ten times the default (`6e-5 max(|x|, 1)`): the
-    /// condition holds a difference Jacobian (rounding ~1e-10), which a step of 6e-6 would
-    /// turn into a 2e-5 error in its derivative; truncation stays at 4e-9 relative.
+    /// Central differences. The rigid model: steps ten times the default (`6e-5
+    /// max(|x|, 1)`): the condition holds a difference Jacobian (rounding ~1e-10), which a
+    /// step of 6e-6 would turn into a 2e-5 error in its derivative; truncation stays at
+    /// 4e-9 relative. The full model: steps of `1e-2 / kappa` ([`full_step_scale`]).
     fn jacobian(
         &self,
         u: &[f64],
@@ -160,10 +161,24 @@ impl ContinuationProblem for CurveProblem {
     ) -> Result<(), ContinuationError> {
         let scale = match self.eq.model {
             EqModel::Rigid => 10.0,
-            EqModel::Full => 1.0,
+            EqModel::Full => full_step_scale(self.eq.params_at(p).kappa),
         };
         scaled_jacobian(self, u, p, scale, ju, jp)
     }
+}
+
+/// The difference-step scale (relative to `eps^(1/3) max(|x|, 1)`) of the full model's
+/// curve Jacobian: steps of `1e-2 / kappa`, at most the default. The conditions depend on
+/// the state through the normal force `F_n = kappa (rho - 1)` (the eigenvalues of `F_z`,
+/// whose entries hold `F_n` and `F_n / rho`), so they vary on the radial scale `1 /
+/// kappa`: a step `h` has a relative truncation error near `(kappa h)^2`. The default
+/// step (`6e-6`) is a quarter of that scale at `kappa = 4e4`; the tangent then came out
+/// wrong by 9e-3 rad, Newton took 5 iterations from a step of 1.7e-3 (the step control
+/// grows the step only after at most 3) and the curve crept (steps of 3e-5, 4000 points
+/// for a tenth of the curve). The conditions' rounding (measured 3e-13) over a step of
+/// `2.5e-7` is below `1e-5` relative.
+pub fn full_step_scale(kappa: f64) -> f64 {
+    (1e-2 / (kappa * f64::EPSILON.cbrt())).min(1.0)
 }
 
 /// The test functions along a curve of one kind (see the module documentation): the
