@@ -960,7 +960,9 @@ fn the_full_models_hopf_curve_has_the_rigid_models_gh_points_within_1_over_kappa
 /// the two models' whirl is the same, so the `LO` lies on the line to `1e-8` whatever
 /// `kappa`, and its `mu_o` (where the line meets the curve) tends to the rigid curve's like
 /// `1/kappa` (a factor 3.2 to 4.8 per quadrupling asserted), as do the `GH` and `ZH` points
-/// from 10^4 to 4e4. Both halves end at a located terminal point (`LO`, the box edge).
+/// from 10^4 to 4e4. Both halves end at a located terminal point (`LO`, the box edge). The
+/// full model's lift-off curve (`F_n = 0`, another defining system) is the same line, and
+/// its `HB` is the Hopf curve's `LO` to `1e-6`.
 /// Until 2026-12-25 neither held: the curve ended next to lift-off with a failed step (the
 /// difference steps of the equilibria's Jacobian shrank with `rho - 1` to stay off the
 /// contact kink, and their rounding grew), and at `kappa = 4e4` it crept (steps of `3e-5`,
@@ -1019,6 +1021,27 @@ fn the_full_models_hopf_curve_ends_on_eq_22s_lift_off_line_for_every_kappa() {
             "kappa {kappa}: {} vs {lift_off}",
             lo[0].0
         );
+        // A second defining system: the full model's lift-off curve (F_n = 0) is the same
+        // line, and its HB is where it meets the Hopf curve.
+        let lift = run_curve(
+            Params { kappa, ..p },
+            EqModel::Full,
+            CurveKind::LiftOff,
+            (1.0, 0.1),
+            fig6_box(),
+            &Settings::default(),
+        )
+        .unwrap();
+        assert!(lift
+            .points
+            .iter()
+            .all(|q| (q.omega - lift_off).abs() < 1e-8));
+        let hb = at(&lift, "HB")
+            .into_iter()
+            .min_by(|a, b| (a.1 - lo[0].1).abs().total_cmp(&(b.1 - lo[0].1).abs()))
+            .unwrap();
+        eprintln!("kappa {kappa}: lift-off curve HB {hb:?}");
+        assert!((hb.1 - lo[0].1).abs() < 1e-6, "{hb:?} vs {:?}", lo[0]);
         lo_distance.push((lo[0].1 - rigid_lo.1).abs());
         let found = [at(&full, "GH"), at(&full, "ZH")].concat();
         gh_zh.push(
