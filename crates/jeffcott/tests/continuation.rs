@@ -956,11 +956,11 @@ fn the_full_models_hopf_curve_has_the_rigid_models_gh_points_within_1_over_kappa
 }
 
 /// The full model's Hopf curve ends where the rigid model's does, on Eq. (22)'s lift-off
-/// line, for every `kappa` (2500, 10^4, 4e4): at `F_n = 0` the stator is not indented and
+/// line, for every `kappa` (2500, 10^4, 4e4, 1.6e5): at `F_n = 0` the stator is not indented and
 /// the two models' whirl is the same, so the `LO` lies on the line to `1e-8` whatever
 /// `kappa`, and its `mu_o` (where the line meets the curve) tends to the rigid curve's like
-/// `1/kappa` (a factor 3.2 to 4.8 per quadrupling asserted), as do the `GH` and `ZH` points
-/// from 10^4 to 4e4. Both halves end at a located terminal point (`LO`, the box edge). The
+/// `1/kappa` (a factor 3.2 to 4.8 per quadrupling asserted), as do the `ZH` and, from
+/// 10^4 to 4e4, the `GH` points. Both halves end at a located terminal point (`LO`, the box edge). The
 /// full model's lift-off curve (`F_n = 0`, another defining system) is the same line, and
 /// its `HB` is the Hopf curve's `LO` to `1e-6`.
 /// Until 2026-12-25 neither held: the curve ended next to lift-off with a failed step (the
@@ -968,7 +968,8 @@ fn the_full_models_hopf_curve_has_the_rigid_models_gh_points_within_1_over_kappa
 /// contact kink, and their rounding grew), and at `kappa = 4e4` it crept (steps of `3e-5`,
 /// its point budget spent on a tenth of the curve: the curve Jacobian's steps were a
 /// quarter of the radial scale `1 / kappa` its condition varies on,
-/// `codim2::full_step_scale`).
+/// `codim2::full_step_scale`), and at 10^5 its budget was spent before the `ZH` even
+/// then (the tangent predictor: now the parabola, `curved_predictor`).
 #[test]
 fn the_full_models_hopf_curve_ends_on_eq_22s_lift_off_line_for_every_kappa() {
     use jeffcott::continuation::EndReason;
@@ -997,7 +998,7 @@ fn the_full_models_hopf_curve_ends_on_eq_22s_lift_off_line_for_every_kappa() {
     let targets = [at(&rigid, "GH"), at(&rigid, "ZH")].concat();
     let mut lo_distance = Vec::new();
     let mut gh_zh = Vec::new();
-    for kappa in [2500.0, 1e4, 4e4] {
+    for kappa in [2500.0, 1e4, 4e4, 1.6e5] {
         let full = curve(EqModel::Full, kappa);
         assert!(
             full.ends
@@ -1057,13 +1058,19 @@ fn the_full_models_hopf_curve_ends_on_eq_22s_lift_off_line_for_every_kappa() {
         );
     }
     eprintln!("LO mu_o distances {lo_distance:?}; GH, ZH distances {gh_zh:?}");
-    for i in 0..2 {
+    for i in 0..3 {
         let r = lo_distance[i] / lo_distance[i + 1];
         assert!((3.2..4.8).contains(&r), "LO: {lo_distance:?}");
     }
+    // GH from 10^4 to 4e4 (to 1.6e5 their moves, 6e-5 to 7e-4, are within the reach of
+    // l1's difference error, which grows like kappa: ratios 3.0, 3.4, 4.4 found); the ZH
+    // (det F_z = 0, no l1) to 1.6e5. `targets` is the three GH, then the ZH.
+    let last = targets.len() - 1;
     for k in 0..targets.len() {
-        let r = gh_zh[1][k] / gh_zh[2][k];
-        assert!((3.2..4.8).contains(&r), "{:?}: {gh_zh:?}", targets[k]);
+        for i in 1..if k == last { 3 } else { 2 } {
+            let r = gh_zh[i][k] / gh_zh[i + 1][k];
+            assert!((3.2..4.8).contains(&r), "{:?}: {gh_zh:?}", targets[k]);
+        }
     }
 }
 

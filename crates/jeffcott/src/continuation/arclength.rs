@@ -537,10 +537,12 @@ where
     T: TestFunctions<P> + ?Sized,
     G: FnMut(&Point) -> f64,
 {
-    locate_(prob, tests, a, s_b, g_a, g_b, g, set, None)
+    locate_(prob, tests, a, s_b, g_a, g_b, g, set, None, None)
 }
 
-/// [`locate`], the corrector starting from the rows `[F_u, F_p]` at `a` if given.
+/// [`locate`], the corrector starting from the rows `[F_u, F_p]` at `a` if given, each
+/// trial's guess on the parabola through `a` (tangent `t_a`) and the bracket's far end
+/// `x_b` if given ([`trial_guess`]), else on the tangent.
 #[allow(clippy::too_many_arguments)]
 fn locate_<P, T, G>(
     prob: &P,
@@ -552,6 +554,7 @@ fn locate_<P, T, G>(
     mut g: G,
     set: &Settings,
     rows: Option<&[f64]>,
+    x_b: Option<&[f64]>,
 ) -> Result<(Point, f64), ContinuationError>
 where
     P: ContinuationProblem + ?Sized,
@@ -592,7 +595,7 @@ where
         } else if near_lo || near_hi {
             s = 0.5 * (lo + hi);
         }
-        let guess: Vec<f64> = xa.iter().zip(&a.tangent).map(|(x, t)| x + s * t).collect();
+        let guess = trial_guess(&xa, &a.tangent, x_b, s_b, s);
         let (x, it, _) = correct_from(prob, &guess, &xa, &a.tangent, s, set, rows)?;
         let pt = make_point(prob, tests, x, &a.tangent, 0.0, it)?;
         let gs = g(&pt);
@@ -622,12 +625,29 @@ where
         Some(p) => p,
         None => {
             let s = 0.5 * (lo + hi);
-            let guess: Vec<f64> = xa.iter().zip(&a.tangent).map(|(x, t)| x + s * t).collect();
+            let guess = trial_guess(&xa, &a.tangent, x_b, s_b, s);
             let (x, it, _) = correct_from(prob, &guess, &xa, &a.tangent, s, set, rows)?;
             make_point(prob, tests, x, &a.tangent, 0.0, it)?
         }
     };
     Ok((pt, (hi - lo).abs()))
+}
+
+/// The guess at `sigma = s` on the step's hyperplanes `t_a . (x - x_a) = sigma`: the
+/// parabola `x_a + s t_a + (s / s_b)^2 (x_b - x_a - s_b t_a)` through `x_a` (tangent `t_a`)
+/// and the step's end `x_b` (at `sigma = s_b`), error `O(s_b^3)`, for a problem with the
+/// curved predictor (its steps outgrow the tangent's guess: at `kappa = 4e4` the full
+/// model's curve located its `LO` and `ZH` from the tangent's guess at steps of 0.05 only
+/// with failed trials, `located: false`, 2e-3 off); the tangent's `x_a + s t_a` otherwise.
+fn trial_guess(xa: &[f64], ta: &[f64], x_b: Option<&[f64]>, s_b: f64, s: f64) -> Vec<f64> {
+    let mut guess: Vec<f64> = xa.iter().zip(ta).map(|(x, t)| x + s * t).collect();
+    if let Some(xb) = x_b {
+        let k = (s / s_b) * (s / s_b);
+        for i in 0..guess.len() {
+            guess[i] += k * (xb[i] - xa[i] - s_b * ta[i]);
+        }
+    }
+    guess
 }
 
 /// The predictor `x_a + ds t_a + c ds^2` of the parabola through `x_prev` with tangent
@@ -728,7 +748,7 @@ where
         let a = branch.points.last().unwrap().clone();
         let xa = state(&a);
         let mut guess: Vec<f64> = xa.iter().zip(&a.tangent).map(|(x, t)| x + ds * t).collect();
-        if let (Some(_), Some(prev)) = (&rows_a, branch.points.iter().rev().nth(1)) {
+        if let (true, Some(prev)) = (prob.curved_predictor(), branch.points.iter().rev().nth(1)) {
             curved_guess(&mut guess, &xa, &a.tangent, &state(prev), ds);
         }
         // Broyden alone: where it fails the step is halved (Newton, whose Jacobian per
@@ -832,6 +852,11 @@ where
 {
     let mut found: Vec<Crossing> = Vec::new();
     let (ga, gb) = (&a.tests, &b.tests);
+    // The parabola's trial guesses for the Newton problems with the curved predictor only
+    // (the full model's curves); the shooting problems' trials start from the tangent as
+    // before (with the parabola the Fig. 6(a) grazing curve took 83 points, not 76: not
+    // measured further, not taken).
+    let x_b = (prob.curved_predictor() && !prob.prefers_quasi_newton()).then(|| state(b));
     for k in 0..ga.len().min(gb.len()) {
         if !(ga[k].is_finite() && gb[k].is_finite()) || (ga[k] < 0.0) == (gb[k] < 0.0) {
             continue;
@@ -848,6 +873,7 @@ where
             |q| q.tests[k],
             set,
             rows_a,
+            x_b.as_deref(),
         )
         .unwrap_or_else(|_| (b.clone(), ds));
         if tests.confirm(k, prob, &pt) {
@@ -863,9 +889,18 @@ where
     for bound in [set.p_min, set.p_max] {
         let (fa, fb) = (a.p - bound, b.p - bound);
         if bound.is_finite() && (fa < 0.0) != (fb < 0.0) && fa != 0.0 {
-            if let Ok((pt, bracket)) =
-                locate_(prob, tests, a, ds, fa, fb, |q| q.p - bound, set, rows_a)
-            {
+            if let Ok((pt, bracket)) = locate_(
+                prob,
+                tests,
+                a,
+                ds,
+                fa,
+                fb,
+                |q| q.p - bound,
+                set,
+                rows_a,
+                x_b.as_deref(),
+            ) {
                 found.push(Crossing {
                     test: None,
                     bound,

@@ -59,6 +59,15 @@ pub trait ContinuationProblem {
         false
     }
 
+    /// Whether the predictor is the parabola through the previous point
+    /// ([`crate::continuation::arclength`]'s `curved_guess`, error `O(ds^3)`) rather than
+    /// the tangent (`O(ds^2)`). Default: with [`Self::prefers_quasi_newton`]; also for a
+    /// problem whose Newton converges slowly from the tangent's guess (the full model's
+    /// two-parameter curves: nonlinear on the stator's radial scale `1 / kappa`).
+    fn curved_predictor(&self) -> bool {
+        self.prefers_quasi_newton()
+    }
+
     /// With [`Self::prefers_quasi_newton`]: whether a step whose Broyden iterations fail is
     /// corrected again at the same step size before the step is halved, by Broyden from the
     /// Jacobian at the predictor and then, if that fails too, by Newton (for problems where

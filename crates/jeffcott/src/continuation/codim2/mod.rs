@@ -148,6 +148,12 @@ impl ContinuationProblem for CurveProblem {
         Ok(())
     }
 
+    /// The full model's curves: the parabola (Newton from the tangent's guess took 4
+    /// iterations at `kappa = 4e4`, so the step never grew).
+    fn curved_predictor(&self) -> bool {
+        self.eq.model == EqModel::Full
+    }
+
     /// Central differences. The rigid model: steps ten times the default (`6e-5
     /// max(|x|, 1)`): the condition holds a difference Jacobian (rounding ~1e-10), which a
     /// step of 6e-6 would turn into a 2e-5 error in its derivative; truncation stays at
