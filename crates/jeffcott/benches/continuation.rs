@@ -31,39 +31,22 @@ fn continuation(c: &mut Criterion) {
         omega: (0.5, 4.8),
         mu_o: (0.0, 1.0),
     };
+    // The curve of `kind` from `from` over the box, its points counted.
+    let curve = move |params: Params, model: EqModel, kind: CurveKind, from: (f64, f64)| {
+        let c = run_curve(params, model, kind, from, bounds, &Settings::default()).unwrap();
+        black_box(c.points.len())
+    };
     g.bench_function("hopf_curve_fig6_box", |b| {
-        b.iter(|| {
-            let c = run_curve(
-                params(),
-                EqModel::Rigid,
-                CurveKind::Hopf,
-                (2.0653, 0.1),
-                bounds,
-                &Settings::default(),
-            )
-            .unwrap();
-            black_box(c.points.len())
-        })
+        b.iter(|| curve(params(), EqModel::Rigid, CurveKind::Hopf, (2.0653, 0.1)))
     });
-    // The full model's Hopf curve (compliant stator) at two stiffnesses: its points grow
-    // about like sqrt(kappa) (docs/continuation.md).
+    // The full model's Hopf curve (compliant stator) at two stiffnesses (docs/continuation.md).
     for (name, kappa) in [
         ("hopf_curve_fig6_box_full_kappa_1e4", 1e4),
         ("hopf_curve_fig6_box_full_kappa_4e4", 4e4),
     ] {
+        let at = Params { kappa, ..params() };
         g.bench_function(name, |b| {
-            b.iter(|| {
-                let c = run_curve(
-                    Params { kappa, ..params() },
-                    EqModel::Full,
-                    CurveKind::Hopf,
-                    (2.0653, 0.1),
-                    bounds,
-                    &Settings::default(),
-                )
-                .unwrap();
-                black_box(c.points.len())
-            })
+            b.iter(|| curve(at, EqModel::Full, CurveKind::Hopf, (2.0653, 0.1)))
         });
     }
     // The fold and lift-off curves over the same box, from the documented starts.
@@ -72,18 +55,7 @@ fn continuation(c: &mut Criterion) {
         ("lift_off_curve_fig6_box", CurveKind::LiftOff, (1.0, 0.1)),
     ] {
         g.bench_function(name, |b| {
-            b.iter(|| {
-                let c = run_curve(
-                    params(),
-                    EqModel::Rigid,
-                    kind,
-                    from,
-                    bounds,
-                    &Settings::default(),
-                )
-                .unwrap();
-                black_box(c.points.len())
-            })
+            b.iter(|| curve(params(), EqModel::Rigid, kind, from))
         });
     }
     g.bench_function("equilibrium_branch_omega_1_to_4.8", |b| {

@@ -4,7 +4,7 @@
 //! the compliant whirl's own Newton solve, and direct simulation near a Hopf point for the
 //! sign of the first Lyapunov coefficient.
 
-use jeffcott::continuation::codim2::{run_curve, CurveKind, CurveProblem, ParamBox};
+use jeffcott::continuation::codim2::{run_curve, Curve, CurveKind, CurveProblem, ParamBox};
 use jeffcott::continuation::equilibria::{equilibrium_branch, EqBranch, EqModel, EqParam};
 use jeffcott::continuation::Settings;
 use jeffcott::dynamics::frame::PsiFrame;
@@ -32,6 +32,43 @@ fn fig6_box() -> ParamBox {
         omega: (0.5, 4.8),
         mu_o: (0.0, 1.0),
     }
+}
+
+/// The Hopf curve over the Fig. 6(b) box from the start `(2.0653, 0.1)`, of
+/// `model` at stator stiffness `kappa`.
+fn fig6_hopf_curve(model: EqModel, kappa: f64) -> Curve {
+    run_curve(
+        Params { kappa, ..fig6(0.1) },
+        model,
+        CurveKind::Hopf,
+        (2.0653, 0.1),
+        fig6_box(),
+        &Settings::default(),
+    )
+    .unwrap()
+}
+
+/// `(Omega, mu_o)` of a curve's special points labelled `l` (the located ones only if
+/// `located`).
+fn labelled_points(c: &Curve, l: &str, located: bool) -> Vec<(f64, f64)> {
+    c.specials
+        .iter()
+        .filter(|s| s.label == l && (s.located || !located))
+        .map(|s| (s.omega, s.mu_o))
+        .collect()
+}
+
+/// For each target `(Omega, mu_o)`, its distance to the nearest of `found`.
+fn nearest_distances(targets: &[(f64, f64)], found: &[(f64, f64)]) -> Vec<f64> {
+    targets
+        .iter()
+        .map(|t| {
+            found
+                .iter()
+                .map(|f| (f.0 - t.0).hypot(f.1 - t.1))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
 }
 
 /// Eq. (22)'s lift-off line: with `F_n = 0`, Eq. (22a) gives `cos psi = (1 - Omega^2) /
@@ -812,24 +849,8 @@ fn the_fold_coefficient_is_how_the_two_equilibria_split_past_the_fold() {
 /// equilibrium and steps on the unit scale.
 #[test]
 fn the_full_models_hopf_curve_has_the_rigid_models_gh_points_within_1_over_kappa() {
-    let curve = |model: EqModel, kappa: f64| {
-        run_curve(
-            Params { kappa, ..fig6(0.1) },
-            model,
-            CurveKind::Hopf,
-            (2.0653, 0.1),
-            fig6_box(),
-            &Settings::default(),
-        )
-        .unwrap()
-    };
-    let labelled = |c: &jeffcott::continuation::codim2::Curve, l: &str| -> Vec<(f64, f64)> {
-        c.specials
-            .iter()
-            .filter(|s| s.label == l)
-            .map(|s| (s.omega, s.mu_o))
-            .collect()
-    };
+    let curve = fig6_hopf_curve;
+    let labelled = |c: &Curve, l: &str| labelled_points(c, l, false);
     let rigid = curve(EqModel::Rigid, 1e4);
     let targets: Vec<(f64, f64)> = [labelled(&rigid, "GH"), labelled(&rigid, "ZH")].concat();
     assert_eq!(targets.len(), 4, "{targets:?}");
@@ -843,16 +864,7 @@ fn the_full_models_hopf_curve_has_the_rigid_models_gh_points_within_1_over_kappa
             (3, 1),
             "kappa {kappa}: GH {gh:?}, ZH {zh:?}"
         );
-        let found = [gh, zh].concat();
-        let d: Vec<f64> = targets
-            .iter()
-            .map(|t| {
-                found
-                    .iter()
-                    .map(|f| (f.0 - t.0).hypot(f.1 - t.1))
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .collect();
+        let d = nearest_distances(&targets, &[gh, zh].concat());
         eprintln!("kappa {kappa}: distances {d:?}");
         distances.push(d);
         // Each located HH: the Hopf pair and a second pair on the imaginary axis. (Where
@@ -975,24 +987,8 @@ fn the_full_models_hopf_curve_ends_on_eq_22s_lift_off_line_for_every_kappa() {
     use jeffcott::continuation::EndReason;
     let p = fig6(0.1);
     let lift_off = eq_22_lift_off(&p);
-    let curve = |model: EqModel, kappa: f64| {
-        run_curve(
-            Params { kappa, ..p },
-            model,
-            CurveKind::Hopf,
-            (2.0653, 0.1),
-            fig6_box(),
-            &Settings::default(),
-        )
-        .unwrap()
-    };
-    let at = |c: &jeffcott::continuation::codim2::Curve, l: &str| -> Vec<(f64, f64)> {
-        c.specials
-            .iter()
-            .filter(|s| s.label == l && s.located)
-            .map(|s| (s.omega, s.mu_o))
-            .collect()
-    };
+    let curve = fig6_hopf_curve;
+    let at = |c: &Curve, l: &str| labelled_points(c, l, true);
     let rigid = curve(EqModel::Rigid, 1e4);
     let rigid_lo = at(&rigid, "LO")[0];
     let targets = [at(&rigid, "GH"), at(&rigid, "ZH")].concat();
@@ -1045,17 +1041,7 @@ fn the_full_models_hopf_curve_ends_on_eq_22s_lift_off_line_for_every_kappa() {
         assert!((hb.1 - lo[0].1).abs() < 1e-6, "{hb:?} vs {:?}", lo[0]);
         lo_distance.push((lo[0].1 - rigid_lo.1).abs());
         let found = [at(&full, "GH"), at(&full, "ZH")].concat();
-        gh_zh.push(
-            targets
-                .iter()
-                .map(|t| {
-                    found
-                        .iter()
-                        .map(|f| (f.0 - t.0).hypot(f.1 - t.1))
-                        .fold(f64::INFINITY, f64::min)
-                })
-                .collect::<Vec<f64>>(),
-        );
+        gh_zh.push(nearest_distances(&targets, &found));
     }
     eprintln!("LO mu_o distances {lo_distance:?}; GH, ZH distances {gh_zh:?}");
     for i in 0..3 {

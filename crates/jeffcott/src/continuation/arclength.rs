@@ -314,6 +314,26 @@ pub fn null_tangent<P: ContinuationProblem + ?Sized>(
     Ok(t)
 }
 
+/// The residual `[F(u, p), t . (x - x0) - s]` at `x = (u, p)` into `r` (length `n + 1`);
+/// a non-finite value is outside the domain.
+fn bordered_residual<P: ContinuationProblem + ?Sized>(
+    prob: &P,
+    x: &[f64],
+    x0: &[f64],
+    t: &[f64],
+    s: f64,
+    r: &mut [f64],
+) -> Result<(), ContinuationError> {
+    let n = prob.dim();
+    prob.residual(&x[..n], x[n], &mut r[..n])?;
+    r[n] = dot(t, &diff(x, x0)) - s;
+    if r.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(ContinuationError::Domain("non-finite residual".into()))
+    }
+}
+
 /// Newton's method on `F(u, p) = 0`, `t . (x - x0) = s` from `guess`; returns the point and
 /// the iterations (Jacobians). Converged when the last step is below `step_tol` and the
 /// residual *at the point it reached* below `newton_tol` (the residual is evaluated there
@@ -332,15 +352,7 @@ pub fn correct<P: ContinuationProblem + ?Sized>(
 ) -> Result<(Vec<f64>, usize), ContinuationError> {
     let n = prob.dim();
     let m = n + 1;
-    let residual = |x: &[f64], r: &mut [f64]| -> Result<(), ContinuationError> {
-        prob.residual(&x[..n], x[n], &mut r[..n])?;
-        r[n] = dot(t, &diff(x, x0)) - s;
-        if r.iter().all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            Err(ContinuationError::Domain("non-finite residual".into()))
-        }
-    };
+    let residual = |x: &[f64], r: &mut [f64]| bordered_residual(prob, x, x0, t, s, r);
     let mut x = guess.to_vec();
     let mut r = vec![0.0; m];
     residual(&x, &mut r)?;
@@ -388,15 +400,7 @@ fn correct_broyden<P: ContinuationProblem + ?Sized>(
     let m = n + 1;
     let mut a = with_border(rows, t);
     let mut x = guess.to_vec();
-    let residual = |x: &[f64], r: &mut [f64]| -> Result<(), ContinuationError> {
-        prob.residual(&x[..n], x[n], &mut r[..n])?;
-        r[n] = dot(t, &diff(x, x0)) - s;
-        if r.iter().all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            Err(ContinuationError::Domain("non-finite residual".into()))
-        }
-    };
+    let residual = |x: &[f64], r: &mut [f64]| bordered_residual(prob, x, x0, t, s, r);
     let mut r = vec![0.0; m];
     residual(&x, &mut r)?;
     let mut prev_step = f64::INFINITY;
