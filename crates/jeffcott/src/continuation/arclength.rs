@@ -362,7 +362,11 @@ pub fn correct<P: ContinuationProblem + ?Sized>(
         x.iter_mut().zip(&dx).for_each(|(a, d)| *a -= d);
         let step = max_norm(&dx);
         if !step.is_finite() {
-            break;
+            // `r` is still the residual before this step, not at `x`.
+            return Err(ContinuationError::NoConvergence {
+                iterations: it,
+                residual: max_norm(&r[..n]),
+            });
         }
         residual(&x, &mut r)?;
         if step <= set.step_tol * (1.0 + max_norm(&x)) && max_norm(&r[..n]) <= set.newton_tol {
@@ -977,6 +981,43 @@ mod tests {
         ) -> Result<Vec<f64>, ContinuationError> {
             Ok(vec![t[1], u[0] - 0.5])
         }
+    }
+
+    /// `F(u, p) = [k (u0^2 + u1 - 1 - p), u1 - u0^3]`: its first row scaled by `k` (as the
+    /// full model's contact rows are by `kappa`).
+    struct Stiff(f64);
+    impl ContinuationProblem for Stiff {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn residual(&self, u: &[f64], p: f64, out: &mut [f64]) -> Result<(), ContinuationError> {
+            out[0] = self.0 * (u[0] * u[0] + u[1] - 1.0 - p);
+            out[1] = u[1] - u[0].powi(3);
+            Ok(())
+        }
+    }
+
+    /// Newton's iterates do not depend on a row scaling (the step solves the same system),
+    /// and neither does its stopping rule, which takes the residual at the point its last
+    /// step reached: the scaled problem converges in as many iterations as the plain one, to
+    /// the same point. (With the residual before the last step, the row scaled by 1e4 took
+    /// one more Jacobian: that residual is 1e4 times the plain one.)
+    #[test]
+    fn newtons_iterations_do_not_depend_on_a_row_scaling() {
+        let set = Settings::default();
+        // 0.02 off the solution: the last step is 3e-14 (below step_tol), the residual
+        // before it 4e-9 in the scaled row (above newton_tol), after it at rounding.
+        let (x0, t) = (vec![0.8, 0.5, 0.0], vec![0.0, 0.0, 1.0]);
+        let guess = vec![0.7748776662466928, 0.4401597090019468, 0.0];
+        let plain = correct(&Stiff(1.0), &guess, &x0, &t, 0.0, &set).unwrap();
+        let stiff = correct(&Stiff(1e4), &guess, &x0, &t, 0.0, &set).unwrap();
+        assert_eq!(plain.1, stiff.1, "{plain:?} {stiff:?}");
+        for (a, b) in plain.0.iter().zip(&stiff.0) {
+            assert!((a - b).abs() < 1e-14, "{plain:?} {stiff:?}");
+        }
+        // The point solves the plain system: u1 = u0^3 and u0^2 + u0^3 = 1 at p = 0.
+        let u0 = plain.0[0];
+        assert!((u0 * u0 + u0.powi(3) - 1.0).abs() < 1e-12 && plain.1 == 4);
     }
 
     #[test]
