@@ -529,6 +529,19 @@ fn the_compliant_branch_matches_its_own_newton_solve() {
         (l1 - long[0]).abs() < 0.1 * long[0].abs(),
         "{l1} vs {long:?}"
     );
+    let docs = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/continuation.md"),
+    )
+    .unwrap();
+    let flat = docs.split_whitespace().collect::<Vec<_>>().join(" ");
+    let want = format!(
+        "`l1 = {l1:.2e}`, **supercritical** (it read `unresolved`), against `{:.3e}` and `{:.3e}`",
+        long[0], long[1]
+    );
+    assert!(
+        flat.contains(&want),
+        "docs/continuation.md should print {want}"
+    );
     for s in b.specials.iter().filter(|s| s.label == "HB").skip(1) {
         assert!(
             matches!(
@@ -994,8 +1007,10 @@ fn the_full_models_hopf_curve_ends_on_eq_22s_lift_off_line_for_every_kappa() {
     let targets = [at(&rigid, "GH"), at(&rigid, "ZH")].concat();
     let mut lo_distance = Vec::new();
     let mut gh_zh = Vec::new();
+    let mut points = Vec::new();
     for kappa in [2500.0, 1e4, 4e4, 1.6e5] {
         let full = curve(EqModel::Full, kappa);
+        points.push(full.points.len().to_string());
         assert!(
             full.ends
                 .iter()
@@ -1047,6 +1062,29 @@ fn the_full_models_hopf_curve_ends_on_eq_22s_lift_off_line_for_every_kappa() {
     for i in 0..3 {
         let r = lo_distance[i] / lo_distance[i + 1];
         assert!((3.2..4.8).contains(&r), "LO: {lo_distance:?}");
+    }
+    // docs/continuation.md prints the points, the GH distances at 1.6e5 and the ratios.
+    let docs = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/continuation.md"),
+    )
+    .unwrap();
+    let flat = docs.split_whitespace().collect::<Vec<_>>().join(" ");
+    let gh_last = &gh_zh[3][..targets.len() - 1];
+    let (near, far) = gh_last
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), d| (a.min(*d), b.max(*d)));
+    let ratios: Vec<String> = (0..gh_last.len())
+        .map(|k| format!("{:.1}", gh_zh[2][k] / gh_zh[3][k]))
+        .collect();
+    for want in [
+        format!("1.6e5: {} (10^4", points.join(", ")),
+        format!("{near:.0e} to {far:.0e} from the rigid ones"),
+        format!("ratios {})", ratios.join(", ")),
+    ] {
+        assert!(
+            flat.contains(&want),
+            "docs/continuation.md should print {want}"
+        );
     }
     // GH from 10^4 to 4e4 (to 1.6e5 their moves, 6e-5 to 7e-4, are within the reach of
     // l1's difference error, which grows like kappa: ratios 3.0, 3.4, 4.4 found); the ZH
