@@ -557,13 +557,14 @@ pub fn hopf_coefficient_at(
     w: f64,
     scale: f64,
 ) -> Option<HopfCoefficient> {
-    // The field with the contact force continued past lift-off: the same derivatives at an
-    // equilibrium in contact, smooth on the unit scale, so the difference steps are
-    // eps^(1/4) and eps^(1/5) whatever rho - 1 (steps limited to a fifth of rho - 1, as
-    // until 2026-12-25, made the third differences' rounding eps |f| / h^3 reach l1's size
-    // near lift-off: dozens of spurious GH on the full model's Hopf curve).
+    // The equilibria's residual, the field with the contact force continued past lift-off:
+    // the same derivatives at an equilibrium in contact, smooth on the unit scale, so the
+    // difference steps are eps^(1/4) and eps^(1/5) whatever rho - 1 (steps limited to a
+    // fifth of rho - 1, as until 2026-12-25, made the third differences' rounding
+    // eps |f| / h^3 reach l1's size near lift-off: dozens of spurious GH on the full
+    // model's Hopf curve).
     let f = |x: &[f64], out: &mut [f64]| {
-        if prob.field_in_contact_at(p, x, out).is_err() {
+        if prob.residual(x, p, out).is_err() {
             out.fill(f64::NAN);
         }
     };

@@ -220,8 +220,14 @@ impl CurveTests {
     ) -> Result<f64, ContinuationError> {
         let mut o = self.orientation.borrow_mut();
         let reference = o.as_ref().map(|(q, p)| (q.as_slice(), p.as_slice()));
+        // The equilibria's own residual: for the full model the field with the contact
+        // force continued past lift-off, as for `F_z` and `l1`. The real field, which this
+        // took until 2026-12-25, has its kink at `rho = 1`, which the step `1.2e-4` can
+        // reach from a contact equilibrium (`rho - 1 = F_n / kappa`, 5e-5 at `F_n = 0.5`,
+        // `kappa = 10^4`); on the Fig. 6 fold curves the null vector's radial part kept it
+        // off (the two values agree to 6 digits at every 20th point, kappa = 10^4).
         let (a, q, p) = degeneracies::fold_quadratic(j, z.len(), z, reference, |x, out| {
-            eq.field_at(omega, x, out).map(|_| ())
+            eq.residual(x, omega, out)
         })?;
         *o = Some((q, p));
         Ok(a)
