@@ -16,13 +16,33 @@
 use super::floquet::Floquet;
 use super::hopf::{first_cycle, HopfPoint};
 use super::rigid::{cycle_info, CycleInfo, RigidCycles};
-use super::shooting::{newton_fixed_p, Shooting};
+use super::shooting::{newton_fixed_p, PeriodicFlow, Shooting};
 use crate::continuation::arclength::{
     continue_branch, Branch, EndReason, Point, Settings, Start, TestFunctions,
 };
 use crate::continuation::{ContinuationError, ContinuationProblem};
+use crate::params::Params;
 use crate::stability::solve_dense;
 use serde::{Deserialize, Serialize};
+
+/// A family of cycles in one parameter that a branch continues: the rigid model's
+/// ([`RigidCycles`]) and the full model's ([`super::full::FullCycles`]).
+pub trait CycleSystem: PeriodicFlow + Clone {
+    /// The numbers of the cycle through `u = (z0, T)` at parameter `p` (one period with
+    /// the monodromy).
+    fn info(&self, u: &[f64], p: f64) -> Result<CycleInfo, ContinuationError>;
+    /// The model parameters at parameter value `p`.
+    fn params_at(&self, p: f64) -> Params;
+}
+
+impl CycleSystem for RigidCycles {
+    fn info(&self, u: &[f64], p: f64) -> Result<CycleInfo, ContinuationError> {
+        cycle_info(self, u, p)
+    }
+    fn params_at(&self, p: f64) -> Params {
+        self.param.set(&self.base, p)
+    }
+}
 
 /// Test-function names, in order.
 pub const CYCLE_TESTS: [&str; 4] = ["PD", "NS", "LPC", "GR"];
@@ -72,18 +92,18 @@ pub fn ns_test(f: &Floquet) -> f64 {
     prod
 }
 
-impl TestFunctions<Shooting<RigidCycles>> for CycleTests {
+impl<S: CycleSystem> TestFunctions<Shooting<S>> for CycleTests {
     fn names(&self) -> Vec<String> {
         CYCLE_TESTS.iter().map(|s| s.to_string()).collect()
     }
     fn eval(
         &self,
-        prob: &Shooting<RigidCycles>,
+        prob: &Shooting<S>,
         u: &[f64],
         p: f64,
         tangent: &[f64],
     ) -> Result<Vec<f64>, ContinuationError> {
-        let info = cycle_info(&prob.0, u, p)?;
+        let info = prob.0.info(u, p)?;
         Ok(vec![
             pd_test(&info.floquet),
             ns_test(&info.floquet),
@@ -94,12 +114,12 @@ impl TestFunctions<Shooting<RigidCycles>> for CycleTests {
     fn terminal(&self, k: usize) -> bool {
         k == 3 && self.grazing_terminal
     }
-    fn confirm(&self, k: usize, prob: &Shooting<RigidCycles>, point: &Point) -> bool {
+    fn confirm(&self, k: usize, prob: &Shooting<S>, point: &Point) -> bool {
         if k != 1 {
             return true;
         }
         // NS only where the multipliers nearest the unit circle are a complex pair.
-        cycle_info(&prob.0, &point.u, point.p).is_ok_and(|i| {
+        prob.0.info(&point.u, point.p).is_ok_and(|i| {
             i.floquet
                 .nontrivial()
                 .iter()
@@ -160,8 +180,8 @@ pub fn continue_cycles(
 
 /// [`continue_cycles`] with a bound on the number of kinks jumped and the test functions'
 /// setting (whether `GR` ends the branch).
-pub fn continue_cycles_kinks(
-    sys: &RigidCycles,
+pub fn continue_cycles_kinks<S: CycleSystem>(
+    sys: &S,
     start: &Start,
     set: &Settings,
     max_kinks: usize,
@@ -192,7 +212,7 @@ pub fn continue_cycles_kinks(
                 p: pt.p,
                 u: pt.u.clone(),
                 label,
-                info: cycle_info(sys, &pt.u, pt.p)?,
+                info: sys.info(&pt.u, pt.p)?,
             });
         }
         let failed = matches!(raw.end, EndReason::StepFailed { .. });
@@ -224,8 +244,8 @@ pub fn continue_cycles_kinks(
 /// the direction the branch was going (from the last point at least `1e-4` away in `p`),
 /// and the cycle there solved by Newton at fixed `p` from the last point; the first that
 /// converges inside the bounds. Returns the start and the direction of `p`.
-fn jump_kink(
-    prob: &Shooting<RigidCycles>,
+fn jump_kink<S: CycleSystem>(
+    prob: &Shooting<S>,
     points: &[CyclePoint],
     set: &Settings,
 ) -> Option<(Start, f64)> {
@@ -263,7 +283,7 @@ pub fn start_at_hopf(
     Ok(secant_start(&u1, p1, u2, p2))
 }
 
-fn secant_start(u1: &[f64], p1: f64, u2: Vec<f64>, p2: f64) -> Start {
+pub(crate) fn secant_start(u1: &[f64], p1: f64, u2: Vec<f64>, p2: f64) -> Start {
     let mut t: Vec<f64> = u2.iter().zip(u1).map(|(a, b)| a - b).collect();
     t.push(p2 - p1);
     let l = t.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -339,6 +359,9 @@ pub fn parse_at(at: &str) -> Result<usize, String> {
 pub struct CycleBranchFile {
     /// `"cycles"`.
     pub kind: String,
+    /// `"rigid"` or `"full"` (absent: rigid).
+    #[serde(default)]
+    pub model: Option<String>,
     /// The branch's parameters, exactly.
     pub params_exact: crate::params::Params,
     /// `"omega"` or `"mu_o"`.
@@ -403,6 +426,11 @@ impl CycleBranchFile {
     pub fn pd_point(&self, n: usize, where_: &str) -> Result<(RigidCycles, Vec<f64>, f64), String> {
         if self.kind != "cycles" {
             return Err(format!("--from-branch: {where_} is not a cycle branch"));
+        }
+        if self.model.as_deref().is_some_and(|m| m != "rigid") {
+            return Err(format!(
+                "--from-branch: {where_} is a branch of the full model; switching at PD is available for the rigid model's branches only"
+            ));
         }
         let param = param_named(&self.param, where_)?;
         let k = nth_pd(
@@ -540,11 +568,11 @@ fn label_of(b: &CycleBranch, k: usize) -> String {
 }
 
 /// The rows of `branch.csv`.
-pub fn cycle_rows(sys: &RigidCycles, b: &CycleBranch) -> Vec<CycleRow> {
+pub fn cycle_rows<S: CycleSystem>(sys: &S, b: &CycleBranch) -> Vec<CycleRow> {
     (0..b.points.len())
         .map(|k| {
             let q = &b.points[k];
-            let prm = sys.param.set(&sys.base, q.p);
+            let prm = sys.params_at(q.p);
             let f = &q.info.floquet;
             CycleRow {
                 pt: k,
@@ -564,7 +592,7 @@ pub fn cycle_rows(sys: &RigidCycles, b: &CycleBranch) -> Vec<CycleRow> {
 }
 
 /// The special points of `branch.json`, in order along the branch.
-pub fn cycle_specials(sys: &RigidCycles, b: &CycleBranch) -> Vec<CycleSpecial> {
+pub fn cycle_specials<S: CycleSystem>(sys: &S, b: &CycleBranch) -> Vec<CycleSpecial> {
     (0..b.points.len())
         .filter_map(|k| {
             let kind = label_of(b, k);
@@ -572,7 +600,7 @@ pub fn cycle_specials(sys: &RigidCycles, b: &CycleBranch) -> Vec<CycleSpecial> {
                 return None;
             }
             let q = &b.points[k];
-            let prm = sys.param.set(&sys.base, q.p);
+            let prm = sys.params_at(q.p);
             let m = q.info.floquet.nontrivial();
             let critical = match kind.as_str() {
                 "PD" => m

@@ -48,6 +48,12 @@ impl<const N: usize> Dual<N> {
     pub fn sq(self) -> Self {
         self * self
     }
+    /// `sqrt(self)` (for `self > 0`).
+    #[inline]
+    pub fn sqrt(self) -> Self {
+        let r = self.v.sqrt();
+        self.chain(r, 0.5 / r)
+    }
     /// `|self|` (derivative `sgn(v)`, 0 at 0).
     #[inline]
     pub fn abs(self) -> Self {
@@ -173,5 +179,10 @@ mod tests {
         // Forward mode is exact up to round-off: a few ulps relative to the terms.
         assert!((f.v - (x.sin() * y * y / den - 3.0 * x)).abs() < 1e-14);
         assert!((f.d[0] - fx).abs() < 1e-13 && (f.d[1] - fy).abs() < 1e-13);
+        // sqrt(x^2 + y^2): the radius's partials are x / r and y / r.
+        let r = (dx.sq() + dy.sq()).sqrt();
+        let r0 = x.hypot(y);
+        assert!((r.v - r0).abs() < 1e-15);
+        assert!((r.d[0] - x / r0).abs() < 1e-15 && (r.d[1] - y / r0).abs() < 1e-15);
     }
 }

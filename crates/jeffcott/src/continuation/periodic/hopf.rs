@@ -137,23 +137,8 @@ pub fn hopf_at(sys: &RigidCycles, p: f64, root: u8) -> Option<HopfPoint> {
     if w == 0.0 {
         return None;
     }
-    // Inverse iteration on (A - i w' I) with w' slightly off w, in real 8x8 form.
-    let s = w * (1.0 + 1e-9);
-    let mut big = [0.0; 64];
-    for i in 0..4 {
-        for j in 0..4 {
-            big[i * 8 + j] = jac[i * 4 + j];
-            big[(i + 4) * 8 + j + 4] = jac[i * 4 + j];
-        }
-        big[i * 8 + i + 4] = s; // (A - i s)(a + i b): real A a + s b, imaginary A b - s a
-        big[(i + 4) * 8 + i] = -s;
-    }
-    let mut x = vec![1.0, 0.3, -0.2, 0.5, 0.1, -0.4, 0.7, 0.2];
-    for _ in 0..3 {
-        x = solve_dense(&big, &x, 8)?;
-        let n = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-        x.iter_mut().for_each(|v| *v /= n);
-    }
+    let (re, im) = complex_eigenvector(&jac, 4, w)?;
+    let x: Vec<f64> = re.into_iter().chain(im).collect();
     // Rotate: v2 -> i |v2| (gamma' = Omega at t = 0, falling).
     let (a2, b2) = (x[2], x[6]);
     let m2 = a2.hypot(b2);
@@ -172,6 +157,35 @@ pub fn hopf_at(sys: &RigidCycles, p: f64, root: u8) -> Option<HopfPoint> {
         v_im,
         root,
     })
+}
+
+/// The eigenvector `a + i b` of the `n x n` matrix `jac` (row-major) for its eigenvalue
+/// `i w` (or nearest to it): inverse iteration on `A - i w' I` with `w'` slightly off `w`,
+/// in the real `2n x 2n` form `[[A, w' I], [-w' I, A]] [a; b]`. Returns `(a, b)`,
+/// normalised to `|a|^2 + |b|^2 = 1`, or `None` where the shifted matrix is singular to
+/// working precision.
+pub fn complex_eigenvector(jac: &[f64], n: usize, w: f64) -> Option<(Vec<f64>, Vec<f64>)> {
+    let s = w * (1.0 + 1e-9);
+    let m = 2 * n;
+    let mut big = vec![0.0; m * m];
+    for i in 0..n {
+        for j in 0..n {
+            big[i * m + j] = jac[i * n + j];
+            big[(i + n) * m + j + n] = jac[i * n + j];
+        }
+        big[i * m + i + n] = s; // (A - i s)(a + i b): real A a + s b, imaginary A b - s a
+        big[(i + n) * m + i] = -s;
+    }
+    let mut x: Vec<f64> = (0..m)
+        .map(|k| [1.0, 0.3, -0.2, 0.5, 0.1, -0.4, 0.7, 0.2][k % 8])
+        .collect();
+    for _ in 0..3 {
+        x = solve_dense(&big, &x, m)?;
+        let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        x.iter_mut().for_each(|v| *v /= norm);
+    }
+    let b = x.split_off(n);
+    Some((x, b))
 }
 
 /// The first cycle of the branch born at `h`, amplitude `eps` along `Re v` (normalised to

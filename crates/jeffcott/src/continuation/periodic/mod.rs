@@ -1,4 +1,5 @@
-//! Periodic orbits of the rigid-contact model by shooting, with Floquet multipliers and
+//! Periodic orbits of the rigid-contact model (and of the full model, [`full`]: in slip,
+//! through grazing into partial rub) by shooting, with Floquet multipliers and
 //! saltation at the friction's mode switches (issue 12, item 3).
 //!
 //! # Single shooting, and why
@@ -28,6 +29,8 @@ pub mod branch;
 pub mod dual;
 pub mod field;
 pub mod floquet;
+pub mod full;
+pub mod full_field;
 pub mod hopf;
 pub mod orbit;
 pub mod rigid;

@@ -1,0 +1,634 @@
+//! Cycles of the full model (the compliant stator) by shooting in the rotating frame
+//! ([`super::full_field`]), with their Floquet multipliers: the compliant counterpart of
+//! [`super::rigid`], and the one that goes on past grazing.
+//!
+//! # The orbit, segment by segment
+//!
+//! An orbit is integrated mode by mode (contact, free flight), each segment ended at the
+//! located crossing of `rho = 1` by the shared event driver (which also finds a brief
+//! lift-off or touch inside one step, [`crate::ode`]). The field is continuous there (`F_n =
+//! kappa (rho - 1) = 0` on both sides), so the saltation matrix
+//! `I + (f+ - f-) grad h^T / (grad h . f-)` of a lift-off or a touch-down is the identity
+//! and the monodromy is the product of the segments' variational flows (DOP853 on the 6 +
+//! 36 states, the Jacobians exact from duals). The shooting map stays `C^1` through
+//! grazing, so a branch passes it: past it the cycle leaves the stator for part of each
+//! period (a partial rub), which the rigid model cannot describe (its branches end at
+//! `GR`).
+//!
+//! A slip reversal in contact (`v_rel` through 0, where the friction force jumps and stick
+//! may follow) is not continued: the integration fails there with its time, and the
+//! branch ends. The forward whirl slips at `v_rel = Omega (R/delta + 1)`.
+//!
+//! # Unknowns and phase condition
+//!
+//! `u = (z0, T)` with `z0` in the rotating frame, and `s(z0) = u v' - v u' = 0`: the start
+//! is an extremum of the whirl angle in the rotating frame, `gamma - Omega tau` (the rigid
+//! model's `gamma' = Omega`). The equilibrium lies on the section, as in the rigid model.
+//!
+//! # What a cycle reports ([`CycleInfo`])
+//!
+//! `f_n_min` is `kappa (rho_min - 1)`, the smallest normal force while the orbit stays in
+//! contact and its continuation below zero past grazing (the depth of the lift-off in
+//! force units, a smooth test function through `GR`); `amplitude_gamma` half the range of
+//! the whirl angle in the rotating frame; `amplitude_theta` half the range of the twist;
+//! `switches` the lift-offs and touch-downs per period (0 in full contact).
+
+use super::branch::CycleSystem;
+use super::floquet::floquet;
+use super::full_field::{angular_rate, radial_rate, radius, FullField};
+use super::hopf::complex_eigenvector;
+use super::orbit::OrbitOptions;
+use super::rigid::{CycleInfo, CycleParam};
+use super::shooting::{FlowMap, PeriodicFlow};
+use super::variational::{augmented_start, SmoothField};
+use crate::continuation::equilibria::{equilibrium_branch, EqModel, EqParam};
+use crate::continuation::{ContinuationError, Settings};
+use crate::ode::{
+    dop853::Dop853, integrate, Direction, Event, EventAction, OdeSystem, OutputTimes, Termination,
+};
+use crate::params::Params;
+use crate::stability::{eigenvalues, solve_dense};
+
+/// Crossings of `rho = 1` at (nearly) the same time before the orbit is declared a Zeno
+/// point.
+const MAX_SAME_TIME: usize = 16;
+
+/// The end of a full-model orbit integration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FullOrbitEnd {
+    /// `z(t1)`.
+    pub z: [f64; 6],
+    /// `dz(t1)/dz0`, row-major `6 x 6`, when asked for.
+    pub phi: Option<[f64; 36]>,
+    /// The field at `z(t1)`.
+    pub f: [f64; 6],
+    /// In contact at the start.
+    pub contact_start: bool,
+    /// The times of the crossings of `rho = 1` (lift-offs and touch-downs), in order.
+    pub crossings: Vec<f64>,
+    /// Time spent in contact.
+    pub time_in_contact: f64,
+    /// Smallest and largest radius (located extrema and the ends).
+    pub rho: (f64, f64),
+    /// Smallest and largest whirl angle in the rotating frame, from the start's.
+    pub angle: (f64, f64),
+    /// Smallest and largest twist.
+    pub theta: (f64, f64),
+    /// DOP853 steps over all segments.
+    pub steps: u64,
+}
+
+/// One mode's field with its Jacobian, for the variational equations.
+struct ModeField<'a> {
+    field: &'a FullField,
+    contact: bool,
+}
+
+impl SmoothField for ModeField<'_> {
+    fn dim(&self) -> usize {
+        6
+    }
+    #[inline]
+    fn eval(&self, _t: f64, z: &[f64], f: &mut [f64], jac: &mut [f64]) {
+        self.field.jacobian(self.contact, z, f, jac);
+    }
+}
+
+impl OdeSystem for ModeField<'_> {
+    fn dim(&self) -> usize {
+        6
+    }
+    #[inline]
+    fn rhs(&self, _t: f64, z: &[f64], dz: &mut [f64]) {
+        dz.copy_from_slice(&self.field.value(self.contact, z).0);
+    }
+}
+
+/// Running extrema of an orbit.
+struct Ranges {
+    rho: (f64, f64),
+    angle: (f64, f64),
+    theta: (f64, f64),
+    angle0: f64,
+}
+
+impl Ranges {
+    fn new(z0: &[f64]) -> Self {
+        let mut r = Ranges {
+            rho: (f64::INFINITY, f64::NEG_INFINITY),
+            angle: (f64::INFINITY, f64::NEG_INFINITY),
+            theta: (f64::INFINITY, f64::NEG_INFINITY),
+            angle0: z0[1].atan2(z0[0]),
+        };
+        r.see(z0);
+        r
+    }
+    fn see(&mut self, z: &[f64]) {
+        let rho = radius(z);
+        let a = wrap(z[1].atan2(z[0]) - self.angle0);
+        self.rho = (self.rho.0.min(rho), self.rho.1.max(rho));
+        self.angle = (self.angle.0.min(a), self.angle.1.max(a));
+        self.theta = (self.theta.0.min(z[2]), self.theta.1.max(z[2]));
+    }
+}
+
+fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    a - t * (a / t).round()
+}
+
+/// Integrate the full model in the rotating frame from `z0` over `[0, t1]`, with the
+/// derivative `dz(t1)/dz0` if `variational`. Fails (with the reason and the time) on a
+/// solver failure, a slip reversal in contact, a Zeno point, or more than
+/// `opts.max_switches` crossings of `rho = 1`.
+pub fn integrate_full_orbit(
+    field: &FullField,
+    z0: &[f64; 6],
+    t1: f64,
+    variational: bool,
+    opts: &OrbitOptions,
+) -> Result<FullOrbitEnd, String> {
+    if !(t1 > 0.0 && t1.is_finite()) {
+        return Err(format!(
+            "the integration time must be positive and finite, got {t1}"
+        ));
+    }
+    if t1 > opts.max_time {
+        return Err(format!(
+            "the integration time {t1:.6e} exceeds max_time = {:e}",
+            opts.max_time
+        ));
+    }
+    let rho0 = radius(z0);
+    let contact_start = rho0 > 1.0 || (rho0 == 1.0 && radial_rate(z0) > 0.0);
+    let mut x = if variational {
+        augmented_start(z0)
+    } else {
+        z0.to_vec()
+    };
+    let (mut t, mut contact, mut steps, mut same_time) = (0.0, contact_start, 0u64, 0usize);
+    let (mut crossings, mut time_in_contact) = (Vec::new(), 0.0);
+    let mut ranges = Ranges::new(z0);
+    loop {
+        let c = contact;
+        if c && field.value(true, &x[..6]).2 <= 0.0 {
+            return Err(format!(
+                "v_rel <= 0 in contact at tau = {t:.9e}: the full model's cycles are continued in slip only"
+            ));
+        }
+        let events = [
+            Event::new(
+                "contact",
+                if c {
+                    Direction::Falling
+                } else {
+                    Direction::Rising
+                },
+                |_, x: &[f64]| radius(x) - 1.0,
+            )
+            .with_action(EventAction::Stop),
+            Event::new("slip-reversal", Direction::Falling, move |_, x: &[f64]| {
+                if c {
+                    field.value(true, x).2
+                } else {
+                    1.0
+                }
+            })
+            .with_action(EventAction::Stop),
+            Event::new("rho-extremum", Direction::Either, |_, x: &[f64]| {
+                radial_rate(x)
+            }),
+            Event::new("angle-extremum", Direction::Either, |_, x: &[f64]| {
+                angular_rate(x)
+            }),
+            Event::new("theta-extremum", Direction::Either, |_, x: &[f64]| x[5]),
+        ];
+        let sys = ModeField { field, contact: c };
+        let res = if variational {
+            integrate(
+                &mut Dop853::new(),
+                &super::variational::Augmented { field: &sys },
+                t,
+                &x,
+                t1,
+                &opts.ode,
+                &OutputTimes::None,
+                &events,
+            )
+        } else {
+            integrate(
+                &mut Dop853::new(),
+                &sys,
+                t,
+                &x,
+                t1,
+                &opts.ode,
+                &OutputTimes::None,
+                &events,
+            )
+        };
+        let mode = if c { "contact" } else { "free flight" };
+        let sol = res.map_err(|e| format!("orbit integration in {mode} failed: {e}"))?;
+        steps += sol.stats.steps;
+        if steps > opts.max_total_steps {
+            return Err(format!(
+                "more than max_total_steps = {} DOP853 steps by tau = {:.9e}",
+                opts.max_total_steps, sol.t_final
+            ));
+        }
+        for ev in sol.events.iter().filter(|e| e.index >= 2) {
+            ranges.see(&ev.y[..6]);
+        }
+        x = sol.y_final;
+        ranges.see(&x[..6]);
+        if c {
+            time_in_contact += sol.t_final - t;
+        }
+        match sol.termination {
+            Termination::Completed => break,
+            Termination::Event(1) => {
+                return Err(format!(
+                    "slip reversal (v_rel = 0) in contact at tau = {:.9e}: the full model's cycles are continued in slip only",
+                    sol.t_final
+                ))
+            }
+            _ => {}
+        }
+        same_time = if sol.t_final - t <= 1e-12 * sol.t_final.abs().max(1.0) {
+            same_time + 1
+        } else {
+            0
+        };
+        if same_time > MAX_SAME_TIME {
+            return Err(format!(
+                "Zeno point: repeated crossings of rho = 1 at tau = {:.9e}",
+                sol.t_final
+            ));
+        }
+        t = sol.t_final;
+        crossings.push(t);
+        if crossings.len() > opts.max_switches {
+            return Err(format!(
+                "more than {} crossings of rho = 1 by tau = {t:.9e}",
+                opts.max_switches
+            ));
+        }
+        // The field is continuous across rho = 1: the saltation matrix is the identity.
+        contact = !c;
+    }
+    let mut z = [0.0; 6];
+    z.copy_from_slice(&x[..6]);
+    let phi = variational.then(|| {
+        let mut p = [0.0; 36];
+        p.copy_from_slice(&x[6..42]);
+        p
+    });
+    Ok(FullOrbitEnd {
+        z,
+        phi,
+        f: field.value(contact, &z).0,
+        contact_start,
+        crossings,
+        time_in_contact,
+        rho: ranges.rho,
+        angle: ranges.angle,
+        theta: ranges.theta,
+        steps,
+    })
+}
+
+/// The full model's cycles in one parameter.
+#[derive(Clone, Debug)]
+pub struct FullCycles {
+    /// The other parameters (`kappa` among them).
+    pub base: Params,
+    /// Which one varies.
+    pub param: CycleParam,
+    /// Orbit integration settings.
+    pub opts: OrbitOptions,
+}
+
+impl FullCycles {
+    /// The mode fields at parameter value `p`.
+    pub fn field(&self, p: f64) -> Result<FullField, ContinuationError> {
+        FullField::new(self.param.set(&self.base, p))
+            .map_err(|e| ContinuationError::Domain(e.to_string()))
+    }
+
+    /// One period from `z0` (with the monodromy if `variational`); variational orbits are
+    /// memoised per thread like the rigid model's ([`memo`]).
+    pub fn orbit(
+        &self,
+        p: f64,
+        z0: &[f64],
+        t: f64,
+        variational: bool,
+    ) -> Result<FullOrbitEnd, ContinuationError> {
+        let mut z = [0.0; 6];
+        z.copy_from_slice(&z0[..6]);
+        let key = variational.then(|| memo::Key::new(self, p, &z, t));
+        if let Some(end) = key.as_ref().and_then(memo::get) {
+            return Ok(end);
+        }
+        let end = integrate_full_orbit(&self.field(p)?, &z, t, variational, &self.opts)
+            .map_err(ContinuationError::Solver)?;
+        if let Some(k) = key {
+            memo::put(k, &end);
+        }
+        Ok(end)
+    }
+}
+
+/// A per-thread memo of the last variational orbits, keyed by every input bit for bit (as
+/// [`super::rigid::memo`]).
+pub mod memo {
+    use super::{CycleParam, FullCycles, FullOrbitEnd};
+    use crate::params::Params;
+    use std::cell::RefCell;
+
+    const CAPACITY: usize = 256;
+
+    /// The inputs of one orbit integration.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Key {
+        base: Params,
+        param: CycleParam,
+        bits: [u64; 16],
+    }
+
+    impl Key {
+        /// The key of the orbit of `sys` at `p` from `z0` over `t`.
+        pub fn new(sys: &FullCycles, p: f64, z0: &[f64; 6], t: f64) -> Self {
+            let o = &sys.opts;
+            let mut bits = [0u64; 16];
+            bits[0] = p.to_bits();
+            for i in 0..6 {
+                bits[1 + i] = z0[i].to_bits();
+            }
+            bits[7] = t.to_bits();
+            bits[8] = o.ode.rtol.to_bits();
+            bits[9] = o.ode.atol.to_bits();
+            bits[10] = o.ode.h0.map_or(u64::MAX, f64::to_bits);
+            bits[11] = o.ode.h_max.to_bits();
+            bits[12] = o.ode.max_steps;
+            bits[13] = o.max_switches as u64;
+            bits[14] = o.max_time.to_bits();
+            bits[15] = o.max_total_steps;
+            Key {
+                base: sys.base,
+                param: sys.param,
+                bits,
+            }
+        }
+    }
+
+    thread_local! {
+        static MEMO: RefCell<(Vec<(Key, FullOrbitEnd)>, usize)> = const { RefCell::new((Vec::new(), 0)) };
+    }
+
+    /// The stored orbit for `key`, if any.
+    pub fn get(key: &Key) -> Option<FullOrbitEnd> {
+        MEMO.with(|m| {
+            m.borrow()
+                .0
+                .iter()
+                .rev()
+                .find(|(k, _)| k.bits == key.bits && k == key)
+                .map(|(_, e)| e.clone())
+        })
+    }
+
+    /// Store `end` under `key` (the oldest entry goes when the memo is full).
+    pub fn put(key: Key, end: &FullOrbitEnd) {
+        MEMO.with(|m| {
+            let mut m = m.borrow_mut();
+            if m.0.len() < CAPACITY {
+                m.0.push((key, end.clone()));
+            } else {
+                let k = m.1;
+                m.0[k] = (key, end.clone());
+                m.1 = (k + 1) % CAPACITY;
+            }
+        })
+    }
+}
+
+impl PeriodicFlow for FullCycles {
+    fn dim(&self) -> usize {
+        6
+    }
+    fn flow(
+        &self,
+        p: f64,
+        z0: &[f64],
+        t: f64,
+        variational: bool,
+    ) -> Result<FlowMap, ContinuationError> {
+        let end = self.orbit(p, z0, t, variational)?;
+        Ok(FlowMap {
+            z: end.z.to_vec(),
+            phi: end.phi.map(|m| m.to_vec()),
+            f_end: end.f.to_vec(),
+        })
+    }
+    fn phase(&self, _p: f64, z: &[f64]) -> (f64, Vec<f64>) {
+        (angular_rate(z), vec![z[4], -z[3], 0.0, -z[1], z[0], 0.0])
+    }
+    /// No: Newton. Broyden's iterates, from the Jacobian of the previous point, left the
+    /// domain in a located trial (the Fig. 7 branch at `kappa = 1e4`, `mu_o = 0.1`: an
+    /// iterate slipped backwards, `v_rel = 0` at `tau = 7e-3`, so its `PD` stayed
+    /// unlocated); Newton located it in 3 iterations per trial, at about 4 times the cost.
+    fn quasi_newton(&self) -> bool {
+        false
+    }
+}
+
+/// The numbers of the cycle of period `period` whose variational orbit is `end`
+/// (module doc).
+pub fn full_cycle_info_of(end: &FullOrbitEnd, period: f64, kappa: f64) -> CycleInfo {
+    let m = end.phi.expect("variational run has a monodromy");
+    CycleInfo {
+        period,
+        f_n_min: kappa * (end.rho.0 - 1.0),
+        amplitude_gamma: 0.5 * (end.angle.1 - end.angle.0),
+        amplitude_theta: 0.5 * (end.theta.1 - end.theta.0),
+        floquet: floquet(&m, 6, true),
+        switches: end.crossings.len(),
+    }
+}
+
+impl CycleSystem for FullCycles {
+    fn info(&self, u: &[f64], p: f64) -> Result<CycleInfo, ContinuationError> {
+        let end = self.orbit(p, &u[..6], u[6], true)?;
+        Ok(full_cycle_info_of(&end, u[6], self.base.kappa))
+    }
+    fn params_at(&self, p: f64) -> Params {
+        self.param.set(&self.base, p)
+    }
+}
+
+/// A Hopf point of the full model's forward whirl.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FullHopf {
+    /// Parameter value.
+    pub p: f64,
+    /// The compliant whirl there (rotating frame).
+    pub z_eq: [f64; 6],
+    /// Frequency `w` of the critical pair.
+    pub frequency: f64,
+    /// Critical eigenvector, real part (phased so that `t = 0` is on the section to first
+    /// order: `s(z_e + eps Re v) = O(eps^2)`).
+    pub v_re: [f64; 6],
+    /// Imaginary part.
+    pub v_im: [f64; 6],
+}
+
+/// The Hopf points of the full model's forward whirl (the primary root of Eq. 30, polished
+/// in contact) in the parameter interval from `from` to `to`: the `HB` points of its
+/// equilibrium branch ([`equilibrium_branch`], the full model), in the branch's order.
+pub fn full_hopf_points(
+    sys: &FullCycles,
+    from: f64,
+    to: f64,
+) -> Result<Vec<FullHopf>, ContinuationError> {
+    let param = match sys.param {
+        CycleParam::Omega => EqParam::Omega,
+        CycleParam::MuO => EqParam::MuO,
+    };
+    let mut base = sys.base;
+    base.friction.sign = crate::SignModel::Exact;
+    let b = equilibrium_branch(base, EqModel::Full, param, from, to, &Settings::default())?;
+    let mut out = Vec::new();
+    for s in b.specials.iter().filter(|s| s.label == "HB" && s.located) {
+        let pt = &b.points[s.index];
+        let p = match sys.param {
+            CycleParam::Omega => pt.omega,
+            CycleParam::MuO => pt.mu_o,
+        };
+        if let Some(h) = full_hopf_at(sys, p, &pt.z) {
+            out.push(h);
+        }
+    }
+    Ok(out)
+}
+
+/// The Hopf point nearest `v` within `reach`: the full model's equilibrium branch
+/// continued from `v` both ways.
+pub fn nearest_full_hopf(sys: &FullCycles, v: f64, reach: f64) -> Option<FullHopf> {
+    let mut all = Vec::new();
+    for to in [v + reach, v - reach] {
+        if let Ok(h) = full_hopf_points(sys, v, to) {
+            all.extend(h);
+        }
+    }
+    all.into_iter()
+        .min_by(|a, b| (a.p - v).abs().total_cmp(&(b.p - v).abs()))
+}
+
+/// The whirl `z` at the Hopf point `p` polished on the contact field, its critical pair and
+/// eigenvector, phased onto the section.
+fn full_hopf_at(sys: &FullCycles, p: f64, z: &[f64]) -> Option<FullHopf> {
+    let field = sys.field(p).ok()?;
+    let mut z_eq = [0.0; 6];
+    z_eq.copy_from_slice(z);
+    let (mut f, mut jac) = ([0.0; 6], [0.0; 36]);
+    for _ in 0..20 {
+        field.jacobian(true, &z_eq, &mut f, &mut jac);
+        let neg: Vec<f64> = f.iter().map(|x| -x).collect();
+        let dz = solve_dense(&jac, &neg, 6)?;
+        (0..6).for_each(|i| z_eq[i] += dz[i]);
+        if dz.iter().map(|x| x.abs()).fold(0.0, f64::max) < 1e-15 {
+            break;
+        }
+    }
+    field.jacobian(true, &z_eq, &mut f, &mut jac);
+    let eig = eigenvalues(&jac, 6);
+    let k = (0..6)
+        .filter(|&i| eig.im[i] > 0.0)
+        .min_by(|&i, &j| eig.re[i].abs().total_cmp(&eig.re[j].abs()))?;
+    let w = eig.im[k];
+    let (a, b) = complex_eigenvector(&jac, 6, w)?;
+    // s(z_e + eps Re(v e^{i phi})) = eps Re(e^{i phi} c) + O(eps^2) with
+    // c = u_e v_4 - v_e v_3: rotate c onto the imaginary axis.
+    let (cr, ci) = (
+        z_eq[0] * a[4] - z_eq[1] * a[3],
+        z_eq[0] * b[4] - z_eq[1] * b[3],
+    );
+    let m = cr.hypot(ci);
+    if m == 0.0 {
+        return None;
+    }
+    let (er, ei) = (ci / m, cr / m); // e^{i phi} = i |c| / c
+    let mut v_re = [0.0; 6];
+    let mut v_im = [0.0; 6];
+    for i in 0..6 {
+        v_re[i] = a[i] * er - b[i] * ei;
+        v_im[i] = a[i] * ei + b[i] * er;
+    }
+    Some(FullHopf {
+        p,
+        z_eq,
+        frequency: w,
+        v_re,
+        v_im,
+    })
+}
+
+/// The default amplitude of a first full-model cycle: small against the contact depth,
+/// `0.25 (rho_e - 1)` in the radial direction, and at most 0.02.
+pub fn full_hopf_amplitude(h: &FullHopf) -> f64 {
+    let rho = radius(&h.z_eq);
+    let (er, ei) = (h.z_eq[0] / rho, h.z_eq[1] / rho);
+    let radial = (er * h.v_re[0] + ei * h.v_re[1]).hypot(er * h.v_im[0] + ei * h.v_im[1]);
+    (0.25 * (rho - 1.0) / radial.max(1e-12)).min(0.02)
+}
+
+/// The start of the full-model cycle branch born at `h`: the cycles of amplitude `eps / 2`
+/// and `eps` along `Re v` (`<e, z0 - z_e> = eps`, `e = Re v / |Re v|^2`, in `(z0, T, p)`),
+/// the second with the secant tangent.
+pub fn start_at_full_hopf(
+    sys: &FullCycles,
+    h: &FullHopf,
+    eps: f64,
+) -> Result<crate::continuation::Start, ContinuationError> {
+    let prob = super::shooting::Shooting(sys.clone());
+    let e2: f64 = h.v_re.iter().map(|x| x * x).sum();
+    let e: Vec<f64> = h.v_re.iter().map(|x| x / e2).collect();
+    let solve = |eps: f64| {
+        let mut x: Vec<f64> = (0..6).map(|i| h.z_eq[i] + eps * h.v_re[i]).collect();
+        x.push(std::f64::consts::TAU / h.frequency);
+        super::branch::amplitude_solve(&prob, &x, h.p, &h.z_eq, &e, eps, 1e-11)
+    };
+    let (u1, p1) = solve(0.5 * eps)?;
+    let (u2, p2) = solve(eps)?;
+    Ok(super::branch::secant_start(&u1, p1, u2, p2))
+}
+
+/// The full model's cycle branch from its Hopf point nearest `v` (within 0.5), as `jeffcott
+/// continue cycles --model full` runs it: the first cycles at [`full_hopf_amplitude`], then
+/// continued through grazing (`GR` labelled, not terminal: past it the cycle is a partial
+/// rub). Errors name the option and the reason.
+pub fn full_branch_from_hopf(
+    sys: &FullCycles,
+    v: f64,
+    set: &Settings,
+) -> Result<super::branch::CycleBranch, String> {
+    let h = nearest_full_hopf(sys, v, 0.5).ok_or_else(|| {
+        format!(
+            "invalid --from-hopf {v}: the full model's forward whirl has no Hopf point in {} within 0.5 of {v}",
+            sys.param.name()
+        )
+    })?;
+    let start = start_at_full_hopf(sys, &h, full_hopf_amplitude(&h))
+        .map_err(|e| format!("continue cycles: no cycle near the Hopf point {}: {e}", h.p))?;
+    super::branch::continue_cycles_kinks(
+        sys,
+        &start,
+        set,
+        8,
+        super::branch::CycleTests {
+            grazing_terminal: false,
+        },
+    )
+    .map_err(|e| format!("continue cycles: cannot start at {}: {e}", start.p))
+}

@@ -1,0 +1,223 @@
+//! The full model's cycles (`continuation::periodic::full`), each number checked against
+//! something that could prove it wrong: the equilibrium's eigenvalues at the Hopf point,
+//! finite differences of the flow map through a lift-off and a touch-down, the library's
+//! own simulator of the full model in the inertial frame (`stick_slip::integrate`), and the
+//! rigid model's branch as `kappa` grows.
+
+use jeffcott::continuation::equilibria::{equilibrium_branch, EqModel, EqParam};
+use jeffcott::continuation::periodic::branch::{
+    continue_cycles, start_at_hopf, CycleBranch, CycleSystem,
+};
+use jeffcott::continuation::periodic::full::{
+    full_branch_from_hopf, integrate_full_orbit, nearest_full_hopf, FullCycles,
+};
+use jeffcott::continuation::periodic::full_field::{radius, FullField};
+use jeffcott::continuation::periodic::hopf::nearest_hopf;
+use jeffcott::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
+use jeffcott::continuation::Settings;
+use jeffcott::model::FullModel;
+use jeffcott::ode::{Options, OutputTimes};
+use jeffcott::stick_slip::{integrate, ExactOptions};
+use jeffcott::Params;
+
+/// README's cycle example: `--zeta-t 0.01 --mu-o 0.1 --param omega --from-hopf 2.0653`.
+fn params(kappa: f64) -> Params {
+    let mut p = Params::default().with_mu_o(0.1);
+    p.zeta_t = 0.01;
+    p.omega = 2.0653;
+    p.kappa = kappa;
+    p
+}
+
+fn settings(to: f64) -> Settings {
+    Settings {
+        ds: 0.02,
+        ds_max: 0.1,
+        max_points: 400,
+        newton_tol: 1e-9,
+        step_tol: 1e-9,
+        p_min: 2.0653,
+        p_max: to,
+        direction: 1.0,
+        ..Settings::default()
+    }
+}
+
+fn full(kappa: f64) -> FullCycles {
+    FullCycles {
+        base: params(kappa),
+        param: CycleParam::Omega,
+        opts: OrbitOptions::default(),
+    }
+}
+
+fn first(b: &CycleBranch, label: &str) -> Option<f64> {
+    b.points.iter().find(|q| q.label == label).map(|q| q.p)
+}
+
+/// The rotating frame's state at time `t` as the inertial state of `FullModel`
+/// (`x + i y = (u + i v) e^{i Omega t}`, velocities with the frame's rotation).
+fn inertial(z: &[f64], omega: f64, t: f64) -> [f64; 6] {
+    let (s, c) = (omega * t).sin_cos();
+    let (du, dv) = (z[3] - omega * z[1], z[4] + omega * z[0]);
+    [
+        c * z[0] - s * z[1],
+        s * z[0] + c * z[1],
+        z[2],
+        c * du - s * dv,
+        s * du + c * dv,
+        z[5],
+    ]
+}
+
+/// One period of a cycle from the branch by the library's simulator of the full model
+/// (inertial frame, exact friction, its own contact events): the end is the start rotated
+/// by `Omega T`. Returns the largest state difference.
+fn simulator_closure(sys: &FullCycles, u: &[f64], p: f64) -> f64 {
+    let par = sys.params_at(p);
+    let model = FullModel::new(par).unwrap();
+    let y0 = inertial(&u[..6], par.omega, 0.0);
+    let opts = ExactOptions {
+        ode: Options {
+            rtol: 1e-12,
+            atol: 1e-13,
+            ..Options::default()
+        },
+        ..ExactOptions::default()
+    };
+    let sol = integrate(&model, 0.0, &y0, u[6], &opts, &OutputTimes::None, &[]).unwrap();
+    let want = inertial(&u[..6], par.omega, u[6]);
+    (0..6)
+        .map(|i| (sol.y_final[i] - want[i]).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The Fig. 7 example's branch of the full model at `kappa = 1e4`, from its Hopf point
+/// through `PD`, grazing (`GR`) and a fold right past it (`LPC`): near the Hopf point the
+/// cycle's multipliers are `exp(lambda T)` of the whirl's eigenvalues and its period
+/// `2 pi / w`; past grazing the cycle leaves the stator twice per period, and the
+/// simulator's period from the branch's start returns to it.
+#[test]
+fn the_full_models_branch_passes_grazing_into_partial_rub() {
+    let sys = full(1e4);
+    let b = full_branch_from_hopf(&sys, 2.0653, &settings(3.0)).unwrap();
+    let (pd, gr, lpc) = (first(&b, "PD"), first(&b, "GR"), first(&b, "LPC"));
+    let (pd, gr, lpc) = (pd.unwrap(), gr.unwrap(), lpc.unwrap());
+    assert!(pd < gr && gr < lpc, "PD {pd}, GR {gr}, LPC {lpc}");
+
+    // The first cycle against the whirl at its Hopf point.
+    let eq = equilibrium_branch(
+        params(1e4),
+        EqModel::Full,
+        EqParam::Omega,
+        2.06,
+        2.07,
+        &Settings::default(),
+    )
+    .unwrap();
+    let hb = eq.specials.iter().find(|s| s.label == "HB").unwrap();
+    let e = &eq.points[hb.index].eig;
+    // The critical pair: the eigenvalue with positive imaginary part nearest the axis.
+    let k = (0..e.re.len())
+        .filter(|&i| e.im[i] > 0.0)
+        .min_by(|&i, &j| e.re[i].abs().total_cmp(&e.re[j].abs()))
+        .unwrap();
+    let w = e.im[k];
+    let q0 = &b.points[0];
+    assert!((q0.p - hb.omega).abs() < 1e-3, "{} vs {}", q0.p, hb.omega);
+    let t_hopf = std::f64::consts::TAU / w;
+    assert!(
+        (q0.info.period - t_hopf).abs() < 1e-5,
+        "{} {t_hopf}",
+        q0.info.period
+    );
+    // The unstable contact-mode pair: |mu| = exp(Re lambda T).
+    let re_max = e.re.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let want = (re_max * q0.info.period).exp();
+    let got = q0.info.floquet.max_modulus();
+    // (4e-6 apart at the first cycle's amplitude 0.02, 2026-12-25.)
+    assert!((got - want).abs() < 1e-4 * want, "{got} vs {want}");
+    assert_eq!(q0.info.switches, 0);
+
+    // Past grazing: partial contact, and the simulator agrees over one period.
+    let after: Vec<_> = b
+        .points
+        .iter()
+        .filter(|q| q.p > gr - 1e-12 && q.info.switches > 0)
+        .collect();
+    assert!(after.len() > 5, "{} points past GR", after.len());
+    for q in after.iter().step_by(after.len() / 3) {
+        assert!(q.info.f_n_min < 0.0, "{}", q.info.f_n_min);
+        let d = simulator_closure(&sys, &q.u, q.p);
+        // (1e-12 to 1.5e-10 on 2026-12-25: the orbit's rtol 1e-11 over a period.)
+        assert!(d < 1e-8, "p = {}: simulator off by {d:e}", q.p);
+    }
+    // And before it, in full contact.
+    let before = b.points.iter().find(|q| (q.p - 2.5).abs() < 0.05).unwrap();
+    assert_eq!(before.info.switches, 0);
+    let d = simulator_closure(&sys, &before.u, before.p);
+    assert!(d < 1e-8, "p = {}: simulator off by {d:e}", before.p);
+}
+
+/// The monodromy through a lift-off and a touch-down (saltation = identity, the field being
+/// continuous at `rho = 1`) against central differences of the flow map.
+#[test]
+fn the_monodromy_through_lift_off_matches_finite_differences() {
+    let sys = full(1e4);
+    let h = nearest_full_hopf(&sys, 2.3, 0.5).unwrap();
+    let field = FullField::new(params(1e4)).unwrap();
+    // The whirl with an outward radial kick: the rotor leaves the stator and comes back.
+    let mut z0 = h.z_eq;
+    let rho = radius(&z0);
+    z0[3] += 0.3 * z0[0] / rho;
+    z0[4] += 0.3 * z0[1] / rho;
+    let t = 1.5;
+    let mut opts = OrbitOptions::default();
+    opts.ode.rtol = 1e-12;
+    opts.ode.atol = 1e-13;
+    let end = integrate_full_orbit(&field, &z0, t, true, &opts).unwrap();
+    assert!(end.crossings.len() >= 2, "{:?}", end.crossings);
+    let phi = end.phi.unwrap();
+    for j in 0..6 {
+        let hj = 1e-6;
+        let (mut zp, mut zm) = (z0, z0);
+        zp[j] += hj;
+        zm[j] -= hj;
+        let fp = integrate_full_orbit(&field, &zp, t, false, &opts).unwrap();
+        let fm = integrate_full_orbit(&field, &zm, t, false, &opts).unwrap();
+        for i in 0..6 {
+            let fd = (fp.z[i] - fm.z[i]) / (2.0 * hj);
+            // Central differences: truncation ~ h^2 |phi'''|, rounding ~ rtol |z| / h.
+            let tol = 1e-5 * (1.0 + fd.abs());
+            assert!(
+                (phi[i * 6 + j] - fd).abs() < tol,
+                "({i}, {j}): {} vs {fd}",
+                phi[i * 6 + j]
+            );
+        }
+    }
+}
+
+/// As `kappa` grows the full model's period doubling tends to the rigid model's like
+/// `1 / kappa`: the distance falls by 4 for `kappa` 1e4 -> 4e4.
+#[test]
+fn the_full_models_period_doubling_tends_to_the_rigid_models_like_1_over_kappa() {
+    let rigid = RigidCycles {
+        base: params(1e4),
+        param: CycleParam::Omega,
+        opts: OrbitOptions::default(),
+    };
+    let h = nearest_hopf(&rigid, 2.0653, 0.5, 0.01, 1e-12).unwrap();
+    let start = start_at_hopf(&rigid, &h, 0.05).unwrap();
+    let rb = continue_cycles(&rigid, &start, &settings(2.3)).unwrap();
+    let pd_rigid = first(&rb, "PD").unwrap();
+    let pd = |kappa: f64| {
+        let b = full_branch_from_hopf(&full(kappa), 2.0653, &settings(2.3)).unwrap();
+        first(&b, "PD").unwrap()
+    };
+    let (d1, d4) = (pd(1e4) - pd_rigid, pd(4e4) - pd_rigid);
+    let ratio = d1 / d4;
+    assert!(d1 > 0.0 && d4 > 0.0, "{d1} {d4}");
+    // (4.012 on 2026-12-25: d1 = 2.08e-3, d4 = 5.17e-4.)
+    assert!((ratio - 4.0).abs() < 0.1, "ratio {ratio} ({d1:e}, {d4:e})");
+}
