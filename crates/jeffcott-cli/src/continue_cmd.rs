@@ -45,7 +45,7 @@ pub enum ContinueCommand {
     FoldCurve(CurveArgs),
     /// The lift-off curve (F_n = 0) of the forward whirl in (Omega, mu_o)
     LiftOffCurve(CurveArgs),
-    /// A branch of periodic orbits (rigid model) from a Hopf point or a PD point
+    /// A branch of periodic orbits (rigid model; --model full: the compliant stator's, through grazing) from a Hopf point or a PD point
     Cycles(crate::continue_cycles::CyclesArgs),
     /// The grazing curve of the Hopf-born cycles (rigid model) in (Omega, mu_o)
     GrazingCurve(CurveArgs),

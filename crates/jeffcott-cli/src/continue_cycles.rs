@@ -1,19 +1,23 @@
 //! `jeffcott continue cycles`: the branch of periodic orbits of the rigid model
 //! (`jeffcott::continuation::periodic`), started at a Hopf point of the forward whirl
 //! (`--from-hopf V`: the Hopf point nearest V) or at a period doubling of an earlier branch
-//! (`--from-branch D --at PD|PD:N`: the doubled orbit, same parameters); writes `branch.csv`,
-//! `branch.json` and `branch.png`/`.svg`.
+//! (`--from-branch D --at PD|PD:N`: the doubled orbit, same parameters); with `--model full`
+//! the full model's (compliant stator) from a Hopf point, continued through grazing
+//! (`jeffcott::continuation::periodic::full`); writes `branch.csv`, `branch.json` and
+//! `branch.png`/`.svg`.
 
 use crate::continue_cmd::{parse_range, special_series, stability_runs, CommonArgs, ParamArg};
 use crate::output::{write_atomic, write_json};
 use crate::params_args::{build_params, params_json, read_config, ParamArgs, ParamConfig};
 use crate::plot::{save_figure, Figure, Panel};
+use crate::simulate_cmd::ModelArg;
 use crate::sweep::check_out_dir;
 use clap::Args;
 use jeffcott::continuation::periodic::branch::{
     continue_cycles, cycle_rows, cycle_specials, parse_at, start_at_hopf, start_at_pd, CycleBranch,
     CycleBranchFile, CycleRow,
 };
+use jeffcott::continuation::periodic::full::{full_branch_from_hopf, FullCycles};
 use jeffcott::continuation::periodic::hopf::nearest_hopf;
 use jeffcott::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
 use jeffcott::continuation::Settings;
@@ -38,6 +42,10 @@ pub struct CyclesArgs {
     /// The period doubling of --from-branch to switch at: PD (the first) or PD:N (the N-th)
     #[arg(long)]
     pub at: Option<String>,
+    /// Model [default rigid]; full: the compliant stator's cycles (with --from-hopf),
+    /// continued through grazing into partial rub
+    #[arg(long, value_enum)]
+    pub model: Option<ModelArg>,
     #[command(flatten)]
     pub common: CommonArgs,
     #[command(flatten)]
@@ -46,6 +54,8 @@ pub struct CyclesArgs {
 
 struct CyclesJob {
     sys: RigidCycles,
+    /// The full model's cycles (`--model full`), of the same parameters as `sys`.
+    full: Option<FullCycles>,
     range: (f64, f64),
     settings: Settings,
     origin: Origin,
@@ -96,13 +106,22 @@ fn prepare(a: &CyclesArgs) -> Result<CyclesJob, String> {
                 param,
                 opts: OrbitOptions::default(),
             };
+            let full = matches!(a.model, Some(ModelArg::Full)).then(|| FullCycles {
+                base: params,
+                param,
+                opts: OrbitOptions::default(),
+            });
             Ok(CyclesJob {
                 sys,
+                full,
                 range,
                 settings,
                 origin: Origin::Hopf(*v),
             })
         }
+        (None, Some(_)) if matches!(a.model, Some(ModelArg::Full)) => Err(
+            "--model full starts at a Hopf point (--from-hopf V); switching at PD (--from-branch) is available for the rigid model only".into(),
+        ),
         (None, Some(dir)) => {
             let at =
                 a.at.as_deref()
@@ -110,6 +129,7 @@ fn prepare(a: &CyclesArgs) -> Result<CyclesJob, String> {
             let (sys, u, p) = read_special(dir, parse_at(at)?)?;
             Ok(CyclesJob {
                 sys,
+                full: None,
                 range,
                 settings,
                 origin: Origin::Pd { u, p },
@@ -145,6 +165,10 @@ pub fn check(a: &CyclesArgs) -> Result<(), String> {
 pub fn run(a: &CyclesArgs) -> Result<(), String> {
     let job = prepare(a)?;
     check_out_dir(&a.common.out, a.common.force)?;
+    if let (Some(full), Origin::Hopf(v)) = (&job.full, &job.origin) {
+        let b = full_branch_from_hopf(full, *v, &job.settings)?;
+        return finish(a, &b, &job);
+    }
     let start = match &job.origin {
         Origin::Hopf(v) => {
             let h = nearest_hopf(&job.sys, *v, 0.5, 0.01, 1e-12).ok_or_else(|| {
@@ -162,11 +186,16 @@ pub fn run(a: &CyclesArgs) -> Result<(), String> {
     };
     let b = continue_cycles(&job.sys, &start, &job.settings)
         .map_err(|e| format!("continue cycles: cannot start at {}: {e}", start.p))?;
-    write_branch(&a.common.out, &b, &job)?;
+    finish(a, &b, &job)
+}
+
+/// Write the branch's files and print its special points.
+fn finish(a: &CyclesArgs, b: &CycleBranch, job: &CyclesJob) -> Result<(), String> {
+    write_branch(&a.common.out, b, job)?;
     if !a.common.no_plots {
-        plot_branch(&a.common.out, &cycle_rows(&job.sys, &b), &job)?;
+        plot_branch(&a.common.out, &cycle_rows(&job.sys, b), job)?;
     }
-    for s in cycle_specials(&job.sys, &b) {
+    for s in cycle_specials(&job.sys, b) {
         println!(
             "{:<3} omega = {:.8}, mu_o = {:.8}, period = {:.8}",
             s.kind, s.omega, s.mu_o, s.period
@@ -199,7 +228,7 @@ fn write_branch(dir: &Path, b: &CycleBranch, job: &CyclesJob) -> Result<(), Stri
         .collect();
     let json = serde_json::json!({
         "kind": "cycles",
-        "model": "rigid",
+        "model": if job.full.is_some() { "full" } else { "rigid" },
         "param": job.sys.param.name(),
         "range": [job.range.0, job.range.1],
         "parameters": params_json(&job.sys.base),
@@ -252,7 +281,11 @@ fn plot_branch(dir: &Path, rows: &[CycleRow], job: &CyclesJob) -> Result<(), Str
     }
     let fig = Figure {
         title: format!(
-            "Cycles of the rigid model (exact {} friction) continued in {} (ζ_t = {}, μ₀ = {})",
+            "Cycles of the {} (exact {} friction) continued in {} (ζ_t = {}, μ₀ = {})",
+            match job.full {
+                Some(_) => format!("full model, κ = {:e}", job.sys.base.kappa),
+                None => "rigid model".to_string(),
+            },
             match job.sys.base.friction.law {
                 jeffcott::FrictionLaw::Coulomb { .. } => "Coulomb",
                 jeffcott::FrictionLaw::Cubic { .. } => "cubic",

@@ -151,3 +151,101 @@ fn cycles_errors_name_the_option_and_exit_2() {
         assert!(err.contains(option), "{args:?}: {err}");
     }
 }
+
+/// `--model full`: the compliant stator's cycles from the Hopf point, through the period
+/// doubling and grazing (`GR`, then a fold of the partial-rub cycles, `LPC`); branch.csv's
+/// `f_n_min` (the contact force continued, `kappa (rho_min - 1)`) falls below 0 past `GR`,
+/// and the full model's `PD` lies within `O(1/kappa)` of the rigid model's (the library's
+/// test `the_full_models_period_doubling_tends_to_the_rigid_models_like_1_over_kappa`
+/// measures the rate).
+#[test]
+fn full_model_cycles_pass_grazing() {
+    let dir = tempfile::tempdir().unwrap();
+    let (d, r_dir) = (dir.path().join("full"), dir.path().join("rigid"));
+    let args = |out: &std::path::Path, full: bool| {
+        let mut a = vec![
+            "continue".to_string(),
+            "cycles".into(),
+            "--zeta-t".into(),
+            "0.01".into(),
+            "--mu-o".into(),
+            "0.1".into(),
+            "--param".into(),
+            "omega".into(),
+            "--from-hopf".into(),
+            "2.0653".into(),
+            "--range".into(),
+            "2.0653:3".into(),
+            "--out".into(),
+            out.to_str().unwrap().into(),
+            "--no-plots".into(),
+        ];
+        if full {
+            a.extend(["--model".into(), "full".into()]);
+        }
+        a
+    };
+    let pd_of = |out: &[u8]| -> f64 {
+        let text = String::from_utf8_lossy(out);
+        let line = text
+            .lines()
+            .find(|l| l.starts_with("PD "))
+            .unwrap()
+            .to_string();
+        line.split("omega = ").nth(1).unwrap()[..10]
+            .parse()
+            .unwrap()
+    };
+    let a = args(&d, true);
+    let r = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = String::from_utf8_lossy(&r.stdout).to_string();
+    let labels: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    let at = |l: &str| labels.iter().position(|x| *x == l).unwrap();
+    assert!(at("PD") < at("GR") && at("GR") < at("LPC"), "{text}");
+    let csv = std::fs::read_to_string(d.join("branch.csv")).unwrap();
+    let f_n_min: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(7).unwrap().parse().unwrap())
+        .collect();
+    assert!(f_n_min[0] > 0.0 && f_n_min.iter().any(|v| *v < 0.0));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("branch.json")).unwrap()).unwrap();
+    assert_eq!(json["model"], "full");
+    let a = args(&r_dir, false);
+    let rr = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(rr.status.success());
+    let (pd_full, pd_rigid) = (pd_of(&r.stdout), pd_of(&rr.stdout));
+    // kappa = 1e4: 2.08e-3 apart; the rate is the library test's.
+    assert!(
+        pd_full > pd_rigid && pd_full - pd_rigid < 3e-3,
+        "{pd_full} {pd_rigid}"
+    );
+    // docs/continuation-cycles.md prints these points as computed here.
+    let value = |label: &str| -> f64 {
+        let line = text.lines().find(|l| l.starts_with(label)).unwrap();
+        line.split("omega = ").nth(1).unwrap()[..10]
+            .parse()
+            .unwrap()
+    };
+    let docs = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/continuation-cycles.md"),
+    )
+    .unwrap();
+    let flat = docs.split_whitespace().collect::<Vec<_>>().join(" ");
+    for want in [
+        format!("PD at Ω = {pd_full:.5} (the rigid model's at {pd_rigid:.5})"),
+        format!("grazing just before Ω = {:.5}", value("GR ")),
+        format!("(`LPC`) at Ω = {:.5}", value("LPC")),
+        format!("end in a corner at Ω = {:.5}", value("EP ")),
+    ] {
+        assert!(
+            flat.contains(&want),
+            "docs/continuation-cycles.md should contain `{want}`"
+        );
+    }
+}

@@ -17,6 +17,7 @@ use jeffcott::continuation::equilibria::{equilibrium_branch, EqModel, EqParam};
 use jeffcott::continuation::periodic::branch::{
     continue_cycles as cycles_branch, cycle_rows, cycle_specials, start_at_hopf, start_at_pd,
 };
+use jeffcott::continuation::periodic::full::{full_branch_from_hopf, FullCycles};
 use jeffcott::continuation::periodic::hopf::nearest_hopf;
 use jeffcott::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
 use jeffcott::maps::MapBase;
@@ -296,7 +297,7 @@ fn read_special(
 /// of its branch.json (so that it can be switched from in turn), as JSON.
 #[pyfunction]
 #[pyo3(signature = (*, range, from_hopf=None, from_branch=None, branch_name="the branch",
-    at=None, param="omega", ds=None, ds_max=None, max_points=None, **params))]
+    at=None, param="omega", model=None, ds=None, ds_max=None, max_points=None, **params))]
 #[allow(clippy::too_many_arguments)]
 fn continue_cycles<'py>(
     py: Python<'py>,
@@ -306,6 +307,7 @@ fn continue_cycles<'py>(
     branch_name: &str,
     at: Option<&str>,
     param: &str,
+    model: Option<&str>,
     ds: Option<f64>,
     ds_max: Option<f64>,
     max_points: Option<usize>,
@@ -322,7 +324,14 @@ fn continue_cycles<'py>(
     settings.p_min = range.0.min(range.1);
     settings.p_max = range.0.max(range.1);
     settings.direction = if range.1 >= range.0 { 1.0 } else { -1.0 };
+    let full = eq_model(model)? == EqModel::Full;
     let (sys, origin) = match (from_hopf, from_branch) {
+        (None, Some(_)) if full => {
+            return Err(value_error(
+                "model=\"full\" starts at a Hopf point (from_hopf); switching at PD \
+                 (from_branch) is available for the rigid model only",
+            ))
+        }
         (Some(v), None) => {
             if at.is_some() {
                 return Err(value_error("--at applies to --from-branch only"));
@@ -362,7 +371,15 @@ fn continue_cycles<'py>(
             ))
         }
     };
+    let full = full.then(|| FullCycles {
+        base: sys.base,
+        param: sys.param,
+        opts: OrbitOptions::default(),
+    });
     let out = py.detach(|| -> Result<_, String> {
+        if let (Some(f), Origin::Hopf(v)) = (&full, &origin) {
+            return full_branch_from_hopf(f, *v, &settings);
+        }
         let start = match &origin {
             Origin::Hopf(v) => {
                 let h = nearest_hopf(&sys, *v, 0.5, 0.01, 1e-12).ok_or_else(|| {
@@ -402,7 +419,8 @@ fn continue_cycles<'py>(
         })
         .collect();
     let branch_json = json(&serde_json::json!({
-        "kind": "cycles", "model": "rigid", "param": sys.param.name(),
+        "kind": "cycles", "model": if full.is_some() { "full" } else { "rigid" },
+        "param": sys.param.name(),
         "range": [range.0, range.1],
         "parameters": jeffcott::records::ParamsRecord::from(&sys.base),
         "params_exact": sys.base, "settings": settings, "end": b.end, "kinks": b.kinks,

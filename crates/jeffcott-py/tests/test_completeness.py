@@ -209,6 +209,38 @@ def test_cycles_from_a_branch_at_pd_are_the_command_lines(cli, tmp_path):
         jeffcott.continue_cycles(from_branch=tmp_path / "none", at="PD", range=(2.2, 3))
 
 
+def test_full_model_cycles_are_the_command_lines(cli, tmp_path):
+    d = tmp_path / "full"
+    cli("continue", "cycles", "--model", "full", "--zeta-t", "0.01", "--mu-o", "0.1",
+        "--param", "omega", "--from-hopf", "2.0653", "--range", "2.0653:2.5", "--out", d,
+        "--no-plots")
+    header, rows = read_csv(d / "branch.csv")
+    b = jeffcott.continue_cycles(model="full", zeta_t=0.01, mu_o=0.1, param="omega",
+                                 from_hopf=2.0653, range=(2.0653, 2.5))
+    assert list(b.columns) == header
+    for j, name in enumerate(header):
+        col = b.columns[name]
+        if col.dtype.kind in "US":
+            assert list(col) == [r[j] for r in rows], name
+        elif col.dtype == bool:
+            assert list(col) == [r[j] == "true" for r in rows], name
+        else:
+            assert same(col, [num(r[j]) for r in rows]), name
+    assert b.branch_json["model"] == "full" == read_json(d / "branch.json")["model"]
+    assert "PD" in list(b.type)
+    # The full model's branches are not switched from at PD, from either front end.
+    with pytest.raises(ValueError, match="switching at PD is available for the rigid"):
+        jeffcott.continue_cycles(from_branch=b, at="PD", range=(2.2, 3))
+    with pytest.raises(ValueError, match="rigid model only"):
+        jeffcott.continue_cycles(model="full", from_branch=b, at="PD", range=(2.2, 3))
+    r = cli("continue", "cycles", "--from-branch", d, "--at", "PD", "--range", "2.2:3",
+            "--out", tmp_path / "d2", check=False)
+    assert r.returncode == 2 and "branch of the full model" in r.stderr
+    r = cli("continue", "cycles", "--model", "full", "--from-branch", d, "--at", "PD",
+            "--range", "2.2:3", "--out", tmp_path / "d3", check=False)
+    assert r.returncode == 2 and "rigid model only" in r.stderr
+
+
 def test_backward_whirl_branch_is_the_command_lines(cli, tmp_path):
     out = tmp_path / "bw"
     cli("continue", "backward-whirl", "--mu-o", "0.1", "--param", "omega", "--range",

@@ -55,6 +55,18 @@ fn first(b: &CycleBranch, label: &str) -> Option<f64> {
     b.points.iter().find(|q| q.label == label).map(|q| q.p)
 }
 
+/// docs/continuation-cycles.md contains `want` (runs of white space as one space).
+fn docs_say(want: &str) {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/continuation-cycles.md");
+    let text = std::fs::read_to_string(path).unwrap();
+    let flat = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(
+        flat(&text).contains(&flat(want)),
+        "docs/continuation-cycles.md should contain `{want}`"
+    );
+}
+
 /// The rotating frame's state at time `t` as the inertial state of `FullModel`
 /// (`x + i y = (u + i v) e^{i Omega t}`, velocities with the frame's rotation).
 fn inertial(z: &[f64], omega: f64, t: f64) -> [f64; 6] {
@@ -135,6 +147,7 @@ fn the_full_models_branch_passes_grazing_into_partial_rub() {
     let re_max = e.re.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let want = (re_max * q0.info.period).exp();
     let got = q0.info.floquet.max_modulus();
+    docs_say(&format!("`max_re` {re_max:.3} at the Hopf point"));
     // (4e-6 apart at the first cycle's amplitude 0.02, 2026-12-25.)
     assert!((got - want).abs() < 1e-4 * want, "{got} vs {want}");
     assert_eq!(q0.info.switches, 0);
@@ -177,6 +190,8 @@ fn the_monodromy_through_lift_off_matches_finite_differences() {
     opts.ode.atol = 1e-13;
     let end = integrate_full_orbit(&field, &z0, t, true, &opts).unwrap();
     assert!(end.crossings.len() >= 2, "{:?}", end.crossings);
+    let n = end.crossings.len();
+    docs_say(&format!("monodromy through {n} lift-offs and touch-downs"));
     let phi = end.phi.unwrap();
     for j in 0..6 {
         let hj = 1e-6;

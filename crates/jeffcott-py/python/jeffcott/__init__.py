@@ -440,7 +440,7 @@ lpc_curve = _curve("lpc-curve")
 
 
 class CycleBranch(_Columns):
-    """A branch of periodic orbits of the rigid model (``jeffcott continue cycles``).
+    """A branch of periodic orbits (``jeffcott continue cycles``), rigid or full model.
 
     ``columns``: branch.csv's (``pt, omega, mu_o, type, stable, n_unstable, period,
     f_n_min, amplitude_gamma, amplitude_theta, max_multiplier``); ``specials``; ``end``;
@@ -483,7 +483,10 @@ class CycleBranch(_Columns):
 
 
 def continue_cycles(config=None, from_branch=None, **kwargs):
-    """A branch of periodic orbits of the rigid model (``jeffcott continue cycles``).
+    """A branch of periodic orbits (``jeffcott continue cycles``): of the rigid model, or
+    with ``model="full"`` of the full model (compliant stator, from ``from_hopf`` only),
+    continued through grazing into partial rub (``f_n_min`` below 0 past ``GR``: the
+    contact force continued, ``kappa (rho_min - 1)``).
 
     Keywords: ``range`` (A, B) (required); the start, either ``from_hopf`` (the Hopf
     point of the forward whirl nearest this value) or ``from_branch`` with ``at="PD"``
