@@ -173,6 +173,19 @@ def test_a_map_pickles_with_its_columns():
         assert same(m2.columns[k], a), k
 
 
+def assert_branch_is_csv(b, header, rows):
+    """The branch's columns are branch.csv's (`header`, `rows`): names, words, numbers."""
+    assert list(b.columns) == header
+    for j, name in enumerate(header):
+        col = b.columns[name]
+        if col.dtype.kind in "US":
+            assert list(col) == [r[j] for r in rows], name
+        elif col.dtype == bool:
+            assert list(col) == [r[j] == "true" for r in rows], name
+        else:
+            assert same(col, [num(r[j]) for r in rows]), name
+
+
 def test_cycles_from_a_branch_at_pd_are_the_command_lines(cli, tmp_path):
     d, d2 = tmp_path / "d", tmp_path / "d2"
     cli("continue", "cycles", "--zeta-t", "0.01", "--mu-o", "0.1", "--param", "omega",
@@ -186,15 +199,7 @@ def test_cycles_from_a_branch_at_pd_are_the_command_lines(cli, tmp_path):
     # From the directory the command line wrote, and from the object returned above.
     for src in (d, first):
         b = jeffcott.continue_cycles(from_branch=src, at="PD", range=(2.2, 3))
-        assert list(b.columns) == header
-        for j, name in enumerate(header):
-            col = b.columns[name]
-            if col.dtype.kind in "US":
-                assert list(col) == [r[j] for r in rows], name
-            elif col.dtype == bool:
-                assert list(col) == [r[j] == "true" for r in rows], name
-            else:
-                assert same(col, [num(r[j]) for r in rows]), name
+        assert_branch_is_csv(b, header, rows)
     again = jeffcott.continue_cycles(from_branch=first, at="PD:1", range=(2.2, 3))
     assert same(again.period, b.period)
     with pytest.raises(ValueError, match="has 1 PD point|has [0-9]+ PD points"):
@@ -217,15 +222,7 @@ def test_full_model_cycles_are_the_command_lines(cli, tmp_path):
     header, rows = read_csv(d / "branch.csv")
     b = jeffcott.continue_cycles(model="full", zeta_t=0.01, mu_o=0.1, param="omega",
                                  from_hopf=2.0653, range=(2.0653, 2.5))
-    assert list(b.columns) == header
-    for j, name in enumerate(header):
-        col = b.columns[name]
-        if col.dtype.kind in "US":
-            assert list(col) == [r[j] for r in rows], name
-        elif col.dtype == bool:
-            assert list(col) == [r[j] == "true" for r in rows], name
-        else:
-            assert same(col, [num(r[j]) for r in rows]), name
+    assert_branch_is_csv(b, header, rows)
     assert b.branch_json["model"] == "full" == read_json(d / "branch.json")["model"]
     assert "PD" in list(b.type)
     # The full model's branches are not switched from at PD, from either front end.

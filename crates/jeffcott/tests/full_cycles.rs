@@ -17,6 +17,7 @@ use jeffcott::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
 use jeffcott::continuation::Settings;
 use jeffcott::model::FullModel;
 use jeffcott::ode::{Options, OutputTimes};
+use jeffcott::options::ContinuationOptions;
 use jeffcott::stick_slip::{integrate, ExactOptions};
 use jeffcott::Params;
 
@@ -29,17 +30,13 @@ fn params(kappa: f64) -> Params {
     p
 }
 
+/// The settings of `jeffcott continue cycles` over `2.0653..to`.
 fn settings(to: f64) -> Settings {
     Settings {
-        ds: 0.02,
-        ds_max: 0.1,
-        max_points: 400,
-        newton_tol: 1e-9,
-        step_tol: 1e-9,
         p_min: 2.0653,
         p_max: to,
         direction: 1.0,
-        ..Settings::default()
+        ..ContinuationOptions::default().cycle_settings().unwrap()
     }
 }
 

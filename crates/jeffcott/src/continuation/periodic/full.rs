@@ -148,17 +148,7 @@ pub fn integrate_full_orbit(
     variational: bool,
     opts: &OrbitOptions,
 ) -> Result<FullOrbitEnd, String> {
-    if !(t1 > 0.0 && t1.is_finite()) {
-        return Err(format!(
-            "the integration time must be positive and finite, got {t1}"
-        ));
-    }
-    if t1 > opts.max_time {
-        return Err(format!(
-            "the integration time {t1:.6e} exceeds max_time = {:e}",
-            opts.max_time
-        ));
-    }
+    super::orbit::check_time(t1, opts)?;
     let rho0 = radius(z0);
     let contact_start = rho0 > 1.0 || (rho0 == 1.0 && radial_rate(z0) > 0.0);
     let mut x = if variational {
@@ -342,18 +332,17 @@ impl FullCycles {
 /// A per-thread memo of the last variational orbits, keyed by every input bit for bit (as
 /// [`super::rigid::memo`]).
 pub mod memo {
+    use super::super::memo::Memo;
     use super::{CycleParam, FullCycles, FullOrbitEnd};
     use crate::params::Params;
     use std::cell::RefCell;
 
-    const CAPACITY: usize = 256;
-
-    /// The inputs of one orbit integration.
+    /// The inputs of one orbit integration (the bits first: a miss is found there).
     #[derive(Clone, Debug, PartialEq)]
     pub struct Key {
+        bits: [u64; 16],
         base: Params,
         param: CycleParam,
-        bits: [u64; 16],
     }
 
     impl Key {
@@ -375,41 +364,25 @@ pub mod memo {
             bits[14] = o.max_time.to_bits();
             bits[15] = o.max_total_steps;
             Key {
+                bits,
                 base: sys.base,
                 param: sys.param,
-                bits,
             }
         }
     }
 
     thread_local! {
-        static MEMO: RefCell<(Vec<(Key, FullOrbitEnd)>, usize)> = const { RefCell::new((Vec::new(), 0)) };
+        static MEMO: RefCell<Memo<Key, FullOrbitEnd>> = const { RefCell::new(Memo::new(256)) };
     }
 
     /// The stored orbit for `key`, if any.
     pub fn get(key: &Key) -> Option<FullOrbitEnd> {
-        MEMO.with(|m| {
-            m.borrow()
-                .0
-                .iter()
-                .rev()
-                .find(|(k, _)| k.bits == key.bits && k == key)
-                .map(|(_, e)| e.clone())
-        })
+        MEMO.with(|m| m.borrow().get(key))
     }
 
     /// Store `end` under `key` (the oldest entry goes when the memo is full).
     pub fn put(key: Key, end: &FullOrbitEnd) {
-        MEMO.with(|m| {
-            let mut m = m.borrow_mut();
-            if m.0.len() < CAPACITY {
-                m.0.push((key, end.clone()));
-            } else {
-                let k = m.1;
-                m.0[k] = (key, end.clone());
-                m.1 = (k + 1) % CAPACITY;
-            }
-        })
+        MEMO.with(|m| m.borrow_mut().put(key, end))
     }
 }
 

@@ -32,6 +32,7 @@ pub mod floquet;
 pub mod full;
 pub mod full_field;
 pub mod hopf;
+pub mod memo;
 pub mod orbit;
 pub mod rigid;
 pub mod shooting;

@@ -279,6 +279,23 @@ pub fn integrate_orbit(
     integrate_orbit_any_start(field, z0, t1, variational, opts)
 }
 
+/// An error unless the integration time `t1` is positive, finite and at most
+/// [`OrbitOptions::max_time`].
+pub(crate) fn check_time(t1: f64, opts: &OrbitOptions) -> Result<(), String> {
+    if !(t1 > 0.0 && t1.is_finite()) {
+        return Err(format!(
+            "the integration time must be positive and finite, got {t1}"
+        ));
+    }
+    if t1 > opts.max_time {
+        return Err(format!(
+            "the integration time {t1:.6e} exceeds max_time = {:e}",
+            opts.max_time
+        ));
+    }
+    Ok(())
+}
+
 /// An error if `steps` (so far, by `tau = t`) exceed [`OrbitOptions::max_total_steps`].
 fn too_many_steps(steps: u64, t: f64, opts: &OrbitOptions) -> Result<(), String> {
     if steps > opts.max_total_steps {
@@ -302,17 +319,7 @@ pub fn integrate_orbit_any_start(
     variational: bool,
     opts: &OrbitOptions,
 ) -> Result<OrbitEnd, String> {
-    if !(t1 > 0.0 && t1.is_finite()) {
-        return Err(format!(
-            "the integration time must be positive and finite, got {t1}"
-        ));
-    }
-    if t1 > opts.max_time {
-        return Err(format!(
-            "the integration time {t1:.6e} exceeds max_time = {:e}",
-            opts.max_time
-        ));
-    }
+    check_time(t1, opts)?;
     let model = field.model();
     let mode_start = initial_mode(model, 0.0, &PsiFrame::to_model(z0));
     let omega = field.params().omega;

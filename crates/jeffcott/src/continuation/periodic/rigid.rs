@@ -118,6 +118,7 @@ impl RigidCycles {
 /// branch), keyed by every input of the integration: parameters, continued parameter and
 /// its value, start, period and integration options, compared bit for bit.
 pub mod memo {
+    use super::super::memo::Memo;
     use super::{CycleParam, OrbitEnd, RigidCycles};
     use crate::params::Params;
     use std::cell::RefCell;
@@ -125,12 +126,12 @@ pub mod memo {
     /// Orbits kept per thread (a branch's points and its located special points).
     const CAPACITY: usize = 512;
 
-    /// The inputs of one orbit integration.
+    /// The inputs of one orbit integration (the bits first: a miss is found there).
     #[derive(Clone, Debug, PartialEq)]
     pub struct Key {
+        bits: [u64; 14],
         base: Params,
         param: CycleParam,
-        bits: [u64; 14],
     }
 
     impl Key {
@@ -138,8 +139,6 @@ pub mod memo {
         pub fn new(sys: &RigidCycles, p: f64, z0: &[f64; 4], t: f64) -> Self {
             let o = &sys.opts;
             Key {
-                base: sys.base,
-                param: sys.param,
                 bits: [
                     p.to_bits(),
                     z0[0].to_bits(),
@@ -156,48 +155,24 @@ pub mod memo {
                     o.max_time.to_bits(),
                     o.max_total_steps,
                 ],
+                base: sys.base,
+                param: sys.param,
             }
         }
     }
 
-    struct Memo {
-        entries: Vec<(Key, OrbitEnd)>,
-        next: usize,
-    }
-
     thread_local! {
-        static MEMO: RefCell<Memo> = const {
-            RefCell::new(Memo {
-                entries: Vec::new(),
-                next: 0,
-            })
-        };
+        static MEMO: RefCell<Memo<Key, OrbitEnd>> = const { RefCell::new(Memo::new(CAPACITY)) };
     }
 
     /// The stored orbit for `key`, if any.
     pub fn get(key: &Key) -> Option<OrbitEnd> {
-        MEMO.with(|m| {
-            let m = m.borrow();
-            m.entries
-                .iter()
-                .rev()
-                .find(|(k, _)| k.bits == key.bits && k == key)
-                .map(|(_, e)| e.clone())
-        })
+        MEMO.with(|m| m.borrow().get(key))
     }
 
     /// Store `end` under `key` (the oldest entry goes when the memo is full).
     pub fn put(key: Key, end: &OrbitEnd) {
-        MEMO.with(|m| {
-            let mut m = m.borrow_mut();
-            if m.entries.len() < CAPACITY {
-                m.entries.push((key, end.clone()));
-            } else {
-                let k = m.next;
-                m.entries[k] = (key, end.clone());
-                m.next = (k + 1) % CAPACITY;
-            }
-        })
+        MEMO.with(|m| m.borrow_mut().put(key, end))
     }
 }
 
