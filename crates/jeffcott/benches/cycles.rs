@@ -4,6 +4,8 @@
 //! LPC and GR test functions at every point (the Hopf location and the first cycles
 //! included).
 //!
+//! The same branch of the full model (`kappa = 1e4`, `continue cycles --model full`).
+//!
 //! And the backward whirl's period doublings on Fig. 9's row `mu_o` = 0.26126 (rigid model,
 //! exact friction, default parameters): the switch at the period-1 branch's first `PD` and
 //! the doubled branch over `Omega` 0.25..0.15 (`continue backward-whirl --from-branch --at
@@ -12,6 +14,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use jeffcott::continuation::periodic::branch::{continue_cycles, start_at_hopf};
+use jeffcott::continuation::periodic::full::{full_branch_from_hopf, FullCycles};
 use jeffcott::continuation::periodic::hopf::locate_hopf;
 use jeffcott::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
 use jeffcott::continuation::Settings;
@@ -46,6 +49,22 @@ fn cycles(c: &mut Criterion) {
             let h = locate_hopf(&sys, 1.9, 2.3, 1e-12).unwrap();
             let start = start_at_hopf(&sys, &h, 0.05).unwrap();
             let br = continue_cycles(&sys, &start, &set).unwrap();
+            assert_eq!(br.points.len(), 200);
+            black_box(br)
+        })
+    });
+    // The same branch in the full model (kappa = 1e4, default parameters otherwise), as
+    // `continue cycles --model full` runs it: 200 points at the same steps (Newton, a
+    // 42-state variational orbit per iteration), the Hopf point from the full model's
+    // equilibrium branch.
+    let full = FullCycles {
+        base,
+        param: CycleParam::Omega,
+        opts: OrbitOptions::default(),
+    };
+    g.bench_function("fig7b_full_model_branch_200_points", |b| {
+        b.iter(|| {
+            let br = full_branch_from_hopf(&full, 2.0653, &set).unwrap();
             assert_eq!(br.points.len(), 200);
             black_box(br)
         })
