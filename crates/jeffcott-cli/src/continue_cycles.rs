@@ -189,7 +189,8 @@ pub fn run(a: &CyclesArgs) -> Result<(), String> {
     finish(a, &b, &job)
 }
 
-/// Write the branch's files and print its special points.
+/// Write the branch's files and print its special points (the rows read only the
+/// parameters at each point, the same for `job.sys` and `job.full`).
 fn finish(a: &CyclesArgs, b: &CycleBranch, job: &CyclesJob) -> Result<(), String> {
     write_branch(&a.common.out, b, job)?;
     if !a.common.no_plots {

@@ -11,9 +11,10 @@
 //! `I + (f+ - f-) grad h^T / (grad h . f-)` of a lift-off or a touch-down is the identity
 //! and the monodromy is the product of the segments' variational flows (DOP853 on the 6 +
 //! 36 states, the Jacobians exact from duals). The shooting map stays `C^1` through
-//! grazing, so a branch passes it: past it the cycle leaves the stator for part of each
-//! period (a partial rub), which the rigid model cannot describe (its branches end at
-//! `GR`).
+//! grazing (not `C^2`: its derivative changes like `kappa` times the square root of the
+//! lift-off's depth, so Newton's basin shrinks there), so a branch passes it: past it the
+//! cycle leaves the stator for part of each period (a partial rub), which the rigid model
+//! cannot describe (its branches end at `GR`).
 //!
 //! A slip reversal in contact (`v_rel` through 0, where the friction force jumps and stick
 //! may follow) is not continued: the integration fails there with its time, and the
