@@ -17,7 +17,9 @@ use jeffcott::continuation::periodic::branch::{
     continue_cycles, cycle_rows, cycle_specials, parse_at, start_at_hopf, start_at_pd, CycleBranch,
     CycleBranchFile, CycleRow,
 };
-use jeffcott::continuation::periodic::full::{full_branch_from_hopf, FullCycles};
+use jeffcott::continuation::periodic::full::{
+    full_branch_from_hopf, full_branch_from_pd, FullCycles,
+};
 use jeffcott::continuation::periodic::hopf::nearest_hopf;
 use jeffcott::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
 use jeffcott::continuation::Settings;
@@ -42,8 +44,8 @@ pub struct CyclesArgs {
     /// The period doubling of --from-branch to switch at: PD (the first) or PD:N (the N-th)
     #[arg(long)]
     pub at: Option<String>,
-    /// Model [default rigid]; full: the compliant stator's cycles (with --from-hopf),
-    /// continued through grazing into partial rub
+    /// Model [default rigid; with --from-branch the branch's own]; full: the compliant
+    /// stator's cycles, continued through grazing into partial rub
     #[arg(long, value_enum)]
     pub model: Option<ModelArg>,
     #[command(flatten)]
@@ -119,17 +121,20 @@ fn prepare(a: &CyclesArgs) -> Result<CyclesJob, String> {
                 origin: Origin::Hopf(*v),
             })
         }
-        (None, Some(_)) if matches!(a.model, Some(ModelArg::Full)) => Err(
-            "--model full starts at a Hopf point (--from-hopf V); switching at PD (--from-branch) is available for the rigid model only".into(),
-        ),
         (None, Some(dir)) => {
             let at =
                 a.at.as_deref()
                     .ok_or("--from-branch needs --at (PD or PD:N)")?;
-            let (sys, u, p) = read_special(dir, parse_at(at)?)?;
+            let model = a.model.map(|m| match m {
+                ModelArg::Full => "full",
+                ModelArg::Rigid => "rigid",
+            });
+            let n = parse_at(at)?;
+            let (sys, full, u, p) =
+                read_branch_file(dir)?.switch_point(n, &dir.display().to_string(), model)?;
             Ok(CyclesJob {
                 sys,
-                full: None,
+                full,
                 range,
                 settings,
                 origin: Origin::Pd { u, p },
@@ -142,8 +147,8 @@ fn prepare(a: &CyclesArgs) -> Result<CyclesJob, String> {
     }
 }
 
-/// The parameters and the `n`-th PD of the cycle branch in `dir` (its branch.json).
-fn read_special(dir: &Path, n: usize) -> Result<(RigidCycles, Vec<f64>, f64), String> {
+/// The cycle branch.json in `dir`.
+fn read_branch_file(dir: &Path) -> Result<CycleBranchFile, String> {
     let path = dir.join("branch.json");
     let text = std::fs::read_to_string(&path)
         .map_err(|e| format!("--from-branch: cannot read {}: {e}", path.display()))?;
@@ -153,7 +158,7 @@ fn read_special(dir: &Path, n: usize) -> Result<(RigidCycles, Vec<f64>, f64), St
             path.display()
         )
     })?;
-    file.pd_point(n, &dir.display().to_string())
+    Ok(file)
 }
 
 /// Parse and validate without running.
@@ -165,8 +170,11 @@ pub fn check(a: &CyclesArgs) -> Result<(), String> {
 pub fn run(a: &CyclesArgs) -> Result<(), String> {
     let job = prepare(a)?;
     check_out_dir(&a.common.out, a.common.force)?;
-    if let (Some(full), Origin::Hopf(v)) = (&job.full, &job.origin) {
-        let b = full_branch_from_hopf(full, *v, &job.settings)?;
+    if let Some(full) = &job.full {
+        let b = match &job.origin {
+            Origin::Hopf(v) => full_branch_from_hopf(full, *v, &job.settings)?,
+            Origin::Pd { u, p } => full_branch_from_pd(full, u, *p, &job.settings)?,
+        };
         return finish(a, &b, &job);
     }
     let start = match &job.origin {

@@ -216,6 +216,47 @@ fn full_model_cycles_pass_grazing() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("branch.json")).unwrap()).unwrap();
     assert_eq!(json["model"], "full");
+    // The doubled orbit at its PD, in the branch's own model; --model must name it.
+    let d2 = dir.path().join("full2");
+    let (ds, d2s) = (d.to_str().unwrap(), d2.to_str().unwrap());
+    let r2 = run(&[
+        "continue",
+        "cycles",
+        "--from-branch",
+        ds,
+        "--at",
+        "PD",
+        "--range",
+        "2.2:2.4",
+        "--out",
+        d2s,
+        "--no-plots",
+    ]);
+    assert!(
+        r2.status.success(),
+        "{}",
+        String::from_utf8_lossy(&r2.stderr)
+    );
+    let json2: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d2.join("branch.json")).unwrap()).unwrap();
+    assert_eq!(json2["model"], "full");
+    let r3 = run(&[
+        "continue",
+        "cycles",
+        "--model",
+        "rigid",
+        "--from-branch",
+        ds,
+        "--at",
+        "PD",
+        "--range",
+        "2.2:2.4",
+        "--out",
+        d2s,
+        "--force",
+    ]);
+    assert_eq!(r3.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r3.stderr).contains("--model rigid"));
     let a = args(&r_dir, false);
     let rr = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(rr.status.success());

@@ -17,7 +17,7 @@ use jeffcott::continuation::equilibria::{equilibrium_branch, EqModel, EqParam};
 use jeffcott::continuation::periodic::branch::{
     continue_cycles as cycles_branch, cycle_rows, cycle_specials, start_at_hopf, start_at_pd,
 };
-use jeffcott::continuation::periodic::full::{full_branch_from_hopf, FullCycles};
+use jeffcott::continuation::periodic::full::{full_branch_from_hopf, full_branch_from_pd, FullCycles};
 use jeffcott::continuation::periodic::hopf::nearest_hopf;
 use jeffcott::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
 use jeffcott::maps::MapBase;
@@ -277,17 +277,13 @@ enum Origin {
     Pd { u: Vec<f64>, p: f64 },
 }
 
-/// The cycles' system and the `n`-th PD of the cycle branch whose branch.json text is
-/// `text` (named `where_` in messages).
-fn read_special(
+/// The cycle branch whose branch.json text is `text` (named `where_` in messages).
+fn read_branch(
     text: &str,
     where_: &str,
-    n: usize,
-) -> Result<(RigidCycles, Vec<f64>, f64), String> {
-    let file: jeffcott::continuation::periodic::branch::CycleBranchFile =
-        serde_json::from_str(text)
-            .map_err(|e| format!("--from-branch: {where_} is not a cycle branch.json: {e}"))?;
-    file.pd_point(n, where_)
+) -> Result<jeffcott::continuation::periodic::branch::CycleBranchFile, String> {
+    serde_json::from_str(text)
+        .map_err(|e| format!("--from-branch: {where_} is not a cycle branch.json: {e}"))
 }
 
 /// A branch of periodic orbits of the rigid model (`jeffcott continue cycles`), from a
@@ -324,14 +320,12 @@ fn continue_cycles<'py>(
     settings.p_min = range.0.min(range.1);
     settings.p_max = range.0.max(range.1);
     settings.direction = if range.1 >= range.0 { 1.0 } else { -1.0 };
-    let full = eq_model(model)? == EqModel::Full;
+    let model_name = model.map(|_| eq_model(model)).transpose()?.map(|m| match m {
+        EqModel::Full => "full",
+        EqModel::Rigid => "rigid",
+    });
+    let mut full = None;
     let (sys, origin) = match (from_hopf, from_branch) {
-        (None, Some(_)) if full => {
-            return Err(value_error(
-                "model=\"full\" starts at a Hopf point (from_hopf); switching at PD \
-                 (from_branch) is available for the rigid model only",
-            ))
-        }
         (Some(v), None) => {
             if at.is_some() {
                 return Err(value_error("--at applies to --from-branch only"));
@@ -352,12 +346,20 @@ fn continue_cycles<'py>(
                 },
                 opts: OrbitOptions::default(),
             };
+            full = (model_name == Some("full")).then(|| FullCycles {
+                base: sys.base,
+                param: sys.param,
+                opts: OrbitOptions::default(),
+            });
             (sys, Origin::Hopf(v))
         }
         (None, Some(text)) => {
             let at = at.ok_or_else(|| value_error("--from-branch needs --at (PD or PD:N)"))?;
             let n = jeffcott::continuation::periodic::branch::parse_at(at).map_err(value_error)?;
-            let (sys, u, p) = read_special(text, branch_name, n).map_err(value_error)?;
+            let (sys, f, u, p) = read_branch(text, branch_name)
+                .and_then(|b| b.switch_point(n, branch_name, model_name))
+                .map_err(value_error)?;
+            full = f;
             (sys, Origin::Pd { u, p })
         }
         (Some(_), Some(_)) => {
@@ -371,14 +373,12 @@ fn continue_cycles<'py>(
             ))
         }
     };
-    let full = full.then(|| FullCycles {
-        base: sys.base,
-        param: sys.param,
-        opts: OrbitOptions::default(),
-    });
     let out = py.detach(|| -> Result<_, String> {
-        if let (Some(f), Origin::Hopf(v)) = (&full, &origin) {
-            return full_branch_from_hopf(f, *v, &settings);
+        if let Some(f) = &full {
+            return match &origin {
+                Origin::Hopf(v) => full_branch_from_hopf(f, *v, &settings),
+                Origin::Pd { u, p } => full_branch_from_pd(f, u, *p, &settings),
+            };
         }
         let start = match &origin {
             Origin::Hopf(v) => {

@@ -225,17 +225,23 @@ def test_full_model_cycles_are_the_command_lines(cli, tmp_path):
     assert_branch_is_csv(b, header, rows)
     assert b.branch_json["model"] == "full" == read_json(d / "branch.json")["model"]
     assert "PD" in list(b.type)
-    # The full model's branches are not switched from at PD, from either front end.
-    with pytest.raises(ValueError, match="switching at PD is available for the rigid"):
-        jeffcott.continue_cycles(from_branch=b, at="PD", range=(2.2, 3))
-    with pytest.raises(ValueError, match="rigid model only"):
-        jeffcott.continue_cycles(model="full", from_branch=b, at="PD", range=(2.2, 3))
-    r = cli("continue", "cycles", "--from-branch", d, "--at", "PD", "--range", "2.2:3",
-            "--out", tmp_path / "d2", check=False)
-    assert r.returncode == 2 and "branch of the full model" in r.stderr
-    r = cli("continue", "cycles", "--model", "full", "--from-branch", d, "--at", "PD",
+    # The doubled orbit at its PD, from the directory and from the object: the same rows
+    # as the command line's, in the branch's own model.
+    d2 = tmp_path / "full2"
+    cli("continue", "cycles", "--from-branch", d, "--at", "PD", "--range", "2.2:2.4",
+        "--out", d2, "--no-plots")
+    header2, rows2 = read_csv(d2 / "branch.csv")
+    for src in (d, b):
+        b2 = jeffcott.continue_cycles(from_branch=src, at="PD", range=(2.2, 2.4))
+        assert_branch_is_csv(b2, header2, rows2)
+        assert b2.branch_json["model"] == "full"
+    pd = [r for r in rows if r[header.index("type")] == "PD"][0]
+    assert abs(b2.period[0] - 2 * float(pd[header.index("period")])) < 1e-3
+    with pytest.raises(ValueError, match="--model rigid: the branch in .* is of the full model"):
+        jeffcott.continue_cycles(model="rigid", from_branch=b, at="PD", range=(2.2, 3))
+    r = cli("continue", "cycles", "--model", "rigid", "--from-branch", d, "--at", "PD",
             "--range", "2.2:3", "--out", tmp_path / "d3", check=False)
-    assert r.returncode == 2 and "rigid model only" in r.stderr
+    assert r.returncode == 2 and "is of the full model" in r.stderr
 
 
 def test_backward_whirl_branch_is_the_command_lines(cli, tmp_path):

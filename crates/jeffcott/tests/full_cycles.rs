@@ -9,7 +9,7 @@ use jeffcott::continuation::periodic::branch::{
     continue_cycles, start_at_hopf, CycleBranch, CycleSystem,
 };
 use jeffcott::continuation::periodic::full::{
-    full_branch_from_hopf, integrate_full_orbit, nearest_full_hopf, FullCycles,
+    full_branch_from_hopf, integrate_full_orbit, nearest_full_hopf, start_at_full_pd, FullCycles,
 };
 use jeffcott::continuation::periodic::full_field::{radius, FullField};
 use jeffcott::continuation::periodic::hopf::nearest_hopf;
@@ -232,4 +232,36 @@ fn the_full_models_period_doubling_tends_to_the_rigid_models_like_1_over_kappa()
     assert!(d1 > 0.0 && d4 > 0.0, "{d1} {d4}");
     // (4.012 on 2026-12-25: d1 = 2.08e-3, d4 = 5.17e-4.)
     assert!((ratio - 4.0).abs() < 0.1, "ratio {ratio} ({d1:e}, {d4:e})");
+}
+
+/// The switch at the full model's period doubling: the doubled orbit starts at twice the
+/// period, is not closed over one period of the single orbit (it is the flip vector's
+/// amplitude away after `T`), and its largest multiplier is the square of the single
+/// orbit's (the contact mode over two periods).
+#[test]
+fn the_doubled_orbit_at_the_full_models_period_doubling() {
+    let sys = full(1e4);
+    let b = full_branch_from_hopf(&sys, 2.0653, &settings(2.3)).unwrap();
+    let q = b.points.iter().find(|q| q.label == "PD").unwrap();
+    let start = start_at_full_pd(&sys, &q.u, q.p, 0.02).unwrap();
+    let (t1, t2) = (q.info.period, start.u[6]);
+    assert!((t2 - 2.0 * t1).abs() < 1e-3, "{t2} vs 2 x {t1}");
+    let half = integrate_full_orbit(
+        &sys.field(start.p).unwrap(),
+        &start.u[..6].try_into().unwrap(),
+        0.5 * t2,
+        false,
+        &OrbitOptions::default(),
+    )
+    .unwrap();
+    let gap = (0..6)
+        .map(|i| (half.z[i] - start.u[i]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        gap > 1e-3,
+        "the doubled orbit closes after one period: {gap:e}"
+    );
+    let info = sys.info(&start.u, start.p).unwrap();
+    let (m1, m2) = (q.info.floquet.max_modulus(), info.floquet.max_modulus());
+    assert!((m2 - m1 * m1).abs() < 1e-2 * m2, "{m2} vs {m1}^2");
 }

@@ -484,9 +484,10 @@ class CycleBranch(_Columns):
 
 def continue_cycles(config=None, from_branch=None, **kwargs):
     """A branch of periodic orbits (``jeffcott continue cycles``): of the rigid model, or
-    with ``model="full"`` of the full model (compliant stator, from ``from_hopf`` only),
-    continued through grazing into partial rub (``f_n_min`` below 0 past ``GR``: the
-    contact force continued, ``kappa (rho_min - 1)``).
+    with ``model="full"`` of the full model (compliant stator), continued through grazing
+    into partial rub (``f_n_min`` below 0 past ``GR``: the contact force continued,
+    ``kappa (rho_min - 1)``). ``from_branch`` switches at the given branch's PD in that
+    branch's own model (``model``, if given, must name it).
 
     Keywords: ``range`` (A, B) (required); the start, either ``from_hopf`` (the Hopf
     point of the forward whirl nearest this value) or ``from_branch`` with ``at="PD"``

@@ -421,16 +421,21 @@ pub fn nth_pd<'a>(
 }
 
 impl CycleBranchFile {
-    /// The cycles' system and the `n`-th `PD` (1-based) of the branch in `where_` (named in
-    /// messages): `(system, u, p)`.
-    pub fn pd_point(&self, n: usize, where_: &str) -> Result<(RigidCycles, Vec<f64>, f64), String> {
+    /// Whether the branch is the full model's (`"model": "full"`).
+    pub fn is_full(&self) -> bool {
+        self.model.as_deref() == Some("full")
+    }
+
+    /// The continued parameter and the `n`-th `PD` (1-based) of the branch in `where_`,
+    /// whose state must have `len` values.
+    fn pd_record(
+        &self,
+        n: usize,
+        where_: &str,
+        len: usize,
+    ) -> Result<(super::rigid::CycleParam, &CycleSpecialRecord), String> {
         if self.kind != "cycles" {
             return Err(format!("--from-branch: {where_} is not a cycle branch"));
-        }
-        if self.model.as_deref().is_some_and(|m| m != "rigid") {
-            return Err(format!(
-                "--from-branch: {where_} is a branch of the full model; switching at PD is available for the rigid model's branches only"
-            ));
         }
         let param = param_named(&self.param, where_)?;
         let k = nth_pd(
@@ -439,13 +444,78 @@ impl CycleBranchFile {
             where_,
         )?;
         let s = &self.special_points[k];
-        if s.u.len() != 5 {
+        if s.u.len() != len {
             return Err(format!(
-                "--from-branch: bad state of PD in {where_}: {} values, not 5",
+                "--from-branch: bad state of PD in {where_}: {} values, not {len}",
                 s.u.len()
             ));
         }
+        Ok((param, s))
+    }
+
+    /// The cycles' system and the `n`-th `PD` (1-based) of the rigid model's branch in
+    /// `where_` (named in messages): `(system, u, p)`.
+    pub fn pd_point(&self, n: usize, where_: &str) -> Result<(RigidCycles, Vec<f64>, f64), String> {
+        if self.model.as_deref().is_some_and(|m| m != "rigid") {
+            return Err(format!(
+                "--from-branch: {where_} is a branch of the full model, not the rigid model's"
+            ));
+        }
+        let (param, s) = self.pd_record(n, where_, 5)?;
         let sys = RigidCycles {
+            base: self.params_exact,
+            param,
+            opts: super::orbit::OrbitOptions::default(),
+        };
+        Ok((sys, s.u.clone(), s.p))
+    }
+
+    /// The `n`-th `PD` of the branch in `where_` and the model it belongs to, for a switch
+    /// (`continue cycles --from-branch D --at PD`): the branch's own model; `model`, if
+    /// given (`"rigid"` or `"full"`, `--model`), must name it. Returns the rigid model's
+    /// system of the branch's parameters (what the rows read), the full model's if the
+    /// branch is the full model's, and `(u, p)`.
+    #[allow(clippy::type_complexity)]
+    pub fn switch_point(
+        &self,
+        n: usize,
+        where_: &str,
+        model: Option<&str>,
+    ) -> Result<(RigidCycles, Option<super::full::FullCycles>, Vec<f64>, f64), String> {
+        let full = self.is_full();
+        let own = if full { "full" } else { "rigid" };
+        if let Some(m) = model.filter(|m| *m != own) {
+            return Err(format!(
+                "--model {m}: the branch in {where_} is of the {own} model"
+            ));
+        }
+        if full {
+            let (f, u, p) = self.full_pd_point(n, where_)?;
+            let sys = RigidCycles {
+                base: f.base,
+                param: f.param,
+                opts: super::orbit::OrbitOptions::default(),
+            };
+            Ok((sys, Some(f), u, p))
+        } else {
+            let (sys, u, p) = self.pd_point(n, where_)?;
+            Ok((sys, None, u, p))
+        }
+    }
+
+    /// As [`CycleBranchFile::pd_point`] for a branch of the full model.
+    pub fn full_pd_point(
+        &self,
+        n: usize,
+        where_: &str,
+    ) -> Result<(super::full::FullCycles, Vec<f64>, f64), String> {
+        if !self.is_full() {
+            return Err(format!(
+                "--from-branch: {where_} is a branch of the rigid model, not the full model's"
+            ));
+        }
+        let (param, s) = self.pd_record(n, where_, 7)?;
+        let sys = super::full::FullCycles {
             base: self.params_exact,
             param,
             opts: super::orbit::OrbitOptions::default(),

@@ -606,3 +606,42 @@ pub fn full_branch_from_hopf(
     )
     .map_err(|e| format!("continue cycles: cannot start at {}: {e}", start.p))
 }
+
+/// The start of the full model's doubled branch at the period doubling `(u, p)` of one of
+/// its branches: the flip vector of the monodromy there and the doubled orbit at the
+/// amplitudes `eps / 2` and `eps` along it ([`super::branch::doubled_start`], as the rigid
+/// model's [`super::branch::start_at_pd`]).
+pub fn start_at_full_pd(
+    sys: &FullCycles,
+    u: &[f64],
+    p: f64,
+    eps: f64,
+) -> Result<crate::continuation::Start, ContinuationError> {
+    let end = sys.orbit(p, &u[..6], u[6], true)?;
+    let m = end.phi.ok_or(ContinuationError::Singular)?;
+    let prob = super::shooting::Shooting(sys.clone());
+    super::branch::doubled_start(&prob, &m, u, p, eps, 1e-11)
+}
+
+/// The full model's doubled branch from its period doubling `(u, p)` (`jeffcott continue
+/// cycles --from-branch D --at PD` on a full-model branch): the start at amplitude 0.02,
+/// continued as [`full_branch_from_hopf`] continues (through grazing).
+pub fn full_branch_from_pd(
+    sys: &FullCycles,
+    u: &[f64],
+    p: f64,
+    set: &Settings,
+) -> Result<super::branch::CycleBranch, String> {
+    let start = start_at_full_pd(sys, u, p, 0.02)
+        .map_err(|e| format!("continue cycles: no doubled orbit at the PD point {p}: {e}"))?;
+    super::branch::continue_cycles_kinks(
+        sys,
+        &start,
+        set,
+        8,
+        super::branch::CycleTests {
+            grazing_terminal: false,
+        },
+    )
+    .map_err(|e| format!("continue cycles: cannot start at {}: {e}", start.p))
+}
