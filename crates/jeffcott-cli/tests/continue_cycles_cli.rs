@@ -185,13 +185,9 @@ fn full_model_cycles_pass_grazing() {
         }
         a
     };
-    let pd_of = |out: &[u8]| -> f64 {
-        let text = String::from_utf8_lossy(out);
-        let line = text
-            .lines()
-            .find(|l| l.starts_with("PD "))
-            .unwrap()
-            .to_string();
+    // The parameter of the first special point `label` printed in `text`.
+    let value_in = |text: &str, label: &str| -> f64 {
+        let line = text.lines().find(|l| l.starts_with(label)).unwrap();
         line.split("omega = ").nth(1).unwrap()[..10]
             .parse()
             .unwrap()
@@ -219,19 +215,13 @@ fn full_model_cycles_pass_grazing() {
     // The doubled orbit at its PD, in the branch's own model; --model must name it.
     let d2 = dir.path().join("full2");
     let (ds, d2s) = (d.to_str().unwrap(), d2.to_str().unwrap());
-    let r2 = run(&[
-        "continue",
-        "cycles",
-        "--from-branch",
-        ds,
-        "--at",
-        "PD",
-        "--range",
-        "2.2:2.4",
-        "--out",
-        d2s,
-        "--no-plots",
-    ]);
+    let switch = |extra: &[&str]| {
+        let mut a = vec!["continue", "cycles", "--from-branch", ds, "--at", "PD"];
+        a.extend_from_slice(&["--range", "2.2:2.4", "--out", d2s, "--no-plots", "--force"]);
+        a.extend_from_slice(extra);
+        run(&a)
+    };
+    let r2 = switch(&[]);
     assert!(
         r2.status.success(),
         "{}",
@@ -240,39 +230,21 @@ fn full_model_cycles_pass_grazing() {
     let json2: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d2.join("branch.json")).unwrap()).unwrap();
     assert_eq!(json2["model"], "full");
-    let r3 = run(&[
-        "continue",
-        "cycles",
-        "--model",
-        "rigid",
-        "--from-branch",
-        ds,
-        "--at",
-        "PD",
-        "--range",
-        "2.2:2.4",
-        "--out",
-        d2s,
-        "--force",
-    ]);
+    let r3 = switch(&["--model", "rigid"]);
     assert_eq!(r3.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r3.stderr).contains("--model rigid"));
     let a = args(&r_dir, false);
     let rr = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(rr.status.success());
-    let (pd_full, pd_rigid) = (pd_of(&r.stdout), pd_of(&rr.stdout));
+    let rigid_text = String::from_utf8_lossy(&rr.stdout).to_string();
+    let (pd_full, pd_rigid) = (value_in(&text, "PD "), value_in(&rigid_text, "PD "));
     // kappa = 1e4: 2.08e-3 apart; the rate is the library test's.
     assert!(
         pd_full > pd_rigid && pd_full - pd_rigid < 3e-3,
         "{pd_full} {pd_rigid}"
     );
     // docs/continuation-cycles.md prints these points as computed here.
-    let value = |label: &str| -> f64 {
-        let line = text.lines().find(|l| l.starts_with(label)).unwrap();
-        line.split("omega = ").nth(1).unwrap()[..10]
-            .parse()
-            .unwrap()
-    };
+    let value = |label: &str| value_in(&text, label);
     let docs = std::fs::read_to_string(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/continuation-cycles.md"),
     )

@@ -595,16 +595,7 @@ pub fn full_branch_from_hopf(
     })?;
     let start = start_at_full_hopf(sys, &h, full_hopf_amplitude(&h))
         .map_err(|e| format!("continue cycles: no cycle near the Hopf point {}: {e}", h.p))?;
-    super::branch::continue_cycles_kinks(
-        sys,
-        &start,
-        set,
-        8,
-        super::branch::CycleTests {
-            grazing_terminal: false,
-        },
-    )
-    .map_err(|e| format!("continue cycles: cannot start at {}: {e}", start.p))
+    continue_full(sys, &start, set)
 }
 
 /// The start of the full model's doubled branch at the period doubling `(u, p)` of one of
@@ -634,9 +625,19 @@ pub fn full_branch_from_pd(
 ) -> Result<super::branch::CycleBranch, String> {
     let start = start_at_full_pd(sys, u, p, 0.02)
         .map_err(|e| format!("continue cycles: no doubled orbit at the PD point {p}: {e}"))?;
+    continue_full(sys, &start, set)
+}
+
+/// A full-model branch from `start`, continued through grazing (`GR` not terminal), up to
+/// 8 kinks jumped as the rigid model's branches are.
+fn continue_full(
+    sys: &FullCycles,
+    start: &crate::continuation::Start,
+    set: &Settings,
+) -> Result<super::branch::CycleBranch, String> {
     super::branch::continue_cycles_kinks(
         sys,
-        &start,
+        start,
         set,
         8,
         super::branch::CycleTests {
