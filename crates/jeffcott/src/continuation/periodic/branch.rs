@@ -1,5 +1,5 @@
-//! The branch of cycles of the rigid model, started at a Hopf point and continued by the
-//! pseudo-arclength engine ([`crate::continuation::arclength`]) on the shooting problem,
+//! The branch of cycles of a [`CycleSystem`] (the rigid model's, and the full model's of
+//! [`super::full`]), started at a Hopf point and continued by the pseudo-arclength engine ([`crate::continuation::arclength`]) on the shooting problem,
 //! with the Floquet multipliers at every point and the special points as zeros of test
 //! functions:
 //!
@@ -11,7 +11,8 @@
 //! - `LPC`: `dp/ds` (a fold of cycles);
 //! - `GR`: the orbit's smallest normal force `F_n` (grazing: past it the rotor leaves the
 //!   stator and the rigid model no longer holds; terminal unless
-//!   [`CycleTests::grazing_terminal`] is off).
+//!   [`CycleTests::grazing_terminal`] is off, as for the full model's branches, which go on
+//!   into partial rub).
 
 use super::floquet::Floquet;
 use super::hopf::{first_cycle, HopfPoint};
