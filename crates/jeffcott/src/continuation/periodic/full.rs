@@ -317,7 +317,7 @@ impl FullCycles {
     ) -> Result<FullOrbitEnd, ContinuationError> {
         let mut z = [0.0; 6];
         z.copy_from_slice(&z0[..6]);
-        let key = variational.then(|| memo::Key::new(self, p, &z, t));
+        let key = variational.then(|| memo::Key::new(self.base, self.param, p, &z, t, &self.opts));
         if let Some(end) = key.as_ref().and_then(memo::get) {
             return Ok(end);
         }
@@ -333,44 +333,12 @@ impl FullCycles {
 /// A per-thread memo of the last variational orbits, keyed by every input bit for bit (as
 /// [`super::rigid::memo`]).
 pub mod memo {
-    use super::super::memo::Memo;
-    use super::{CycleParam, FullCycles, FullOrbitEnd};
-    use crate::params::Params;
+    use super::super::memo::{Memo, OrbitKey};
+    use super::FullOrbitEnd;
     use std::cell::RefCell;
 
-    /// The inputs of one orbit integration (the bits first: a miss is found there).
-    #[derive(Clone, Debug, PartialEq)]
-    pub struct Key {
-        bits: [u64; 16],
-        base: Params,
-        param: CycleParam,
-    }
-
-    impl Key {
-        /// The key of the orbit of `sys` at `p` from `z0` over `t`.
-        pub fn new(sys: &FullCycles, p: f64, z0: &[f64; 6], t: f64) -> Self {
-            let o = &sys.opts;
-            let mut bits = [0u64; 16];
-            bits[0] = p.to_bits();
-            for i in 0..6 {
-                bits[1 + i] = z0[i].to_bits();
-            }
-            bits[7] = t.to_bits();
-            bits[8] = o.ode.rtol.to_bits();
-            bits[9] = o.ode.atol.to_bits();
-            bits[10] = o.ode.h0.map_or(u64::MAX, f64::to_bits);
-            bits[11] = o.ode.h_max.to_bits();
-            bits[12] = o.ode.max_steps;
-            bits[13] = o.max_switches as u64;
-            bits[14] = o.max_time.to_bits();
-            bits[15] = o.max_total_steps;
-            Key {
-                bits,
-                base: sys.base,
-                param: sys.param,
-            }
-        }
-    }
+    /// The inputs of one orbit integration.
+    pub type Key = OrbitKey<16>;
 
     thread_local! {
         static MEMO: RefCell<Memo<Key, FullOrbitEnd>> = const { RefCell::new(Memo::new(256)) };

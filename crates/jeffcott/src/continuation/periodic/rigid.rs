@@ -100,7 +100,7 @@ impl RigidCycles {
         variational: bool,
     ) -> Result<OrbitEnd, ContinuationError> {
         let z = [z0[0], z0[1], z0[2], z0[3]];
-        let key = variational.then(|| memo::Key::new(self, p, &z, t));
+        let key = variational.then(|| memo::Key::new(self.base, self.param, p, &z, t, &self.opts));
         if let Some(end) = key.as_ref().and_then(memo::get) {
             return Ok(end);
         }
@@ -118,48 +118,15 @@ impl RigidCycles {
 /// branch), keyed by every input of the integration: parameters, continued parameter and
 /// its value, start, period and integration options, compared bit for bit.
 pub mod memo {
-    use super::super::memo::Memo;
-    use super::{CycleParam, OrbitEnd, RigidCycles};
-    use crate::params::Params;
+    use super::super::memo::{Memo, OrbitKey};
+    use super::OrbitEnd;
     use std::cell::RefCell;
 
     /// Orbits kept per thread (a branch's points and its located special points).
     const CAPACITY: usize = 512;
 
-    /// The inputs of one orbit integration (the bits first: a miss is found there).
-    #[derive(Clone, Debug, PartialEq)]
-    pub struct Key {
-        bits: [u64; 14],
-        base: Params,
-        param: CycleParam,
-    }
-
-    impl Key {
-        /// The key of the orbit of `sys` at `p` from `z0` over `t`.
-        pub fn new(sys: &RigidCycles, p: f64, z0: &[f64; 4], t: f64) -> Self {
-            let o = &sys.opts;
-            Key {
-                bits: [
-                    p.to_bits(),
-                    z0[0].to_bits(),
-                    z0[1].to_bits(),
-                    z0[2].to_bits(),
-                    z0[3].to_bits(),
-                    t.to_bits(),
-                    o.ode.rtol.to_bits(),
-                    o.ode.atol.to_bits(),
-                    o.ode.h0.map_or(u64::MAX, f64::to_bits),
-                    o.ode.h_max.to_bits(),
-                    o.ode.max_steps,
-                    o.max_switches as u64,
-                    o.max_time.to_bits(),
-                    o.max_total_steps,
-                ],
-                base: sys.base,
-                param: sys.param,
-            }
-        }
-    }
+    /// The inputs of one orbit integration.
+    pub type Key = OrbitKey<14>;
 
     thread_local! {
         static MEMO: RefCell<Memo<Key, OrbitEnd>> = const { RefCell::new(Memo::new(CAPACITY)) };
