@@ -162,7 +162,7 @@ pub fn integrate_full_orbit(
     let mut ranges = Ranges::new(z0);
     loop {
         let c = contact;
-        if c && field.value(true, &x[..6]).2 <= 0.0 {
+        if c && field.v_rel(&x[..6]) <= 0.0 {
             return Err(format!(
                 "v_rel <= 0 in contact at tau = {t:.9e}: the full model's cycles are continued in slip only"
             ));
@@ -180,7 +180,7 @@ pub fn integrate_full_orbit(
             .with_action(EventAction::Stop),
             Event::new("slip-reversal", Direction::Falling, move |_, x: &[f64]| {
                 if c {
-                    field.value(true, x).2
+                    field.v_rel(x)
                 } else {
                     1.0
                 }

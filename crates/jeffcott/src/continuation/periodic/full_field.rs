@@ -100,6 +100,18 @@ impl FullField {
         }
     }
 
+    /// `v_rel` at `z` (Eq. 17), alone: the same operations as [`FullField::eval`]'s, so the
+    /// same bits, without the field (the orbit's slip-reversal event evaluates it at every
+    /// step's samples).
+    #[inline]
+    pub fn v_rel(&self, z: &[f64]) -> f64 {
+        let w = self.p.omega;
+        let (u, v, du, dv, dth) = (z[0], z[1], z[3], z[4], z[5]);
+        let (dx, dy) = (du - v * w, dv + u * w);
+        let rho = (u * u + v * v).sqrt();
+        (dth + w) * self.p.r_over_delta + (u * dy - v * dx) * (1.0 / rho)
+    }
+
     /// The field of mode `contact` at `z`, with `kappa (rho - 1)` and `v_rel`.
     pub fn value(&self, contact: bool, z: &[f64]) -> ([f64; 6], f64, f64) {
         let zd = [0, 1, 2, 3, 4, 5].map(|i| Dual::<0>::c(z[i]));
@@ -171,7 +183,8 @@ mod tests {
             ];
             for z in states {
                 let contact = radius(&z) > 1.0;
-                let (f, f_n, _) = ff.value(contact, &z);
+                let (f, f_n, v_rel) = ff.value(contact, &z);
+                assert_eq!(ff.v_rel(&z).to_bits(), v_rel.to_bits());
                 let mut g = [0.0; 6];
                 let fn_ref = if contact {
                     field_in_contact(EqModel::Full, &p, 1.0, &z, &mut g).unwrap()
