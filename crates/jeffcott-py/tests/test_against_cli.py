@@ -29,6 +29,21 @@ def assert_columns_are_csv(columns, path):
         assert same(columns[name], [num(r[j]) for r in rows]), name
 
 
+def assert_branch_is_csv(b, header, rows, float_columns=False):
+    """The branch's columns are branch.csv's (`header`, `rows`): names, words, numbers
+    exactly; with `float_columns`, every numeric column but `pt` is float64."""
+    assert list(b.columns) == header
+    for j, name in enumerate(header):
+        col = b.columns[name]
+        if col.dtype.kind in "US":
+            assert list(col) == [r[j] for r in rows], name
+        elif col.dtype == bool:
+            assert list(col) == [r[j] == "true" for r in rows], name
+        else:
+            assert not float_columns or col.dtype == np.float64 or name == "pt"
+            assert same(col, [num(r[j]) for r in rows]), name
+
+
 def drop_wall(d):
     """A summary without its wall-clock times (the one thing that differs per run)."""
     if isinstance(d, dict):
@@ -111,15 +126,7 @@ def test_equilibria_and_curve_are_the_command_line(cli, tmp_path):
         "--range", "1:4.8", "--out", out, "--no-plots")
     header, rows = read_csv(out / "branch.csv")
     b = jeffcott.continue_equilibria(zeta_t=0.01, mu_o=0.1, param="omega", range=(1, 4.8))
-    assert list(b.columns) == header
-    for j, name in enumerate(header):
-        col = b.columns[name]
-        if col.dtype.kind in "US":
-            assert list(col) == [r[j] for r in rows], name
-        elif col.dtype == bool:
-            assert list(col) == [r[j] == "true" for r in rows], name
-        else:
-            assert same(col, [num(r[j]) for r in rows]), name
+    assert_branch_is_csv(b, header, rows)
     labels = [s["type"] for s in read_json(out / "branch.json")["special_points"]]
     assert [s["label"] for s in b.specials] == labels
 

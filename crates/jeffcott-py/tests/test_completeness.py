@@ -13,7 +13,7 @@ import pytest
 import jeffcott
 
 from conftest import num, read_csv, read_json
-from test_against_cli import assert_columns_are_csv, same
+from test_against_cli import assert_branch_is_csv, assert_columns_are_csv, same
 
 
 def axes_of(rows):
@@ -173,19 +173,6 @@ def test_a_map_pickles_with_its_columns():
         assert same(m2.columns[k], a), k
 
 
-def assert_branch_is_csv(b, header, rows):
-    """The branch's columns are branch.csv's (`header`, `rows`): names, words, numbers."""
-    assert list(b.columns) == header
-    for j, name in enumerate(header):
-        col = b.columns[name]
-        if col.dtype.kind in "US":
-            assert list(col) == [r[j] for r in rows], name
-        elif col.dtype == bool:
-            assert list(col) == [r[j] == "true" for r in rows], name
-        else:
-            assert same(col, [num(r[j]) for r in rows]), name
-
-
 def test_cycles_from_a_branch_at_pd_are_the_command_lines(cli, tmp_path):
     d, d2 = tmp_path / "d", tmp_path / "d2"
     cli("continue", "cycles", "--zeta-t", "0.01", "--mu-o", "0.1", "--param", "omega",
@@ -251,16 +238,7 @@ def test_backward_whirl_branch_is_the_command_lines(cli, tmp_path):
     header, rows = read_csv(out / "branch.csv")
     b = jeffcott.continue_backward_whirl(mu_o=0.1, param="omega", range=(2, 0.2),
                                          max_points=250)
-    assert list(b.columns) == header
-    for j, name in enumerate(header):
-        col = b.columns[name]
-        if col.dtype.kind in "US":
-            assert list(col) == [r[j] for r in rows], name
-        elif col.dtype == bool:
-            assert list(col) == [r[j] == "true" for r in rows], name
-        else:
-            assert col.dtype == np.float64 or name == "pt"
-            assert same(col, [num(r[j]) for r in rows]), name
+    assert_branch_is_csv(b, header, rows, float_columns=True)
     j = read_json(out / "branch.json")
     assert [s["type"] for s in b.specials] == [s["type"] for s in j["special_points"]]
     assert b.summary["turns"] == j["turns"] and b.end == j["end"]
