@@ -182,6 +182,13 @@ pub trait TestFunctions<P: ContinuationProblem + ?Sized> {
     fn confirm(&self, _k: usize, _prob: &P, _point: &Point) -> bool {
         true
     }
+
+    /// The problem on which a zero of test `k` is located, if not the branch's own: one that
+    /// agrees with it on the side of `a` and at the zero, and is smooth across it where the
+    /// branch's problem is not (the full model's grazing). Default: the branch's own.
+    fn locating_problem(&self, _k: usize, _prob: &P) -> Option<Box<P>> {
+        None
+    }
 }
 
 /// No test functions.
@@ -686,6 +693,8 @@ struct Crossing {
     point: Point,
     s: f64,
     bracket: f64,
+    /// Not located: the point is `b` itself.
+    at_b: bool,
 }
 
 /// Continue the branch of `prob` from `start` with test functions `tests`.
@@ -871,8 +880,10 @@ where
         }
         // A zero that cannot be located (a trial correction failed) is kept at `b`,
         // unlocated, with the whole step as its bracket: reported, never dropped.
-        let (pt, bracket) = locate_(
-            prob,
+        let locator = tests.locating_problem(k, prob);
+        let lprob: &P = locator.as_deref().unwrap_or(prob);
+        let located = locate_(
+            lprob,
             tests,
             a,
             ds,
@@ -882,15 +893,17 @@ where
             set,
             rows_a,
             x_b.as_deref(),
-        )
-        .unwrap_or_else(|_| (b.clone(), ds));
-        if tests.confirm(k, prob, &pt) {
+        );
+        let at_b = located.is_err();
+        let (pt, bracket) = located.unwrap_or_else(|_| (b.clone(), ds));
+        if tests.confirm(k, lprob, &pt) {
             found.push(Crossing {
                 test: Some(k),
                 bound: f64::NAN,
                 s: dot(&a.tangent, &diff(&state(&pt), &state(a))),
                 point: pt,
                 bracket,
+                at_b,
             });
         }
     }
@@ -915,6 +928,7 @@ where
                     s: dot(&a.tangent, &diff(&state(&pt), &state(a))),
                     point: pt,
                     bracket,
+                    at_b: false,
                 });
             } else {
                 return Some(EndReason::ParameterBound { bound });
@@ -922,19 +936,34 @@ where
         }
     }
     found.sort_by(|x, y| x.s.total_cmp(&y.s));
+    // The unlocated zeros kept at `b` itself, labelled on `b` once the caller pushes it
+    // (not a second copy of `b` among the points).
+    let mut at_b: Vec<SpecialPoint> = Vec::new();
     for c in found {
         let terminal = c.test.is_none_or(|k| tests.terminal(k));
         let label = match c.test {
             Some(k) => branch.test_names[k].clone(),
             None => "EP".to_string(),
         };
-        branch.specials.push(SpecialPoint {
+        let special = SpecialPoint {
             label: label.clone(),
             after: branch.points.len() - 1,
             point: c.point.clone(),
             bracket: c.bracket,
             located: c.bracket <= set.locate_tol,
-        });
+        };
+        if c.at_b && !terminal {
+            at_b.push(special);
+            continue;
+        }
+        // (A crossing ordered after one at `b`, which only a tie in `s` allows: the
+        // points at `b` go in as points of their own, before it.)
+        for mut early in at_b.drain(..) {
+            early.after = branch.points.len() - 1;
+            branch.points.push(early.point.clone());
+            branch.specials.push(early);
+        }
+        branch.specials.push(special);
         branch.points.push(c.point);
         if terminal {
             return Some(match c.test {
@@ -942,6 +971,10 @@ where
                 Some(_) => EndReason::Terminal { label },
             });
         }
+    }
+    for mut special in at_b {
+        special.after = branch.points.len() - 1;
+        branch.specials.push(special);
     }
     None
 }
@@ -1050,6 +1083,97 @@ mod tests {
         assert_eq!(us.len(), 2);
         for s in us {
             assert!((s.point.p.abs() - 0.75f64.sqrt()).abs() < 2e-9, "{s:?}");
+        }
+    }
+
+    /// The circle, or (`bent`) `u^2 + p^2 - 1 + (u - 0.5) p`, which agrees with it on
+    /// `u = 0.5` only, or (`broken`) a residual that always fails.
+    struct Variant {
+        bent: bool,
+        broken: bool,
+    }
+    impl ContinuationProblem for Variant {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn residual(&self, u: &[f64], p: f64, out: &mut [f64]) -> Result<(), ContinuationError> {
+            if self.broken {
+                return Err(ContinuationError::Solver("broken".into()));
+            }
+            let bend = if self.bent { (u[0] - 0.5) * p } else { 0.0 };
+            out[0] = u[0] * u[0] + p * p - 1.0 + bend;
+            Ok(())
+        }
+    }
+
+    /// `U` (`u - 0.5`), located on the variant `locator`.
+    struct VariantTests(Variant);
+    impl TestFunctions<Variant> for VariantTests {
+        fn names(&self) -> Vec<String> {
+            vec!["U".into()]
+        }
+        fn eval(
+            &self,
+            _: &Variant,
+            u: &[f64],
+            _: f64,
+            _: &[f64],
+        ) -> Result<Vec<f64>, ContinuationError> {
+            Ok(vec![u[0] - 0.5])
+        }
+        fn locating_problem(&self, _k: usize, _prob: &Variant) -> Option<Box<Variant>> {
+            Some(Box::new(Variant { ..self.0 }))
+        }
+    }
+
+    fn circle_with_locator(locator: Variant) -> Branch {
+        let set = Settings {
+            ds: 0.05,
+            ds_max: 0.1,
+            p_max: 0.95,
+            ..Settings::default()
+        };
+        let start = Start {
+            u: vec![1.0],
+            p: 0.0,
+            tangent: None,
+        };
+        let plain = Variant {
+            bent: false,
+            broken: false,
+        };
+        continue_branch(&plain, &VariantTests(locator), &start, &set).unwrap()
+    }
+
+    /// A zero is located on the tests' locating problem: on the bent variant, which meets
+    /// the circle only on `u = 0.5`, at the circle's own zero `p = sqrt(3)/2`.
+    #[test]
+    fn a_zero_is_located_on_the_locating_problem() {
+        let b = circle_with_locator(Variant {
+            bent: true,
+            broken: false,
+        });
+        let s = &b.specials[0];
+        assert!(s.label == "U" && s.located, "{:?}", b.specials);
+        assert!((s.point.p - 0.75f64.sqrt()).abs() < 2e-9, "{s:?}");
+        assert!((s.point.u[0] - 0.5).abs() < 1e-9, "{s:?}");
+    }
+
+    /// A zero that cannot be located (every trial of the locating problem fails) is kept at
+    /// the step's end `b`, unlocated, and labels `b`: the point is among the branch's points
+    /// once, not twice.
+    #[test]
+    fn an_unlocated_zero_labels_the_steps_end_once() {
+        let b = circle_with_locator(Variant {
+            bent: false,
+            broken: true,
+        });
+        let s = &b.specials[0];
+        assert!(s.label == "U" && !s.located, "{:?}", b.specials);
+        assert_eq!(b.points[s.after + 1], s.point);
+        assert!(s.point.u[0] < 0.5, "{s:?}");
+        for w in b.points.windows(2) {
+            assert!(w[0].p < w[1].p, "a point repeated: {} {}", w[0].p, w[1].p);
         }
     }
 
