@@ -108,11 +108,8 @@ fn prepare(a: &CyclesArgs) -> Result<CyclesJob, String> {
                 param,
                 opts: OrbitOptions::default(),
             };
-            let full = matches!(a.model, Some(ModelArg::Full)).then(|| FullCycles {
-                base: params,
-                param,
-                opts: OrbitOptions::default(),
-            });
+            let full =
+                matches!(a.model, Some(ModelArg::Full)).then(|| FullCycles::new(params, param));
             Ok(CyclesJob {
                 sys,
                 full,

@@ -185,13 +185,14 @@ fn full_model_cycles_pass_grazing() {
         }
         a
     };
-    // The parameter of the first special point `label` printed in `text`.
-    let value_in = |text: &str, label: &str| -> f64 {
-        let line = text.lines().find(|l| l.starts_with(label)).unwrap();
-        line.split("omega = ").nth(1).unwrap()[..10]
-            .parse()
-            .unwrap()
+    // The parameters of the special points `label` printed in `text`, in order.
+    let values_in = |text: &str, label: &str| -> Vec<f64> {
+        text.lines()
+            .filter(|l| l.starts_with(label))
+            .map(|l| l.split("omega = ").nth(1).unwrap()[..10].parse().unwrap())
+            .collect()
     };
+    let value_in = |text: &str, label: &str| values_in(text, label)[0];
     let a = args(&d, true);
     let r = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -250,15 +251,27 @@ fn full_model_cycles_pass_grazing() {
     )
     .unwrap();
     let flat = docs.split_whitespace().collect::<Vec<_>>().join(" ");
+    let (folds, pds) = (values_in(&text, "LPC"), values_in(&text, "PD "));
+    assert!(folds.len() == 2 && pds.len() == 3, "{text}");
+    let turn = json["end"]["reason"].as_str().unwrap();
     for want in [
         format!("PD at Ω = {pd_full:.5} (the rigid model's at {pd_rigid:.5})"),
-        format!("grazing just before Ω = {:.5}", value("GR ")),
-        format!("(`LPC`) at Ω = {:.5}", value("LPC")),
-        format!("end in a corner at Ω = {:.5}", value("EP ")),
+        format!("grazing (`GR`) at Ω = {:.5}", value("GR ")),
+        format!(
+            "(`LPC`) at Ω = {:.5}, and the branch turning back",
+            folds[0]
+        ),
+        format!("a second fold (`LPC`) at Ω = {:.5}", folds[1]),
+        format!("(`PD` at Ω = {:.5} and {:.5})", pds[1], pds[2]),
+        format!("ends at Ω = {:.5} with a failed step", value("EP ")),
     ] {
         assert!(
             flat.contains(&want),
             "docs/continuation-cycles.md should contain `{want}`"
         );
     }
+    assert!(
+        turn.contains("turned by 0.37") && flat.contains("turns by 0.37 rad"),
+        "{turn}"
+    );
 }

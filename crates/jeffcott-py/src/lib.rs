@@ -346,11 +346,7 @@ fn continue_cycles<'py>(
                 },
                 opts: OrbitOptions::default(),
             };
-            full = (model_name == Some("full")).then(|| FullCycles {
-                base: sys.base,
-                param: sys.param,
-                opts: OrbitOptions::default(),
-            });
+            full = (model_name == Some("full")).then(|| FullCycles::new(sys.base, sys.param));
             (sys, Origin::Hopf(v))
         }
         (None, Some(text)) => {

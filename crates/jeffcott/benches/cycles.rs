@@ -57,11 +57,7 @@ fn cycles(c: &mut Criterion) {
     // `continue cycles --model full` runs it: 200 points at the same steps (Newton, a
     // 42-state variational orbit per iteration), the Hopf point from the full model's
     // equilibrium branch.
-    let full = FullCycles {
-        base,
-        param: CycleParam::Omega,
-        opts: OrbitOptions::default(),
-    };
+    let full = FullCycles::new(base, CycleParam::Omega);
     g.bench_function("fig7b_full_model_branch_200_points", |b| {
         b.iter(|| {
             let br = full_branch_from_hopf(&full, 2.0653, &set).unwrap();

@@ -5,7 +5,7 @@ use jeffcott::continuation::periodic::branch::{continue_cycles_kinks, CycleTests
 use jeffcott::continuation::periodic::full::{
     full_hopf_amplitude, nearest_full_hopf, start_at_full_hopf, FullCycles,
 };
-use jeffcott::continuation::periodic::{CycleParam, OrbitOptions};
+use jeffcott::continuation::periodic::CycleParam;
 use jeffcott::continuation::Settings;
 use jeffcott::Params;
 
@@ -18,11 +18,7 @@ fn main() {
     p.zeta_t = a[3];
     p.kappa = a[4];
     p.omega = a[0];
-    let sys = FullCycles {
-        base: p,
-        param: CycleParam::Omega,
-        opts: OrbitOptions::default(),
-    };
+    let sys = FullCycles::new(p, CycleParam::Omega);
     let t0 = std::time::Instant::now();
     let h = nearest_full_hopf(&sys, a[0], 0.3).expect("no Hopf point");
     let eps = full_hopf_amplitude(&h);

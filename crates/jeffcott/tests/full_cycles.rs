@@ -13,6 +13,7 @@ use jeffcott::continuation::periodic::full::{
 };
 use jeffcott::continuation::periodic::full_field::{radius, FullField};
 use jeffcott::continuation::periodic::hopf::nearest_hopf;
+use jeffcott::continuation::periodic::{newton_fixed_p, Shooting};
 use jeffcott::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
 use jeffcott::continuation::Settings;
 use jeffcott::model::FullModel;
@@ -41,11 +42,7 @@ fn settings(to: f64) -> Settings {
 }
 
 fn full(kappa: f64) -> FullCycles {
-    FullCycles {
-        base: params(kappa),
-        param: CycleParam::Omega,
-        opts: OrbitOptions::default(),
-    }
+    FullCycles::new(params(kappa), CycleParam::Omega)
 }
 
 fn first(b: &CycleBranch, label: &str) -> Option<f64> {
@@ -102,10 +99,11 @@ fn simulator_closure(sys: &FullCycles, u: &[f64], p: f64) -> f64 {
 }
 
 /// The Fig. 7 example's branch of the full model at `kappa = 1e4`, from its Hopf point
-/// through `PD`, grazing (`GR`) and a fold right past it (`LPC`): near the Hopf point the
-/// cycle's multipliers are `exp(lambda T)` of the whirl's eigenvalues and its period
-/// `2 pi / w`; past grazing the cycle leaves the stator twice per period, and the
-/// simulator's period from the branch's start returns to it.
+/// through `PD`, grazing (`GR`) and a fold right past it (`LPC`), and back to a second
+/// fold: near the Hopf point the cycle's multipliers are `exp(lambda T)` of the whirl's
+/// eigenvalues and its period `2 pi / w`; past grazing the cycle leaves the stator twice
+/// (then four times) per period, and the simulator's period from the branch's start returns
+/// to it.
 #[test]
 fn the_full_models_branch_passes_grazing_into_partial_rub() {
     let sys = full(1e4);
@@ -150,11 +148,7 @@ fn the_full_models_branch_passes_grazing_into_partial_rub() {
     assert_eq!(q0.info.switches, 0);
 
     // Past grazing: partial contact, and the simulator agrees over one period.
-    let after: Vec<_> = b
-        .points
-        .iter()
-        .filter(|q| q.p > gr - 1e-12 && q.info.switches > 0)
-        .collect();
+    let after: Vec<_> = b.points.iter().filter(|q| q.info.switches > 0).collect();
     assert!(after.len() > 5, "{} points past GR", after.len());
     for q in after.iter().step_by(after.len() / 3) {
         assert!(q.info.f_n_min < 0.0, "{}", q.info.f_n_min);
@@ -167,6 +161,80 @@ fn the_full_models_branch_passes_grazing_into_partial_rub() {
     assert_eq!(before.info.switches, 0);
     let d = simulator_closure(&sys, &before.u, before.p);
     assert!(d < 1e-8, "p = {}: simulator off by {d:e}", before.p);
+    grazing_brackets_the_lift_off(&sys, &b);
+    second_fold_has_two_cycles(&sys, &b);
+}
+
+/// The cycle solved by Newton at fixed `p` from `u` (the physical orbits, no location).
+fn cycle_at(
+    sys: &FullCycles,
+    u: &[f64],
+    p: f64,
+) -> (Vec<f64>, jeffcott::continuation::periodic::CycleInfo) {
+    let (v, _) = newton_fixed_p(&Shooting(sys.clone()), u, p, 1e-11, 20).unwrap();
+    let info = sys.info(&v, p).unwrap();
+    (v, info)
+}
+
+/// `GR`, located on the contact-only orbits, is the physical grazing: its smallest normal
+/// force is zero to the location's tolerance, and the physical cycle solved at fixed
+/// `Omega` 1e-4 on either side is in full contact before it and leaves the stator after.
+fn grazing_brackets_the_lift_off(sys: &FullCycles, b: &CycleBranch) {
+    let piece = &b.pieces[0];
+    let s = piece.specials.iter().find(|s| s.label == "GR").unwrap();
+    assert!(s.located, "GR unlocated: bracket {:e}", s.bracket);
+    let q = b.points.iter().find(|q| q.label == "GR").unwrap();
+    // (-4.4e-10 on 2026-12-25, in force units; the equilibrium's F_n is about 5.)
+    assert!(
+        q.info.f_n_min.abs() < 1e-6,
+        "F_n min at GR {:e}",
+        q.info.f_n_min
+    );
+    docs_say(&format!("grazing (`GR`) at Ω = {:.5}", q.p));
+    let (_, lo) = cycle_at(sys, &q.u, q.p - 1e-4);
+    let (_, hi) = cycle_at(sys, &q.u, q.p + 1e-4);
+    assert!(lo.switches == 0 && lo.f_n_min > 0.0, "{lo:?}");
+    assert!(hi.switches == 2 && hi.f_n_min < 0.0, "{hi:?}");
+}
+
+/// The second fold (`LPC`), just past where a second minimum of the radius reaches the
+/// stator: at `Omega` 2e-5 past it the branch's points on either side converge, by Newton
+/// at that fixed `Omega`, to two distinct cycles (two and four crossings of `rho = 1` per
+/// period), each closed by the inertial simulator; at the fold a non-trivial multiplier is
+/// 1.
+fn second_fold_has_two_cycles(sys: &FullCycles, b: &CycleBranch) {
+    let folds: Vec<usize> = (0..b.points.len())
+        .filter(|&i| b.points[i].label == "LPC")
+        .collect();
+    assert!(folds.len() >= 2, "{} LPCs", folds.len());
+    let (k, f) = (folds[1], &b.points[folds[1]]);
+    docs_say(&format!("a second fold (`LPC`) at Ω = {:.5}", f.p));
+    let near_one = f
+        .info
+        .floquet
+        .nontrivial()
+        .iter()
+        .map(|m| (m.0 - 1.0).hypot(m.1))
+        .fold(f64::INFINITY, f64::min);
+    // (6.4e-6 on 2026-12-25.)
+    assert!(near_one < 1e-4, "no multiplier at 1: {near_one:e}");
+    let p = f.p + 2e-5;
+    // The nearest point at or past `p` on each side of the fold.
+    let before = (0..k).rev().find(|&i| b.points[i].p >= p).unwrap();
+    let after = (k + 1..b.points.len())
+        .find(|&i| b.points[i].p >= p)
+        .unwrap();
+    let (ua, ia) = cycle_at(sys, &b.points[before].u, p);
+    let (ub, ib) = cycle_at(sys, &b.points[after].u, p);
+    let gap = (0..7).map(|i| (ua[i] - ub[i]).abs()).fold(0.0, f64::max);
+    assert!(gap > 1e-6, "one cycle, not two: {gap:e}");
+    // The second minimum touches the stator just before the fold: two crossings per
+    // period on the side the branch comes from, four on the other.
+    assert_eq!((ia.switches, ib.switches), (2, 4), "{ia:?} {ib:?}");
+    for u in [&ua, &ub] {
+        let d = simulator_closure(sys, u, p);
+        assert!(d < 1e-8, "p = {p}: simulator off by {d:e}");
+    }
 }
 
 /// The monodromy through a lift-off and a touch-down (saltation = identity, the field being

@@ -34,6 +34,13 @@ pub trait CycleSystem: PeriodicFlow + Clone {
     fn info(&self, u: &[f64], p: f64) -> Result<CycleInfo, ContinuationError>;
     /// The model parameters at parameter value `p`.
     fn params_at(&self, p: f64) -> Params;
+    /// The system on which the branch's grazing (`GR`) is located, if not this one: the
+    /// full model's contact-only orbits ([`super::full::FullCycles::extend_contact`]).
+    /// Default: none (the rigid model's mode fields stay defined for `F_n < 0`, so its
+    /// shooting map is smooth through grazing as it is).
+    fn grazing_locator(&self) -> Option<Self> {
+        None
+    }
 }
 
 impl CycleSystem for RigidCycles {
@@ -114,6 +121,12 @@ impl<S: CycleSystem> TestFunctions<Shooting<S>> for CycleTests {
     }
     fn terminal(&self, k: usize) -> bool {
         k == 3 && self.grazing_terminal
+    }
+    fn locating_problem(&self, k: usize, prob: &Shooting<S>) -> Option<Box<Shooting<S>>> {
+        (k == 3)
+            .then(|| prob.0.grazing_locator())
+            .flatten()
+            .map(|s| Box::new(Shooting(s)))
     }
     fn confirm(&self, k: usize, prob: &Shooting<S>, point: &Point) -> bool {
         if k != 1 {
@@ -516,11 +529,7 @@ impl CycleBranchFile {
             ));
         }
         let (param, s) = self.pd_record(n, where_, 7)?;
-        let sys = super::full::FullCycles {
-            base: self.params_exact,
-            param,
-            opts: super::orbit::OrbitOptions::default(),
-        };
+        let sys = super::full::FullCycles::new(self.params_exact, param);
         Ok((sys, s.u.clone(), s.p))
     }
 }

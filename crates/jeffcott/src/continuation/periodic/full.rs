@@ -50,6 +50,15 @@ use crate::ode::{
 use crate::params::Params;
 use crate::stability::{eigenvalues, solve_dense};
 
+/// Half the width of the band around `rho = 1` that a crossing must pass: a lift-off is
+/// `rho - 1` falling below `-ROUNDING_BAND`, a touch-down rising above `+ROUNDING_BAND`
+/// (16 ulps of `rho = 1`). Without it a grazing orbit (its located `GR`: `rho_min - 1` of
+/// `-8e-16`) read the rounding of `rho - 1` inside its dip as a chain of crossings (more
+/// than 1000 within `1e-8` of time), or, starting its free flight at `rho - 1 = 0`, missed
+/// the touch-down and flew through the stator. A dip inside the band is a touch; the contact
+/// force over it is below `kappa ROUNDING_BAND` (`4e-11` at `kappa = 1e4`).
+pub const ROUNDING_BAND: f64 = 16.0 * f64::EPSILON;
+
 /// Crossings of `rho = 1` at (nearly) the same time before the orbit is declared a Zeno
 /// point.
 const MAX_SAME_TIME: usize = 16;
@@ -149,9 +158,25 @@ pub fn integrate_full_orbit(
     variational: bool,
     opts: &OrbitOptions,
 ) -> Result<FullOrbitEnd, String> {
+    integrate_full_orbit_in(field, z0, t1, variational, false, opts)
+}
+
+/// [`integrate_full_orbit`], or with `extend_contact` the contact field throughout, also
+/// where `rho < 1` (`F_n = kappa (rho - 1) < 0`, an adhesive stator: no crossing of
+/// `rho = 1` ends a segment). That orbit is the physical one as long as it stays in
+/// contact, and it touches `rho = 1` from inside exactly where the physical one grazes:
+/// [`FullCycles::extend_contact`] locates `GR` on it.
+pub fn integrate_full_orbit_in(
+    field: &FullField,
+    z0: &[f64; 6],
+    t1: f64,
+    variational: bool,
+    extend_contact: bool,
+    opts: &OrbitOptions,
+) -> Result<FullOrbitEnd, String> {
     super::orbit::check_time(t1, opts)?;
     let rho0 = radius(z0);
-    let contact_start = rho0 > 1.0 || (rho0 == 1.0 && radial_rate(z0) > 0.0);
+    let contact_start = extend_contact || rho0 > 1.0 || (rho0 == 1.0 && radial_rate(z0) > 0.0);
     let mut x = if variational {
         augmented_start(z0)
     } else {
@@ -175,7 +200,15 @@ pub fn integrate_full_orbit(
                 } else {
                     Direction::Rising
                 },
-                |_, x: &[f64]| radius(x) - 1.0,
+                move |_, x: &[f64]| {
+                    if extend_contact {
+                        1.0
+                    } else if c {
+                        radius(x) - 1.0 + ROUNDING_BAND
+                    } else {
+                        radius(x) - 1.0 - ROUNDING_BAND
+                    }
+                },
             )
             .with_action(EventAction::Stop),
             Event::new("slip-reversal", Direction::Falling, move |_, x: &[f64]| {
@@ -297,9 +330,27 @@ pub struct FullCycles {
     pub param: CycleParam,
     /// Orbit integration settings.
     pub opts: OrbitOptions,
+    /// Whether the orbits keep the contact field where `rho < 1`
+    /// ([`integrate_full_orbit_in`]). `false` for the physical cycles; `true` only in the
+    /// system that locates grazing ([`CycleSystem::grazing_locator`]): across `GR` the
+    /// physical shooting map is only `C^1` (its derivative changes like `kappa` times the
+    /// square root of the lift-off's depth, so Newton's basin shrinks and a trial's iterate
+    /// strayed into `v_rel <= 0`), while the contact-only map is smooth, and its orbit with
+    /// `rho_min = 1` is the physical grazing orbit.
+    pub extend_contact: bool,
 }
 
 impl FullCycles {
+    /// The physical cycles in `param` (the others `base`), with the default orbit settings.
+    pub fn new(base: Params, param: CycleParam) -> Self {
+        FullCycles {
+            base,
+            param,
+            opts: OrbitOptions::default(),
+            extend_contact: false,
+        }
+    }
+
     /// The mode fields at parameter value `p`.
     pub fn field(&self, p: f64) -> Result<FullField, ContinuationError> {
         FullField::new(self.param.set(&self.base, p))
@@ -317,12 +368,17 @@ impl FullCycles {
     ) -> Result<FullOrbitEnd, ContinuationError> {
         let mut z = [0.0; 6];
         z.copy_from_slice(&z0[..6]);
-        let key = variational.then(|| memo::Key::new(self.base, self.param, p, &z, t, &self.opts));
+        let key = variational.then(|| {
+            memo::Key::new(self.base, self.param, p, &z, t, &self.opts)
+                .with_variant(self.extend_contact as u64)
+        });
         if let Some(end) = key.as_ref().and_then(memo::get) {
             return Ok(end);
         }
-        let end = integrate_full_orbit(&self.field(p)?, &z, t, variational, &self.opts)
-            .map_err(ContinuationError::Solver)?;
+        let field = self.field(p)?;
+        let end =
+            integrate_full_orbit_in(&field, &z, t, variational, self.extend_contact, &self.opts)
+                .map_err(ContinuationError::Solver)?;
         if let Some(k) = key {
             memo::put(k, &end);
         }
@@ -406,6 +462,12 @@ impl CycleSystem for FullCycles {
     }
     fn params_at(&self, p: f64) -> Params {
         self.param.set(&self.base, p)
+    }
+    fn grazing_locator(&self) -> Option<Self> {
+        Some(FullCycles {
+            extend_contact: true,
+            ..self.clone()
+        })
     }
 }
 

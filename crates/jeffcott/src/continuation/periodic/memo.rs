@@ -56,6 +56,7 @@ pub struct OrbitKey<const N: usize> {
     bits: [u64; N],
     base: Params,
     param: CycleParam,
+    variant: u64,
 }
 
 impl<const N: usize> OrbitKey<N> {
@@ -91,6 +92,18 @@ impl<const N: usize> OrbitKey<N> {
             o.max_time.to_bits(),
             o.max_total_steps,
         ]);
-        OrbitKey { bits, base, param }
+        OrbitKey {
+            bits,
+            base,
+            param,
+            variant: 0,
+        }
+    }
+
+    /// The key of the same inputs integrated by another variant of the family's flow
+    /// (`0`, the default, the physical one; the full model's contact-only orbits are `1`).
+    pub fn with_variant(mut self, variant: u64) -> Self {
+        self.variant = variant;
+        self
     }
 }
