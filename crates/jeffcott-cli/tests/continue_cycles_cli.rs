@@ -34,7 +34,7 @@ fn cycles_from_hopf_then_the_doubled_orbit_from_pd() {
     let csv = std::fs::read_to_string(d.join("branch.csv")).unwrap();
     assert_eq!(
         csv.lines().next().unwrap(),
-        "pt,omega,mu_o,type,stable,n_unstable,period,f_n_min,amplitude_gamma,amplitude_theta,max_multiplier"
+        "pt,omega,mu_o,type,stable,n_unstable,period,f_n_min,amplitude_gamma,amplitude_theta,max_multiplier,switches,contact_fraction"
     );
     for f in ["branch.json", "branch.png", "branch.svg"] {
         assert!(d.join(f).exists(), "{f}");

@@ -13,13 +13,13 @@ use jeffcott::continuation::periodic::full::{
 };
 use jeffcott::continuation::periodic::full_field::{radius, FullField};
 use jeffcott::continuation::periodic::hopf::nearest_hopf;
-use jeffcott::continuation::periodic::{newton_fixed_p, Shooting};
+use jeffcott::continuation::periodic::{newton_fixed_p, CycleInfo, Shooting};
 use jeffcott::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
 use jeffcott::continuation::Settings;
 use jeffcott::model::FullModel;
 use jeffcott::ode::{Options, OutputTimes};
 use jeffcott::options::ContinuationOptions;
-use jeffcott::stick_slip::{integrate, ExactOptions};
+use jeffcott::stick_slip::{integrate, ExactOptions, Mode};
 use jeffcott::Params;
 
 /// README's cycle example: `--zeta-t 0.01 --mu-o 0.1 --param omega --from-hopf 2.0653`.
@@ -76,10 +76,19 @@ fn inertial(z: &[f64], omega: f64, t: f64) -> [f64; 6] {
     ]
 }
 
-/// One period of a cycle from the branch by the library's simulator of the full model
-/// (inertial frame, exact friction, its own contact events): the end is the start rotated
-/// by `Omega T`. Returns the largest state difference.
-fn simulator_closure(sys: &FullCycles, u: &[f64], p: f64) -> f64 {
+/// What the library's simulator of the full model (inertial frame, exact friction, its own
+/// contact events) makes of one period of a cycle from the branch.
+struct Simulated {
+    /// The largest state difference between the end and the start rotated by `Omega T`.
+    closure: f64,
+    /// Time in contact (not in its `Free` mode) over the period.
+    contact_fraction: f64,
+    /// Changes between `Free` and a contact mode.
+    crossings: usize,
+}
+
+/// One period of the cycle `u` at `p` by the simulator.
+fn simulate_period(sys: &FullCycles, u: &[f64], p: f64) -> Simulated {
     let par = sys.params_at(p);
     let model = FullModel::new(par).unwrap();
     let y0 = inertial(&u[..6], par.omega, 0.0);
@@ -93,9 +102,46 @@ fn simulator_closure(sys: &FullCycles, u: &[f64], p: f64) -> f64 {
     };
     let sol = integrate(&model, 0.0, &y0, u[6], &opts, &OutputTimes::None, &[]).unwrap();
     let want = inertial(&u[..6], par.omega, u[6]);
-    (0..6)
-        .map(|i| (sol.y_final[i] - want[i]).abs())
-        .fold(0.0, f64::max)
+    let free = |m: &jeffcott::stick_slip::ModeInterval| m.mode == Mode::Free;
+    let t_free: f64 = sol
+        .modes
+        .iter()
+        .filter(|m| free(m))
+        .map(|m| m.t_end - m.t_start)
+        .sum();
+    Simulated {
+        closure: (0..6)
+            .map(|i| (sol.y_final[i] - want[i]).abs())
+            .fold(0.0, f64::max),
+        contact_fraction: 1.0 - t_free / u[6],
+        crossings: sol
+            .modes
+            .windows(2)
+            .filter(|w| free(&w[0]) != free(&w[1]))
+            .count(),
+    }
+}
+
+/// One period of the branch's cycle `q` by the simulator: it closes (to 1e-8) and has the
+/// cycle's crossings of `rho = 1` and its contact fraction, to 1e-6: a crossing's time moves
+/// by the error of `rho` (about 1e-11 at these tolerances) over the crossing's rate, which is
+/// down to 1.1e-4 at the branch's end (a brief contact between two lift-offs), so 1e-7 per
+/// crossing, four crossings, over a period of 1.96.
+fn simulator_agrees(sys: &FullCycles, u: &[f64], p: f64, info: &CycleInfo) {
+    let s = simulate_period(sys, u, p);
+    // (1e-12 to 1.5e-10 on 2026-12-25: the orbit's rtol 1e-11 over a period.)
+    assert!(
+        s.closure < 1e-8,
+        "p = {p}: simulator off by {:e}",
+        s.closure
+    );
+    assert!(
+        (s.contact_fraction - info.contact_fraction).abs() < 1e-6,
+        "p = {p}: contact fraction {} vs {}",
+        s.contact_fraction,
+        info.contact_fraction
+    );
+    assert_eq!(s.crossings, info.switches, "p = {p}");
 }
 
 /// The Fig. 7 example's branch of the full model at `kappa = 1e4`, from its Hopf point
@@ -148,29 +194,30 @@ fn the_full_models_branch_passes_grazing_into_partial_rub() {
     assert_eq!(q0.info.switches, 0);
 
     // Past grazing: partial contact, and the simulator agrees over one period.
-    let after: Vec<_> = b.points.iter().filter(|q| q.info.switches > 0).collect();
+    // (Not `GR` itself, 4e-14 deep: there the time in free flight moves like the rounding
+    // of `rho` over the crossing rate, about 3e-7; grazing_brackets_the_lift_off checks it.)
+    let after: Vec<_> = b
+        .points
+        .iter()
+        .filter(|q| q.info.switches > 0 && q.label != "GR")
+        .collect();
     assert!(after.len() > 5, "{} points past GR", after.len());
     for q in after.iter().step_by(after.len() / 3) {
         assert!(q.info.f_n_min < 0.0, "{}", q.info.f_n_min);
-        let d = simulator_closure(&sys, &q.u, q.p);
-        // (1e-12 to 1.5e-10 on 2026-12-25: the orbit's rtol 1e-11 over a period.)
-        assert!(d < 1e-8, "p = {}: simulator off by {d:e}", q.p);
+        assert!(q.info.contact_fraction < 1.0, "{:?}", q.info);
+        simulator_agrees(&sys, &q.u, q.p, &q.info);
     }
     // And before it, in full contact.
     let before = b.points.iter().find(|q| (q.p - 2.5).abs() < 0.05).unwrap();
     assert_eq!(before.info.switches, 0);
-    let d = simulator_closure(&sys, &before.u, before.p);
-    assert!(d < 1e-8, "p = {}: simulator off by {d:e}", before.p);
+    assert_eq!(before.info.contact_fraction, 1.0);
+    simulator_agrees(&sys, &before.u, before.p, &before.info);
     grazing_brackets_the_lift_off(&sys, &b);
     second_fold_has_two_cycles(&sys, &b);
 }
 
 /// The cycle solved by Newton at fixed `p` from `u` (the physical orbits, no location).
-fn cycle_at(
-    sys: &FullCycles,
-    u: &[f64],
-    p: f64,
-) -> (Vec<f64>, jeffcott::continuation::periodic::CycleInfo) {
+fn cycle_at(sys: &FullCycles, u: &[f64], p: f64) -> (Vec<f64>, CycleInfo) {
     let (v, _) = newton_fixed_p(&Shooting(sys.clone()), u, p, 1e-11, 20).unwrap();
     let info = sys.info(&v, p).unwrap();
     (v, info)
@@ -231,9 +278,8 @@ fn second_fold_has_two_cycles(sys: &FullCycles, b: &CycleBranch) {
     // The second minimum touches the stator just before the fold: two crossings per
     // period on the side the branch comes from, four on the other.
     assert_eq!((ia.switches, ib.switches), (2, 4), "{ia:?} {ib:?}");
-    for u in [&ua, &ub] {
-        let d = simulator_closure(sys, u, p);
-        assert!(d < 1e-8, "p = {p}: simulator off by {d:e}");
+    for (u, info) in [(&ua, &ia), (&ub, &ib)] {
+        simulator_agrees(sys, u, p, info);
     }
 }
 

@@ -443,13 +443,15 @@ class CycleBranch(_Columns):
     """A branch of periodic orbits (``jeffcott continue cycles``), rigid or full model.
 
     ``columns``: branch.csv's (``pt, omega, mu_o, type, stable, n_unstable, period,
-    f_n_min, amplitude_gamma, amplitude_theta, max_multiplier``); ``specials``; ``end``;
+    f_n_min, amplitude_gamma, amplitude_theta, max_multiplier, switches,
+    contact_fraction``); ``specials``; ``end``;
     ``branch_json``: branch.json's content (what ``continue_cycles(from_branch=...)``
     switches from).
     """
 
     NAMES = ["pt", "omega", "mu_o", "type", "stable", "n_unstable", "period", "f_n_min",
-             "amplitude_gamma", "amplitude_theta", "max_multiplier"]
+             "amplitude_gamma", "amplitude_theta", "max_multiplier", "switches",
+             "contact_fraction"]
 
     def __init__(self, raw):
         # branch.csv's columns, in its order (the JSON rows' keys are sorted).

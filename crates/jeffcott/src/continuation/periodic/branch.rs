@@ -619,6 +619,12 @@ pub struct CycleRow {
     pub amplitude_theta: f64,
     /// Modulus of the largest non-trivial multiplier.
     pub max_multiplier: f64,
+    /// Mode switches per period ([`CycleInfo::switches`]: slip reversals, stick entries and
+    /// exits in the rigid model; lift-offs and touch-downs in the full model).
+    pub switches: usize,
+    /// The fraction of the period in contact ([`CycleInfo::contact_fraction`]; 1 in the
+    /// rigid model).
+    pub contact_fraction: f64,
 }
 
 /// A special point of a cycle branch for `branch.json`.
@@ -666,6 +672,8 @@ pub fn cycle_rows<S: CycleSystem>(sys: &S, b: &CycleBranch) -> Vec<CycleRow> {
                 amplitude_gamma: q.info.amplitude_gamma,
                 amplitude_theta: q.info.amplitude_theta,
                 max_multiplier: f.max_modulus(),
+                switches: q.info.switches,
+                contact_fraction: q.info.contact_fraction,
             }
         })
         .collect()

@@ -32,7 +32,8 @@
 //! contact and its continuation below zero past grazing (the depth of the lift-off in
 //! force units, a smooth test function through `GR`); `amplitude_gamma` half the range of
 //! the whirl angle in the rotating frame; `amplitude_theta` half the range of the twist;
-//! `switches` the lift-offs and touch-downs per period (0 in full contact).
+//! `switches` the lift-offs and touch-downs per period (0 in full contact);
+//! `contact_fraction` the time in contact over the period (1 in full contact).
 
 use super::branch::CycleSystem;
 use super::floquet::floquet;
@@ -452,6 +453,7 @@ pub fn full_cycle_info_of(end: &FullOrbitEnd, period: f64, kappa: f64) -> CycleI
         amplitude_theta: 0.5 * (end.theta.1 - end.theta.0),
         floquet: floquet(&m, 6, true),
         switches: end.crossings.len(),
+        contact_fraction: end.time_in_contact / period,
     }
 }
 

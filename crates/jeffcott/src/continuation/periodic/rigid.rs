@@ -185,8 +185,13 @@ pub struct CycleInfo {
     pub amplitude_theta: f64,
     /// Floquet multipliers.
     pub floquet: Floquet,
-    /// Mode switches per period (slip reversals, stick entries and exits).
+    /// Mode switches per period: slip reversals, stick entries and exits in the rigid model;
+    /// lift-offs and touch-downs (crossings of `rho = 1`) in the full model.
     pub switches: usize,
+    /// The fraction of the period in contact with the stator: 1 in the rigid model (its
+    /// rotor is in contact by definition, its branches ending at grazing), `time in contact
+    /// / T` in the full model (below 1 past `GR`: a partial rub).
+    pub contact_fraction: f64,
 }
 
 /// The cycle through `u = (z0, T)` at parameter `p`: one period with the monodromy.
@@ -207,5 +212,6 @@ pub fn cycle_info_of(end: &OrbitEnd, period: f64) -> CycleInfo {
         amplitude_theta: 0.5 * (e.theta.1 - e.theta.0),
         floquet: floquet(&m, 4, true),
         switches: end.switches.len(),
+        contact_fraction: 1.0,
     }
 }
