@@ -203,8 +203,16 @@ fn finish(a: &CyclesArgs, b: &CycleBranch, job: &CyclesJob) -> Result<(), String
     }
     for s in cycle_specials(&job.sys, b) {
         println!(
-            "{:<3} omega = {:.8}, mu_o = {:.8}, period = {:.8}",
-            s.kind, s.omega, s.mu_o, s.period
+            "{:<3} omega = {:.8}, mu_o = {:.8}, period = {:.8}{}",
+            s.kind,
+            s.omega,
+            s.mu_o,
+            s.period,
+            if s.located {
+                ""
+            } else {
+                " (not located: the first point past the zero)"
+            }
         );
     }
     Ok(())
@@ -228,6 +236,7 @@ fn write_branch(dir: &Path, b: &CycleBranch, job: &CyclesJob) -> Result<(), Stri
             serde_json::json!({
                 "type": s.kind, "pt": r.pt, "omega": s.omega, "mu_o": s.mu_o,
                 "period": s.period, "critical_multipliers": s.critical_multipliers,
+                "located": s.located,
                 "multipliers": q.info.floquet.multipliers, "p": q.p, "u": q.u,
             })
         })

@@ -213,6 +213,14 @@ fn full_model_cycles_pass_grazing() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("branch.json")).unwrap()).unwrap();
     assert_eq!(json["model"], "full");
+    // Every special point located, GR included (on the contact-only orbits); none printed
+    // as unlocated.
+    let specials = json["special_points"].as_array().unwrap();
+    assert!(
+        specials.iter().all(|s| s["located"] == true),
+        "{specials:?}"
+    );
+    assert!(!text.contains("not located"), "{text}");
     // The doubled orbit at its PD, in the branch's own model; --model must name it.
     let d2 = dir.path().join("full2");
     let (ds, d2s) = (d.to_str().unwrap(), d2.to_str().unwrap());

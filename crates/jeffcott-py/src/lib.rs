@@ -410,6 +410,7 @@ fn continue_cycles<'py>(
             serde_json::json!({
                 "type": s.kind, "pt": r.pt, "omega": s.omega, "mu_o": s.mu_o,
                 "period": s.period, "critical_multipliers": s.critical_multipliers,
+                "located": s.located,
                 "multipliers": q.info.floquet.multipliers, "p": q.p, "u": q.u,
             })
         })

@@ -642,6 +642,9 @@ pub struct CycleSpecial {
     /// The critical multipliers `(re, im)`: the one nearest -1 at `PD`, the complex pair
     /// nearest the unit circle at `NS`; empty otherwise.
     pub critical_multipliers: Vec<(f64, f64)>,
+    /// Whether the zero was located (to the engine's `locate_tol`); `false`: a trial of the
+    /// location failed and the point is the first branch point past the zero.
+    pub located: bool,
 }
 
 fn label_of(b: &CycleBranch, k: usize) -> String {
@@ -708,12 +711,19 @@ pub fn cycle_specials<S: CycleSystem>(sys: &S, b: &CycleBranch) -> Vec<CycleSpec
                 }
                 _ => Vec::new(),
             };
+            let located = b
+                .pieces
+                .iter()
+                .flat_map(|r| &r.specials)
+                .find(|s| s.point.p == q.p && s.point.u == q.u)
+                .is_none_or(|s| s.located);
             Some(CycleSpecial {
                 kind,
                 omega: prm.omega,
                 mu_o: prm.mu_o(),
                 period: q.info.period,
                 critical_multipliers: critical,
+                located,
             })
         })
         .collect()
