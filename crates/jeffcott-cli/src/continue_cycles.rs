@@ -14,8 +14,8 @@ use crate::simulate_cmd::ModelArg;
 use crate::sweep::check_out_dir;
 use clap::Args;
 use jeffcott::continuation::periodic::branch::{
-    continue_cycles, cycle_rows, cycle_specials, parse_at, start_at_hopf, start_at_pd, CycleBranch,
-    CycleBranchFile, CycleRow,
+    continue_cycles_to_hopf, cycle_rows, cycle_specials, parse_at, start_at_hopf, start_at_pd,
+    CycleBranch, CycleBranchFile, CycleRow,
 };
 use jeffcott::continuation::periodic::full::{
     full_branch_from_hopf, full_branch_from_pd, FullCycles,
@@ -189,7 +189,7 @@ pub fn run(a: &CyclesArgs) -> Result<(), String> {
         Origin::Pd { u, p } => start_at_pd(&job.sys, u, *p, 0.02)
             .map_err(|e| format!("continue cycles: no doubled orbit at the PD point {p}: {e}"))?,
     };
-    let b = continue_cycles(&job.sys, &start, &job.settings)
+    let b = continue_cycles_to_hopf(&job.sys, &start, &job.settings)
         .map_err(|e| format!("continue cycles: cannot start at {}: {e}", start.p))?;
     finish(a, &b, &job)
 }

@@ -283,3 +283,39 @@ fn full_model_cycles_pass_grazing() {
         "{turn}"
     );
 }
+
+/// docs/continuation-cycles.md's example of a branch joining two Hopf points: it ends at
+/// the second (`HB`, `branch.json`'s end `terminal`), instead of turning there (an `LPC`)
+/// and retracing itself.
+#[test]
+fn a_rigid_branch_ends_at_the_second_hopf_point() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("d");
+    let r = run(&[
+        "continue",
+        "cycles",
+        "--zeta-t",
+        "0.01",
+        "--omega",
+        "2.5",
+        "--param",
+        "mu-o",
+        "--from-hopf",
+        "0.1",
+        "--range",
+        "0:0.4",
+        "--out",
+        d.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = String::from_utf8_lossy(&r.stdout).to_string();
+    assert!(text.lines().last().unwrap().starts_with("HB "), "{text}");
+    assert!(!text.contains("LPC"), "{text}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("branch.json")).unwrap()).unwrap();
+    assert_eq!(json["end"]["kind"], "terminal");
+    assert_eq!(json["end"]["label"], "HB");
+    let csv = std::fs::read_to_string(d.join("branch.csv")).unwrap();
+    assert_eq!(csv.lines().last().unwrap().split(',').nth(3), Some("HB"));
+}

@@ -15,7 +15,7 @@ use jeffcott::continuation::codim2::cycles::{run_cycle_curve, CycleCurveKind};
 use jeffcott::continuation::codim2::{run_curve, CurveKind};
 use jeffcott::continuation::equilibria::{equilibrium_branch, EqModel, EqParam};
 use jeffcott::continuation::periodic::branch::{
-    continue_cycles as cycles_branch, cycle_rows, cycle_specials, start_at_hopf, start_at_pd,
+    continue_cycles_to_hopf as cycles_branch, cycle_rows, cycle_specials, start_at_hopf, start_at_pd,
 };
 use jeffcott::continuation::periodic::full::{full_branch_from_hopf, full_branch_from_pd, FullCycles};
 use jeffcott::continuation::periodic::hopf::nearest_hopf;

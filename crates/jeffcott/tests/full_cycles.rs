@@ -4,9 +4,10 @@
 //! own simulator of the full model in the inertial frame (`stick_slip::integrate`), and the
 //! rigid model's branch as `kappa` grows.
 
+use jeffcott::continuation::arclength::EndReason;
 use jeffcott::continuation::equilibria::{equilibrium_branch, EqModel, EqParam};
 use jeffcott::continuation::periodic::branch::{
-    continue_cycles, start_at_hopf, CycleBranch, CycleSystem,
+    continue_cycles, continue_cycles_to_hopf, start_at_hopf, CycleBranch, CycleSystem,
 };
 use jeffcott::continuation::periodic::full::{
     full_branch_from_hopf, integrate_full_orbit, nearest_full_hopf, start_at_full_pd, FullCycles,
@@ -378,4 +379,71 @@ fn the_doubled_orbit_at_the_full_models_period_doubling() {
     let info = sys.info(&start.u, start.p).unwrap();
     let (m1, m2) = (q.info.floquet.max_modulus(), info.floquet.max_modulus());
     assert!((m2 - m1 * m1).abs() < 1e-2 * m2, "{m2} vs {m1}^2");
+}
+
+/// The branch at `Omega = 2.5` in `mu_o` from the Hopf point near 0.1, for both models.
+fn branch_to_the_second_hopf_point(full_model: bool) -> CycleBranch {
+    let mut base = params(1e4);
+    base.omega = 2.5;
+    let set = Settings {
+        p_min: 0.0,
+        p_max: 0.4,
+        direction: 1.0,
+        ..ContinuationOptions::default().cycle_settings().unwrap()
+    };
+    if full_model {
+        let sys = FullCycles::new(base, CycleParam::MuO);
+        full_branch_from_hopf(&sys, 0.1, &set).unwrap()
+    } else {
+        let sys = RigidCycles {
+            base,
+            param: CycleParam::MuO,
+            opts: OrbitOptions::default(),
+        };
+        let h = nearest_hopf(&sys, 0.1, 0.5, 0.01, 1e-12).unwrap();
+        let start = start_at_hopf(&sys, &h, 0.05).unwrap();
+        // Without the end at the Hopf point the engine turns there (an `LPC`) and
+        // retraces the branch: the same PD points again.
+        let raw = continue_cycles(&sys, &start, &set).unwrap();
+        let pds: Vec<f64> = raw
+            .points
+            .iter()
+            .filter(|q| q.label == "PD")
+            .map(|q| q.p)
+            .collect();
+        assert!(pds.len() >= 4, "{pds:?}");
+        assert!(pds
+            .iter()
+            .any(|a| pds.iter().filter(|b| (*a - **b).abs() < 1e-8).count() == 2));
+        continue_cycles_to_hopf(&sys, &start, &set).unwrap()
+    }
+}
+
+/// A branch that meets another Hopf point of the whirl ends there (`HB`): where the cycles'
+/// continuation (shooting) ends, the equilibria's continuation has its Hopf point, and the
+/// cycle has collapsed onto the equilibrium (its twist amplitude a few thousandths of the
+/// branch's largest).
+#[test]
+fn a_branch_ends_at_the_second_hopf_point_where_its_cycle_collapses() {
+    for (full_model, model) in [(false, EqModel::Rigid), (true, EqModel::Full)] {
+        let b = branch_to_the_second_hopf_point(full_model);
+        let last = b.points.last().unwrap();
+        assert_eq!(last.label, "HB", "{:?}", b.end);
+        assert!(matches!(&b.end, EndReason::Terminal { label } if label == "HB"));
+        let mut base = params(1e4);
+        base.omega = 2.5;
+        base.friction.sign = jeffcott::SignModel::Exact;
+        let eq = equilibrium_branch(base, model, EqParam::MuO, 0.25, 0.35, &Settings::default());
+        let eq = eq.unwrap();
+        let hb = eq.specials.iter().find(|s| s.label == "HB").unwrap();
+        // (Rigid 0.30381441 both ways; full: the branch point past the unlocated turn at
+        // 0.30370839, the whirl's Hopf point at 0.30370910.)
+        assert!((last.p - hb.mu_o).abs() < 2e-6, "{} vs {}", last.p, hb.mu_o);
+        let widest = b
+            .points
+            .iter()
+            .map(|q| q.info.amplitude_theta)
+            .fold(0.0, f64::max);
+        assert!(last.info.amplitude_theta < 5e-3 * widest, "{:?}", last.info);
+    }
 }

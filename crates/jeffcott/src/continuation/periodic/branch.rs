@@ -41,6 +41,9 @@ pub trait CycleSystem: PeriodicFlow + Clone {
     fn grazing_locator(&self) -> Option<Self> {
         None
     }
+    /// The Hopf point of the whirl (the equilibrium) nearest `p` within `reach`: its
+    /// parameter value and the critical pair's frequency.
+    fn hopf_near(&self, p: f64, reach: f64) -> Option<(f64, f64)>;
 }
 
 impl CycleSystem for RigidCycles {
@@ -49,6 +52,9 @@ impl CycleSystem for RigidCycles {
     }
     fn params_at(&self, p: f64) -> Params {
         self.param.set(&self.base, p)
+    }
+    fn hopf_near(&self, p: f64, reach: f64) -> Option<(f64, f64)> {
+        super::hopf::nearest_hopf(self, p, reach, 0.25 * reach, 1e-12).map(|h| (h.p, h.frequency))
     }
 }
 
@@ -192,6 +198,16 @@ pub fn continue_cycles(
     continue_cycles_kinks(sys, start, set, 8, CycleTests::default())
 }
 
+/// [`continue_cycles`], ended where the branch meets another Hopf point of the whirl
+/// ([`end_at_hopf`]): what `jeffcott continue cycles` runs for the rigid model.
+pub fn continue_cycles_to_hopf(
+    sys: &RigidCycles,
+    start: &Start,
+    set: &Settings,
+) -> Result<CycleBranch, ContinuationError> {
+    Ok(end_at_hopf(sys, continue_cycles(sys, start, set)?))
+}
+
 /// [`continue_cycles`] with a bound on the number of kinks jumped and the test functions'
 /// setting (whether `GR` ends the branch).
 pub fn continue_cycles_kinks<S: CycleSystem>(
@@ -252,6 +268,41 @@ pub fn continue_cycles_kinks<S: CycleSystem>(
         kinks,
         end,
     })
+}
+
+/// `b` ended where it meets another Hopf point of the whirl. There its cycle collapses onto
+/// the equilibrium (the period is `2 pi / w` of the critical pair), and the branch, smooth
+/// through the collapse, goes on as the same cycles with the start half a period later (the
+/// phase condition's other extremum): `p` turns there, so the engine labels an `LPC`, and
+/// the rest retraces the branch (Fig. 7's parameters at `Omega = 2.5` in `mu_o`: the same
+/// `PD` points again, to 1e-10, and the branch "closes" at its start). So at the first
+/// `LPC` with a Hopf point of the whirl within the step around it (in `p`, plus 1e-8) and
+/// the period within 1e-3 of `2 pi / w` there, the point is labelled `HB`, the branch
+/// ends there (`Terminal`), and the points after it are dropped.
+pub fn end_at_hopf<S: CycleSystem>(sys: &S, mut b: CycleBranch) -> CycleBranch {
+    let n = b.points.len();
+    for k in 1..n {
+        let q = &b.points[k];
+        if q.label != "LPC" {
+            continue;
+        }
+        let next = b.points.get(k + 1).map_or(q.p, |r| r.p);
+        let step = (q.p - b.points[k - 1].p).abs().max((next - q.p).abs());
+        let Some((p_h, w)) = sys.hopf_near(q.p, 1e-3) else {
+            continue;
+        };
+        let t_h = std::f64::consts::TAU / w;
+        if (p_h - q.p).abs() <= step + 1e-8 && (q.info.period - t_h).abs() <= 1e-3 * t_h {
+            b.points.truncate(k + 1);
+            b.points[k].label = "HB".to_string();
+            b.kinks.retain(|&i| i <= k);
+            b.end = EndReason::Terminal {
+                label: "HB".to_string(),
+            };
+            break;
+        }
+    }
+    b
 }
 
 /// A start past a kink: the parameter stepped by [`KINK_STEPS`] beyond the last point, in

@@ -465,6 +465,9 @@ impl CycleSystem for FullCycles {
     fn params_at(&self, p: f64) -> Params {
         self.param.set(&self.base, p)
     }
+    fn hopf_near(&self, p: f64, reach: f64) -> Option<(f64, f64)> {
+        nearest_full_hopf(self, p, reach).map(|h| (h.p, h.frequency))
+    }
     fn grazing_locator(&self) -> Option<Self> {
         Some(FullCycles {
             extend_contact: true,
@@ -667,7 +670,7 @@ fn continue_full(
     start: &crate::continuation::Start,
     set: &Settings,
 ) -> Result<super::branch::CycleBranch, String> {
-    super::branch::continue_cycles_kinks(
+    let b = super::branch::continue_cycles_kinks(
         sys,
         start,
         set,
@@ -676,5 +679,6 @@ fn continue_full(
             grazing_terminal: false,
         },
     )
-    .map_err(|e| format!("continue cycles: cannot start at {}: {e}", start.p))
+    .map_err(|e| format!("continue cycles: cannot start at {}: {e}", start.p))?;
+    Ok(super::branch::end_at_hopf(sys, b))
 }
