@@ -5,16 +5,18 @@
 //! # The orbit, segment by segment
 //!
 //! An orbit is integrated mode by mode (contact, free flight), each segment ended at the
-//! located crossing of `rho = 1` by the shared event driver (which also finds a brief
-//! lift-off or touch inside one step, [`crate::ode`]). The field is continuous there (`F_n =
-//! kappa (rho - 1) = 0` on both sides), so the saltation matrix
+//! located crossing of `rho = 1` (past a band of 16 ulps, [`ROUNDING_BAND`]) by the shared
+//! event driver (which also finds a brief lift-off or touch inside one step, [`crate::ode`]).
+//! The field is continuous there (`F_n = kappa (rho - 1) = 0` on both sides), so the
+//! saltation matrix
 //! `I + (f+ - f-) grad h^T / (grad h . f-)` of a lift-off or a touch-down is the identity
 //! and the monodromy is the product of the segments' variational flows (DOP853 on the 6 +
 //! 36 states, the Jacobians exact from duals). The shooting map stays `C^1` through
 //! grazing (not `C^2`: its derivative changes like `kappa` times the square root of the
 //! lift-off's depth, so Newton's basin shrinks there), so a branch passes it: past it the
 //! cycle leaves the stator for part of each period (a partial rub), which the rigid model
-//! cannot describe (its branches end at `GR`).
+//! cannot describe (its branches end at `GR`). `GR` itself is located on the contact-only
+//! orbits ([`FullCycles::extend_contact`]), where the shooting map is smooth.
 //!
 //! A slip reversal in contact (`v_rel` through 0, where the friction force jumps and stick
 //! may follow) is not continued: the integration fails there with its time, and the
