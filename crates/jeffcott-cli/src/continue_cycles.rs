@@ -273,13 +273,20 @@ fn plot_branch(dir: &Path, rows: &[CycleRow], job: &CyclesJob) -> Result<(), Str
         CycleParam::MuO => "μ₀ (non-dimensional)",
     };
     type Q = (&'static str, fn(&CycleRow) -> f64);
-    let quantities: [Q; 3] = [
+    let mut quantities: Vec<Q> = vec![
         ("twist amplitude (rad)", |r| r.amplitude_theta),
         ("min F_n over the orbit (non-dimensional)", |r| r.f_n_min),
         ("largest |multiplier| (non-dimensional)", |r| {
             r.max_multiplier
         }),
     ];
+    // The full model's partial rub: the fraction of the period in contact (1 throughout
+    // in the rigid model, so not drawn there).
+    if job.full.is_some() {
+        quantities.push(("time in contact / period (non-dimensional)", |r| {
+            r.contact_fraction
+        }));
+    }
     let mut panels = Vec::new();
     for (yname, get) in quantities {
         let y: Vec<f64> = rows.iter().map(get).collect();
