@@ -15,9 +15,12 @@ use jeffcott::continuation::codim2::cycles::{run_cycle_curve, CycleCurveKind};
 use jeffcott::continuation::codim2::{run_curve, CurveKind};
 use jeffcott::continuation::equilibria::{equilibrium_branch, EqModel, EqParam};
 use jeffcott::continuation::periodic::branch::{
-    continue_cycles_to_hopf as cycles_branch, cycle_rows, cycle_specials, start_at_hopf, start_at_pd,
+    continue_cycles_to_hopf as cycles_branch, cycle_rows, cycle_specials, start_at_hopf,
+    start_at_pd,
 };
-use jeffcott::continuation::periodic::full::{full_branch_from_hopf, full_branch_from_pd, FullCycles};
+use jeffcott::continuation::periodic::full::{
+    full_branch_from_hopf, full_branch_from_pd, FullCycles,
+};
 use jeffcott::continuation::periodic::hopf::nearest_hopf;
 use jeffcott::continuation::periodic::{CycleParam, OrbitOptions, RigidCycles};
 use jeffcott::maps::MapBase;
@@ -320,10 +323,13 @@ fn continue_cycles<'py>(
     settings.p_min = range.0.min(range.1);
     settings.p_max = range.0.max(range.1);
     settings.direction = if range.1 >= range.0 { 1.0 } else { -1.0 };
-    let model_name = model.map(|_| eq_model(model)).transpose()?.map(|m| match m {
-        EqModel::Full => "full",
-        EqModel::Rigid => "rigid",
-    });
+    let model_name = model
+        .map(|_| eq_model(model))
+        .transpose()?
+        .map(|m| match m {
+            EqModel::Full => "full",
+            EqModel::Rigid => "rigid",
+        });
     let mut full = None;
     let (sys, origin) = match (from_hopf, from_branch) {
         (Some(v), None) => {
