@@ -49,6 +49,7 @@ fn main() {
         8,
         CycleTests {
             grazing_terminal: false,
+            end_at_hopf: false,
         },
     )
     .expect("branch");

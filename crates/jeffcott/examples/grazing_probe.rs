@@ -57,6 +57,7 @@ fn main() {
     };
     let tests = CycleTests {
         grazing_terminal: false,
+        end_at_hopf: false,
     };
     let b = continue_cycles_kinks(&sys, &start, &set, 8, tests).expect("branch");
     for (k, q) in b.points.iter().enumerate() {

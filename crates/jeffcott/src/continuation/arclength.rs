@@ -177,6 +177,13 @@ pub trait TestFunctions<P: ContinuationProblem + ?Sized> {
         false
     }
 
+    /// Whether the zero of test `k` at `point`, found on the step from `a`, ends the
+    /// branch: [`Self::terminal`] unless the tests look at the point too (a cycle branch's
+    /// `LPC` at another Hopf point of the equilibrium, where its cycle collapses).
+    fn ends_at(&self, k: usize, _prob: &P, _a: &Point, _point: &Point) -> bool {
+        self.terminal(k)
+    }
+
     /// Whether a located zero of test `k` is a genuine special point (e.g. a zero of a Hopf
     /// test function at a neutral saddle is not); default: yes.
     fn confirm(&self, _k: usize, _prob: &P, _point: &Point) -> bool {
@@ -940,7 +947,7 @@ where
     // (not a second copy of `b` among the points).
     let mut at_b: Vec<SpecialPoint> = Vec::new();
     for c in found {
-        let terminal = c.test.is_none_or(|k| tests.terminal(k));
+        let terminal = c.test.is_none_or(|k| tests.ends_at(k, prob, a, &c.point));
         let label = match c.test {
             Some(k) => branch.test_names[k].clone(),
             None => "EP".to_string(),

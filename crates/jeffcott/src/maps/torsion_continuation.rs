@@ -839,6 +839,7 @@ fn past_grazing(
     }
     let through = CycleTests {
         grazing_terminal: false,
+        end_at_hopf: false,
     };
     let n0 = b.points.len();
     let mut was_below = false;

@@ -69,12 +69,18 @@ pub struct CycleTests {
     /// its equations stay defined for `F_n < 0`, which the torsion map's row plans use
     /// (rule L of [`crate::maps::torsion_continuation`]).
     pub grazing_terminal: bool,
+    /// Whether the branch ends at an `LPC` that is another Hopf point of the whirl, where
+    /// its cycle collapses ([`at_hopf_point`]; labelled `HB` by [`continue_cycles_kinks`]).
+    /// Off (the default), the engine goes on through the collapse and retraces the branch,
+    /// which the torsion map's row plans take as before.
+    pub end_at_hopf: bool,
 }
 
 impl Default for CycleTests {
     fn default() -> Self {
         CycleTests {
             grazing_terminal: true,
+            end_at_hopf: false,
         }
     }
 }
@@ -127,6 +133,10 @@ impl<S: CycleSystem> TestFunctions<Shooting<S>> for CycleTests {
     }
     fn terminal(&self, k: usize) -> bool {
         k == 3 && self.grazing_terminal
+    }
+    fn ends_at(&self, k: usize, prob: &Shooting<S>, a: &Point, point: &Point) -> bool {
+        TestFunctions::<Shooting<S>>::terminal(self, k)
+            || (k == 2 && self.end_at_hopf && at_hopf_point(&prob.0, a, point))
     }
     fn locating_problem(&self, k: usize, prob: &Shooting<S>) -> Option<Box<Shooting<S>>> {
         (k == 3)
@@ -199,13 +209,17 @@ pub fn continue_cycles(
 }
 
 /// [`continue_cycles`], ended where the branch meets another Hopf point of the whirl
-/// ([`end_at_hopf`]): what `jeffcott continue cycles` runs for the rigid model.
+/// ([`CycleTests::end_at_hopf`]): what `jeffcott continue cycles` runs for the rigid model.
 pub fn continue_cycles_to_hopf(
     sys: &RigidCycles,
     start: &Start,
     set: &Settings,
 ) -> Result<CycleBranch, ContinuationError> {
-    Ok(end_at_hopf(sys, continue_cycles(sys, start, set)?))
+    let tests = CycleTests {
+        end_at_hopf: true,
+        ..CycleTests::default()
+    };
+    continue_cycles_kinks(sys, start, set, 8, tests)
 }
 
 /// [`continue_cycles`] with a bound on the number of kinks jumped and the test functions'
@@ -262,6 +276,17 @@ pub fn continue_cycles_kinks<S: CycleSystem>(
         .last()
         .map(|b| b.end.clone())
         .unwrap_or(EndReason::MaxPoints);
+    // An `LPC` ends a branch only at a Hopf point of the whirl (`end_at_hopf`): say so.
+    let end = match end {
+        EndReason::Terminal { label } if label == "LPC" => {
+            let hb = "HB".to_string();
+            if let Some(q) = points.last_mut() {
+                q.label = hb.clone();
+            }
+            EndReason::Terminal { label: hb }
+        }
+        other => other,
+    };
     Ok(CycleBranch {
         points,
         pieces,
@@ -270,39 +295,20 @@ pub fn continue_cycles_kinks<S: CycleSystem>(
     })
 }
 
-/// `b` ended where it meets another Hopf point of the whirl. There its cycle collapses onto
-/// the equilibrium (the period is `2 pi / w` of the critical pair), and the branch, smooth
-/// through the collapse, goes on as the same cycles with the start half a period later (the
-/// phase condition's other extremum): `p` turns there, so the engine labels an `LPC`, and
-/// the rest retraces the branch (Fig. 7's parameters at `Omega = 2.5` in `mu_o`: the same
-/// `PD` points again, to 1e-10, and the branch "closes" at its start). So at the first
-/// `LPC` with a Hopf point of the whirl within the step around it (in `p`, plus 1e-8) and
-/// the period within 1e-3 of `2 pi / w` there, the point is labelled `HB`, the branch
-/// ends there (`Terminal`), and the points after it are dropped.
-pub fn end_at_hopf<S: CycleSystem>(sys: &S, mut b: CycleBranch) -> CycleBranch {
-    let n = b.points.len();
-    for k in 1..n {
-        let q = &b.points[k];
-        if q.label != "LPC" {
-            continue;
-        }
-        let next = b.points.get(k + 1).map_or(q.p, |r| r.p);
-        let step = (q.p - b.points[k - 1].p).abs().max((next - q.p).abs());
-        let Some((p_h, w)) = sys.hopf_near(q.p, 1e-3) else {
-            continue;
-        };
-        let t_h = std::f64::consts::TAU / w;
-        if (p_h - q.p).abs() <= step + 1e-8 && (q.info.period - t_h).abs() <= 1e-3 * t_h {
-            b.points.truncate(k + 1);
-            b.points[k].label = "HB".to_string();
-            b.kinks.retain(|&i| i <= k);
-            b.end = EndReason::Terminal {
-                label: "HB".to_string(),
-            };
-            break;
-        }
-    }
-    b
+/// Whether the `LPC` at `point` (found on the step from `a`) is another Hopf point of the
+/// whirl, where the branch's cycle collapses onto the equilibrium. The branch is smooth
+/// through the collapse and goes on as the same cycles with the start half a period later
+/// (the phase condition's other extremum): `p` turns there, so the engine labels an `LPC`,
+/// and the rest retraces the branch (Fig. 7's parameters at `Omega = 2.5` in `mu_o`: the
+/// same `PD` points again, to 1e-10, and the branch "closes" at its start). So: a Hopf
+/// point of the whirl within the step from `a` (in `p`, plus 1e-8), and the period within
+/// 1e-3 of `2 pi / w` there.
+pub fn at_hopf_point<S: CycleSystem>(sys: &S, a: &Point, point: &Point) -> bool {
+    let Some((p_h, w)) = sys.hopf_near(point.p, 1e-3) else {
+        return false;
+    };
+    let (t, t_h) = (point.u[point.u.len() - 1], std::f64::consts::TAU / w);
+    (p_h - point.p).abs() <= (point.p - a.p).abs() + 1e-8 && (t - t_h).abs() <= 1e-3 * t_h
 }
 
 /// A start past a kink: the parameter stepped by [`KINK_STEPS`] beyond the last point, in

@@ -672,15 +672,15 @@ fn continue_full(
     start: &crate::continuation::Start,
     set: &Settings,
 ) -> Result<super::branch::CycleBranch, String> {
-    let b = super::branch::continue_cycles_kinks(
+    super::branch::continue_cycles_kinks(
         sys,
         start,
         set,
         8,
         super::branch::CycleTests {
             grazing_terminal: false,
+            end_at_hopf: true,
         },
     )
-    .map_err(|e| format!("continue cycles: cannot start at {}: {e}", start.p))?;
-    Ok(super::branch::end_at_hopf(sys, b))
+    .map_err(|e| format!("continue cycles: cannot start at {}: {e}", start.p))
 }
