@@ -172,6 +172,9 @@ pub struct CyclePoint {
     pub u: Vec<f64>,
     /// Empty or the special point's label.
     pub label: String,
+    /// For a labelled point, whether the engine located its zero (`false`: a trial of the
+    /// location failed, and this is the first branch point past it); `true` otherwise.
+    pub located: bool,
     /// The cycle's numbers.
     pub info: CycleInfo,
 }
@@ -246,16 +249,12 @@ pub fn continue_cycles_kinks<S: CycleSystem>(
             kinks.push(points.len());
         }
         for pt in &raw.points {
-            let label = raw
-                .specials
-                .iter()
-                .find(|s| s.point == *pt)
-                .map(|s| s.label.clone())
-                .unwrap_or_default();
+            let special = raw.specials.iter().find(|s| s.point == *pt);
             points.push(CyclePoint {
                 p: pt.p,
                 u: pt.u.clone(),
-                label,
+                label: special.map(|s| s.label.clone()).unwrap_or_default(),
+                located: special.is_none_or(|s| s.located),
                 info: sys.info(&pt.u, pt.p)?,
             });
         }
@@ -768,19 +767,13 @@ pub fn cycle_specials<S: CycleSystem>(sys: &S, b: &CycleBranch) -> Vec<CycleSpec
                 }
                 _ => Vec::new(),
             };
-            let located = b
-                .pieces
-                .iter()
-                .flat_map(|r| &r.specials)
-                .find(|s| s.point.p == q.p && s.point.u == q.u)
-                .is_none_or(|s| s.located);
             Some(CycleSpecial {
                 kind,
                 omega: prm.omega,
                 mu_o: prm.mu_o(),
                 period: q.info.period,
                 critical_multipliers: critical,
-                located,
+                located: q.located,
             })
         })
         .collect()
