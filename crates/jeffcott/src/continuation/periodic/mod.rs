@@ -38,7 +38,7 @@ pub mod rigid;
 pub mod shooting;
 pub mod variational;
 
-pub use floquet::{floquet, Floquet};
+pub use floquet::{floquet, floquet_deflated, Floquet};
 pub use orbit::{integrate_orbit, OrbitEnd, OrbitOptions};
 pub use rigid::{cycle_info, cycle_info_of, CycleInfo, CycleParam, RigidCycles};
 pub use shooting::{newton_fixed_p, FlowMap, PeriodicFlow, Shooting};
