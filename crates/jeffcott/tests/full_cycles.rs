@@ -10,7 +10,8 @@ use jeffcott::continuation::periodic::branch::{
     continue_cycles, continue_cycles_to_hopf, start_at_hopf, CycleBranch, CycleSystem,
 };
 use jeffcott::continuation::periodic::full::{
-    full_branch_from_hopf, integrate_full_orbit, nearest_full_hopf, start_at_full_pd, FullCycles,
+    full_branch_from_hopf, integrate_full_orbit, nearest_full_hopf, rephase, start_at_full_pd,
+    FullCycles, FullPhase,
 };
 use jeffcott::continuation::periodic::full_field::{radius, FullField};
 use jeffcott::continuation::periodic::hopf::nearest_hopf;
@@ -446,4 +447,317 @@ fn a_branch_ends_at_the_second_hopf_point_where_its_cycle_collapses() {
             .fold(0.0, f64::max);
         assert!(last.info.amplitude_theta < 5e-3 * widest, "{:?}", last.info);
     }
+}
+
+/// The branch of the stator contact mode's Hopf point of the README example's parameters
+/// (`jeffcott continue cycles --model full --mu-o 0.1 --from-hopf 1.0078 --range 1.0:TO`).
+fn contact_mode_branch(to: f64) -> (FullCycles, CycleBranch) {
+    contact_mode_branch_at(1e4, to)
+}
+
+/// [`contact_mode_branch`] at stator stiffness `kappa`.
+fn contact_mode_branch_at(kappa: f64, to: f64) -> (FullCycles, CycleBranch) {
+    let sys = full(kappa);
+    let set = Settings {
+        p_min: 1.0,
+        p_max: to,
+        direction: 1.0,
+        ..ContinuationOptions::default().cycle_settings().unwrap()
+    };
+    let b = full_branch_from_hopf(&sys, 1.0078, &set).unwrap();
+    (sys, b)
+}
+
+/// The stator contact mode's cycles (frequency about `sqrt(kappa)`, `l1` of order 1e-6)
+/// grow at the Hopf point of the equilibria's own continuation (to 1e-7) with its period
+/// `2 pi / w` until they graze (`GR`, located, `F_n` min zero); past grazing the rotor
+/// leaves the stator twice per period and the parameter moves (up to 1.3, no fold).
+#[test]
+fn the_stator_contact_modes_cycles_grow_at_its_hopf_point_until_they_graze() {
+    let (sys, b) = contact_mode_branch(1.3);
+    let mut base = params(1e4);
+    base.friction.sign = jeffcott::SignModel::Exact;
+    let eq = equilibrium_branch(
+        base,
+        EqModel::Full,
+        EqParam::Omega,
+        1.0,
+        1.1,
+        &Settings::default(),
+    );
+    let eq = eq.unwrap();
+    let hb = eq
+        .specials
+        .iter()
+        .find(|s| s.label == "HB" && s.located)
+        .unwrap();
+    let h = nearest_full_hopf(&sys, 1.0078, 0.1).unwrap();
+    assert!((h.p - hb.omega).abs() < 1e-9 && (h.frequency - 100.0).abs() < 1.0);
+    let gr = b.points.iter().position(|q| q.label == "GR").unwrap();
+    assert!(
+        b.points[gr].located && gr >= 3 && gr < b.fixed_amplitude,
+        "{gr}"
+    );
+    let t_h = std::f64::consts::TAU / h.frequency;
+    for (k, q) in b.points[..gr].iter().enumerate() {
+        assert!(
+            (q.p - hb.omega).abs() < 1e-7,
+            "{k}: {} vs {}",
+            q.p,
+            hb.omega
+        );
+        assert!(
+            (q.info.period - t_h).abs() < 1e-6 * t_h,
+            "{k}: {}",
+            q.info.period
+        );
+        assert_eq!(q.info.switches, 0, "{k}");
+        assert!(q.info.f_n_min > 0.0 && (k == 0 || q.info.f_n_min < b.points[k - 1].info.f_n_min));
+    }
+    assert!(
+        b.points[gr].info.f_n_min.abs() < 1e-8,
+        "{:?}",
+        b.points[gr].info
+    );
+    assert!((b.points[gr].p - hb.omega).abs() < 1e-7);
+    for w in b.points[gr + 1..].windows(2) {
+        assert!(
+            w[1].p > w[0].p && w[1].info.f_n_min < 0.0,
+            "{} {}",
+            w[0].p,
+            w[1].p
+        );
+        assert_eq!(w[1].info.switches, 2, "{}", w[1].p);
+    }
+    assert!(
+        matches!(b.end, EndReason::ParameterBound { .. }),
+        "{:?}",
+        b.end
+    );
+    docs_say(&format!("`GR` at Ω = {:.7}", b.points[gr].p));
+    docs_say(&format!(
+        "here `w = {:.2}` at `Omega = {:.8}`",
+        h.frequency, hb.omega
+    ));
+    docs_say(&format!(
+        "{:.1e} from the equilibria's Hopf point",
+        b.points[gr].p - hb.omega
+    ));
+    let m = 1.0 - b.points[gr].info.floquet.max_modulus();
+    assert!(m > 0.0 && m < 1e-8, "{m:e}");
+    docs_say(&format!("largest non-trivial one is `1 - {m:.1e}`"));
+    let below = |f: f64| {
+        b.points
+            .iter()
+            .find(|q| q.info.contact_fraction < f)
+            .unwrap()
+            .p
+    };
+    docs_say(&format!(
+        "falls to 0.5 by Ω = {:.5} and to 0.1 by {:.4}",
+        below(0.5),
+        below(0.1)
+    ));
+}
+
+/// At `mu_o = 0.05` the full model's first Hopf point along `Omega` is the contact mode's
+/// too: its branch starts through grazing as well, passes an `NS` and reaches the bound.
+#[test]
+fn the_contact_modes_branch_at_mu_o_0_05() {
+    let sys = FullCycles::new(params(1e4).with_mu_o(0.05), CycleParam::Omega);
+    let set = Settings {
+        p_min: 0.9,
+        p_max: 3.0,
+        direction: 1.0,
+        ..ContinuationOptions::default().cycle_settings().unwrap()
+    };
+    let b = full_branch_from_hopf(&sys, 2.0068, &set).unwrap();
+    assert!(b.fixed_amplitude > 0);
+    assert!(
+        matches!(b.end, EndReason::ParameterBound { .. }),
+        "{:?}",
+        b.end
+    );
+    let (gr, ns) = (first(&b, "GR").unwrap(), first(&b, "NS").unwrap());
+    docs_say(&format!(
+        "the branch has `GR` at {gr:.8} and `NS` at {ns:.8}"
+    ));
+}
+
+/// At `Omega = 1.2` the contact mode's partial-rub cycle is stable (largest multiplier
+/// below 0.999, deflated), the simulator closes it, and the simulator's orbit of the
+/// perturbed forward whirl (unstable by the contact mode, 1e-6 off in `u'`) settles on it:
+/// over `tau` 1800..2400 its radius spans the cycle's range to 1e-4, it lifts off once per
+/// cycle period, and its time in contact is the cycle's fraction.
+#[test]
+fn the_perturbed_whirl_settles_on_the_contact_modes_partial_rub_cycle() {
+    let (sys, b) = contact_mode_branch(1.3);
+    let omega = 1.2;
+    let k = b.points.iter().position(|q| q.p > omega).unwrap();
+    let (u, _) =
+        newton_fixed_p(&Shooting(sys.clone()), &b.points[k - 1].u, omega, 1e-10, 30).unwrap();
+    let info = sys.info(&u, omega).unwrap();
+    let end = sys.orbit(omega, &u[..6], u[6], true).unwrap();
+    assert!(
+        info.floquet.max_modulus() < 0.999 && info.floquet.n_unstable() == 0,
+        "{info:?}"
+    );
+    assert!(info.floquet.trivial_error() < 1e-6, "{info:?}");
+    assert_eq!(info.switches, 2);
+    simulator_agrees(&sys, &u, omega, &info);
+
+    let par = sys.params_at(omega);
+    let mut whirl = par;
+    whirl.friction.sign = jeffcott::SignModel::Exact;
+    let eq = equilibrium_branch(
+        whirl,
+        EqModel::Full,
+        EqParam::Omega,
+        omega,
+        omega + 1e-3,
+        &Settings::default(),
+    );
+    let mut z = eq.unwrap().points[0].z.clone();
+    z[3] += 1e-6;
+    let y0 = inertial(&z, omega, 0.0);
+    let (t_a, t_b) = (1800.0, 2400.0);
+    let n = 60_000;
+    let times: Vec<f64> = (0..=n)
+        .map(|i| t_a + (t_b - t_a) * i as f64 / n as f64)
+        .collect();
+    let opts = ExactOptions {
+        ode: Options {
+            rtol: 1e-10,
+            atol: 1e-12,
+            ..Options::default()
+        },
+        ..ExactOptions::default()
+    };
+    let model = FullModel::new(par).unwrap();
+    let sol = integrate(
+        &model,
+        0.0,
+        &y0,
+        t_b,
+        &opts,
+        &OutputTimes::Times(times),
+        &[],
+    )
+    .unwrap();
+    let rho = sol.y.iter().map(|y| y[0].hypot(y[1]));
+    let (lo, hi) = (
+        rho.clone().fold(f64::INFINITY, f64::min),
+        rho.fold(0.0, f64::max),
+    );
+    assert!(
+        (lo - end.rho.0).abs() < 1e-4 && (hi - end.rho.1).abs() < 1e-4,
+        "simulated rho {lo}..{hi}, cycle {:?}",
+        end.rho
+    );
+    let free = |m: &jeffcott::stick_slip::ModeInterval| m.mode == Mode::Free;
+    let window: Vec<_> = sol.modes.iter().filter(|m| m.t_end > t_a).collect();
+    let lift_offs = window
+        .windows(2)
+        .filter(|w| !free(w[0]) && free(w[1]))
+        .count() as f64;
+    let periods = (t_b - t_a) / info.period;
+    assert!(
+        (lift_offs - periods).abs() <= 1.0,
+        "{lift_offs} lift-offs in {periods} periods"
+    );
+    let t_free: f64 = window
+        .iter()
+        .filter(|m| free(m))
+        .map(|m| m.t_end.min(t_b) - m.t_start.max(t_a))
+        .sum();
+    let fraction = 1.0 - t_free / (t_b - t_a);
+    // One period's contact (0.026 of 1.23) at either end of the window: 5e-5 of it.
+    assert!(
+        (fraction - info.contact_fraction).abs() < 2e-4,
+        "{fraction} vs {}",
+        info.contact_fraction
+    );
+}
+
+/// Where the partial-rub cycle's free flight nears the rotating frame's origin, both
+/// extrema of its whirl angle (the phase condition) lie near the origin, where the
+/// condition degenerates (a false fold, then the same cycles retraced). The branch is
+/// restarted there at the cycle's largest radius with the radius-extremum condition (a
+/// kink of the branch): the same cycle (Newton at that parameter from the restarted start
+/// keeps its period to 1e-9 and its smallest `F_n`), no `LPC`, each `NS` once, and the
+/// branch goes on (past `Omega = 3`).
+#[test]
+fn the_contact_modes_branch_is_restarted_at_its_largest_radius_near_the_origin() {
+    let (sys, b) = contact_mode_branch(4.8);
+    assert!(b.points.iter().all(|q| q.label != "LPC"));
+    let ns: Vec<f64> = b
+        .points
+        .iter()
+        .filter(|q| q.label == "NS")
+        .map(|q| q.p)
+        .collect();
+    assert_eq!(ns.len(), 1, "{ns:?}");
+    let k = *b.kinks.first().expect("a restart");
+    let (before, after) = (&b.points[k - 1], &b.points[k]);
+    let near = jeffcott::continuation::periodic::full::START_NEAR_ORIGIN;
+    assert!(
+        radius(&before.u) < 1.1 * near && radius(&after.u) > 0.5,
+        "{k}"
+    );
+    let (next, u) = rephase(&sys, &before.u, before.p).unwrap();
+    assert_eq!(next.phase, FullPhase::RadiusExtremum);
+    let (u, _) = newton_fixed_p(&Shooting(next.clone()), &u, before.p, 1e-10, 30).unwrap();
+    let info = next.info(&u, before.p).unwrap();
+    assert!((info.period - before.info.period).abs() < 1e-9 * before.info.period);
+    assert!((info.f_n_min - before.info.f_n_min).abs() < 1e-6 * before.info.f_n_min.abs());
+    assert!(
+        (after.p - before.p).abs() < 1e-5,
+        "{} {}",
+        before.p,
+        after.p
+    );
+    assert!(b.points.last().unwrap().p > 3.0, "{:?}", b.end);
+    docs_say(&format!("`NS` at Ω = {:.7}", ns[0]));
+    docs_say(&format!("restarted at Ω = {:.5}", before.p));
+    docs_say(&format!("ends at Ω = {:.5}", b.points.last().unwrap().p));
+}
+
+/// The contact mode's rub-impact cycles at `Omega = 1.3` (the branch's end at the range's
+/// bound) for `kappa` = 1e4, 2e4, 4e4: each impact lasts half a period of the stator spring,
+/// `pi / sqrt(kappa)` (the rotor's unit mass on the spring `kappa`), to 0.5 % (damping,
+/// friction and the orbit's curvature make it slightly shorter), and the period converges
+/// like `1 / kappa` (successive differences fall by a factor 2 to 2.6).
+#[test]
+fn the_contact_modes_impacts_last_half_a_stator_period_and_converge_as_kappa_grows() {
+    let mut periods = Vec::new();
+    for kappa in [1e4, 2e4, 4e4] {
+        let (_, b) = contact_mode_branch_at(kappa, 1.3);
+        assert!(
+            matches!(b.end, EndReason::ParameterBound { .. }),
+            "{kappa}: {:?}",
+            b.end
+        );
+        let last = b.points.last().unwrap();
+        assert!((last.p - 1.3).abs() < 1e-8, "{kappa}: {}", last.p);
+        assert_eq!(last.info.switches, 2, "{kappa}");
+        let contact = last.info.contact_fraction * last.info.period;
+        let half = std::f64::consts::PI / kappa.sqrt();
+        assert!(
+            contact < half && contact > 0.995 * half,
+            "{kappa}: {contact} vs {half}"
+        );
+        periods.push(last.info.period);
+    }
+    let (d1, d2) = (periods[1] - periods[0], periods[2] - periods[1]);
+    assert!(
+        d1 > 0.0 && d2 > 0.0 && d1 / d2 > 2.0 && d1 / d2 < 2.6,
+        "{periods:?}"
+    );
+    docs_say(&format!(
+        "({:.7}, {:.7}, {:.7}: the differences fall by {:.2})",
+        periods[0],
+        periods[1],
+        periods[2],
+        d1 / d2
+    ));
 }

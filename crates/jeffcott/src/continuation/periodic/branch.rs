@@ -191,6 +191,11 @@ pub struct CycleBranch {
     pub kinks: Vec<usize>,
     /// Why the branch ended (the last piece's reason).
     pub end: EndReason,
+    /// How many points at the head were solved at fixed amplitude instead of by the engine
+    /// (0 but for a branch started through grazing,
+    /// [`super::full::start_through_grazing`]: its cycles from the Hopf point to past
+    /// grazing, whose parameter stays within rounding of the Hopf point's).
+    pub fixed_amplitude: usize,
 }
 
 /// Parameter steps tried, smallest first, to jump a kink of the branch.
@@ -291,6 +296,7 @@ pub fn continue_cycles_kinks<S: CycleSystem>(
         pieces,
         kinks,
         end,
+        fixed_amplitude: 0,
     })
 }
 
@@ -615,6 +621,50 @@ pub fn amplitude_solve<P: ContinuationProblem + ?Sized>(
     eps: f64,
     tol: f64,
 ) -> Result<(Vec<f64>, f64), ContinuationError> {
+    amplitude_newton(prob, x0, p0, z_ref, v, eps, |d, _, _| {
+        d.iter().map(|x| x * x).sum::<f64>().sqrt() < tol
+    })
+}
+
+/// [`amplitude_solve`] with the engine's convergence test ([`Settings`]): the last step's
+/// max-norm at most `step_tol (1 + |(u, p)|)` and the residual's max-norm at most
+/// `newton_tol` at the point it reached. For a family whose parameter is resolved only to
+/// the rounding of the residual over `dF/dp` ([`super::full::start_through_grazing`]).
+pub fn amplitude_solve_to<P: ContinuationProblem + ?Sized>(
+    prob: &P,
+    x0: &[f64],
+    p0: f64,
+    z_ref: &[f64],
+    v: &[f64],
+    eps: f64,
+    set: &Settings,
+) -> Result<(Vec<f64>, f64), ContinuationError> {
+    let max = |x: &[f64]| x.iter().fold(0.0f64, |m, y| m.max(y.abs()));
+    let (u, p) = amplitude_newton(prob, x0, p0, z_ref, v, eps, |d, u, p| {
+        max(d) <= set.step_tol * (1.0 + max(u).max(p.abs()))
+    })?;
+    let mut f = vec![0.0; prob.dim()];
+    prob.residual(&u, p, &mut f)?;
+    if max(&f) <= set.newton_tol {
+        Ok((u, p))
+    } else {
+        Err(ContinuationError::NoConvergence {
+            iterations: 30,
+            residual: max(&f),
+        })
+    }
+}
+
+/// Newton on the amplitude-fixed shooting system until `done(step, u, p)` (after the step).
+fn amplitude_newton<P: ContinuationProblem + ?Sized>(
+    prob: &P,
+    x0: &[f64],
+    p0: f64,
+    z_ref: &[f64],
+    v: &[f64],
+    eps: f64,
+    done: impl Fn(&[f64], &[f64], f64) -> bool,
+) -> Result<(Vec<f64>, f64), ContinuationError> {
     let m = prob.dim();
     let w = m + 1;
     let (mut u, mut p) = (x0.to_vec(), p0);
@@ -639,7 +689,7 @@ pub fn amplitude_solve<P: ContinuationProblem + ?Sized>(
             u[i] += d[i];
         }
         p += d[m];
-        if d.iter().map(|x| x * x).sum::<f64>().sqrt() < tol {
+        if done(&d, &u, p) {
             return Ok((u, p));
         }
     }

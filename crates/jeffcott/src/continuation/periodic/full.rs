@@ -35,10 +35,21 @@
 //! force units, a smooth test function through `GR`); `amplitude_gamma` half the range of
 //! the whirl angle in the rotating frame; `amplitude_theta` half the range of the twist;
 //! `switches` the lift-offs and touch-downs per period (0 in full contact);
-//! `contact_fraction` the time in contact over the period (1 in full contact).
+//! `contact_fraction` the time in contact over the period (1 in full contact). The
+//! multipliers are deflated ([`super::floquet::floquet_deflated`]): a non-trivial one next
+//! to 1 (a nearly neutral cycle family) is resolved.
+//!
+//! # The stator contact mode's Hopf point
+//!
+//! Its cycles are nearly linear until they graze (their parameter constant to its
+//! resolution), so their branch starts through grazing ([`start_through_grazing`]): cycles
+//! at fixed amplitude up to past `GR`, then the engine. Where a cycle's start nears the
+//! rotating frame's origin ([`START_NEAR_ORIGIN`]: the whirl angle's phase condition
+//! degenerates there) the branch is restarted at the cycle's largest radius with a
+//! radius-extremum phase condition ([`rephase`], [`FullPhase`]).
 
 use super::branch::CycleSystem;
-use super::floquet::floquet;
+use super::floquet::floquet_deflated;
 use super::full_field::{angular_rate, radial_rate, radius, FullField};
 use super::hopf::complex_eigenvector;
 use super::orbit::OrbitOptions;
@@ -61,6 +72,17 @@ use crate::stability::{eigenvalues, solve_dense};
 /// the touch-down and flew through the stator. A dip inside the band is a touch; the contact
 /// force over it is below `kappa ROUNDING_BAND` (`4e-11` at `kappa = 1e4`).
 pub const ROUNDING_BAND: f64 = 16.0 * f64::EPSILON;
+
+/// The smallest radius of a cycle's start `z0` that the shooting accepts. The phase
+/// condition, an extremum of the whirl angle (`u v' - v u' = 0`), holds trivially at the
+/// rotating frame's origin, and its rate along the orbit vanishes there, so where a large
+/// partial-rub cycle's free flight passes the origin the start slides onto it and the
+/// branch turns (a false `LPC` with `z0` at `7e-11` from the origin: the stator contact
+/// mode's branch at `mu_o = 0.1`, `Omega = 1.73899`), then retraces the same cycles from the
+/// whirl angle's other extremum. An orbit from a start inside this radius fails with the
+/// reason, so the piece ends there, and the branch goes on from the same
+/// cycle started at its largest radius ([`rephase`]).
+pub const START_NEAR_ORIGIN: f64 = 0.1;
 
 /// Crossings of `rho = 1` at (nearly) the same time before the orbit is declared a Zeno
 /// point.
@@ -87,6 +109,12 @@ pub struct FullOrbitEnd {
     pub angle: (f64, f64),
     /// Smallest and largest twist.
     pub theta: (f64, f64),
+    /// The extrema of the whirl angle in the rotating frame inside the span (the zeros of
+    /// `u v' - v u'`, where [`FullPhase::AngleExtremum`] holds): `(t, z(t))`.
+    pub angle_extrema: Vec<(f64, [f64; 6])>,
+    /// The extrema of the radius inside the span (the zeros of `u u' + v v'`, where
+    /// [`FullPhase::RadiusExtremum`] holds): `(t, z(t))`.
+    pub radius_extrema: Vec<(f64, [f64; 6])>,
     /// DOP853 steps over all segments.
     pub steps: u64,
 }
@@ -188,6 +216,7 @@ pub fn integrate_full_orbit_in(
     let (mut t, mut contact, mut steps, mut same_time) = (0.0, contact_start, 0u64, 0usize);
     let (mut crossings, mut time_in_contact) = (Vec::new(), 0.0);
     let mut ranges = Ranges::new(z0);
+    let (mut angle_extrema, mut radius_extrema) = (Vec::new(), Vec::new());
     loop {
         let c = contact;
         if c && field.v_rel(&x[..6]) <= 0.0 {
@@ -265,6 +294,13 @@ pub fn integrate_full_orbit_in(
         }
         for ev in sol.events.iter().filter(|e| e.index >= 2) {
             ranges.see(&ev.y[..6]);
+            let mut z = [0.0; 6];
+            z.copy_from_slice(&ev.y[..6]);
+            match ev.index {
+                2 => radius_extrema.push((ev.t, z)),
+                3 => angle_extrema.push((ev.t, z)),
+                _ => {}
+            }
         }
         x = sol.y_final;
         ranges.see(&x[..6]);
@@ -320,6 +356,8 @@ pub fn integrate_full_orbit_in(
         rho: ranges.rho,
         angle: ranges.angle,
         theta: ranges.theta,
+        angle_extrema,
+        radius_extrema,
         steps,
     })
 }
@@ -341,6 +379,20 @@ pub struct FullCycles {
     /// strayed into `v_rel <= 0`), while the contact-only map is smooth, and its orbit with
     /// `rho_min = 1` is the physical grazing orbit.
     pub extend_contact: bool,
+    /// The phase condition on the start `z0`.
+    pub phase: FullPhase,
+}
+
+/// The phase condition of a full-model cycle's start `z0`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FullPhase {
+    /// An extremum of the whirl angle in the rotating frame, `u v' - v u' = 0` (the rigid
+    /// model's `gamma' = Omega`; the equilibrium lies on it, which the Hopf start uses).
+    AngleExtremum,
+    /// An extremum of the radius, `u u' + v v' = 0`: for a cycle whose free flight passes
+    /// near the origin, where the whirl angle's extrema both lie (a branch restarted by
+    /// [`rephase`] at its largest radius).
+    RadiusExtremum,
 }
 
 impl FullCycles {
@@ -351,6 +403,7 @@ impl FullCycles {
             param,
             opts: OrbitOptions::default(),
             extend_contact: false,
+            phase: FullPhase::AngleExtremum,
         }
     }
 
@@ -371,6 +424,12 @@ impl FullCycles {
     ) -> Result<FullOrbitEnd, ContinuationError> {
         let mut z = [0.0; 6];
         z.copy_from_slice(&z0[..6]);
+        if radius(&z) < START_NEAR_ORIGIN {
+            return Err(ContinuationError::Domain(format!(
+                "the cycle's start is {:.3} {NEAR_ORIGIN} (below {START_NEAR_ORIGIN}), where the phase condition degenerates",
+                radius(&z)
+            )));
+        }
         let key = variational.then(|| {
             memo::Key::new(self.base, self.param, p, &z, t, &self.opts)
                 .with_variant(self.extend_contact as u64)
@@ -433,7 +492,10 @@ impl PeriodicFlow for FullCycles {
         })
     }
     fn phase(&self, _p: f64, z: &[f64]) -> (f64, Vec<f64>) {
-        (angular_rate(z), vec![z[4], -z[3], 0.0, -z[1], z[0], 0.0])
+        match self.phase {
+            FullPhase::AngleExtremum => (angular_rate(z), vec![z[4], -z[3], 0.0, -z[1], z[0], 0.0]),
+            FullPhase::RadiusExtremum => (radial_rate(z), vec![z[3], z[4], 0.0, z[0], z[1], 0.0]),
+        }
     }
     /// No: Newton. Broyden's iterates, from the Jacobian of the previous point, left the
     /// domain in a located trial (the Fig. 7 branch at `kappa = 1e4`, `mu_o = 0.1`: an
@@ -453,7 +515,7 @@ pub fn full_cycle_info_of(end: &FullOrbitEnd, period: f64, kappa: f64) -> CycleI
         f_n_min: kappa * (end.rho.0 - 1.0),
         amplitude_gamma: 0.5 * (end.angle.1 - end.angle.0),
         amplitude_theta: 0.5 * (end.theta.1 - end.theta.0),
-        floquet: floquet(&m, 6, true),
+        floquet: floquet_deflated(&m, 6, &end.f),
         switches: end.crossings.len(),
         contact_fraction: end.time_in_contact / period,
     }
@@ -588,10 +650,8 @@ fn full_hopf_at(sys: &FullCycles, p: f64, z: &[f64]) -> Option<FullHopf> {
 /// The default amplitude of a first full-model cycle: small against the contact depth,
 /// `0.25 (rho_e - 1)` in the radial direction, and at most 0.02.
 pub fn full_hopf_amplitude(h: &FullHopf) -> f64 {
-    let rho = radius(&h.z_eq);
-    let (er, ei) = (h.z_eq[0] / rho, h.z_eq[1] / rho);
-    let radial = (er * h.v_re[0] + ei * h.v_re[1]).hypot(er * h.v_im[0] + ei * h.v_im[1]);
-    (0.25 * (rho - 1.0) / radial.max(1e-12)).min(0.02)
+    let (depth, radial) = contact_depth(h);
+    (0.25 * depth / radial).min(0.02)
 }
 
 /// The start of the full-model cycle branch born at `h`: the cycles of amplitude `eps / 2`
@@ -615,10 +675,275 @@ pub fn start_at_full_hopf(
     Ok(super::branch::secant_start(&u1, p1, u2, p2))
 }
 
+/// The Newton step test of a branch started through grazing ([`start_through_grazing`]):
+/// its parameter is resolved only to about the residual's rounding over `dF/dp`. At the
+/// stator contact mode's Hopf point (`kappa = 1e4`, `mu_o = 0.1`, `Omega = 1.0078`) the
+/// parameter's last Newton steps scatter by 1e-9 to 4e-8 with the residual at 1e-13
+/// whatever the orbit's tolerance (rtol 1e-11 and 1e-13 alike), so the engine's default
+/// 1e-10 is never met and its steps shrink to `ds_min`. The residual test (`newton_tol`)
+/// is kept: every cycle closes as tightly as elsewhere.
+pub const GRAZING_START_STEP_TOL: f64 = 1e-8;
+
+/// Amplitudes, as fractions of the linear grazing amplitude, of the family's cycles before
+/// grazing ([`start_through_grazing`]).
+pub const BEFORE_GRAZING: [f64; 4] = [0.25, 0.5, 0.75, 0.9];
+
+/// Largest amplitude step of the family past grazing, relative to the grazing amplitude
+/// (halved where Newton fails, down to [`PAST_GRAZING_MIN_STEP`]).
+pub const PAST_GRAZING_STEP: f64 = 0.02;
+
+/// Smallest amplitude step past grazing.
+pub const PAST_GRAZING_MIN_STEP: f64 = 1e-4;
+
+/// How far past grazing, in grazing amplitudes, the family is followed for the parameter
+/// to move.
+pub const PAST_GRAZING_REACH: f64 = 3.0;
+
+/// One cycle of a nearly linear Hopf family at fixed amplitude ([`start_through_grazing`]).
+#[derive(Clone, Debug)]
+pub struct FamilyCycle {
+    /// `(z0, T)`.
+    pub u: Vec<f64>,
+    /// Parameter value.
+    pub p: f64,
+    /// The amplitude `<e, z0 - z_e>`.
+    pub eps: f64,
+    /// The physical cycle's numbers ([`CycleSystem::info`]).
+    pub info: CycleInfo,
+}
+
+/// The head of a branch started through grazing: the cycles at fixed amplitude `eps` along
+/// `Re v`, in order of amplitude, and the engine's start.
+#[derive(Clone, Debug)]
+pub struct GrazingStart {
+    /// The cycles; the last is the start's point.
+    pub family: Vec<FamilyCycle>,
+    /// The index in `family` of the grazing cycle (`F_n` min zero, located on the
+    /// contact-only orbits), or, where its location failed, of the first cycle past it.
+    pub grazing: usize,
+    /// Whether the grazing cycle was located.
+    pub grazing_located: bool,
+    /// The start: the last cycle; its tangent is the engine's (the null vector of
+    /// `[F_u F_p]`), oriented by [`GrazingStart::direction`].
+    pub start: crate::continuation::Start,
+    /// The sign of the parameter's change from grazing to the last cycle: the way the
+    /// branch leaves the Hopf point (the secant of two neighbouring cycles can point the
+    /// other way where their parameters differ by less than its noise).
+    pub direction: f64,
+}
+
+/// The start of the cycle branch of a Hopf point whose cycles are nearly linear until they
+/// graze: the stator contact mode's (frequency about `sqrt(kappa)`, first Lyapunov
+/// coefficient of order 1e-6), whose contact force is linear in `rho - 1`. Its cycles grow
+/// at the Hopf point's parameter to within the parameter's resolution (the family's
+/// spread, about 5e-8) up to the amplitude `eps_g = (rho_e - 1) / |radial part of v|` at
+/// which the linear orbit touches `rho = 1`; only past grazing, where the rotor leaves the
+/// stator for part of each period, does the parameter move. So the cycles are solved at
+/// fixed amplitude (shooting plus `<e, z0 - z_e> = eps`, the Newton test of the engine
+/// with the step test [`GRAZING_START_STEP_TOL`]): at [`BEFORE_GRAZING`] times `eps_g`,
+/// then at steps of up to [`PAST_GRAZING_STEP`] `eps_g` past it (predicted by the secant
+/// in the amplitude, halved where Newton fails: its basin shrinks at grazing, where the
+/// shooting map is only `C^1`), until the parameter has left the family's spread by 100
+/// times it and two cycles lie past grazing; the grazing cycle between is located on the
+/// contact-only orbits (where `F_n` min is smooth in the amplitude) by the Illinois
+/// method. Fails where the family is not nearly linear (a spread above 1e-4), where a
+/// cycle is not found (the step past grazing halved below [`PAST_GRAZING_MIN_STEP`]), or
+/// where the parameter does not move within [`PAST_GRAZING_REACH`] times `eps_g`.
+pub fn start_through_grazing(
+    sys: &FullCycles,
+    h: &FullHopf,
+    set: &Settings,
+) -> Result<GrazingStart, ContinuationError> {
+    let prob = super::shooting::Shooting(sys.clone());
+    let tol = Settings {
+        step_tol: set.step_tol.max(GRAZING_START_STEP_TOL),
+        ..*set
+    };
+    let e2: f64 = h.v_re.iter().map(|x| x * x).sum();
+    let e: Vec<f64> = h.v_re.iter().map(|x| x / e2).collect();
+    let eps_g = grazing_amplitude(h);
+    // The cycle at amplitude `eps`, from the family's secant.
+    let solve = |fam: &[FamilyCycle], eps: f64| {
+        let (x0, p0) = amplitude_guess(h, fam, eps);
+        let (u, p) = super::branch::amplitude_solve_to(&prob, &x0, p0, &h.z_eq, &e, eps, &tol)?;
+        let info = sys.info(&u, p)?;
+        Ok::<_, ContinuationError>(FamilyCycle { u, p, eps, info })
+    };
+    let mut fam: Vec<FamilyCycle> = Vec::new();
+    for f in BEFORE_GRAZING {
+        let c = solve(&fam, f * eps_g)?;
+        if c.info.switches > 0 || c.info.f_n_min <= 0.0 {
+            break;
+        }
+        fam.push(c);
+    }
+    let before = fam.len();
+    let ps = fam.iter().map(|c| c.p);
+    let spread = ps.clone().fold(f64::NEG_INFINITY, f64::max) - ps.fold(f64::INFINITY, f64::min);
+    if before < 2 || spread > 1e-4 {
+        return Err(ContinuationError::Domain(format!(
+            "the Hopf point's cycles are not a nearly linear family up to grazing ({before} cycles before grazing, spread {spread:.1e} in the parameter)"
+        )));
+    }
+    let p_mid = 0.5 * (fam[0].p + fam[before - 1].p);
+    let (mut past, mut step, mut eps) = (0, PAST_GRAZING_STEP, fam[before - 1].eps);
+    let resolved = |p: f64| (p - p_mid).abs() > 100.0 * spread.max(1e-9);
+    while eps < PAST_GRAZING_REACH * eps_g {
+        let trial = eps.max(eps_g) + step * eps_g;
+        match solve(&fam, trial) {
+            Ok(c) => {
+                eps = trial;
+                past += usize::from(c.info.f_n_min < 0.0);
+                let p = c.p;
+                fam.push(c);
+                if past >= 2 && resolved(p) {
+                    break;
+                }
+                step = (1.5 * step).min(PAST_GRAZING_STEP);
+            }
+            // Newton's basin shrinks at grazing (the shooting map is only C^1 there).
+            Err(_) if step > PAST_GRAZING_MIN_STEP => step *= 0.5,
+            Err(e) => return Err(e),
+        }
+    }
+    if past < 2 || !resolved(fam[fam.len() - 1].p) {
+        return Err(ContinuationError::Domain(format!(
+            "the parameter of the Hopf point's cycles does not leave the spread {spread:.1e} by {PAST_GRAZING_REACH} times the grazing amplitude"
+        )));
+    }
+    let first_past = (before..fam.len())
+        .find(|&k| fam[k].info.f_n_min < 0.0)
+        .unwrap_or(before);
+    let located = locate_family_grazing(sys, h, &e, &tol, &fam[first_past - 1], &fam[first_past]);
+    let grazing_located = located.is_some();
+    if let Some(g) = located {
+        fam.insert(first_past, g);
+    }
+    let (u, p) = (fam[fam.len() - 1].u.clone(), fam[fam.len() - 1].p);
+    Ok(GrazingStart {
+        direction: (p - fam[first_past].p).signum(),
+        family: fam,
+        grazing: first_past,
+        grazing_located,
+        start: crate::continuation::Start {
+            u,
+            p,
+            tangent: None,
+        },
+    })
+}
+
+/// The amplitude at which the Hopf point's linear orbit `z_e + eps Re(v e^{i w t})`
+/// touches `rho = 1`: `(rho_e - 1) / |radial part of v|`.
+fn grazing_amplitude(h: &FullHopf) -> f64 {
+    let (depth, radial) = contact_depth(h);
+    depth / radial
+}
+
+/// The whirl's depth in the stator, `rho_e - 1`, and the modulus of the critical
+/// eigenvector's radial part (at least 1e-12).
+fn contact_depth(h: &FullHopf) -> (f64, f64) {
+    let rho = radius(&h.z_eq);
+    let (er, ei) = (h.z_eq[0] / rho, h.z_eq[1] / rho);
+    let radial = (er * h.v_re[0] + ei * h.v_re[1]).hypot(er * h.v_im[0] + ei * h.v_im[1]);
+    (rho - 1.0, radial.max(1e-12))
+}
+
+/// The guess of the family's cycle at amplitude `eps`: the secant through its last two
+/// cycles in the amplitude, or the linear orbit at the Hopf point.
+fn amplitude_guess(h: &FullHopf, fam: &[FamilyCycle], eps: f64) -> (Vec<f64>, f64) {
+    match fam {
+        [.., a, b] => {
+            let s = (eps - b.eps) / (b.eps - a.eps);
+            let u = b.u.iter().zip(&a.u).map(|(y, x)| y + s * (y - x)).collect();
+            (u, b.p + s * (b.p - a.p))
+        }
+        [b] => {
+            let mut u = b.u.clone();
+            (0..6).for_each(|i| u[i] += (eps - b.eps) * h.v_re[i]);
+            (u, b.p)
+        }
+        [] => {
+            let mut x: Vec<f64> = (0..6).map(|i| h.z_eq[i] + eps * h.v_re[i]).collect();
+            x.push(std::f64::consts::TAU / h.frequency);
+            (x, h.p)
+        }
+    }
+}
+
+/// The family's grazing cycle between `a` (in contact) and `b` (past grazing): the zero of
+/// `F_n` min of the contact-only cycle at amplitude `eps` (smooth there), by the Illinois
+/// method to `1e-9` in `F_n` or `1e-12 eps` in the amplitude, with the physical cycle's
+/// numbers there; `None` if a solve fails.
+fn locate_family_grazing(
+    sys: &FullCycles,
+    h: &FullHopf,
+    e: &[f64],
+    tol: &Settings,
+    a: &FamilyCycle,
+    b: &FamilyCycle,
+) -> Option<FamilyCycle> {
+    let loc = sys.grazing_locator()?;
+    let prob = super::shooting::Shooting(loc.clone());
+    // `(u, p, eps)` of the contact-only cycles.
+    let g = |x: &(Vec<f64>, f64, f64)| loc.info(&x.0, x.1).ok().map(|i| i.f_n_min);
+    let (mut lo, mut hi) = ((a.u.clone(), a.p, a.eps), (b.u.clone(), b.p, b.eps));
+    let (mut g_lo, mut g_hi) = (g(&lo)?, g(&hi)?);
+    let mut side = 0i8;
+    for _ in 0..40 {
+        let t = g_lo / (g_lo - g_hi);
+        let eps = lo.2 + t * (hi.2 - lo.2);
+        let x0: Vec<f64> =
+            lo.0.iter()
+                .zip(&hi.0)
+                .map(|(p, q)| p + t * (q - p))
+                .collect();
+        let (u, p) = super::branch::amplitude_solve_to(
+            &prob,
+            &x0,
+            lo.1 + t * (hi.1 - lo.1),
+            &h.z_eq,
+            e,
+            eps,
+            tol,
+        )
+        .ok()?;
+        let m = (u, p, eps);
+        let gm = g(&m)?;
+        if gm.abs() <= 1e-9 || (hi.2 - lo.2).abs() <= 1e-12 * eps {
+            let info = sys.info(&m.0, m.1).ok()?;
+            return Some(FamilyCycle {
+                u: m.0,
+                p: m.1,
+                eps,
+                info,
+            });
+        }
+        if (gm > 0.0) == (g_lo > 0.0) {
+            (lo, g_lo) = (m, gm);
+            if side == 1 {
+                g_hi *= 0.5;
+            }
+            side = 1;
+        } else {
+            (hi, g_hi) = (m, gm);
+            if side == -1 {
+                g_lo *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    None
+}
+
 /// The full model's cycle branch from its Hopf point nearest `v` (within 0.5), as `jeffcott
 /// continue cycles --model full` runs it: the first cycles at [`full_hopf_amplitude`], then
 /// continued through grazing (`GR` labelled, not terminal: past it the cycle is a partial
-/// rub). Errors name the option and the reason.
+/// rub). Where that start fails (the stator contact mode's Hopf point, whose cycles are
+/// nearly linear), the branch starts through grazing ([`start_through_grazing`]): its
+/// fixed-amplitude cycles are the branch's first points
+/// ([`super::branch::CycleBranch::fixed_amplitude`]), `GR` among them. Errors name the
+/// option and the reason.
 pub fn full_branch_from_hopf(
     sys: &FullCycles,
     v: f64,
@@ -630,9 +955,53 @@ pub fn full_branch_from_hopf(
             sys.param.name()
         )
     })?;
-    let start = start_at_full_hopf(sys, &h, full_hopf_amplitude(&h))
-        .map_err(|e| format!("continue cycles: no cycle near the Hopf point {}: {e}", h.p))?;
-    continue_full(sys, &start, set)
+    let first = match start_at_full_hopf(sys, &h, full_hopf_amplitude(&h)) {
+        Ok(start) => return continue_full(sys, &start, set),
+        Err(e) => e,
+    };
+    // The stator contact mode's cycles: nearly linear up to grazing.
+    let head = start_through_grazing(sys, &h, set).map_err(|e| {
+        format!(
+            "continue cycles: no cycle near the Hopf point {}: {first}; nor through grazing: {e}",
+            h.p
+        )
+    })?;
+    // The first step no longer than the head's last: with the default 0.02 the branch at
+    // kappa = 2e4 ended at once, at the range's lower bound, from its first point.
+    let n = head.family.len();
+    let (a, b) = (&head.family[n - 2], &head.family[n - 1]);
+    let last: f64 = a.u.iter().zip(&b.u).map(|(x, y)| (x - y) * (x - y)).sum();
+    let engine = Settings {
+        step_tol: set.step_tol.max(GRAZING_START_STEP_TOL),
+        direction: head.direction,
+        ds: set
+            .ds
+            .min((last + (a.p - b.p).powi(2)).sqrt())
+            .max(set.ds_min),
+        // The branch's point budget includes the head's points.
+        max_points: set.max_points.saturating_sub(n - 1).max(2),
+        ..*set
+    };
+    let mut b = continue_full(sys, &head.start, &engine)?;
+    let n = head.family.len() - 1; // the last is the engine's first point
+    let mut points: Vec<_> = (head.family.into_iter().take(n).enumerate())
+        .map(|(k, c)| super::branch::CyclePoint {
+            p: c.p,
+            u: c.u,
+            label: if head.grazing == k {
+                "GR".into()
+            } else {
+                String::new()
+            },
+            located: head.grazing != k || head.grazing_located,
+            info: c.info,
+        })
+        .collect();
+    points.append(&mut b.points);
+    b.points = points;
+    b.kinks.iter_mut().for_each(|k| *k += n);
+    b.fixed_amplitude = n;
+    Ok(b)
 }
 
 /// The start of the full model's doubled branch at the period doubling `(u, p)` of one of
@@ -666,21 +1035,93 @@ pub fn full_branch_from_pd(
 }
 
 /// A full-model branch from `start`, continued through grazing (`GR` not terminal), up to
-/// 8 kinks jumped as the rigid model's branches are.
+/// 8 kinks jumped as the rigid model's branches are. Where a piece ends because the
+/// cycle's start came near the rotating frame's origin ([`START_NEAR_ORIGIN`]), the same
+/// cycle is started again at its largest radius with the radius-extremum phase condition
+/// ([`rephase`]), and the branch goes on the way it went (a kink of the branch: a new
+/// piece; at most [`MAX_REPHASES`] times).
 fn continue_full(
     sys: &FullCycles,
     start: &crate::continuation::Start,
     set: &Settings,
 ) -> Result<super::branch::CycleBranch, String> {
-    super::branch::continue_cycles_kinks(
-        sys,
-        start,
-        set,
-        8,
-        super::branch::CycleTests {
-            grazing_terminal: false,
-            end_at_hopf: true,
-        },
-    )
-    .map_err(|e| format!("continue cycles: cannot start at {}: {e}", start.p))
+    let piece = |sys: &FullCycles, start: &crate::continuation::Start, set: &Settings| {
+        super::branch::continue_cycles_kinks(
+            sys,
+            start,
+            set,
+            8,
+            super::branch::CycleTests {
+                grazing_terminal: false,
+                end_at_hopf: true,
+            },
+        )
+        .map_err(|e| format!("continue cycles: cannot start at {}: {e}", start.p))
+    };
+    let mut b = piece(sys, start, set)?;
+    for _ in 0..MAX_REPHASES {
+        let near_origin = matches!(&b.end,
+            crate::continuation::arclength::EndReason::StepFailed { reason, .. } if reason.contains(NEAR_ORIGIN));
+        let last = b.pieces.last().and_then(|r| r.points.last()).cloned();
+        let (Some(last), true) = (last, near_origin) else {
+            break;
+        };
+        let Some((next_sys, u)) = rephase(sys, &last.u, last.p) else {
+            break;
+        };
+        let remaining = set.max_points.saturating_sub(b.points.len());
+        if remaining < 2 {
+            break;
+        }
+        let next = Settings {
+            direction: last.tangent.last().copied().unwrap_or(1.0).signum(),
+            ds: if last.ds > 0.0 {
+                last.ds.min(set.ds_max)
+            } else {
+                set.ds
+            },
+            max_points: remaining + 1,
+            ..*set
+        };
+        let start = crate::continuation::Start {
+            u,
+            p: last.p,
+            tangent: None,
+        };
+        let c = piece(&next_sys, &start, &next)?;
+        // c's first point is b's last cycle, started at its largest radius.
+        let offset = b.points.len() - 1;
+        b.kinks.push(b.points.len());
+        b.kinks.extend(c.kinks.iter().map(|k| offset + k));
+        b.points.extend(c.points.into_iter().skip(1));
+        b.pieces.extend(c.pieces);
+        b.end = c.end;
+    }
+    Ok(b)
+}
+
+/// Restarts of a full-model branch at another phase ([`rephase`]).
+pub const MAX_REPHASES: usize = 4;
+
+/// The words of the orbit's refusal of a start near the origin.
+const NEAR_ORIGIN: &str = "from the rotating frame's origin";
+
+/// The cycle `u = (z0, T)` at `p` of `sys` started instead at its largest radius (a zero of
+/// `u u' + v v'`), with the system whose phase condition is that
+/// ([`FullPhase::RadiusExtremum`]): for a cycle whose whirl angle's extrema both lie near
+/// the origin (its free flight passing close to it). `None` where the largest radius inside
+/// the span is not at least twice [`START_NEAR_ORIGIN`].
+pub fn rephase(sys: &FullCycles, u: &[f64], p: f64) -> Option<(FullCycles, Vec<f64>)> {
+    let t = u[6];
+    let end = sys.orbit(p, &u[..6], t, false).ok()?;
+    let (_, z) = end
+        .radius_extrema
+        .iter()
+        .filter(|(s, _)| *s > 1e-3 * t && *s < (1.0 - 1e-3) * t)
+        .max_by(|a, b| radius(&a.1).total_cmp(&radius(&b.1)))?;
+    let next = FullCycles {
+        phase: FullPhase::RadiusExtremum,
+        ..sys.clone()
+    };
+    (radius(z) >= 2.0 * START_NEAR_ORIGIN).then(|| (next, z.iter().copied().chain([t]).collect()))
 }
