@@ -251,6 +251,7 @@ fn write_branch(dir: &Path, b: &CycleBranch, job: &CyclesJob) -> Result<(), Stri
         "settings": job.settings,
         "end": b.end,
         "kinks": b.kinks,
+        "fixed_amplitude_points": b.fixed_amplitude,
         "points": b.points.len(),
         "special_points": specials,
     });

@@ -319,3 +319,60 @@ fn a_rigid_branch_ends_at_the_second_hopf_point() {
     let csv = std::fs::read_to_string(d.join("branch.csv")).unwrap();
     assert_eq!(csv.lines().last().unwrap().split(',').nth(3), Some("HB"));
 }
+
+/// docs/continuation-cycles.md's command for the stator contact mode's cycles: the branch
+/// starts through grazing (its first printed point `GR`, within 1e-7 of the Hopf point),
+/// `branch.json` counts the points solved at fixed amplitude as the docs say, those before
+/// `GR` are in full contact and those after leave the stator twice per period.
+#[test]
+fn the_stator_contact_modes_branch_starts_through_grazing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("cm");
+    let r = run(&[
+        "continue",
+        "cycles",
+        "--model",
+        "full",
+        "--zeta-t",
+        "0.01",
+        "--mu-o",
+        "0.1",
+        "--from-hopf",
+        "1.0078",
+        "--range",
+        "1.0:1.3",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = String::from_utf8_lossy(&r.stdout).to_string();
+    let first = text.lines().next().unwrap();
+    assert!(first.starts_with("GR "), "{text}");
+    let omega: f64 = first.split("omega = ").nth(1).unwrap()[..10]
+        .parse()
+        .unwrap();
+    assert!((omega - 1.00781145).abs() < 1e-7, "{first}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("branch.json")).unwrap()).unwrap();
+    let n = json["fixed_amplitude_points"].as_u64().unwrap() as usize;
+    let docs = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/continuation-cycles.md"),
+    )
+    .unwrap();
+    let flat = docs.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(
+        flat.contains(&format!(
+            "`fixed_amplitude_points` in `branch.json`: {n} here"
+        )),
+        "{n}"
+    );
+    let mut rd = csv::Reader::from_path(d.join("branch.csv")).unwrap();
+    let rows: Vec<csv::StringRecord> = rd.records().map(|r| r.unwrap()).collect();
+    let gr = rows.iter().position(|r| &r[3] == "GR").unwrap();
+    assert!(gr < n);
+    for (k, row) in rows.iter().enumerate() {
+        let switches: usize = row[11].parse().unwrap();
+        assert_eq!(switches, if k < gr { 0 } else { 2 }, "row {k}");
+    }
+    assert!(d.join("branch.png").exists() && d.join("branch.svg").exists());
+}

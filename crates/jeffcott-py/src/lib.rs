@@ -427,10 +427,12 @@ fn continue_cycles<'py>(
         "range": [range.0, range.1],
         "parameters": jeffcott::records::ParamsRecord::from(&sys.base),
         "params_exact": sys.base, "settings": settings, "end": b.end, "kinks": b.kinks,
+        "fixed_amplitude_points": b.fixed_amplitude,
         "points": b.points.len(), "special_points": points,
     }))?;
     json(&serde_json::json!({
         "rows": rows, "specials": specials, "end": b.end, "kinks": b.kinks,
+        "fixed_amplitude_points": b.fixed_amplitude,
         "parameters": jeffcott::records::ParamsRecord::from(&sys.base), "settings": settings,
         "branch_json": branch_json,
     }))

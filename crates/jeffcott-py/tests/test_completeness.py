@@ -429,3 +429,17 @@ def test_friction_laws_have_their_closed_forms():
 def test_friction_refuses_bad_input_by_name(kw, message):
     with pytest.raises(ValueError, match=message):
         jeffcott.friction(**kw)
+
+
+def test_the_stator_contact_modes_branch_is_the_command_lines(cli, tmp_path):
+    # Started through grazing: the same rows and the same count of fixed-amplitude points.
+    d = tmp_path / "contact-mode"
+    cli("continue", "cycles", "--model", "full", "--zeta-t", "0.01", "--mu-o", "0.1",
+        "--from-hopf", "1.0078", "--range", "1.0:1.3", "--out", d, "--no-plots")
+    header, rows = read_csv(d / "branch.csv")
+    b = jeffcott.continue_cycles(model="full", zeta_t=0.01, mu_o=0.1, from_hopf=1.0078,
+                                 range=(1.0, 1.3))
+    assert_branch_is_csv(b, header, rows)
+    n = read_json(d / "branch.json")["fixed_amplitude_points"]
+    assert b.fixed_amplitude_points == n == b.branch_json["fixed_amplitude_points"] > 0
+    assert list(b.type)[:n + 1].count("GR") == 1

@@ -444,7 +444,9 @@ class CycleBranch(_Columns):
 
     ``columns``: branch.csv's (``pt, omega, mu_o, type, stable, n_unstable, period,
     f_n_min, amplitude_gamma, amplitude_theta, max_multiplier, switches,
-    contact_fraction``); ``specials``; ``end``;
+    contact_fraction``); ``specials``; ``end``; ``kinks``; ``fixed_amplitude_points``
+    (how many points at the head were solved at fixed amplitude: the start through
+    grazing of the stator contact mode's Hopf point, 0 otherwise);
     ``branch_json``: branch.json's content (what ``continue_cycles(from_branch=...)``
     switches from).
     """
@@ -459,6 +461,7 @@ class CycleBranch(_Columns):
         self.specials = raw["specials"]
         self.end = raw["end"]
         self.kinks = raw["kinks"]
+        self.fixed_amplitude_points = raw["fixed_amplitude_points"]
         self.parameters = raw["parameters"]
         # branch.json's content (what continue_cycles(from_branch=...) switches from).
         self.branch_json = _json.loads(raw["branch_json"])
