@@ -4,7 +4,9 @@
 //! LPC and GR test functions at every point (the Hopf location and the first cycles
 //! included).
 //!
-//! The same branch of the full model (`kappa = 1e4`, `continue cycles --model full`).
+//! The same branch of the full model (`kappa = 1e4`, `continue cycles --model full`), and
+//! the full model's branch of the stator contact mode's Hopf point, started through
+//! grazing, to `Omega = 1.3`.
 //!
 //! And the backward whirl's period doublings on Fig. 9's row `mu_o` = 0.26126 (rigid model,
 //! exact friction, default parameters): the switch at the period-1 branch's first `PD` and
@@ -62,6 +64,23 @@ fn cycles(c: &mut Criterion) {
         b.iter(|| {
             let br = full_branch_from_hopf(&full, 2.0653, &set).unwrap();
             assert_eq!(br.points.len(), 200);
+            black_box(br)
+        })
+    });
+    // The stator contact mode's cycles (`continue cycles --model full --mu-o 0.1
+    // --from-hopf 1.0078 --range 1.0:1.3`, the CLI's settings): the start through grazing
+    // (the fixed-amplitude cycles, `GR` located) and the branch to Omega = 1.3.
+    let contact = Settings {
+        p_min: 1.0,
+        p_max: 1.3,
+        ..jeffcott::options::ContinuationOptions::default()
+            .cycle_settings()
+            .unwrap()
+    };
+    g.bench_function("contact_mode_branch_through_grazing_to_1_3", |b| {
+        b.iter(|| {
+            let br = full_branch_from_hopf(&full, 1.0078, &contact).unwrap();
+            assert!(br.fixed_amplitude > 0 && br.points.iter().any(|q| q.label == "GR"));
             black_box(br)
         })
     });
