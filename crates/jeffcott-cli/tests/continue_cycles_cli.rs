@@ -260,7 +260,11 @@ fn full_model_cycles_pass_grazing() {
     .unwrap();
     let flat = docs.split_whitespace().collect::<Vec<_>>().join(" ");
     let (folds, pds) = (values_in(&text, "LPC"), values_in(&text, "PD "));
-    assert!(folds.len() == 2 && pds.len() == 3, "{text}");
+    let grazings = values_in(&text, "GR ");
+    assert!(
+        folds.len() == 3 && pds.len() == 4 && grazings.len() >= 3,
+        "{text}"
+    );
     let turn = json["end"]["reason"].as_str().unwrap();
     for want in [
         format!("PD at Ω = {pd_full:.5} (the rigid model's at {pd_rigid:.5})"),
@@ -271,17 +275,23 @@ fn full_model_cycles_pass_grazing() {
         ),
         format!("a second fold (`LPC`) at Ω = {:.5}", folds[1]),
         format!("(`PD` at Ω = {:.5} and {:.5})", pds[1], pds[2]),
-        format!("ends at Ω = {:.5} with a failed step", value("EP ")),
+        // The third GR: where the brief contact between the lift-offs vanishes.
+        format!("a grazing at Ω = {:.8}", grazings[2]),
+        format!(
+            "down to a fold (`LPC` {:.5}), a period doubling (`PD` {:.5})",
+            folds[2], pds[3]
+        ),
+        format!(
+            "The branch ends at Ω = {:.5} where the slip in contact reverses",
+            value("EP ")
+        ),
     ] {
         assert!(
             flat.contains(&want),
             "docs/continuation-cycles.md should contain `{want}`"
         );
     }
-    assert!(
-        turn.contains("turned by 0.37") && flat.contains("turns by 0.37 rad"),
-        "{turn}"
-    );
+    assert!(turn.contains("slip reversal"), "{turn}");
 }
 
 /// docs/continuation-cycles.md's example of a branch joining two Hopf points: it ends at

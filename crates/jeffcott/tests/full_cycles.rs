@@ -7,7 +7,7 @@
 use jeffcott::continuation::arclength::EndReason;
 use jeffcott::continuation::equilibria::{equilibrium_branch, EqModel, EqParam};
 use jeffcott::continuation::periodic::branch::{
-    continue_cycles, continue_cycles_to_hopf, start_at_hopf, CycleBranch, CycleSystem,
+    continue_cycles, continue_cycles_to_hopf, start_at_hopf, CycleBranch, CyclePoint, CycleSystem,
 };
 use jeffcott::continuation::periodic::full::{
     full_branch_from_hopf, integrate_full_orbit, nearest_full_hopf, rephase, start_at_full_pd,
@@ -216,6 +216,151 @@ fn the_full_models_branch_passes_grazing_into_partial_rub() {
     simulator_agrees(&sys, &before.u, before.p, &before.info);
     grazing_brackets_the_lift_off(&sys, &b);
     second_fold_has_two_cycles(&sys, &b);
+    the_branch_crosses_where_a_brief_contact_vanishes(&sys, &b);
+    every_change_of_crossings_is_a_located_grazing(&sys, &b);
+}
+
+/// The radius extremum of the cycle `u` at `p` nearest `rho = 1` (or, with `t_ref`, nearest
+/// in time to it), inside the period: `(t_e, rho_e - 1)`.
+fn extremum(sys: &FullCycles, u: &[f64], p: f64, t_ref: Option<f64>) -> (f64, f64) {
+    let end = sys.orbit(p, &u[..6], u[6], false).unwrap();
+    let inside = end
+        .radius_extrema
+        .iter()
+        .filter(|(t, _)| *t > 1e-3 * u[6] && *t < (1.0 - 1e-3) * u[6])
+        .map(|(t, z)| (*t, radius(z) - 1.0));
+    match t_ref {
+        Some(r) => inside.min_by(|a, b| (a.0 - r).abs().total_cmp(&(b.0 - r).abs())),
+        None => inside.min_by(|a, b| a.1.abs().total_cmp(&b.1.abs())),
+    }
+    .unwrap()
+}
+
+/// The grazing `q` (a `GR` of the branch) located again without the engine: the cycles
+/// solved by Newton at fixed `Omega` 1e-6 and 2e-6 from it towards its neighbour `nb` on
+/// the side where the grazing extremum stays on one side of `rho = 1` (no brief excursion,
+/// a smooth map), each from the branch's chord between them, and the secant root of that
+/// extremum's height. Returns the root and the two cycles' crossings of `rho = 1`.
+fn secant_grazing(sys: &FullCycles, q: &CyclePoint, nb: &CyclePoint) -> (f64, usize) {
+    let (t_e, h_g) = extremum(sys, &q.u, q.p, None);
+    assert!(h_g.abs() < 1e-11, "GR at {}: height {h_g:e}", q.p);
+    let at = |d: f64| {
+        let s = d / (nb.p - q.p);
+        let guess: Vec<f64> =
+            q.u.iter()
+                .zip(&nb.u)
+                .map(|(a, b)| a + s * (b - a))
+                .collect();
+        let (u, info) = cycle_at(sys, &guess, q.p + d);
+        (
+            q.p + d,
+            extremum(sys, &u, q.p + d, Some(t_e)).1,
+            info.switches,
+        )
+    };
+    let d = 1e-6 * (nb.p - q.p).signum();
+    let ((p1, h1, s1), (p2, h2, s2)) = (at(d), at(2.0 * d));
+    assert_eq!(s1, s2, "{}: one side, one count", q.p);
+    (p1 - h1 * (p2 - p1) / (h2 - h1), s1)
+}
+
+/// The README example's branch ended, before 2026-12-25, in a failed step at Ω = 2.91494:
+/// a brief contact between the two lift-offs of each period (4 crossings), its peak 9e-8
+/// above `rho = 1`, where the shooting map's derivative changes like `kappa sqrt(h)`. The
+/// branch now locates that grazing (`GR`, its peak at `rho = 1`), and crosses into cycles
+/// without the brief contact (2 crossings), a new piece. The grazing's parameter is the
+/// secant root of the peak's height on the smooth side (cycles solved at fixed Omega 1e-6
+/// and 2e-6 below it: the error of a secant through them is the height's curvature times
+/// 1e-12); the simulator closes a cycle of the new piece.
+fn the_branch_crosses_where_a_brief_contact_vanishes(sys: &FullCycles, b: &CycleBranch) {
+    let k = (1..b.points.len() - 1)
+        .find(|&k| b.points[k].label == "GR" && b.kinks.contains(&k))
+        .expect("a crossed grazing");
+    let (before, g, after) = (&b.points[k - 1], &b.points[k], &b.points[k + 1]);
+    assert_eq!((before.info.switches, after.info.switches), (4, 2));
+    // The last cycle with the contact is past the grazing in Omega: the fold in the layer.
+    let fl = |q: &CyclePoint| (q.info.floquet.max_modulus(), q.info.floquet.n_unstable());
+    docs_say(&format!(
+        "its last cycle with the contact is at {:.8} (largest multiplier {:.2}, {} unstable), {:.1e} past the grazing, whose cycle has {:.2} and {} unstable",
+        before.p,
+        fl(before).0,
+        fl(before).1,
+        before.p - g.p,
+        fl(g).0,
+        fl(g).1
+    ));
+    assert!(
+        before.p > g.p && after.p < g.p,
+        "{} {} {}",
+        before.p,
+        g.p,
+        after.p
+    );
+    let (root, switches) = secant_grazing(sys, g, after);
+    assert_eq!(switches, 2);
+    // (2.3e-10 apart on 2026-12-25.)
+    assert!((root - g.p).abs() < 1e-8, "GR {} vs secant {root}", g.p);
+    let q = &b.points[k + 5];
+    assert_eq!(q.info.switches, 2);
+    simulator_agrees(sys, &q.u, q.p, &q.info);
+    docs_say(&format!("a grazing at Ω = {:.8}", g.p));
+}
+
+/// Wherever two neighbouring points of the branch cross `rho = 1` a different number of
+/// times per period, a located `GR` lies between them: its orbit has an extremum at `rho =
+/// 1` (to 1e-11), and, for the first such grazing past the crossing above, bisection on
+/// the number of crossings of the cycles solved at fixed Omega brackets it.
+fn every_change_of_crossings_is_a_located_grazing(sys: &FullCycles, b: &CycleBranch) {
+    let n = b.points.len();
+    for k in 1..n {
+        let (q0, q1) = (&b.points[k - 1], &b.points[k]);
+        if q0.info.switches != q1.info.switches && !b.kinks.contains(&k) {
+            assert!(
+                q0.label == "GR" || q1.label == "GR",
+                "{} ({}) to {} ({}): no GR",
+                q0.p,
+                q0.info.switches,
+                q1.p,
+                q1.info.switches
+            );
+        }
+    }
+    let crossed = (1..n - 1)
+        .find(|&k| b.points[k].label == "GR" && b.kinks.contains(&k))
+        .unwrap();
+    let k = (crossed + 2..n - 1)
+        .find(|&k| b.points[k].label == "GR")
+        .expect("a grazing past the crossing");
+    let (q0, g, q1) = (&b.points[k - 1], &b.points[k], &b.points[k + 1]);
+    let (_, h) = extremum(sys, &g.u, g.p, None);
+    assert!(h.abs() < 1e-11, "{h:e}");
+    let (mut lo, mut hi) = ((q0.p, q0.info.switches), (q1.p, q1.info.switches));
+    assert_ne!(lo.1, hi.1);
+    for _ in 0..24 {
+        let mid = 0.5 * (lo.0 + hi.0);
+        let (_, info) = cycle_at(sys, &g.u, mid);
+        if info.switches == lo.1 {
+            lo.0 = mid;
+        } else {
+            assert_eq!(info.switches, hi.1, "at {mid}");
+            hi.0 = mid;
+        }
+    }
+    // The count changes where the extremum's height is below what the orbit resolves of
+    // `rho` (its rtol 1e-11: 2.2e-12 here), so the two agree to the bracket's width plus
+    // that over the height's rate in Omega (1.3e-3 here: 7.7e-9).
+    let h_at = |d: f64| {
+        let (u, _) = cycle_at(sys, &g.u, g.p + d);
+        extremum(sys, &u, g.p + d, None).1
+    };
+    let rate = (h_at(1e-8) - h_at(-1e-8)).abs() / 2e-8;
+    let width = (hi.0 - lo.0).abs();
+    assert!(
+        (g.p - 0.5 * (lo.0 + hi.0)).abs() < width + 1e-11 / rate,
+        "GR {} vs bracket {lo:?} {hi:?}, height's rate {rate:e}",
+        g.p
+    );
+    docs_say(&format!("the next at Ω = {:.8}", g.p));
 }
 
 /// The cycle solved by Newton at fixed `p` from `u` (the physical orbits, no location).
@@ -716,10 +861,58 @@ fn the_contact_modes_branch_is_restarted_at_its_largest_radius_near_the_origin()
         before.p,
         after.p
     );
-    assert!(b.points.last().unwrap().p > 3.0, "{:?}", b.end);
+    assert!(b.points.iter().any(|q| q.p > 3.0), "{:?}", b.end);
     docs_say(&format!("`NS` at Ω = {:.7}", ns[0]));
     docs_say(&format!("restarted at Ω = {:.5}", before.p));
-    docs_say(&format!("ends at Ω = {:.5}", b.points.last().unwrap().p));
+    // The pieces past the restart have its phase condition.
+    the_branch_steps_over_a_grazing_and_goes_on(&next, &b);
+}
+
+/// Near Ω = 3.11094 a step of the contact mode's branch went over the grazing of a
+/// maximum of the radius (2 crossings of `rho = 1` per period, then 4): the cycles with the
+/// new brief contact leave the grazing backwards in Omega (the branch folds inside the
+/// `kappa sqrt(h)` layer), so the step landed past that fold and the engine followed the
+/// new cycles back towards the grazing, until its step failed there. The branch now drops
+/// that retraced stretch, puts the located grazing (`GR`) in its place, and goes on from
+/// the first cycle past it, away from the grazing: the grazing's parameter is the secant
+/// root of the maximum's height on the side without the contact; the new piece moves away
+/// (Omega decreasing) and is closed by the simulator.
+fn the_branch_steps_over_a_grazing_and_goes_on(sys: &FullCycles, b: &CycleBranch) {
+    let k = (1..b.points.len() - 1)
+        .find(|&k| b.points[k].label == "GR" && b.kinks.contains(&(k + 1)))
+        .expect("a stepped-over grazing");
+    let (before, g, after) = (&b.points[k - 1], &b.points[k], &b.points[k + 1]);
+    assert_eq!((before.info.switches, after.info.switches), (2, 4));
+    assert!(
+        before.p < g.p && after.p < g.p,
+        "{} {} {}",
+        before.p,
+        g.p,
+        after.p
+    );
+    let (root, switches) = secant_grazing(sys, g, before);
+    assert_eq!(switches, 2);
+    assert!((root - g.p).abs() < 1e-8, "GR {} vs secant {root}", g.p);
+    for w in b.points[k + 1..k + 20].windows(2) {
+        assert!(w[1].p < w[0].p, "{} then {}", w[0].p, w[1].p);
+        assert_eq!(w[1].info.switches, 4);
+    }
+    let q = &b.points[k + 10];
+    simulator_agrees(sys, &q.u, q.p, &q.info);
+    docs_say(&format!("grazing at Ω = {:.8}", g.p));
+    docs_say(&format!("landed at Ω = {:.7}, past the fold", after.p));
+    docs_say(&format!(
+        "the largest multiplier jumping from {:.2} to {:.0}",
+        before.info.floquet.max_modulus(),
+        after.info.floquet.max_modulus()
+    ));
+    let pd = b.points[k..]
+        .iter()
+        .find(|q| q.label == "PD")
+        .expect("a PD");
+    docs_say(&format!("`PD` at {:.5}", pd.p));
+    docs_say(&format!("400 points at {:.5}", b.points.last().unwrap().p));
+    assert_eq!(b.points.len(), 400);
 }
 
 /// The contact mode's rub-impact cycles at `Omega = 1.3` (the branch's end at the range's

@@ -47,6 +47,12 @@
 //! rotating frame's origin ([`START_NEAR_ORIGIN`]: the whirl angle's phase condition
 //! degenerates there) the branch is restarted at the cycle's largest radius with a
 //! radius-extremum phase condition ([`rephase`], [`FullPhase`]).
+//!
+//! # Grazings of the other radius extrema
+//!
+//! A partial-rub cycle's other maxima and minima of the radius reach `rho = 1` too (a
+//! brief contact or a brief free flight appears or vanishes); the branch locates each and
+//! goes on across it ([`super::full_grazing`], `continue_full`).
 
 use super::branch::CycleSystem;
 use super::floquet::floquet_deflated;
@@ -1039,7 +1045,14 @@ pub fn full_branch_from_pd(
 /// cycle's start came near the rotating frame's origin ([`START_NEAR_ORIGIN`]), the same
 /// cycle is started again at its largest radius with the radius-extremum phase condition
 /// ([`rephase`]), and the branch goes on the way it went (a kink of the branch: a new
-/// piece; at most [`MAX_REPHASES`] times).
+/// piece; at most [`MAX_REPHASES`] times). Where a piece's step fails next to the grazing
+/// of a radius extremum, the grazing is located and the branch goes on across it
+/// ([`super::full_grazing::cross_grazing`]), or, if the piece had stepped over that grazing
+/// and then followed the other side back towards it ([`jumped_grazing`]), from the first
+/// point past the step, away from it ([`restart_past_jump`]); at most
+/// [`MAX_GRAZING_CROSSINGS`] times. Every other change in the number of crossings of `rho =
+/// 1` between two points is a grazing stepped over: located and labelled `GR`
+/// ([`label_grazings`]).
 fn continue_full(
     sys: &FullCycles,
     start: &crate::continuation::Start,
@@ -1059,46 +1072,231 @@ fn continue_full(
         .map_err(|e| format!("continue cycles: cannot start at {}: {e}", start.p))
     };
     let mut b = piece(sys, start, set)?;
-    for _ in 0..MAX_REPHASES {
-        let near_origin = matches!(&b.end,
-            crate::continuation::arclength::EndReason::StepFailed { reason, .. } if reason.contains(NEAR_ORIGIN));
-        let last = b.pieces.last().and_then(|r| r.points.last()).cloned();
-        let (Some(last), true) = (last, near_origin) else {
+    let (mut cur, mut rephases, mut crossings) = (sys.clone(), 0, 0);
+    // The system (phase condition) of the points from each index on.
+    let mut systems = vec![(0, sys.clone())];
+    loop {
+        let crate::continuation::arclength::EndReason::StepFailed { reason, .. } = &b.end else {
             break;
         };
-        let Some((next_sys, u)) = rephase(sys, &last.u, last.p) else {
+        let near_origin = reason.contains(NEAR_ORIGIN);
+        let Some(last) = b.pieces.last().and_then(|r| r.points.last()).cloned() else {
             break;
         };
         let remaining = set.max_points.saturating_sub(b.points.len());
         if remaining < 2 {
             break;
         }
-        let next = Settings {
-            direction: last.tangent.last().copied().unwrap_or(1.0).signum(),
-            ds: if last.ds > 0.0 {
-                last.ds.min(set.ds_max)
-            } else {
-                set.ds
-            },
-            max_points: remaining + 1,
-            ..*set
-        };
-        let start = crate::continuation::Start {
-            u,
-            p: last.p,
-            tangent: None,
-        };
-        let c = piece(&next_sys, &start, &next)?;
-        // c's first point is b's last cycle, started at its largest radius.
-        let offset = b.points.len() - 1;
-        b.kinks.push(b.points.len());
-        b.kinks.extend(c.kinks.iter().map(|k| offset + k));
-        b.points.extend(c.points.into_iter().skip(1));
-        b.pieces.extend(c.pieces);
-        b.end = c.end;
+        if near_origin && rephases < MAX_REPHASES {
+            let Some((next_sys, u)) = rephase(&cur, &last.u, last.p) else {
+                break;
+            };
+            rephases += 1;
+            let next = Settings {
+                direction: last.tangent.last().copied().unwrap_or(1.0).signum(),
+                ds: if last.ds > 0.0 {
+                    last.ds.min(set.ds_max)
+                } else {
+                    set.ds
+                },
+                max_points: remaining + 1,
+                ..*set
+            };
+            let start = crate::continuation::Start {
+                u,
+                p: last.p,
+                tangent: None,
+            };
+            let c = piece(&next_sys, &start, &next)?;
+            // c's first point is b's last cycle, started at its largest radius.
+            append_piece(&mut b, c, true);
+            cur = next_sys;
+            systems.push((b.kinks.last().copied().unwrap_or(0), cur.clone()));
+        } else if !near_origin && crossings < MAX_GRAZING_CROSSINGS {
+            let Some(g) = super::full_grazing::cross_grazing(&cur, &last) else {
+                break;
+            };
+            crossings += 1;
+            let c = match jumped_grazing(&b, &g) {
+                Some(k) => restart_past_jump(&cur, &mut b, k, &g, set, &piece)?,
+                None => {
+                    let next = Settings {
+                        direction: g.tangent.last().copied().unwrap_or(1.0).signum(),
+                        ds: set.ds.min(GRAZING_CROSSING_DS).max(set.ds_min),
+                        max_points: remaining,
+                        ..*set
+                    };
+                    let start = crate::continuation::Start {
+                        u: g.u,
+                        p: g.p,
+                        tangent: Some(g.tangent),
+                    };
+                    let mut c = piece(&cur, &start, &next)?;
+                    // c's first point is the grazing cycle.
+                    if let Some(q) = c.points.first_mut() {
+                        q.label = "GR".into();
+                        q.located = true;
+                    }
+                    c
+                }
+            };
+            append_piece(&mut b, c, false);
+        } else {
+            break;
+        }
     }
+    label_grazings(&systems, &mut b);
     Ok(b)
 }
+
+/// Insert the grazings that `b` stepped over ([`super::full_grazing::grazing_between`]),
+/// located and labelled `GR`, between the two points of a piece whose orbits cross `rho =
+/// 1` a different number of times (not across a kink, not next to a `GR` already there).
+/// `systems` gives the cycle system of the points from each index on.
+fn label_grazings(systems: &[(usize, FullCycles)], b: &mut super::branch::CycleBranch) {
+    let mut found = Vec::new();
+    for k in b.fixed_amplitude..b.points.len().saturating_sub(1) {
+        let (q0, q1) = (&b.points[k], &b.points[k + 1]);
+        if q0.info.switches == q1.info.switches
+            || b.kinks.contains(&(k + 1))
+            || q0.label == "GR"
+            || q1.label == "GR"
+        {
+            continue;
+        }
+        let Some((_, sys)) = systems.iter().rev().find(|(i, _)| *i <= k) else {
+            continue;
+        };
+        let g = super::full_grazing::grazing_between(
+            sys,
+            (&q0.u, q0.p, q0.info.switches),
+            (&q1.u, q1.p, q1.info.switches),
+        );
+        if let Some((u, p, _)) = g {
+            if let Ok(info) = sys.info(&u, p) {
+                found.push((k + 1, u, p, info));
+            }
+        }
+    }
+    for (at, u, p, info) in found.into_iter().rev() {
+        b.points.insert(
+            at,
+            super::branch::CyclePoint {
+                p,
+                u,
+                label: "GR".into(),
+                located: true,
+                info,
+            },
+        );
+        b.kinks
+            .iter_mut()
+            .filter(|i| **i >= at)
+            .for_each(|i| *i += 1);
+    }
+}
+
+/// Where the last piece of `b` had stepped over the grazing `g` on its way (between the
+/// points `k` and `k + 1` its orbit's crossings of `rho = 1` changed in number, and `g` is
+/// within two of that step's lengths of point `k`), and then followed the other side back
+/// towards `g` (the tangent at `k + 1` oriented by the step, across the fold that the
+/// branch makes inside the grazing layer): `k`. `None` where the piece reached `g`
+/// without a jump.
+fn jumped_grazing(
+    b: &super::branch::CycleBranch,
+    g: &super::full_grazing::GrazingCrossing,
+) -> Option<usize> {
+    let from = b.kinks.last().copied().unwrap_or(0).max(b.fixed_amplitude);
+    let n = b.points.len();
+    let last = b.points.last()?.info.switches;
+    let k = (from..n.checked_sub(1)?)
+        .rev()
+        .find(|&k| b.points[k].info.switches != last)?;
+    let dist = |u: &[f64], p: f64, q: &super::branch::CyclePoint| {
+        let du: f64 = u.iter().zip(&q.u).map(|(a, b)| (a - b).powi(2)).sum();
+        (du + (p - q.p).powi(2)).sqrt()
+    };
+    let step = dist(&b.points[k + 1].u, b.points[k + 1].p, &b.points[k]);
+    (dist(&g.u, g.p, &b.points[k]) <= 2.0 * step).then_some(k)
+}
+
+/// Drop the points of `b` after the jump at `k` ([`jumped_grazing`]), put the located
+/// grazing `g` in their place, and continue from point `k + 1` (the first cycle on the
+/// other side) away from the grazing: along its tangent reversed.
+fn restart_past_jump(
+    sys: &FullCycles,
+    b: &mut super::branch::CycleBranch,
+    k: usize,
+    g: &super::full_grazing::GrazingCrossing,
+    set: &Settings,
+    piece: &dyn Fn(
+        &FullCycles,
+        &crate::continuation::Start,
+        &Settings,
+    ) -> Result<super::branch::CycleBranch, String>,
+) -> Result<super::branch::CycleBranch, String> {
+    let after = b.points[k + 1].clone();
+    let tangent = b
+        .pieces
+        .iter()
+        .flat_map(|r| r.points.iter())
+        .find(|q| q.p == after.p && q.u == after.u)
+        .map(|q| q.tangent.iter().map(|v| -v).collect::<Vec<f64>>())
+        .ok_or("continue cycles: the point past a jumped grazing has no tangent")?;
+    let info = sys
+        .info(&g.u, g.p)
+        .map_err(|e| format!("continue cycles: the grazing cycle at {}: {e}", g.p))?;
+    b.points.truncate(k + 1);
+    b.kinks.retain(|&i| i <= k);
+    b.points.push(super::branch::CyclePoint {
+        p: g.p,
+        u: g.u.clone(),
+        label: "GR".into(),
+        located: true,
+        info,
+    });
+    let next = Settings {
+        direction: tangent.last().copied().unwrap_or(1.0).signum(),
+        ds: set.ds.min(GRAZING_CROSSING_DS).max(set.ds_min),
+        max_points: set.max_points.saturating_sub(b.points.len()).max(2),
+        ..*set
+    };
+    let start = crate::continuation::Start {
+        u: after.u,
+        p: after.p,
+        tangent: Some(tangent),
+    };
+    let mut c = piece(sys, &start, &next)?;
+    if let Some(q) = c.points.first_mut() {
+        q.label.clear();
+        q.located = true;
+    }
+    Ok(c)
+}
+
+/// Append the branch `c` continued from `b`'s end as a new piece of `b` (a kink at its
+/// first point), without `c`'s first point if `skip_first` (the same cycle as `b`'s last).
+fn append_piece(
+    b: &mut super::branch::CycleBranch,
+    c: super::branch::CycleBranch,
+    skip_first: bool,
+) {
+    let offset = b.points.len() - usize::from(skip_first);
+    b.kinks.push(b.points.len());
+    b.kinks.extend(c.kinks.iter().map(|k| offset + k));
+    b.points
+        .extend(c.points.into_iter().skip(usize::from(skip_first)));
+    b.pieces.extend(c.pieces);
+    b.end = c.end;
+}
+
+/// Grazings of a radius extremum crossed by a full-model branch
+/// ([`super::full_grazing::cross_grazing`]).
+pub const MAX_GRAZING_CROSSINGS: usize = 8;
+
+/// The first arclength step from a crossed grazing (at most; the settings' `ds` if
+/// smaller).
+pub const GRAZING_CROSSING_DS: f64 = 1e-4;
 
 /// Restarts of a full-model branch at another phase ([`rephase`]).
 pub const MAX_REPHASES: usize = 4;

@@ -31,6 +31,7 @@ pub mod field;
 pub mod floquet;
 pub mod full;
 pub mod full_field;
+pub mod full_grazing;
 pub mod hopf;
 pub mod memo;
 pub mod orbit;
