@@ -240,8 +240,12 @@ fn extremum(sys: &FullCycles, u: &[f64], p: f64, t_ref: Option<f64>) -> (f64, f6
 /// solved by Newton at fixed `Omega` 1e-6 and 2e-6 from it towards its neighbour `nb` on
 /// the side where the grazing extremum stays on one side of `rho = 1` (no brief excursion,
 /// a smooth map), each from the branch's chord between them, and the secant root of that
-/// extremum's height. Returns the root and the two cycles' crossings of `rho = 1`.
-fn secant_grazing(sys: &FullCycles, q: &CyclePoint, nb: &CyclePoint) -> (f64, usize) {
+/// extremum's height. Both cycles cross `rho = 1` `switches` times per period; the root is
+/// `q`'s parameter to what the orbit resolves of `rho` (its rtol 1e-11, twice: the two
+/// heights) over the height's rate in Omega (7e-11 of 1.9e-9 and 7e-13 of 4.9e-11 on
+/// 2026-12-25); the secant's own error, the height's curvature times 1e-12 over that
+/// rate, is not allowed for: it must be below that.
+fn secant_agrees(sys: &FullCycles, q: &CyclePoint, nb: &CyclePoint, switches: usize) {
     let (t_e, h_g) = extremum(sys, &q.u, q.p, None);
     assert!(h_g.abs() < 1e-11, "GR at {}: height {h_g:e}", q.p);
     let at = |d: f64| {
@@ -252,16 +256,23 @@ fn secant_grazing(sys: &FullCycles, q: &CyclePoint, nb: &CyclePoint) -> (f64, us
                 .map(|(a, b)| a + s * (b - a))
                 .collect();
         let (u, info) = cycle_at(sys, &guess, q.p + d);
-        (
-            q.p + d,
-            extremum(sys, &u, q.p + d, Some(t_e)).1,
+        assert_eq!(
             info.switches,
-        )
+            switches,
+            "{}: the smooth side's count",
+            q.p + d
+        );
+        (q.p + d, extremum(sys, &u, q.p + d, Some(t_e)).1)
     };
     let d = 1e-6 * (nb.p - q.p).signum();
-    let ((p1, h1, s1), (p2, h2, s2)) = (at(d), at(2.0 * d));
-    assert_eq!(s1, s2, "{}: one side, one count", q.p);
-    (p1 - h1 * (p2 - p1) / (h2 - h1), s1)
+    let ((p1, h1), (p2, h2)) = (at(d), at(2.0 * d));
+    let rate = ((h2 - h1) / (p2 - p1)).abs();
+    let root = p1 - h1 * (p2 - p1) / (h2 - h1);
+    assert!(
+        (root - q.p).abs() < 2e-11 / rate,
+        "GR {} vs secant {root}, the height's rate {rate:e}",
+        q.p
+    );
 }
 
 /// The README example's branch ended, before 2026-12-25, in a failed step at Ω = 2.91494:
@@ -269,9 +280,8 @@ fn secant_grazing(sys: &FullCycles, q: &CyclePoint, nb: &CyclePoint) -> (f64, us
 /// above `rho = 1`, where the shooting map's derivative changes like `kappa sqrt(h)`. The
 /// branch now locates that grazing (`GR`, its peak at `rho = 1`), and crosses into cycles
 /// without the brief contact (2 crossings), a new piece. The grazing's parameter is the
-/// secant root of the peak's height on the smooth side (cycles solved at fixed Omega 1e-6
-/// and 2e-6 below it: the error of a secant through them is the height's curvature times
-/// 1e-12); the simulator closes a cycle of the new piece.
+/// secant root of the peak's height on the smooth side ([`secant_agrees`]); the simulator
+/// closes a cycle of the new piece.
 fn the_branch_crosses_where_a_brief_contact_vanishes(sys: &FullCycles, b: &CycleBranch) {
     let k = (1..b.points.len() - 1)
         .find(|&k| b.points[k].label == "GR" && b.kinks.contains(&k))
@@ -296,10 +306,7 @@ fn the_branch_crosses_where_a_brief_contact_vanishes(sys: &FullCycles, b: &Cycle
         g.p,
         after.p
     );
-    let (root, switches) = secant_grazing(sys, g, after);
-    assert_eq!(switches, 2);
-    // (2.3e-10 apart on 2026-12-25.)
-    assert!((root - g.p).abs() < 1e-8, "GR {} vs secant {root}", g.p);
+    secant_agrees(sys, g, after, 2);
     let q = &b.points[k + 5];
     assert_eq!(q.info.switches, 2);
     simulator_agrees(sys, &q.u, q.p, &q.info);
@@ -890,9 +897,7 @@ fn the_branch_steps_over_a_grazing_and_goes_on(sys: &FullCycles, b: &CycleBranch
         g.p,
         after.p
     );
-    let (root, switches) = secant_grazing(sys, g, before);
-    assert_eq!(switches, 2);
-    assert!((root - g.p).abs() < 1e-8, "GR {} vs secant {root}", g.p);
+    secant_agrees(sys, g, before, 2);
     for w in b.points[k + 1..k + 20].windows(2) {
         assert!(w[1].p < w[0].p, "{} then {}", w[0].p, w[1].p);
         assert_eq!(w[1].info.switches, 4);
