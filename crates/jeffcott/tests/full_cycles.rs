@@ -318,20 +318,8 @@ fn the_branch_crosses_where_a_brief_contact_vanishes(sys: &FullCycles, b: &Cycle
 /// 1` (to 1e-11), and, for the first such grazing past the crossing above, bisection on
 /// the number of crossings of the cycles solved at fixed Omega brackets it.
 fn every_change_of_crossings_is_a_located_grazing(sys: &FullCycles, b: &CycleBranch) {
+    every_change_has_its_grazing(sys, b);
     let n = b.points.len();
-    for k in 1..n {
-        let (q0, q1) = (&b.points[k - 1], &b.points[k]);
-        if q0.info.switches != q1.info.switches && !b.kinks.contains(&k) {
-            assert!(
-                q0.label == "GR" || q1.label == "GR",
-                "{} ({}) to {} ({}): no GR",
-                q0.p,
-                q0.info.switches,
-                q1.p,
-                q1.info.switches
-            );
-        }
-    }
     let crossed = (1..n - 1)
         .find(|&k| b.points[k].label == "GR" && b.kinks.contains(&k))
         .unwrap();
@@ -368,6 +356,43 @@ fn every_change_of_crossings_is_a_located_grazing(sys: &FullCycles, b: &CycleBra
         g.p
     );
     docs_say(&format!("the next at Ω = {:.8}", g.p));
+}
+
+/// Every change in the number of crossings of `rho = 1` between two neighbouring points of
+/// `b` (not across a kink) has a `GR` at one of the two, and every `GR` has a radius
+/// extremum at `rho = 1` to 1e-10 (the orbit resolves `rho` to about 1e-11; a grazing
+/// located by bisection is within 6e-11 of its points' distance).
+fn every_change_has_its_grazing(sys: &FullCycles, b: &CycleBranch) {
+    let n = b.points.len();
+    for k in 1..n {
+        let (q0, q1) = (&b.points[k - 1], &b.points[k]);
+        if q0.info.switches != q1.info.switches && !b.kinks.contains(&k) {
+            assert!(
+                q0.label == "GR" || q1.label == "GR",
+                "{} ({}) to {} ({}): no GR",
+                q0.p,
+                q0.info.switches,
+                q1.p,
+                q1.info.switches
+            );
+        }
+    }
+    for g in b.points.iter().filter(|q| q.label == "GR") {
+        let (_, h) = extremum(sys, &g.u, g.p, None);
+        assert!(h.abs() < 1e-10, "GR at {}: height {h:e}", g.p);
+    }
+}
+
+/// At `kappa = 2e4` the README example's branch passes many changes of its crossings per
+/// period (up to 14 crossings), each a located grazing (two of them, on 2026-12-25, by
+/// bisection, where the bordered Newton swung between the sides).
+#[test]
+fn the_stiffer_stators_branch_locates_each_of_its_grazings() {
+    let sys = full(2e4);
+    let b = full_branch_from_hopf(&sys, 2.0653, &settings(3.0)).unwrap();
+    let most = b.points.iter().map(|q| q.info.switches).max().unwrap();
+    assert!(most >= 10, "{most}");
+    every_change_has_its_grazing(&sys, &b);
 }
 
 /// The cycle solved by Newton at fixed `p` from `u` (the physical orbits, no location).

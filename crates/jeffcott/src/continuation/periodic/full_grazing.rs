@@ -33,7 +33,7 @@
 //! toolbox needs the event sequence fixed by hand, which is what changes here).
 
 use super::full::{FullCycles, FullOrbitEnd};
-use super::shooting::Shooting;
+use super::shooting::{newton_fixed_p, Shooting};
 use crate::continuation::arclength::Point;
 use crate::continuation::{ContinuationError, ContinuationProblem};
 use crate::stability::solve_dense;
@@ -43,8 +43,9 @@ use crate::stability::solve_dense;
 /// step to be taken for a grazing.
 pub const JUMP_REACH: f64 = 0.1;
 
-/// Newton iterations for the grazing cycle.
-const MAX_ITER: usize = 20;
+/// Newton iterations for the grazing cycle (its convergence can be linear: 17 at a rate
+/// of 0.3 for one grazing of the compliant stator's branch at `kappa = 2e4`).
+const MAX_ITER: usize = 40;
 
 /// A located grazing of a radius extremum and the branch's way across it.
 #[derive(Clone, Debug, PartialEq)]
@@ -114,7 +115,7 @@ pub fn cross_grazing(sys: &FullCycles, last: &Point) -> Option<GrazingCrossing> 
     }
     let z_e = end.radius_extrema.iter().find(|(s, _)| *s == t_ref)?.1;
     let side = smooth_side(sys, last.p, &z_e)?;
-    let (x, a, t_ref) = grazing_newton(sys, &last.u, last.p, t_ref, side)?;
+    let (x, a, t_ref) = grazing_newton(sys, &last.u, last.p, t_ref, side, f64::INFINITY)?;
     crossing(&x, &a, last, t_ref, h_before)
 }
 
@@ -145,22 +146,74 @@ pub fn grazing_between(
         .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
     let z_e = end.radius_extrema.iter().find(|(s, _)| *s == t_ref)?.1;
     let side = smooth_side(sys, ps, &z_e)?;
-    let (x, _, t_e) = grazing_newton(sys, us, ps, t_ref, side)?;
-    let d = |u: &[f64], p: f64| {
-        let du: f64 = u.iter().zip(&x).map(|(a, b)| (a - b).powi(2)).sum();
-        (du + (p - x[n]).powi(2)).sqrt()
+    let step = distance(u0, p0, u1, p1);
+    let (x, t_e) = match grazing_newton(sys, us, ps, t_ref, side, step) {
+        Some((x, _, t_e)) => (x, t_e),
+        None => {
+            let ((ua, pa), _) = narrow(sys, (us, ps), (uo, po), s0.min(s1))?;
+            let end = sys.orbit(pa, &ua[..n - 1], ua[n - 1], false).ok()?;
+            let (t_a, _) = extremum(&end, ua[n - 1], Some(t_ref))?;
+            (ua.iter().copied().chain([pa]).collect(), t_a)
+        }
     };
-    let step = {
-        let du: f64 = u0.iter().zip(u1).map(|(a, b)| (a - b).powi(2)).sum();
-        (du + (p0 - p1).powi(2)).sqrt()
-    };
+    let d = |u: &[f64], p: f64| distance(u, p, &x[..n], x[n]);
     (d(u0, p0).max(d(u1, p1)) <= 2.0 * step).then(|| (x[..n].to_vec(), x[n], t_e))
+}
+
+/// `|(u, p) - (v, q)|`.
+fn distance(u: &[f64], p: f64, v: &[f64], q: f64) -> f64 {
+    let du: f64 = u.iter().zip(v).map(|(a, b)| (a - b).powi(2)).sum();
+    (du + (p - q).powi(2)).sqrt()
+}
+
+/// A cycle `(u, p)`.
+type Cycle = (Vec<f64>, f64);
+
+/// Halvings of the parameter interval in [`narrow`] (`2^-34`: 6e-11 of its length).
+const NARROWING: usize = 34;
+
+/// Where the bordered Newton from one of two neighbouring cycles does not converge (it can
+/// swing between the two sides, at `kappa = 2e4` in 2 of the compliant stator branch's 15
+/// grazings, and fail again from cycles `3e-7` apart): bisection in `p` between the cycles
+/// `a` (crossing `rho = 1` `s_a` times per period) and `b`, each midpoint's cycle solved by
+/// Newton at that `p` from the chord between them and put on the side of its crossing
+/// count. Returns the last cycles on either side, `2^-34` of the interval apart: the
+/// grazing to that, or to what the orbit resolves of `rho` (its rtol 1e-11) over the
+/// height's rate in `p`.
+fn narrow(
+    sys: &FullCycles,
+    a: (&[f64], f64),
+    b: (&[f64], f64),
+    s_a: usize,
+) -> Option<(Cycle, Cycle)> {
+    let prob = Shooting(sys.clone());
+    let n = a.0.len();
+    let (mut a, mut b): (Cycle, Cycle) = ((a.0.to_vec(), a.1), (b.0.to_vec(), b.1));
+    for _ in 0..NARROWING {
+        let mid = 0.5 * (a.1 + b.1);
+        let guess: Vec<f64> = a.0.iter().zip(&b.0).map(|(x, y)| 0.5 * (x + y)).collect();
+        let (v, _) = newton_fixed_p(&prob, &guess, mid, 1e-11, 20).ok()?;
+        let switches = sys
+            .orbit(mid, &v[..n - 1], v[n - 1], false)
+            .ok()?
+            .crossings
+            .len();
+        if switches == s_a {
+            a = (v, mid);
+        } else {
+            b = (v, mid);
+        }
+    }
+    Some((a, b))
 }
 
 /// Newton on `F(u, p) = 0, h(u, p) = 0` from `(u, p)`, `h` the height of the radius
 /// extremum followed from time `t_ref`, `side` the sign of `h` on its smooth side
-/// ([`smooth_side`]). Returns the grazing cycle `(u, p)`, the last bordered matrix
-/// `[[F_u F_p], [dh/dx]]` (row-major, `n + 1`) and the extremum's time.
+/// ([`smooth_side`]); a Newton step longer than `max_step` is cut to it (the grazing of
+/// two neighbouring points lies within their distance; the height can vary slowly along
+/// the branch, and a full first step then overshoots into another orbit). Returns the
+/// grazing cycle `(u, p)`, the last bordered matrix `[[F_u F_p], [dh/dx]]` (row-major, `n +
+/// 1`) and the extremum's time.
 ///
 /// `dF/dp` is a one-sided difference towards the smooth side: the shooting problem's
 /// central one spans both sides of the grazing, where the map's second derivative is
@@ -171,6 +224,7 @@ fn grazing_newton(
     p: f64,
     mut t_ref: f64,
     side: f64,
+    max_step: f64,
 ) -> Option<(Vec<f64>, Vec<f64>, f64)> {
     let n = u.len();
     let prob = Shooting(sys.clone());
@@ -198,8 +252,9 @@ fn grazing_newton(
         }
         let rhs: Vec<f64> = f.iter().map(|v| -v).chain([-h]).collect();
         let dx = solve_dense(&a, &rhs, m)?;
-        x.iter_mut().zip(&dx).for_each(|(v, d)| *v += d);
         let size = dx.iter().map(|d| d * d).sum::<f64>().sqrt();
+        let cut = (max_step / size).min(1.0);
+        x.iter_mut().zip(&dx).for_each(|(v, d)| *v += cut * d);
         if size <= 1e-11 * (1.0 + x.iter().map(|v| v * v).sum::<f64>().sqrt()) {
             let (_, t_e) = height(sys, &x, t_ref).ok()?;
             return Some((x, a, t_e));
