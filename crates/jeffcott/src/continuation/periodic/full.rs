@@ -1212,12 +1212,10 @@ fn jumped_grazing(
     let k = (from..n.checked_sub(1)?)
         .rev()
         .find(|&k| b.points[k].info.switches != last)?;
-    let dist = |u: &[f64], p: f64, q: &super::branch::CyclePoint| {
-        let du: f64 = u.iter().zip(&q.u).map(|(a, b)| (a - b).powi(2)).sum();
-        (du + (p - q.p).powi(2)).sqrt()
-    };
-    let step = dist(&b.points[k + 1].u, b.points[k + 1].p, &b.points[k]);
-    (dist(&g.u, g.p, &b.points[k]) <= 2.0 * step).then_some(k)
+    let dist =
+        |u: &[f64], p: f64| super::full_grazing::distance(u, p, &b.points[k].u, b.points[k].p);
+    let step = dist(&b.points[k + 1].u, b.points[k + 1].p);
+    (dist(&g.u, g.p) <= 2.0 * step).then_some(k)
 }
 
 /// Drop the points of `b` after the jump at `k` ([`jumped_grazing`]), put the located

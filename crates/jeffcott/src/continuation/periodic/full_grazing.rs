@@ -123,8 +123,9 @@ pub fn cross_grazing(sys: &FullCycles, last: &Point) -> Option<GrazingCrossing> 
 /// p1)` whose orbits cross `rho = 1` a different number of times: from the one with fewer
 /// crossings (where the grazing extremum is on its smooth side), its radius extremum nearest
 /// `rho = 1`, provided the other cycle's extremum nearest it in time is on the other side
-/// of `rho = 1`; `(u, p, t_e)` of the grazing cycle if the bordered Newton converges within
-/// a step of the two.
+/// of `rho = 1`; `(u, p, t_e)` of the grazing cycle, by the bordered Newton or, where it
+/// does not converge, by bisection ([`narrow`]), if it lies within two of the points'
+/// distances of both.
 pub fn grazing_between(
     sys: &FullCycles,
     (u0, p0, s0): (&[f64], f64, usize),
@@ -161,7 +162,7 @@ pub fn grazing_between(
 }
 
 /// `|(u, p) - (v, q)|`.
-fn distance(u: &[f64], p: f64, v: &[f64], q: f64) -> f64 {
+pub fn distance(u: &[f64], p: f64, v: &[f64], q: f64) -> f64 {
     let du: f64 = u.iter().zip(v).map(|(a, b)| (a - b).powi(2)).sum();
     (du + (p - q).powi(2)).sqrt()
 }
@@ -173,7 +174,7 @@ type Cycle = (Vec<f64>, f64);
 const NARROWING: usize = 34;
 
 /// Where the bordered Newton from one of two neighbouring cycles does not converge (it can
-/// swing between the two sides, at `kappa = 2e4` in 2 of the compliant stator branch's 15
+/// swing between the two sides, at `kappa = 2e4` at two of the compliant stator branch's
 /// grazings, and fail again from cycles `3e-7` apart): bisection in `p` between the cycles
 /// `a` (crossing `rho = 1` `s_a` times per period) and `b`, each midpoint's cycle solved by
 /// Newton at that `p` from the chord between them and put on the side of its crossing
