@@ -976,14 +976,11 @@ pub fn full_branch_from_hopf(
     // kappa = 2e4 ended at once, at the range's lower bound, from its first point.
     let n = head.family.len();
     let (a, b) = (&head.family[n - 2], &head.family[n - 1]);
-    let last: f64 = a.u.iter().zip(&b.u).map(|(x, y)| (x - y) * (x - y)).sum();
+    let last = super::full_grazing::distance(&a.u, a.p, &b.u, b.p);
     let engine = Settings {
         step_tol: set.step_tol.max(GRAZING_START_STEP_TOL),
         direction: head.direction,
-        ds: set
-            .ds
-            .min((last + (a.p - b.p).powi(2)).sqrt())
-            .max(set.ds_min),
+        ds: set.ds.min(last).max(set.ds_min),
         // The branch's point budget includes the head's points.
         max_points: set.max_points.saturating_sub(n - 1).max(2),
         ..*set

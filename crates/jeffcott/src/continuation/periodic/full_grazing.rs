@@ -231,11 +231,13 @@ fn grazing_newton(
     let prob = Shooting(sys.clone());
     let m = n + 1;
     let mut x: Vec<f64> = u.iter().copied().chain([p]).collect();
-    let (mut f, mut ju, mut jp) = (vec![0.0; n], vec![0.0; n * n], vec![0.0; n]);
+    let (mut f, mut ju) = (vec![0.0; n], vec![0.0; n * n]);
     let mut a = vec![0.0; m * m];
     for _ in 0..MAX_ITER {
         prob.residual(&x[..n], x[n], &mut f).ok()?;
-        prob.jacobian(&x[..n], x[n], &mut ju, &mut jp).ok()?;
+        // `dF/du` only: `dF/dp` is the one-sided difference below.
+        prob.jacobian_u(&x[..n], x[n], &mut ju).ok()?;
+        // The same orbit as the differences' (the variational one's steps differ).
         let (h, t_e) = height(sys, &x, t_ref).ok()?;
         t_ref = t_e;
         for j in 0..m {

@@ -59,6 +59,26 @@ impl<S: PeriodicFlow> Shooting<S> {
         }
         Ok(t)
     }
+
+    /// `dF/du` alone (row-major `(n + 1) x (n + 1)`): the monodromy, the field at the end
+    /// and the phase condition's gradient, from one variational orbit.
+    pub fn jacobian_u(&self, u: &[f64], p: f64, ju: &mut [f64]) -> Result<(), ContinuationError> {
+        let n = self.0.dim();
+        let m = n + 1;
+        let t = self.check(u)?;
+        let fm = self.0.flow(p, &u[..n], t, true)?;
+        let phi = fm.phi.as_ref().ok_or(ContinuationError::Singular)?;
+        for i in 0..n {
+            for j in 0..n {
+                ju[i * m + j] = phi[i * n + j] - if i == j { 1.0 } else { 0.0 };
+            }
+            ju[i * m + n] = fm.f_end[i];
+        }
+        let (_, grad) = self.0.phase(p, &u[..n]);
+        ju[n * m..n * m + n].copy_from_slice(&grad);
+        ju[n * m + n] = 0.0;
+        Ok(())
+    }
 }
 
 impl<S: PeriodicFlow> ContinuationProblem for Shooting<S> {
@@ -90,20 +110,8 @@ impl<S: PeriodicFlow> ContinuationProblem for Shooting<S> {
         ju: &mut [f64],
         jp: &mut [f64],
     ) -> Result<(), ContinuationError> {
-        let n = self.0.dim();
-        let m = n + 1;
-        let t = self.check(u)?;
-        let fm = self.0.flow(p, &u[..n], t, true)?;
-        let phi = fm.phi.as_ref().ok_or(ContinuationError::Singular)?;
-        for i in 0..n {
-            for j in 0..n {
-                ju[i * m + j] = phi[i * n + j] - if i == j { 1.0 } else { 0.0 };
-            }
-            ju[i * m + n] = fm.f_end[i];
-        }
-        let (_, grad) = self.0.phase(p, &u[..n]);
-        ju[n * m..n * m + n].copy_from_slice(&grad);
-        ju[n * m + n] = 0.0;
+        self.jacobian_u(u, p, ju)?;
+        let m = self.0.dim() + 1;
         // dF/dp: central differences, h = eps^(1/3) max(|p|, 1).
         let h = f64::EPSILON.cbrt() * p.abs().max(1.0);
         let (mut fp, mut fmn) = (vec![0.0; m], vec![0.0; m]);
