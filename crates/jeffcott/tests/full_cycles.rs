@@ -225,9 +225,7 @@ fn the_full_models_branch_passes_grazing_into_partial_rub() {
 fn extremum(sys: &FullCycles, u: &[f64], p: f64, t_ref: Option<f64>) -> (f64, f64) {
     let end = sys.orbit(p, &u[..6], u[6], false).unwrap();
     let inside = end
-        .radius_extrema
-        .iter()
-        .filter(|(t, _)| *t > 1e-3 * u[6] && *t < (1.0 - 1e-3) * u[6])
+        .interior_radius_extrema(u[6])
         .map(|(t, z)| (*t, radius(z) - 1.0));
     match t_ref {
         Some(r) => inside.min_by(|a, b| (a.0 - r).abs().total_cmp(&(b.0 - r).abs())),

@@ -100,11 +100,7 @@ pub fn floquet_deflated(m: &[f64], n: usize, f: &[f64]) -> Floquet {
     let e = eigenvalues(&p, k);
     let mut v: Vec<(f64, f64)> = e.re.into_iter().zip(e.im).collect();
     v.push(t);
-    v.sort_by(|a, b| {
-        b.0.hypot(b.1)
-            .total_cmp(&a.0.hypot(a.1))
-            .then(b.1.total_cmp(&a.1))
-    });
+    sort_by_modulus(&mut v);
     let trivial = v.iter().position(|x| *x == t);
     Floquet {
         multipliers: v,
@@ -112,16 +108,22 @@ pub fn floquet_deflated(m: &[f64], n: usize, f: &[f64]) -> Floquet {
     }
 }
 
-/// The multipliers of the row-major `n x n` monodromy `m`; `autonomous` marks the one
-/// nearest 1 as trivial.
-pub fn floquet(m: &[f64], n: usize, autonomous: bool) -> Floquet {
-    let e = eigenvalues(m, n);
-    let mut v: Vec<(f64, f64)> = e.re.into_iter().zip(e.im).collect();
+/// Multipliers in the order a [`Floquet`] reports them: largest modulus first, then the
+/// larger imaginary part.
+fn sort_by_modulus(v: &mut [(f64, f64)]) {
     v.sort_by(|a, b| {
         b.0.hypot(b.1)
             .total_cmp(&a.0.hypot(a.1))
             .then(b.1.total_cmp(&a.1))
     });
+}
+
+/// The multipliers of the row-major `n x n` monodromy `m`; `autonomous` marks the one
+/// nearest 1 as trivial.
+pub fn floquet(m: &[f64], n: usize, autonomous: bool) -> Floquet {
+    let e = eigenvalues(m, n);
+    let mut v: Vec<(f64, f64)> = e.re.into_iter().zip(e.im).collect();
+    sort_by_modulus(&mut v);
     let trivial = autonomous.then(|| {
         (0..v.len())
             .min_by(|&i, &j| {

@@ -125,6 +125,16 @@ pub struct FullOrbitEnd {
     pub steps: u64,
 }
 
+impl FullOrbitEnd {
+    /// The radius extrema of a cycle of period `t` but for those within `1e-3 T` of the
+    /// period's ends (they come and go across its start).
+    pub fn interior_radius_extrema(&self, t: f64) -> impl Iterator<Item = &(f64, [f64; 6])> {
+        self.radius_extrema
+            .iter()
+            .filter(move |(s, _)| *s > 1e-3 * t && *s < (1.0 - 1e-3) * t)
+    }
+}
+
 /// One mode's field with its Jacobian, for the variational equations.
 struct ModeField<'a> {
     field: &'a FullField,
@@ -1308,9 +1318,7 @@ pub fn rephase(sys: &FullCycles, u: &[f64], p: f64) -> Option<(FullCycles, Vec<f
     let t = u[6];
     let end = sys.orbit(p, &u[..6], t, false).ok()?;
     let (_, z) = end
-        .radius_extrema
-        .iter()
-        .filter(|(s, _)| *s > 1e-3 * t && *s < (1.0 - 1e-3) * t)
+        .interior_radius_extrema(t)
         .max_by(|a, b| radius(&a.1).total_cmp(&radius(&b.1)))?;
     let next = FullCycles {
         phase: FullPhase::RadiusExtremum,

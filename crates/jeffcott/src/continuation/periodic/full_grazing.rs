@@ -63,8 +63,8 @@ pub struct GrazingCrossing {
 }
 
 /// The radius extremum of `end` (a cycle of period `t`) nearest in time to `t_ref`, or
-/// with `t_ref = None` the one nearest `rho = 1`; extrema within `1e-3 T` of the ends are
-/// left out (they come and go across the period's start). Returns `(t_e, rho_e - 1)`.
+/// with `t_ref = None` the one nearest `rho = 1`, among [`interior`]'s. Returns `(t_e,
+/// rho_e - 1)`.
 fn extremum(end: &FullOrbitEnd, t: f64, t_ref: Option<f64>) -> Option<(f64, f64)> {
     let inside = interior(end, t);
     match t_ref {
@@ -73,12 +73,10 @@ fn extremum(end: &FullOrbitEnd, t: f64, t_ref: Option<f64>) -> Option<(f64, f64)
     }
 }
 
-/// The radius extrema of `end` (a cycle of period `t`) but for those within `1e-3 T` of
-/// the ends: `(t_e, rho_e - 1)`.
+/// [`FullOrbitEnd::interior_radius_extrema`] of `end` (a cycle of period `t`) as `(t_e,
+/// rho_e - 1)`.
 fn interior(end: &FullOrbitEnd, t: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
-    end.radius_extrema
-        .iter()
-        .filter(move |(s, _)| *s > 1e-3 * t && *s < (1.0 - 1e-3) * t)
+    end.interior_radius_extrema(t)
         .map(|(s, z)| (*s, z[0].hypot(z[1]) - 1.0))
 }
 
